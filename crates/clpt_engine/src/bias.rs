@@ -1,0 +1,148 @@
+//! Flow biases `f(t)`: the part of the real ocean the model misses. All kinds
+//! are spatially uniform, which is what the error sensitivity matrix
+//! (MATH.md §5) assumes.
+
+use crate::error::ScenarioError;
+use crate::geom::Vec2;
+use crate::tide::{Constituent, HarmonicSeries, check_finite_vec};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// A bias as written in a scenario file (`"kind"` selects the variant).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Bias {
+    /// Uniform and steady bias.
+    Constant {
+        /// Bias velocity `[east, north]`, m/s.
+        velocity: [f64; 2],
+    },
+    /// `mean + Σ_k R(θ_k)[a_k cos(ω_k t − φ_k), b_k sin(ω_k t − φ_k)]` (no gradient).
+    Harmonic {
+        /// Mean bias, m/s.
+        mean: [f64; 2],
+        /// Constituents (tidal ellipses of the bias).
+        constituents: Vec<Constituent>,
+    },
+    /// First-order Gauss–Markov process per component:
+    /// `ḟ = −(f − mean)/τ + noise`, stationary standard deviation `std_m_s`.
+    GaussMarkov {
+        /// Mean bias, m/s.
+        mean: [f64; 2],
+        /// Stationary standard deviation of each component, m/s.
+        std_m_s: f64,
+        /// Correlation time τ, s.
+        tau_s: f64,
+        /// Seed of the realisation (the same seed gives the same bias).
+        #[serde(default = "default_seed")]
+        seed: u64,
+    },
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// A realised bias, ready to evaluate at any time of the run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BiasField {
+    /// Uniform and steady.
+    Constant(Vec2),
+    /// Mean plus harmonic terms.
+    Harmonic {
+        /// Mean, m/s.
+        mean: Vec2,
+        /// The harmonic terms.
+        series: HarmonicSeries,
+    },
+    /// A sampled realisation, linear between samples.
+    Sampled {
+        /// Sample spacing, s.
+        step_s: f64,
+        /// Values at `k · step_s`, m/s.
+        values: Vec<Vec2>,
+    },
+}
+
+impl Bias {
+    /// Validates and realises the bias for a run of `duration_s` sampled at
+    /// `dt_s`; `field` is its JSON path.
+    pub fn field(&self, field: &str, duration_s: f64, dt_s: f64) -> Result<BiasField, ScenarioError> {
+        match self {
+            Self::Constant { velocity } => {
+                let v = check_finite_vec(*velocity, &format!("{field}.velocity"))?;
+                check_speed(v.norm(), &format!("{field}.velocity"))?;
+                Ok(BiasField::Constant(v))
+            }
+            Self::Harmonic { mean, constituents } => {
+                let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
+                check_speed(mean.norm(), &format!("{field}.mean"))?;
+                let series = HarmonicSeries::from_constituents(constituents, &format!("{field}.constituents"))?;
+                Ok(BiasField::Harmonic { mean, series })
+            }
+            Self::GaussMarkov { mean, std_m_s, tau_s, seed } => {
+                let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
+                check_speed(mean.norm(), &format!("{field}.mean"))?;
+                if !(std_m_s.is_finite() && (0.0..=5.0).contains(std_m_s)) {
+                    return Err(ScenarioError::invalid(format!("{field}.std_m_s"), format!("must be in [0, 5] m/s, got {std_m_s}")));
+                }
+                if !(tau_s.is_finite() && *tau_s > 0.0 && *tau_s <= 1.0e9) {
+                    return Err(ScenarioError::invalid(format!("{field}.tau_s"), format!("must be a time in (0, 1e9] s, got {tau_s}")));
+                }
+                // Half-step samples: RK4's stage times fall on them exactly.
+                let step_s = dt_s * 0.5;
+                let n = (duration_s / step_s).ceil() as usize + 2;
+                Ok(BiasField::Sampled { step_s, values: gauss_markov_series(mean, *std_m_s, *tau_s, step_s, n, *seed) })
+            }
+        }
+    }
+}
+
+fn check_speed(v: f64, field: &str) -> Result<(), ScenarioError> {
+    if v > 5.0 {
+        return Err(ScenarioError::invalid(field, format!("bias speed must be at most 5 m/s, got {v:.3} m/s")));
+    }
+    Ok(())
+}
+
+/// `n` samples, `step_s` apart, of a stationary first-order Gauss–Markov
+/// process per component (exact discretisation: `f_{k+1} − μ = φ (f_k − μ) + σ√(1−φ²) ξ`,
+/// `φ = e^{−step/τ}`), starting from the stationary distribution.
+pub fn gauss_markov_series(mean: Vec2, std_m_s: f64, tau_s: f64, step_s: f64, n: usize, seed: u64) -> Vec<Vec2> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let phi = (-step_s / tau_s).exp();
+    let kick = std_m_s * (1.0 - phi * phi).max(0.0).sqrt();
+    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+    let mut dev = Vec2::new(normal(), normal()) * std_m_s;
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n {
+        out.push(mean + dev);
+        dev = dev * phi + Vec2::new(normal(), normal()) * kick;
+    }
+    out
+}
+
+impl BiasField {
+    /// `f(t)`, m/s.
+    pub fn velocity(&self, t_s: f64) -> Vec2 {
+        match self {
+            Self::Constant(v) => *v,
+            Self::Harmonic { mean, series } => mean + series.value(t_s),
+            Self::Sampled { step_s, values } => {
+                let x = (t_s / step_s).max(0.0);
+                let k = (x.floor() as usize).min(values.len().saturating_sub(2));
+                let w = (x - k as f64).clamp(0.0, 1.0);
+                values[k] * (1.0 - w) + values[(k + 1).min(values.len() - 1)] * w
+            }
+        }
+    }
+
+    /// True for a steady bias (the closed form's condition).
+    pub fn as_constant(&self) -> Option<Vec2> {
+        match self {
+            Self::Constant(v) => Some(*v),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! # clpt_engine — controlled Lagrangian particle tracking (CLPT) error
+//!
+//! The science core of CLPT Lab, with no UI dependency. A glider moves at a
+//! constant through-water speed and steers to a goal with a flow-canceling
+//! station-keeping controller that trusts a *modeled* flow `F_M`. The real
+//! ocean is `F_M + f`. This crate simulates the virtual vehicle (in `F_M`) and
+//! the real one (in `F_M + f`), and computes their separation three ways:
+//! observed (`x − z`), linearized (integrating `ė = DV e + f` along the virtual
+//! path) and, for constant flow and bias, in closed form (the paper's eq. 27).
+//!
+//! Units are SI throughout: metres in a local east/north frame, seconds, m/s.
+//! The mathematics is in the project's `MATH.md`; module docs cite its sections.
+
+pub mod bias;
+pub mod closed_form;
+pub mod controller;
+pub mod ensemble;
+pub mod error;
+pub mod flow;
+pub mod geom;
+pub mod output;
+pub mod presets;
+pub mod scenario;
+pub mod simulate;
+pub mod tide;
+
+pub use bias::{Bias, BiasField};
+pub use closed_form::ClosedForm;
+pub use controller::StationKeeping;
+pub use error::{EngineError, ScenarioError};
+pub use flow::{FlowSample, ModelFlow, ModelFlowField};
+pub use geom::{Mat2, Vec2};
+pub use scenario::Scenario;
+pub use simulate::{Run, simulate};

@@ -1,0 +1,83 @@
+//! Built-in scenarios: the paper's simulations and teaching cases, placed at a
+//! geographic origin off Long Bay, SC, as in the paper's field deployment.
+
+use crate::bias::Bias;
+use crate::flow::ModelFlow;
+use crate::geom::GeoOrigin;
+use crate::scenario::{DEFAULT_ARRIVAL_RADIUS_M, Scenario};
+use crate::tide::Constituent;
+
+/// Geographic origin of the presets (off Long Bay, SC).
+pub const LONG_BAY: GeoOrigin = GeoOrigin { lat_deg: 33.6, lon_deg: -78.7 };
+
+/// The paper's mean flow bias, m/s.
+pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
+
+/// Names of the built-in scenarios, in menu order.
+pub const PRESET_NAMES: [&str; 3] = ["simulation-1", "simulation-2", "strong-cross-flow"];
+
+fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
+    Constituent { name: name.into(), major, minor, inclination_deg, phase_deg, period_h: None }
+}
+
+/// A built-in scenario by name, or `None` if there is none of that name.
+pub fn preset(name: &str) -> Option<Scenario> {
+    let base = Scenario {
+        name: None,
+        description: None,
+        speed: 0.24,
+        goal: [0.0, 0.0],
+        start: [-20_000.0, 8_000.0],
+        model_flow: ModelFlow::Constant { velocity: [0.15, 0.03] },
+        bias: Bias::Constant { velocity: PAPER_BIAS_M_S },
+        duration_s: 20.0 * 3600.0,
+        dt_s: 30.0,
+        arrival_radius_m: DEFAULT_ARRIVAL_RADIUS_M,
+        origin: Some(LONG_BAY),
+    };
+    let s = match name {
+        "simulation-1" => Scenario {
+            name: Some("Simulation I".into()),
+            description: Some(
+                "The paper's Simulation I: constant model flow (0.15, 0.03) m/s and constant bias (-0.0764, -0.0083) m/s. \
+                 The closed form (eq. 27) applies until the virtual glider reaches the goal."
+                    .into(),
+            ),
+            ..base
+        },
+        "simulation-2" => Scenario {
+            name: Some("Simulation II".into()),
+            description: Some(
+                "The paper's Simulation II: the same bias in a tidal model flow (M2 and K1 ellipses, amplitude growing offshore). \
+                 The linearized error is integrated along the virtual path; no closed form applies."
+                    .into(),
+            ),
+            model_flow: ModelFlow::Tidal {
+                mean: [0.10, 0.02],
+                amplitude_gradient_per_m: [1.0e-5, 0.0],
+                constituents: vec![constituent("M2", 0.08, 0.015, 30.0, 40.0), constituent("K1", 0.03, -0.005, 120.0, 10.0)],
+            },
+            duration_s: 48.0 * 3600.0,
+            ..base
+        },
+        "strong-cross-flow" => Scenario {
+            name: Some("Strong cross flow".into()),
+            description: Some(
+                "A cross flow of 0.30 m/s exceeds the glider's 0.24 m/s: the controller cannot cancel it, spends its full speed \
+                 against it and is carried off course. The infeasible span is flagged."
+                    .into(),
+            ),
+            start: [-20_000.0, 0.0],
+            model_flow: ModelFlow::Constant { velocity: [0.05, 0.30] },
+            duration_s: 24.0 * 3600.0,
+            ..base
+        },
+        _ => return None,
+    };
+    Some(s)
+}
+
+/// All built-in scenarios with their names.
+pub fn all() -> Vec<(&'static str, Scenario)> {
+    PRESET_NAMES.iter().filter_map(|&n| preset(n).map(|s| (n, s))).collect()
+}

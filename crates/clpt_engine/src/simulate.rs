@@ -1,0 +1,188 @@
+//! The single-scenario simulation: the real vehicle in `F_M + f`, the virtual
+//! one in `F_M`, and along the virtual path the linearized error and the error
+//! sensitivity matrix (MATH.md §3, §5), all by classic RK4 at the scenario's
+//! `dt_s`. The linearized error and `M` are integrated in the same RK4 as the
+//! virtual position (an augmented state), so they are exactly as accurate as
+//! the trajectory they linearize about.
+//!
+//! Arrival: a vehicle within the arrival radius of the goal at the start of a
+//! step holds station there (it stops) for the rest of the run. The series
+//! still covers the whole duration. The linearization does not describe
+//! station holding, so the linearized error and `M` are reported only up to
+//! the virtual vehicle's arrival.
+
+use crate::closed_form::ClosedForm;
+use crate::error::EngineError;
+use crate::flow::OutsidePolicy;
+use crate::flow::ModelFlowField;
+use crate::geom::{Mat2, Vec2};
+use crate::scenario::{Prepared, Scenario};
+
+/// The time series of one simulated scenario; index `k` is the sample at `times_s[k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Sample times, s (0 to the duration inclusive).
+    pub times_s: Vec<f64>,
+    /// Real vehicle position `x`, m.
+    pub real_m: Vec<Vec2>,
+    /// Virtual vehicle position `z`, m.
+    pub virtual_m: Vec<Vec2>,
+    /// Linearized error `e`, m (until the virtual vehicle arrives).
+    pub err_lin_m: Vec<Option<Vec2>>,
+    /// Error sensitivity matrix `M(t)`, s (until the virtual vehicle arrives).
+    pub sensitivity_s: Vec<Option<Mat2>>,
+    /// Closed-form error (eq. 27), m, where it applies and before its horizon.
+    pub err_analytic_m: Vec<Option<Vec2>>,
+    /// Unit vector toward the goal from the virtual vehicle (kept at its last value after arrival).
+    pub tangent: Vec<Vec2>,
+    /// The virtual vehicle's controller could not cancel the cross flow.
+    pub infeasible_virtual: Vec<bool>,
+    /// The real vehicle's controller could not cancel the modeled cross flow.
+    pub infeasible_real: Vec<bool>,
+    /// A vehicle was outside a gridded flow's domain (edge values used).
+    pub outside_domain: Vec<bool>,
+    /// Time at which the virtual vehicle reached the arrival radius, s.
+    pub arrival_virtual_s: Option<f64>,
+    /// Time at which the real vehicle reached the arrival radius, s.
+    pub arrival_real_s: Option<f64>,
+    /// The closed form's constants, when the scenario has constant flow and bias.
+    pub closed_form: Option<ClosedForm>,
+}
+
+impl Run {
+    /// Observed error `x − z` at sample `k`, m.
+    pub fn err_obs(&self, k: usize) -> Vec2 {
+        self.real_m[k] - self.virtual_m[k]
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.times_s.len()
+    }
+
+    /// True when the run has no samples (never for a validated scenario).
+    pub fn is_empty(&self) -> bool {
+        self.times_s.is_empty()
+    }
+
+    /// Components of a vector along `T` and `N` at sample `k`.
+    pub fn along_tn(&self, k: usize, v: Vec2) -> (f64, f64) {
+        let t = self.tangent[k];
+        (v.dot(&t), v.x * -t.y + v.y * t.x)
+    }
+}
+
+/// Parses nothing: simulates an already validated scenario.
+pub fn simulate(scenario: &Scenario) -> Result<Run, EngineError> {
+    let p = scenario.prepare()?;
+    simulate_prepared(&p)
+}
+
+/// Derivatives of the augmented virtual state `(z, e, M)`.
+fn virtual_rhs(p: &Prepared, t: f64, z: Vec2, e: Vec2, m: &Mat2) -> (Vec2, Vec2, Mat2) {
+    let s = p.flow.sample(z, t);
+    let v = p.controller.net_velocity(z, s.velocity);
+    let dv = p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian);
+    let f = p.bias.velocity(t);
+    (v, dv * e + f, dv * m + Mat2::identity())
+}
+
+/// Velocity of the real vehicle: its controller trusts `F_M`, the ocean adds `f`.
+fn real_rhs(p: &Prepared, t: f64, x: Vec2) -> Vec2 {
+    let fm = p.flow.velocity(x, t);
+    p.controller.net_velocity(x, fm) + p.bias.velocity(t)
+}
+
+/// Simulates a prepared scenario.
+pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
+    let n = p.times_s.len();
+    let goal = p.controller.goal_m;
+    let r_arr = p.arrival_radius_m;
+    let closed_form = match (p.flow.as_constant(), p.bias.as_constant()) {
+        (Some(fm), Some(_)) => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
+        _ => None,
+    };
+    let bias0 = p.bias.as_constant();
+    let clamp_ok = match &p.flow {
+        ModelFlowField::Gridded(g) => g.outside == OutsidePolicy::Clamp,
+        _ => true,
+    };
+
+    let mut run = Run {
+        times_s: p.times_s.clone(),
+        real_m: Vec::with_capacity(n),
+        virtual_m: Vec::with_capacity(n),
+        err_lin_m: Vec::with_capacity(n),
+        sensitivity_s: Vec::with_capacity(n),
+        err_analytic_m: Vec::with_capacity(n),
+        tangent: Vec::with_capacity(n),
+        infeasible_virtual: Vec::with_capacity(n),
+        infeasible_real: Vec::with_capacity(n),
+        outside_domain: Vec::with_capacity(n),
+        arrival_virtual_s: None,
+        arrival_real_s: None,
+        closed_form,
+    };
+
+    let (mut z, mut x) = (p.start_m, p.start_m);
+    let mut e = Vec2::zeros();
+    let mut m = Mat2::zeros();
+    let mut tangent = (goal - z).normalize();
+    for k in 0..n {
+        let t = p.times_s[k];
+        // Record the sample at t.
+        let sz = p.flow.sample(z, t);
+        let sx = p.flow.sample(x, t);
+        let outside = sz.outside_domain || sx.outside_domain;
+        if outside && !clamp_ok {
+            let (vehicle, pos) = if sz.outside_domain { ("virtual", z) } else { ("real", x) };
+            return Err(EngineError::OutsideDomain { vehicle, t_s: t, x_m: pos.x, y_m: pos.y });
+        }
+        if run.arrival_virtual_s.is_none() && (goal - z).norm() <= r_arr {
+            run.arrival_virtual_s = Some(t);
+        }
+        if run.arrival_real_s.is_none() && (goal - x).norm() <= r_arr {
+            run.arrival_real_s = Some(t);
+        }
+        if let Some(f) = p.controller.frame(z) {
+            if run.arrival_virtual_s.is_none() {
+                tangent = f.t;
+            }
+        }
+        let virtual_moving = run.arrival_virtual_s.is_none();
+        run.real_m.push(x);
+        run.virtual_m.push(z);
+        let lin_valid = virtual_moving || run.arrival_virtual_s == Some(t);
+        run.err_lin_m.push(lin_valid.then_some(e));
+        run.sensitivity_s.push(lin_valid.then_some(m));
+        run.err_analytic_m.push(match (&run.closed_form, bias0) {
+            (Some(cf), Some(f)) => cf.error(t, f),
+            _ => None,
+        });
+        run.tangent.push(tangent);
+        run.infeasible_virtual.push(virtual_moving && !p.controller.command(z, sz.velocity).feasible);
+        run.infeasible_real.push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
+        run.outside_domain.push(outside);
+
+        let Some(&t_next) = p.times_s.get(k + 1) else { break };
+        let h = t_next - t;
+        let th = t + 0.5 * h;
+        if virtual_moving {
+            let (k1z, k1e, k1m) = virtual_rhs(p, t, z, e, &m);
+            let (k2z, k2e, k2m) = virtual_rhs(p, th, z + 0.5 * h * k1z, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
+            let (k3z, k3e, k3m) = virtual_rhs(p, th, z + 0.5 * h * k2z, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
+            let (k4z, k4e, k4m) = virtual_rhs(p, t_next, z + h * k3z, e + h * k3e, &(m + h * k3m));
+            z += h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
+            e += h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
+            m += h / 6.0 * (k1m + 2.0 * k2m + 2.0 * k3m + k4m);
+        }
+        if run.arrival_real_s.is_none() {
+            let k1 = real_rhs(p, t, x);
+            let k2 = real_rhs(p, th, x + 0.5 * h * k1);
+            let k3 = real_rhs(p, th, x + 0.5 * h * k2);
+            let k4 = real_rhs(p, t_next, x + h * k3);
+            x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+    }
+    Ok(run)
+}

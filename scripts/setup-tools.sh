@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs what the web build and the browser test need, skipping what is present.
+# Idempotent: safe to run on every `run-web` / `test-all`.
+set -euo pipefail
+
+TRUNK_VERSION=0.21.14
+# The wasm-bindgen CLI must equal the wasm-bindgen crate in Cargo.lock.
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+WASM_BINDGEN_VERSION="$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' "$root/Cargo.lock" 2>/dev/null || true)"
+WASM_BINDGEN_VERSION="${WASM_BINDGEN_VERSION:-0.2.130}"
+
+need_browser="${1:-}"
+export PATH="$HOME/.cargo/bin:$PATH"
+
+say() { echo "[setup] $*"; }
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  say "adding rust target wasm32-unknown-unknown"
+  rustup target add wasm32-unknown-unknown
+fi
+
+if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
+  say "installing trunk $TRUNK_VERSION (several minutes on 2 cores)"
+  cargo install --locked trunk --version "$TRUNK_VERSION"
+fi
+
+if ! wasm-bindgen --version 2>/dev/null | grep -q "$WASM_BINDGEN_VERSION"; then
+  say "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION"
+  # Not --locked: its lock file names a webpki-roots the registry lacks.
+  cargo install --force wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION"
+fi
+
+apt_pkgs=()
+command -v wasm-opt >/dev/null 2>&1 || apt_pkgs+=(binaryen)
+if [ "$need_browser" = "--browser" ]; then
+  command -v chromium >/dev/null 2>&1 || apt_pkgs+=(chromium)
+fi
+if [ ${#apt_pkgs[@]} -gt 0 ]; then
+  say "installing Debian packages: ${apt_pkgs[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${apt_pkgs[@]}"
+fi
+
+if [ "$need_browser" = "--browser" ] && [ ! -d "$root/tests/browser/node_modules/playwright-core" ]; then
+  say "installing playwright-core for the browser test"
+  (cd "$root/tests/browser" && npm install --no-audit --no-fund --silent)
+fi
+say "tools ready: $(trunk --version), $(wasm-bindgen --version), wasm-opt $(wasm-opt --version | head -1)"
