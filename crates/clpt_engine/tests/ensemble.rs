@@ -1,0 +1,82 @@
+//! The structure-of-arrays ensemble against the single-vehicle integrator of
+//! `simulate` (an independent, nalgebra-based RK4 of the same definition).
+
+use clpt_engine::bias::BiasField;
+use clpt_engine::ensemble::{self, benchmark};
+use clpt_engine::geom::Vec2;
+use clpt_engine::scenario::Prepared;
+use clpt_engine::simulate::simulate_prepared;
+use clpt_engine::{StationKeeping, presets};
+
+/// Final position of one benchmark vehicle by the clear single-vehicle path.
+fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
+    let mut controller = StationKeeping::new(0.24, Vec2::zeros());
+    controller.max_cross_fraction = 0.999;
+    let prepared = Prepared {
+        controller,
+        start_m: start,
+        flow: benchmark::model_flow().field("model_flow", 86_400.0).unwrap(),
+        bias: BiasField::Constant(bias),
+        times_s: (0..=steps).map(|k| k as f64 * benchmark::DT_S).collect(),
+        arrival_radius_m: 200.0,
+    };
+    *simulate_prepared(&prepared).unwrap().real_m.last().unwrap()
+}
+
+#[test]
+fn ensemble_matches_single_vehicle_integrator() {
+    let n = 64;
+    let params = benchmark::params();
+    let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
+    let init = benchmark::initial_state(n, 2026);
+    let mut state = init.clone();
+    ensemble::integrate(&params, &table, &mut state);
+    let mut arrived = 0;
+    for i in 0..n {
+        let r = reference_final(Vec2::new(init.x[i], init.y[i]), Vec2::new(init.bias_x[i], init.bias_y[i]), params.steps);
+        let got = Vec2::new(state.x[i], state.y[i]);
+        assert!((got - r).norm() < 1e-6, "vehicle {i}: {got} vs {r}");
+        arrived += usize::from(got.norm() <= 200.0);
+    }
+    // Some arrive within 24 h, some do not: both branches of the stop rule run.
+    assert!(arrived > 0 && arrived < n, "arrived {arrived} of {n}");
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_equals_serial() {
+    let params = benchmark::params();
+    let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
+    let init = benchmark::initial_state(1000, 9);
+    let (mut a, mut b) = (init.clone(), init);
+    ensemble::integrate(&params, &table, &mut a);
+    ensemble::integrate_parallel(&params, &table, &mut b);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn ensemble_handles_constant_flow_scenarios() {
+    // A preset's constant flow through the generic flow-parts path.
+    let s = presets::preset("simulation-1").unwrap();
+    let p = s.prepare().unwrap();
+    let (mean, grad, series) = ensemble::flow_parts(&p.flow).unwrap();
+    let steps = 600;
+    let params = ensemble::EnsembleParams {
+        goal: s.goal,
+        speed_m_s: s.speed,
+        max_cross_fraction: 1.0,
+        arrival_radius_m: s.arrival_radius_m,
+        mean,
+        gradient_per_m: grad,
+        dt_s: s.dt_s,
+        steps,
+    };
+    let table = ensemble::stage_table(&series, s.dt_s, steps);
+    let mut st = ensemble::EnsembleState { x: vec![s.start[0]], y: vec![s.start[1]], bias_x: vec![-0.0764], bias_y: vec![-0.0083] };
+    ensemble::integrate(&params, &table, &mut st);
+    let mut short = s.clone();
+    short.duration_s = steps as f64 * s.dt_s;
+    let run = clpt_engine::simulate(&short).unwrap();
+    let want = run.real_m.last().unwrap();
+    assert!((Vec2::new(st.x[0], st.y[0]) - want).norm() < 1e-6);
+}
