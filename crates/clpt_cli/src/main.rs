@@ -157,6 +157,7 @@ fn bench_ensemble(vehicles: usize, threads: Option<usize>, seed: u64) -> Result<
         "workload": "BENCHMARK.md ensemble: tidal F_M, constant bias per vehicle, RK4, dt 60 s, 24 h",
         "vehicles": vehicles,
         "threads": threads,
+        "simd": ensemble::Simd::detect().name(),
         "steps": params.steps,
         "seed": seed,
         "vehicle_steps_per_s": steps / wall_s,

@@ -167,31 +167,100 @@ fn chunk_generic(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2")]
 fn chunk_avx2(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
     chunk_generic(k, table, dt, x, y, bx, by)
 }
 
-/// Runs one chunk with the widest vector unit the CPU has.
-fn run_chunk(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, the only requirement of `chunk_avx2`.
-        unsafe { chunk_avx2(k, table, dt, x, y, bx, by) };
-        return;
-    }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2")]
+fn chunk_avx512(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
     chunk_generic(k, table, dt, x, y, bx, by)
+}
+
+/// The vector instruction set the ensemble kernel runs with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// The build's baseline (SSE2 on x86-64, scalar or simd128 on wasm32).
+    Baseline,
+    /// AVX2, 4 lanes of f64.
+    Avx2,
+    /// AVX-512F, 8 lanes of f64.
+    Avx512,
+}
+
+impl Simd {
+    /// The widest set this CPU has, unless `CLPT_SIMD=baseline|avx2` asks for less
+    /// (for comparisons; an unknown or unsupported value is ignored).
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let want = std::env::var("CLPT_SIMD").unwrap_or_default();
+            let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+            let avx2 = std::arch::is_x86_feature_detected!("avx2");
+            match want.as_str() {
+                "baseline" => Self::Baseline,
+                "avx2" if avx2 => Self::Avx2,
+                _ if avx512 => Self::Avx512,
+                _ if avx2 => Self::Avx2,
+                _ => Self::Baseline,
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        Self::Baseline
+    }
+
+    /// True when this CPU can run `self`.
+    pub fn is_supported(self) -> bool {
+        match self {
+            Self::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// A short name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Baseline => "baseline",
+            Self::Avx2 => "avx2",
+            Self::Avx512 => "avx512",
+        }
+    }
+}
+
+/// Runs one chunk with the instruction set `simd` (which [`Simd::detect`] checked).
+#[allow(clippy::too_many_arguments)]
+fn run_chunk(simd: Simd, k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
+    match simd {
+        // SAFETY: `Simd::detect` returned these only when the CPU supports them.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { chunk_avx512(k, table, dt, x, y, bx, by) },
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2 => unsafe { chunk_avx2(k, table, dt, x, y, bx, by) },
+        _ => chunk_generic(k, table, dt, x, y, bx, by),
+    }
 }
 
 /// Integrates the ensemble on the calling thread. `table` is [`stage_table`]'s output.
 pub fn integrate(params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState) {
+    integrate_with(Simd::detect(), params, table, state)
+}
+
+/// [`integrate`] with a chosen instruction set; one the CPU lacks falls back to the baseline.
+pub fn integrate_with(simd: Simd, params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState) {
+    let simd = if simd.is_supported() { simd } else { Simd::Baseline };
     let k = Consts::new(params);
     let table = &table[..params.steps.min(table.len())];
     let EnsembleState { x, y, bias_x, bias_y } = state;
     for (((x, y), bx), by) in
         x.chunks_mut(CHUNK).zip(y.chunks_mut(CHUNK)).zip(bias_x.chunks(CHUNK)).zip(bias_y.chunks(CHUNK))
     {
-        run_chunk(&k, table, params.dt_s, x, y, bx, by);
+        run_chunk(simd, &k, table, params.dt_s, x, y, bx, by);
     }
 }
 
@@ -200,13 +269,14 @@ pub fn integrate(params: &EnsembleParams, table: &[[f64; 6]], state: &mut Ensemb
 pub fn integrate_parallel(params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState) {
     use rayon::prelude::*;
     let k = Consts::new(params);
+    let simd = Simd::detect();
     let table = &table[..params.steps.min(table.len())];
     let EnsembleState { x, y, bias_x, bias_y } = state;
     x.par_chunks_mut(CHUNK)
         .zip(y.par_chunks_mut(CHUNK))
         .zip(bias_x.par_chunks(CHUNK))
         .zip(bias_y.par_chunks(CHUNK))
-        .for_each(|(((x, y), bx), by)| run_chunk(&k, table, params.dt_s, x, y, bx, by));
+        .for_each(|(((x, y), bx), by)| run_chunk(simd, &k, table, params.dt_s, x, y, bx, by));
 }
 
 /// The benchmark workload of BENCHMARK.md.

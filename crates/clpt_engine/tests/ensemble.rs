@@ -2,7 +2,7 @@
 //! `simulate` (an independent, nalgebra-based RK4 of the same definition).
 
 use clpt_engine::bias::BiasField;
-use clpt_engine::ensemble::{self, benchmark};
+use clpt_engine::ensemble::{self, Simd, benchmark};
 use clpt_engine::geom::Vec2;
 use clpt_engine::scenario::Prepared;
 use clpt_engine::simulate::simulate_prepared;
@@ -29,17 +29,24 @@ fn ensemble_matches_single_vehicle_integrator() {
     let params = benchmark::params();
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
     let init = benchmark::initial_state(n, 2026);
-    let mut state = init.clone();
-    ensemble::integrate(&params, &table, &mut state);
-    let mut arrived = 0;
-    for i in 0..n {
-        let r = reference_final(Vec2::new(init.x[i], init.y[i]), Vec2::new(init.bias_x[i], init.bias_y[i]), params.steps);
-        let got = Vec2::new(state.x[i], state.y[i]);
-        assert!((got - r).norm() < 1e-6, "vehicle {i}: {got} vs {r}");
-        arrived += usize::from(got.norm() <= 200.0);
+    let reference: Vec<Vec2> = (0..n)
+        .map(|i| reference_final(Vec2::new(init.x[i], init.y[i]), Vec2::new(init.bias_x[i], init.bias_y[i]), params.steps))
+        .collect();
+    for simd in [Simd::Baseline, Simd::Avx2, Simd::Avx512] {
+        if !simd.is_supported() {
+            continue;
+        }
+        let mut state = init.clone();
+        ensemble::integrate_with(simd, &params, &table, &mut state);
+        let mut arrived = 0;
+        for (i, r) in reference.iter().enumerate() {
+            let got = Vec2::new(state.x[i], state.y[i]);
+            assert!((got - r).norm() < 1e-6, "{simd:?} vehicle {i}: {got} vs {r}");
+            arrived += usize::from(got.norm() <= 200.0);
+        }
+        // Some arrive within 24 h, some do not: both branches of the stop rule run.
+        assert!(arrived > 0 && arrived < n, "arrived {arrived} of {n}");
     }
-    // Some arrive within 24 h, some do not: both branches of the stop rule run.
-    assert!(arrived > 0 && arrived < n, "arrived {arrived} of {n}");
 }
 
 #[cfg(feature = "parallel")]
