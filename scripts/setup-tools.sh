@@ -30,8 +30,17 @@ if ! wasm-bindgen --version 2>/dev/null | grep -q "$WASM_BINDGEN_VERSION"; then
   cargo install --force wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION"
 fi
 
+# wasm-opt comes from npm's binaryen (pinned in scripts/node/package.json):
+# Debian's binaryen 108 turns wasm-bindgen's externref table into a funcref
+# table, and the page then fails at start-up ("WebAssembly.Table.set():
+# Argument 1 is invalid for table").
+if [ ! -x "$root/scripts/node/node_modules/.bin/wasm-opt" ]; then
+  say "installing binaryen (wasm-opt) from npm"
+  (cd "$root/scripts/node" && npm ci --no-audit --no-fund --silent)
+fi
+export PATH="$root/scripts/node/node_modules/.bin:$PATH"
+
 apt_pkgs=()
-command -v wasm-opt >/dev/null 2>&1 || apt_pkgs+=(binaryen)
 if [ "$need_browser" = "--browser" ]; then
   command -v chromium >/dev/null 2>&1 || apt_pkgs+=(chromium)
 fi
@@ -44,6 +53,6 @@ fi
 
 if [ "$need_browser" = "--browser" ] && [ ! -d "$root/tests/browser/node_modules/playwright-core" ]; then
   say "installing playwright-core for the browser test"
-  (cd "$root/tests/browser" && npm install --no-audit --no-fund --silent)
+  (cd "$root/tests/browser" && npm ci --no-audit --no-fund --silent)
 fi
 say "tools ready: $(trunk --version), $(wasm-bindgen --version), wasm-opt $(wasm-opt --version | head -1)"

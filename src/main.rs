@@ -1,1 +1,118 @@
-fn main() {}
+//! CLPT Lab entry points: a native window (`cargo run --release`) or, on
+//! wasm32, the web app started by Trunk's loader, with the test hook exports.
+
+#![cfg_attr(not(debug_assertions), windows_subsystem = "windows")]
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> eframe::Result {
+    env_logger::init();
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("CLPT Lab")
+            .with_inner_size([1280.0, 800.0])
+            .with_min_inner_size([360.0, 480.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "CLPT Lab",
+        options,
+        Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::new(cc)))),
+    )
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {
+    web::start();
+}
+
+#[cfg(target_arch = "wasm32")]
+mod web {
+    use wasm_bindgen::JsCast as _;
+    use wasm_bindgen::prelude::*;
+
+    /// Shows a panic in the page instead of leaving a frozen canvas.
+    fn install_panic_message() {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let doc = web_sys::window().and_then(|w| w.document());
+            if let Some(el) = doc.and_then(|d| d.get_element_by_id("panic_message")) {
+                el.set_text_content(Some(&format!(
+                    "CLPT Lab stopped because of an internal error. Reload the page to start again.\n\n{info}"
+                )));
+                let _ = el.class_list().add_1("shown");
+            }
+            previous(info);
+        }));
+    }
+
+    pub fn start() {
+        install_panic_message();
+        eframe::WebLogger::init(log::LevelFilter::Warn).ok();
+        wasm_bindgen_futures::spawn_local(async {
+            let Some(document) = web_sys::window().and_then(|w| w.document()) else {
+                return;
+            };
+            let Some(canvas) = document
+                .get_element_by_id("clpt_canvas")
+                .and_then(|c| c.dyn_into::<web_sys::HtmlCanvasElement>().ok())
+            else {
+                log::error!("CLPT Lab: no <canvas id=\"clpt_canvas\"> in the page");
+                return;
+            };
+            let result = eframe::WebRunner::new()
+                .start(
+                    canvas,
+                    eframe::WebOptions::default(),
+                    Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::new(cc)))),
+                )
+                .await;
+            if let Some(loading) = document.get_element_by_id("loading_text") {
+                match result {
+                    Ok(()) => loading.remove(),
+                    Err(e) => {
+                        loading.set_inner_html(
+                            "<p>CLPT Lab could not start (WebGL may be unavailable). See the developer console.</p>",
+                        );
+                        log::error!("CLPT Lab failed to start: {e:?}");
+                    }
+                }
+            }
+        });
+    }
+
+    /// The current scenario as JSON (test hook).
+    #[wasm_bindgen]
+    pub fn clpt_state() -> String {
+        clpt_lab::hook::state_json()
+    }
+
+    /// CSS-pixel position `[x, y]` of the map marker `"goal"` or `"start"` (test hook).
+    #[wasm_bindgen]
+    pub fn clpt_screen_pos(name: &str) -> Option<Vec<f32>> {
+        clpt_lab::hook::screen_pos(name).map(|p| p.to_vec())
+    }
+
+    /// Runs the BENCHMARK.md ensemble workload in this browser on one thread
+    /// and returns the figures as JSON (`vehicle_steps_per_s`, `wall_s`, …).
+    #[wasm_bindgen]
+    pub fn clpt_bench_ensemble(vehicles: usize) -> String {
+        use clpt_engine::ensemble::{self, benchmark};
+        let vehicles = vehicles.clamp(1, 1_000_000);
+        let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
+        let params = benchmark::params();
+        let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
+        let mut state = benchmark::initial_state(vehicles, 2026);
+        let t0 = now();
+        ensemble::integrate(&params, &table, &mut state);
+        let wall_s = (now() - t0) / 1000.0;
+        let p0 = benchmark::position(&state, 0).unwrap_or_default();
+        serde_json::json!({
+            "vehicles": vehicles,
+            "threads": 1,
+            "wall_s": wall_s,
+            "vehicle_steps_per_s": (vehicles * params.steps) as f64 / wall_s.max(1e-9),
+            "final_position_0": [p0.x, p0.y],
+        })
+        .to_string()
+    }
+}

@@ -9,7 +9,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "clpt", version, about = "CLPT Lab: glider position error from ocean-model error")]
+#[command(
+    name = "clpt",
+    version,
+    about = "CLPT Lab: glider position error from ocean-model error"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -69,7 +73,9 @@ enum Bench {
 fn read_input(path: &str) -> Result<String, String> {
     let mut text = String::new();
     if path == "-" {
-        std::io::stdin().read_to_string(&mut text).map_err(|e| format!("standard input: {e}"))?;
+        std::io::stdin()
+            .read_to_string(&mut text)
+            .map_err(|e| format!("standard input: {e}"))?;
     } else {
         text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     }
@@ -108,7 +114,10 @@ fn run(cli: Cli) -> Result<(), String> {
             let s = load_scenario(&scenario)?;
             let run = simulate(&s).map_err(|e| e.to_string())?;
             let summary = output::run_summary(&run);
-            emit(&format!("{}\n", serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?))
+            emit(&format!(
+                "{}\n",
+                serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
+            ))
         }
         Command::Presets => {
             let mut text = String::new();
@@ -119,11 +128,22 @@ fn run(cli: Cli) -> Result<(), String> {
             emit(&text)
         }
         Command::Preset { name } => {
-            let s = presets::preset(&name)
-                .ok_or_else(|| format!("no preset {name:?}; choose one of: {}", presets::PRESET_NAMES.join(", ")))?;
+            let s = presets::preset(&name).ok_or_else(|| {
+                format!(
+                    "no preset {name:?}; choose one of: {}",
+                    presets::PRESET_NAMES.join(", ")
+                )
+            })?;
             emit(&format!("{}\n", s.to_json_pretty()))
         }
-        Command::Bench { which: Bench::Ensemble { vehicles, threads, seed } } => bench_ensemble(vehicles, threads, seed),
+        Command::Bench {
+            which:
+                Bench::Ensemble {
+                    vehicles,
+                    threads,
+                    seed,
+                },
+        } => bench_ensemble(vehicles, threads, seed),
     }
 }
 
@@ -135,7 +155,10 @@ fn bench_ensemble(vehicles: usize, threads: Option<usize>, seed: u64) -> Result<
     if !(1..=1024).contains(&threads) {
         return Err(format!("--threads must be in [1, 1024], got {threads}"));
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
     let setup_start = Instant::now();
     let params = benchmark::params();
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);

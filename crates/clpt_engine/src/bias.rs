@@ -81,19 +81,33 @@ impl Bias {
                 let series = HarmonicSeries::from_constituents(constituents, &format!("{field}.constituents"))?;
                 Ok(BiasField::Harmonic { mean, series })
             }
-            Self::GaussMarkov { mean, std_m_s, tau_s, seed } => {
+            Self::GaussMarkov {
+                mean,
+                std_m_s,
+                tau_s,
+                seed,
+            } => {
                 let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
                 check_speed(mean.norm(), &format!("{field}.mean"))?;
                 if !(std_m_s.is_finite() && (0.0..=5.0).contains(std_m_s)) {
-                    return Err(ScenarioError::invalid(format!("{field}.std_m_s"), format!("must be in [0, 5] m/s, got {std_m_s}")));
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.std_m_s"),
+                        format!("must be in [0, 5] m/s, got {std_m_s}"),
+                    ));
                 }
                 if !(tau_s.is_finite() && *tau_s > 0.0 && *tau_s <= 1.0e9) {
-                    return Err(ScenarioError::invalid(format!("{field}.tau_s"), format!("must be a time in (0, 1e9] s, got {tau_s}")));
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.tau_s"),
+                        format!("must be a time in (0, 1e9] s, got {tau_s}"),
+                    ));
                 }
                 // Half-step samples: RK4's stage times fall on them exactly.
                 let step_s = dt_s * 0.5;
                 let n = (duration_s / step_s).ceil() as usize + 2;
-                Ok(BiasField::Sampled { step_s, values: gauss_markov_series(mean, *std_m_s, *tau_s, step_s, n, *seed) })
+                Ok(BiasField::Sampled {
+                    step_s,
+                    values: gauss_markov_series(mean, *std_m_s, *tau_s, step_s, n, *seed),
+                })
             }
         }
     }
@@ -101,7 +115,10 @@ impl Bias {
 
 fn check_speed(v: f64, field: &str) -> Result<(), ScenarioError> {
     if v > 5.0 {
-        return Err(ScenarioError::invalid(field, format!("bias speed must be at most 5 m/s, got {v:.3} m/s")));
+        return Err(ScenarioError::invalid(
+            field,
+            format!("bias speed must be at most 5 m/s, got {v:.3} m/s"),
+        ));
     }
     Ok(())
 }

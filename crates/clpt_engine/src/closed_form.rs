@@ -49,7 +49,15 @@ impl ClosedForm {
         let p = Mat2::identity() - t * t.transpose();
         let tf = t * flow.transpose();
         let a = (tf - alpha * tf * j + beta * Mat2::identity()) * p;
-        Some(Self { r0_m: r0, t, n, alpha, beta_m_s: beta, a, flow })
+        Some(Self {
+            r0_m: r0,
+            t,
+            n,
+            alpha,
+            beta_m_s: beta,
+            a,
+            flow,
+        })
     }
 
     /// The time at which the virtual vehicle would reach the goal, `r₀/β`, s

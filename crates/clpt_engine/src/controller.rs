@@ -51,7 +51,11 @@ pub struct GoalFrame {
 impl StationKeeping {
     /// A controller with full-speed clipping (`max_cross_fraction = 1`).
     pub fn new(speed_m_s: f64, goal_m: Vec2) -> Self {
-        Self { speed_m_s, goal_m, max_cross_fraction: 1.0 }
+        Self {
+            speed_m_s,
+            goal_m,
+            max_cross_fraction: 1.0,
+        }
     }
 
     /// `r`, `T`, `N` at `p`, or `None` at the goal itself.
@@ -60,7 +64,11 @@ impl StationKeeping {
         let r = d.norm();
         (r > SINGULAR_RADIUS_M).then(|| {
             let t = d / r;
-            GoalFrame { r_m: r, t, n: Vec2::new(-t.y, t.x) }
+            GoalFrame {
+                r_m: r,
+                t,
+                n: Vec2::new(-t.y, t.x),
+            }
         })
     }
 
@@ -75,10 +83,16 @@ impl StationKeeping {
     /// The heading command at `p` for a modeled flow `flow` there.
     pub fn command(&self, p: Vec2, flow: Vec2) -> Command {
         let Some(f) = self.frame(p) else {
-            return Command { through_water: Vec2::zeros(), feasible: true };
+            return Command {
+                through_water: Vec2::zeros(),
+                feasible: true,
+            };
         };
         let (c, w, feasible) = self.cross_and_along(flow.dot(&f.n));
-        Command { through_water: -c * f.n + w * f.t, feasible }
+        Command {
+            through_water: -c * f.n + w * f.t,
+            feasible,
+        }
     }
 
     /// `V = v + F_M` at `p`: the net velocity under the modeled flow.

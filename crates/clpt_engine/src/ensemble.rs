@@ -84,9 +84,11 @@ pub fn stage_table(series: &HarmonicSeries, dt_s: f64, steps: usize) -> Vec<[f64
 pub fn flow_parts(flow: &ModelFlowField) -> Option<([f64; 2], [f64; 2], HarmonicSeries)> {
     match flow {
         ModelFlowField::Constant(v) => Some(([v.x, v.y], [0.0, 0.0], HarmonicSeries::default())),
-        ModelFlowField::Tidal { mean, gradient_per_m, series } => {
-            Some(([mean.x, mean.y], [gradient_per_m.x, gradient_per_m.y], series.clone()))
-        }
+        ModelFlowField::Tidal {
+            mean,
+            gradient_per_m,
+            series,
+        } => Some(([mean.x, mean.y], [gradient_per_m.x, gradient_per_m.y], series.clone())),
         ModelFlowField::Gridded(_) => None,
     }
 }
@@ -217,7 +219,9 @@ impl Simd {
             #[cfg(target_arch = "x86_64")]
             Self::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
             #[cfg(target_arch = "x86_64")]
-            Self::Avx512 => std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2"),
+            Self::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
         }
@@ -235,7 +239,16 @@ impl Simd {
 
 /// Runs one chunk with the instruction set `simd` (which [`Simd::detect`] checked).
 #[allow(clippy::too_many_arguments)]
-fn run_chunk(simd: Simd, k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
+fn run_chunk(
+    simd: Simd,
+    k: &Consts,
+    table: &[[f64; 6]],
+    dt: f64,
+    x: &mut [f64],
+    y: &mut [f64],
+    bx: &[f64],
+    by: &[f64],
+) {
     match simd {
         // SAFETY: `Simd::detect` returned these only when the CPU supports them.
         #[cfg(target_arch = "x86_64")]
@@ -257,8 +270,11 @@ pub fn integrate_with(simd: Simd, params: &EnsembleParams, table: &[[f64; 6]], s
     let k = Consts::new(params);
     let table = &table[..params.steps.min(table.len())];
     let EnsembleState { x, y, bias_x, bias_y } = state;
-    for (((x, y), bx), by) in
-        x.chunks_mut(CHUNK).zip(y.chunks_mut(CHUNK)).zip(bias_x.chunks(CHUNK)).zip(bias_y.chunks(CHUNK))
+    for (((x, y), bx), by) in x
+        .chunks_mut(CHUNK)
+        .zip(y.chunks_mut(CHUNK))
+        .zip(bias_x.chunks(CHUNK))
+        .zip(bias_y.chunks(CHUNK))
     {
         run_chunk(simd, &k, table, params.dt_s, x, y, bx, by);
     }

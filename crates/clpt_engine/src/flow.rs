@@ -77,13 +77,17 @@ impl GriddedFlow {
             line,
             message,
         };
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
         let headers = rdr.headers().map_err(|e| err(1, e.to_string()))?.clone();
         let col = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| err(1, format!("missing column {name:?}; the header must be t_s,x_m,y_m,u,v")))
+            headers.iter().position(|h| h == name).ok_or_else(|| {
+                err(
+                    1,
+                    format!("missing column {name:?}; the header must be t_s,x_m,y_m,u,v"),
+                )
+            })
         };
         let idx = [col("t_s")?, col("x_m")?, col("y_m")?, col("u")?, col("v")?];
         let mut rows = Vec::new();
@@ -110,10 +114,16 @@ impl GriddedFlow {
         let (ts, xs, ys) = (axis(0), axis(1), axis(2));
         let n = ts.len() * xs.len() * ys.len();
         if n != rows.len() {
-            return Err(err(0, format!(
-                "{} rows do not form a full grid of {} times × {} y × {} x = {n} nodes",
-                rows.len(), ts.len(), ys.len(), xs.len()
-            )));
+            return Err(err(
+                0,
+                format!(
+                    "{} rows do not form a full grid of {} times × {} y × {} x = {n} nodes",
+                    rows.len(),
+                    ts.len(),
+                    ys.len(),
+                    xs.len()
+                ),
+            ));
         }
         let mut u = vec![vec![vec![f64::NAN; xs.len()]; ys.len()]; ts.len()];
         let mut v = u.clone();
@@ -121,49 +131,84 @@ impl GriddedFlow {
         for (line, r) in &rows {
             let (it, ix, iy) = (find(&ts, r[0]), find(&xs, r[1]), find(&ys, r[2]));
             if !u[it][iy][ix].is_nan() {
-                return Err(err(*line, format!("duplicate node t_s={}, x_m={}, y_m={}", r[0], r[1], r[2])));
+                return Err(err(
+                    *line,
+                    format!("duplicate node t_s={}, x_m={}, y_m={}", r[0], r[1], r[2]),
+                ));
             }
             u[it][iy][ix] = r[3];
             v[it][iy][ix] = r[4];
         }
-        Ok(Self { x_m: xs, y_m: ys, t_s: ts, u, v, outside: OutsidePolicy::Error })
+        Ok(Self {
+            x_m: xs,
+            y_m: ys,
+            t_s: ts,
+            u,
+            v,
+            outside: OutsidePolicy::Error,
+        })
     }
 
     fn validate(&self, field: &str, duration_s: f64) -> Result<(), ScenarioError> {
         for (name, axis) in [("x_m", &self.x_m), ("y_m", &self.y_m)] {
             if axis.len() < 2 {
-                return Err(ScenarioError::invalid(format!("{field}.{name}"), "needs at least 2 grid coordinates"));
+                return Err(ScenarioError::invalid(
+                    format!("{field}.{name}"),
+                    "needs at least 2 grid coordinates",
+                ));
             }
         }
         if self.t_s.is_empty() {
-            return Err(ScenarioError::invalid(format!("{field}.t_s"), "needs at least 1 time slice"));
+            return Err(ScenarioError::invalid(
+                format!("{field}.t_s"),
+                "needs at least 1 time slice",
+            ));
         }
         for (name, axis) in [("x_m", &self.x_m), ("y_m", &self.y_m), ("t_s", &self.t_s)] {
             if axis.iter().any(|v| !v.is_finite()) || axis.windows(2).any(|w| w[1] <= w[0]) {
-                return Err(ScenarioError::invalid(format!("{field}.{name}"), "must be finite and strictly increasing"));
+                return Err(ScenarioError::invalid(
+                    format!("{field}.{name}"),
+                    "must be finite and strictly increasing",
+                ));
             }
         }
         if self.t_s.len() > 1 && (self.t_s[0] > 0.0 || *self.t_s.last().unwrap_or(&0.0) < duration_s) {
             return Err(ScenarioError::invalid(
                 format!("{field}.t_s"),
-                format!("must cover the run [0, {duration_s}] s, got [{}, {}] s", self.t_s[0], self.t_s[self.t_s.len() - 1]),
+                format!(
+                    "must cover the run [0, {duration_s}] s, got [{}, {}] s",
+                    self.t_s[0],
+                    self.t_s[self.t_s.len() - 1]
+                ),
             ));
         }
         let (nt, ny, nx) = (self.t_s.len(), self.y_m.len(), self.x_m.len());
         for (name, data) in [("u", &self.u), ("v", &self.v)] {
             if data.len() != nt {
-                return Err(ScenarioError::invalid(format!("{field}.{name}"), format!("needs {nt} time slices (one per t_s), got {}", data.len())));
+                return Err(ScenarioError::invalid(
+                    format!("{field}.{name}"),
+                    format!("needs {nt} time slices (one per t_s), got {}", data.len()),
+                ));
             }
             for (it, slice) in data.iter().enumerate() {
                 if slice.len() != ny {
-                    return Err(ScenarioError::invalid(format!("{field}.{name}[{it}]"), format!("needs {ny} rows (one per y_m), got {}", slice.len())));
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.{name}[{it}]"),
+                        format!("needs {ny} rows (one per y_m), got {}", slice.len()),
+                    ));
                 }
                 for (iy, row) in slice.iter().enumerate() {
                     if row.len() != nx {
-                        return Err(ScenarioError::invalid(format!("{field}.{name}[{it}][{iy}]"), format!("needs {nx} values (one per x_m), got {}", row.len())));
+                        return Err(ScenarioError::invalid(
+                            format!("{field}.{name}[{it}][{iy}]"),
+                            format!("needs {nx} values (one per x_m), got {}", row.len()),
+                        ));
                     }
                     if let Some(ix) = row.iter().position(|v| !v.is_finite() || v.abs() > 10.0) {
-                        return Err(ScenarioError::invalid(format!("{field}.{name}[{it}][{iy}][{ix}]"), "must be a finite velocity in [-10, 10] m/s"));
+                        return Err(ScenarioError::invalid(
+                            format!("{field}.{name}[{it}][{iy}][{ix}]"),
+                            "must be a finite velocity in [-10, 10] m/s",
+                        ));
                     }
                 }
             }
@@ -210,18 +255,29 @@ impl ModelFlow {
                 check_speed(v.norm(), &format!("{field}.velocity"))?;
                 Ok(ModelFlowField::Constant(v))
             }
-            Self::Tidal { mean, amplitude_gradient_per_m, constituents } => {
+            Self::Tidal {
+                mean,
+                amplitude_gradient_per_m,
+                constituents,
+            } => {
                 let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
                 check_speed(mean.norm(), &format!("{field}.mean"))?;
                 let g = check_finite_vec(*amplitude_gradient_per_m, &format!("{field}.amplitude_gradient_per_m"))?;
                 if g.norm() > 1e-3 {
                     return Err(ScenarioError::invalid(
                         format!("{field}.amplitude_gradient_per_m"),
-                        format!("|g| must be at most 1e-3 per m (amplitude doubling within 1 km), got {:.3e}", g.norm()),
+                        format!(
+                            "|g| must be at most 1e-3 per m (amplitude doubling within 1 km), got {:.3e}",
+                            g.norm()
+                        ),
                     ));
                 }
                 let series = HarmonicSeries::from_constituents(constituents, &format!("{field}.constituents"))?;
-                Ok(ModelFlowField::Tidal { mean, gradient_per_m: g, series })
+                Ok(ModelFlowField::Tidal {
+                    mean,
+                    gradient_per_m: g,
+                    series,
+                })
             }
             Self::Gridded(g) => {
                 g.validate(field, duration_s)?;
@@ -233,7 +289,10 @@ impl ModelFlow {
 
 fn check_speed(v: f64, field: &str) -> Result<(), ScenarioError> {
     if v > 10.0 {
-        return Err(ScenarioError::invalid(field, format!("speed must be at most 10 m/s, got {v:.3} m/s")));
+        return Err(ScenarioError::invalid(
+            field,
+            format!("speed must be at most 10 m/s, got {v:.3} m/s"),
+        ));
     }
     Ok(())
 }
@@ -242,8 +301,16 @@ impl ModelFlowField {
     /// `F_M(p, t)` and its Jacobian.
     pub fn sample(&self, p: Vec2, t_s: f64) -> FlowSample {
         match self {
-            Self::Constant(v) => FlowSample { velocity: *v, jacobian: Mat2::zeros(), outside_domain: false },
-            Self::Tidal { mean, gradient_per_m, series } => {
+            Self::Constant(v) => FlowSample {
+                velocity: *v,
+                jacobian: Mat2::zeros(),
+                outside_domain: false,
+            },
+            Self::Tidal {
+                mean,
+                gradient_per_m,
+                series,
+            } => {
                 let h = series.value(t_s);
                 let scale = 1.0 + gradient_per_m.dot(&p);
                 FlowSample {
@@ -260,7 +327,11 @@ impl ModelFlowField {
     pub fn velocity(&self, p: Vec2, t_s: f64) -> Vec2 {
         match self {
             Self::Constant(v) => *v,
-            Self::Tidal { mean, gradient_per_m, series } => mean + series.value(t_s) * (1.0 + gradient_per_m.dot(&p)),
+            Self::Tidal {
+                mean,
+                gradient_per_m,
+                series,
+            } => mean + series.value(t_s) * (1.0 + gradient_per_m.dot(&p)),
             Self::Gridded(g) => g.sample(p, t_s).velocity,
         }
     }
@@ -301,7 +372,11 @@ impl GriddedFlow {
         let dy = self.y_m[iy + 1] - self.y_m[iy];
         let mut vel = Vec2::zeros();
         let mut jac = Mat2::zeros();
-        let slices: &[(usize, f64)] = if self.t_s.len() == 1 { &[(0, 1.0)] } else { &[(it, 1.0 - wt), (it + 1, wt)] };
+        let slices: &[(usize, f64)] = if self.t_s.len() == 1 {
+            &[(0, 1.0)]
+        } else {
+            &[(it, 1.0 - wt), (it + 1, wt)]
+        };
         for &(k, wk) in slices {
             for (comp, data) in [(0, &self.u), (1, &self.v)] {
                 let s = &data[k];
@@ -314,13 +389,21 @@ impl GriddedFlow {
                 jac[(comp, 1)] += wk * if oy { 0.0 } else { dfdy };
             }
         }
-        FlowSample { velocity: vel, jacobian: jac, outside_domain: ox || oy }
+        FlowSample {
+            velocity: vel,
+            jacobian: jac,
+            outside_domain: ox || oy,
+        }
     }
 }
 
 /// The tidal flow of the given parts (a convenience for presets and tests).
 pub fn tidal(mean: [f64; 2], gradient_per_m: [f64; 2], constituents: Vec<Constituent>) -> ModelFlow {
-    ModelFlow::Tidal { mean, amplitude_gradient_per_m: gradient_per_m, constituents }
+    ModelFlow::Tidal {
+        mean,
+        amplitude_gradient_per_m: gradient_per_m,
+        constituents,
+    }
 }
 
 /// A uniform, steady model flow of `v` m/s.

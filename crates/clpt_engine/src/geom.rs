@@ -46,8 +46,7 @@ impl GeoOrigin {
     /// Latitude and longitude (degrees) of a local east/north position (metres).
     pub fn lat_lon_from_local(&self, p_m: Vec2) -> (f64, f64) {
         let lat = self.lat_deg + (p_m.y / EARTH_RADIUS_M).to_degrees();
-        let lon = self.lon_deg
-            + (p_m.x / (EARTH_RADIUS_M * self.lat_deg.to_radians().cos())).to_degrees();
+        let lon = self.lon_deg + (p_m.x / (EARTH_RADIUS_M * self.lat_deg.to_radians().cos())).to_degrees();
         (lat, lon)
     }
 
@@ -73,7 +72,10 @@ mod tests {
 
     #[test]
     fn geo_round_trip() {
-        let o = GeoOrigin { lat_deg: 33.6, lon_deg: -78.7 };
+        let o = GeoOrigin {
+            lat_deg: 33.6,
+            lon_deg: -78.7,
+        };
         let p = Vec2::new(-20_000.0, 8_000.0);
         let (lat, lon) = o.lat_lon_from_local(p);
         assert!(lat > 33.6 && lon < -78.7);

@@ -18,6 +18,7 @@ pub mod ensemble;
 pub mod error;
 pub mod flow;
 pub mod geom;
+pub mod harmonics;
 pub mod output;
 pub mod presets;
 pub mod scenario;

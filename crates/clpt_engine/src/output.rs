@@ -114,7 +114,10 @@ pub fn run_to_json(run: &Run) -> Value {
             cols[j].push(v);
         }
     }
-    let series: serde_json::Map<String, Value> =
-        CSV_COLUMNS.iter().zip(cols).map(|(n, c)| (n.to_string(), Value::Array(c))).collect();
+    let series: serde_json::Map<String, Value> = CSV_COLUMNS
+        .iter()
+        .zip(cols)
+        .map(|(n, c)| (n.to_string(), Value::Array(c)))
+        .collect();
     json!({ "summary": run_summary(run), "columns": CSV_COLUMNS, "series": series })
 }

@@ -8,7 +8,10 @@ use crate::scenario::{DEFAULT_ARRIVAL_RADIUS_M, Scenario};
 use crate::tide::Constituent;
 
 /// Geographic origin of the presets (off Long Bay, SC).
-pub const LONG_BAY: GeoOrigin = GeoOrigin { lat_deg: 33.6, lon_deg: -78.7 };
+pub const LONG_BAY: GeoOrigin = GeoOrigin {
+    lat_deg: 33.6,
+    lon_deg: -78.7,
+};
 
 /// The paper's mean flow bias, m/s.
 pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
@@ -17,7 +20,14 @@ pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 pub const PRESET_NAMES: [&str; 3] = ["simulation-1", "simulation-2", "strong-cross-flow"];
 
 fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
-    Constituent { name: name.into(), major, minor, inclination_deg, phase_deg, period_h: None }
+    Constituent {
+        name: name.into(),
+        major,
+        minor,
+        inclination_deg,
+        phase_deg,
+        period_h: None,
+    }
 }
 
 /// A built-in scenario by name, or `None` if there is none of that name.
@@ -29,7 +39,9 @@ pub fn preset(name: &str) -> Option<Scenario> {
         goal: [0.0, 0.0],
         start: [-20_000.0, 8_000.0],
         model_flow: ModelFlow::Constant { velocity: [0.15, 0.03] },
-        bias: Bias::Constant { velocity: PAPER_BIAS_M_S },
+        bias: Bias::Constant {
+            velocity: PAPER_BIAS_M_S,
+        },
         duration_s: 20.0 * 3600.0,
         dt_s: 30.0,
         arrival_radius_m: DEFAULT_ARRIVAL_RADIUS_M,

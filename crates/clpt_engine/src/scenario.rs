@@ -78,7 +78,10 @@ impl Scenario {
         let de = &mut serde_json::Deserializer::from_str(text);
         let s: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            ScenarioError::Parse { path, message: e.into_inner().to_string() }
+            ScenarioError::Parse {
+                path,
+                message: e.into_inner().to_string(),
+            }
         })?;
         s.prepare()?;
         Ok(s)
@@ -93,28 +96,43 @@ impl Scenario {
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
         let speed = self.speed;
         if !(speed.is_finite() && speed > 0.0 && speed <= 10.0) {
-            return Err(ScenarioError::invalid("speed", format!("through-water speed must be in (0, 10] m/s, got {speed}")));
+            return Err(ScenarioError::invalid(
+                "speed",
+                format!("through-water speed must be in (0, 10] m/s, got {speed}"),
+            ));
         }
         let goal = check_coord(self.goal, "goal")?;
         let start = check_coord(self.start, "start")?;
         let d = self.duration_s;
         if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
-            return Err(ScenarioError::invalid("duration_s", format!("must be in (0, {MAX_DURATION_S}] s (60 days), got {d}")));
+            return Err(ScenarioError::invalid(
+                "duration_s",
+                format!("must be in (0, {MAX_DURATION_S}] s (60 days), got {d}"),
+            ));
         }
         let dt = self.dt_s;
         if !(dt.is_finite() && dt > 0.0 && dt <= d) {
-            return Err(ScenarioError::invalid("dt_s", format!("must be in (0, duration_s = {d}] s, got {dt}")));
+            return Err(ScenarioError::invalid(
+                "dt_s",
+                format!("must be in (0, duration_s = {d}] s, got {dt}"),
+            ));
         }
         let steps = (d / dt - 1e-9).ceil();
         if steps > MAX_STEPS as f64 {
             return Err(ScenarioError::invalid(
                 "dt_s",
-                format!("duration_s / dt_s = {steps:.0} steps; at most {MAX_STEPS} are allowed (use dt_s ≥ {:.3} s)", d / MAX_STEPS as f64),
+                format!(
+                    "duration_s / dt_s = {steps:.0} steps; at most {MAX_STEPS} are allowed (use dt_s ≥ {:.3} s)",
+                    d / MAX_STEPS as f64
+                ),
             ));
         }
         let ar = self.arrival_radius_m;
         if !(ar.is_finite() && ar > 0.0 && ar <= 1.0e5) {
-            return Err(ScenarioError::invalid("arrival_radius_m", format!("must be in (0, 100000] m, got {ar}")));
+            return Err(ScenarioError::invalid(
+                "arrival_radius_m",
+                format!("must be in (0, 100000] m, got {ar}"),
+            ));
         }
         let r0 = (goal - start).norm();
         if r0 <= ar {
@@ -125,10 +143,16 @@ impl Scenario {
         }
         if let Some(o) = &self.origin {
             if !(o.lat_deg.is_finite() && o.lat_deg.abs() <= 85.0) {
-                return Err(ScenarioError::invalid("origin.lat_deg", format!("must be in [-85, 85] degrees, got {}", o.lat_deg)));
+                return Err(ScenarioError::invalid(
+                    "origin.lat_deg",
+                    format!("must be in [-85, 85] degrees, got {}", o.lat_deg),
+                ));
             }
             if !(o.lon_deg.is_finite() && o.lon_deg.abs() <= 180.0) {
-                return Err(ScenarioError::invalid("origin.lon_deg", format!("must be in [-180, 180] degrees, got {}", o.lon_deg)));
+                return Err(ScenarioError::invalid(
+                    "origin.lon_deg",
+                    format!("must be in [-180, 180] degrees, got {}", o.lon_deg),
+                ));
             }
         }
         let flow = self.model_flow.field("model_flow", d)?;
@@ -150,7 +174,10 @@ impl Scenario {
 fn check_coord(v: [f64; 2], field: &str) -> Result<Vec2, ScenarioError> {
     let p = check_finite_vec(v, field)?;
     if p.x.abs() > MAX_COORD_M || p.y.abs() > MAX_COORD_M {
-        return Err(ScenarioError::invalid(field, format!("coordinates must be within ±{MAX_COORD_M} m, got [{}, {}]", p.x, p.y)));
+        return Err(ScenarioError::invalid(
+            field,
+            format!("coordinates must be within ±{MAX_COORD_M} m, got [{}, {}]", p.x, p.y),
+        ));
     }
     Ok(p)
 }

@@ -13,8 +13,8 @@
 
 use crate::closed_form::ClosedForm;
 use crate::error::EngineError;
-use crate::flow::OutsidePolicy;
 use crate::flow::ModelFlowField;
+use crate::flow::OutsidePolicy;
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::{Prepared, Scenario};
 
@@ -136,7 +136,12 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         let outside = sz.outside_domain || sx.outside_domain;
         if outside && !clamp_ok {
             let (vehicle, pos) = if sz.outside_domain { ("virtual", z) } else { ("real", x) };
-            return Err(EngineError::OutsideDomain { vehicle, t_s: t, x_m: pos.x, y_m: pos.y });
+            return Err(EngineError::OutsideDomain {
+                vehicle,
+                t_s: t,
+                x_m: pos.x,
+                y_m: pos.y,
+            });
         }
         if run.arrival_virtual_s.is_none() && (goal - z).norm() <= r_arr {
             run.arrival_virtual_s = Some(t);
@@ -144,10 +149,8 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         if run.arrival_real_s.is_none() && (goal - x).norm() <= r_arr {
             run.arrival_real_s = Some(t);
         }
-        if let Some(f) = p.controller.frame(z) {
-            if run.arrival_virtual_s.is_none() {
-                tangent = f.t;
-            }
+        if let (Some(f), None) = (p.controller.frame(z), run.arrival_virtual_s) {
+            tangent = f.t;
         }
         let virtual_moving = run.arrival_virtual_s.is_none();
         run.real_m.push(x);
@@ -160,8 +163,10 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
             _ => None,
         });
         run.tangent.push(tangent);
-        run.infeasible_virtual.push(virtual_moving && !p.controller.command(z, sz.velocity).feasible);
-        run.infeasible_real.push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
+        run.infeasible_virtual
+            .push(virtual_moving && !p.controller.command(z, sz.velocity).feasible);
+        run.infeasible_real
+            .push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
         run.outside_domain.push(outside);
 
         let Some(&t_next) = p.times_s.get(k + 1) else { break };

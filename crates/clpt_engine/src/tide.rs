@@ -109,10 +109,7 @@ impl Constituent {
         if self.minor.abs() > self.major {
             return Err(ScenarioError::invalid(
                 format!("{field}.minor"),
-                format!(
-                    "|minor| must not exceed major ({}), got {}",
-                    self.major, self.minor
-                ),
+                format!("|minor| must not exceed major ({}), got {}", self.major, self.minor),
             ));
         }
         Ok(())
@@ -266,7 +263,12 @@ mod tests {
             (0.05, -0.01, 179.5, 359.0),
         ];
         for (a, b, th, ph) in cases {
-            let e = Ellipse { major: a, minor: b, inclination_deg: th, phase_deg: ph };
+            let e = Ellipse {
+                major: a,
+                minor: b,
+                inclination_deg: th,
+                phase_deg: ph,
+            };
             let (c, s) = e.coefficients();
             let back = Ellipse::from_coefficients(c, s);
             assert!((back.major - a).abs() < 1e-12, "{back:?}");
@@ -278,7 +280,12 @@ mod tests {
 
     #[test]
     fn coefficients_reproduce_the_ellipse_formula() {
-        let e = Ellipse { major: 0.12, minor: 0.02, inclination_deg: 30.0, phase_deg: 40.0 };
+        let e = Ellipse {
+            major: 0.12,
+            minor: 0.02,
+            inclination_deg: 30.0,
+            phase_deg: 40.0,
+        };
         let (c, s) = e.coefficients();
         let w = 1.4e-4;
         for i in 0..50 {
@@ -293,7 +300,12 @@ mod tests {
     #[test]
     fn equivalent_ellipse_normalises_inclination() {
         // θ + 180°, φ + 180° is the same motion: it must come back in [0, 180).
-        let e = Ellipse { major: 0.1, minor: 0.03, inclination_deg: 200.0, phase_deg: 10.0 };
+        let e = Ellipse {
+            major: 0.1,
+            minor: 0.03,
+            inclination_deg: 200.0,
+            phase_deg: 10.0,
+        };
         let (c, s) = e.coefficients();
         let back = Ellipse::from_coefficients(c, s);
         assert!((back.inclination_deg - 20.0).abs() < 1e-9);

@@ -13,7 +13,13 @@ fn sim1() -> Scenario {
 }
 
 fn paper_cf() -> ClosedForm {
-    ClosedForm::new(0.24, Vec2::new(0.15, 0.03), Vec2::zeros(), Vec2::new(-20_000.0, 8_000.0)).unwrap()
+    ClosedForm::new(
+        0.24,
+        Vec2::new(0.15, 0.03),
+        Vec2::zeros(),
+        Vec2::new(-20_000.0, 8_000.0),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -62,7 +68,11 @@ fn lemma_a_squared_is_beta_a() {
     ] {
         let cf = ClosedForm::new(0.24, flow, Vec2::new(100.0, 50.0), start).unwrap();
         let a2 = cf.a * cf.a;
-        assert!((a2 - cf.beta_m_s * cf.a).norm() < 1e-14 * (1.0 + a2.norm()), "{a2} vs {}", cf.beta_m_s * cf.a);
+        assert!(
+            (a2 - cf.beta_m_s * cf.a).norm() < 1e-14 * (1.0 + a2.norm()),
+            "{a2} vs {}",
+            cf.beta_m_s * cf.a
+        );
     }
 }
 
@@ -81,7 +91,11 @@ fn math_md_check_values() {
     // The nonlinear simulation's |x − z| at the same times.
     let run = simulate(&sim1()).unwrap();
     let at = |t_h: f64| {
-        let k = run.times_s.iter().position(|&t| (t - t_h * 3600.0).abs() < 1e-6).unwrap();
+        let k = run
+            .times_s
+            .iter()
+            .position(|&t| (t - t_h * 3600.0).abs() < 1e-6)
+            .unwrap();
         run.err_obs(k).norm()
     };
     assert!((at(1.375) - 374.6).abs() < 0.1, "observed {}", at(1.375));
@@ -135,13 +149,16 @@ fn observed_minus_linearized_is_second_order() {
     let gap = |scale: f64| {
         let mut s = sim1();
         s.duration_s = 11.0 * 3600.0;
-        s.bias = clpt_engine::Bias::Constant { velocity: [-0.0764 * scale, -0.0083 * scale] };
+        s.bias = clpt_engine::Bias::Constant {
+            velocity: [-0.0764 * scale, -0.0083 * scale],
+        };
         let run = simulate(&s).unwrap();
-        (0..run.len()).map(|k| (run.err_obs(k) - run.err_lin_m[k].unwrap()).norm()).fold(0.0, f64::max)
+        (0..run.len())
+            .map(|k| (run.err_obs(k) - run.err_lin_m[k].unwrap()).norm())
+            .fold(0.0, f64::max)
     };
     let (g1, g2, g4) = (gap(1.0), gap(0.5), gap(0.25));
     let (r1, r2) = (g1 / g2, g2 / g4);
     assert!((3.6..4.4).contains(&r1), "gap ratio {r1} ({g1} / {g2})");
     assert!((3.8..4.2).contains(&r2), "gap ratio {r2} ({g2} / {g4})");
 }
-

@@ -30,7 +30,13 @@ fn ensemble_matches_single_vehicle_integrator() {
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
     let init = benchmark::initial_state(n, 2026);
     let reference: Vec<Vec2> = (0..n)
-        .map(|i| reference_final(Vec2::new(init.x[i], init.y[i]), Vec2::new(init.bias_x[i], init.bias_y[i]), params.steps))
+        .map(|i| {
+            reference_final(
+                Vec2::new(init.x[i], init.y[i]),
+                Vec2::new(init.bias_x[i], init.bias_y[i]),
+                params.steps,
+            )
+        })
         .collect();
     for simd in [Simd::Baseline, Simd::Avx2, Simd::Avx512] {
         if !simd.is_supported() {
@@ -79,7 +85,12 @@ fn ensemble_handles_constant_flow_scenarios() {
         steps,
     };
     let table = ensemble::stage_table(&series, s.dt_s, steps);
-    let mut st = ensemble::EnsembleState { x: vec![s.start[0]], y: vec![s.start[1]], bias_x: vec![-0.0764], bias_y: vec![-0.0083] };
+    let mut st = ensemble::EnsembleState {
+        x: vec![s.start[0]],
+        y: vec![s.start[1]],
+        bias_x: vec![-0.0764],
+        bias_y: vec![-0.0083],
+    };
     ensemble::integrate(&params, &table, &mut st);
     let mut short = s.clone();
     short.duration_s = steps as f64 * s.dt_s;

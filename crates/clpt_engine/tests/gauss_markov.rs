@@ -21,15 +21,31 @@ fn sample_statistics_match_parameters() {
         let cov_lag = (0..n - lag).map(|k| (v[k] - m) * (v[k + lag] - m)).sum::<f64>() / (n - lag) as f64;
         let rho = cov_lag / var;
         let se_mean = sigma / n_eff.sqrt();
-        assert!((m - mean[c]).abs() < 4.0 * se_mean, "mean {m} vs {} (se {se_mean})", mean[c]);
-        assert!((var / (sigma * sigma) - 1.0).abs() < 4.0 * (2.0 / n_eff).sqrt(), "variance ratio {}", var / (sigma * sigma));
-        assert!((rho - (-1.0f64).exp()).abs() < 4.0 / n_eff.sqrt(), "lag-τ autocorrelation {rho} vs e^-1");
+        assert!(
+            (m - mean[c]).abs() < 4.0 * se_mean,
+            "mean {m} vs {} (se {se_mean})",
+            mean[c]
+        );
+        assert!(
+            (var / (sigma * sigma) - 1.0).abs() < 4.0 * (2.0 / n_eff).sqrt(),
+            "variance ratio {}",
+            var / (sigma * sigma)
+        );
+        assert!(
+            (rho - (-1.0f64).exp()).abs() < 4.0 / n_eff.sqrt(),
+            "lag-τ autocorrelation {rho} vs e^-1"
+        );
     }
 }
 
 #[test]
 fn same_seed_same_bias_and_other_seed_differs() {
-    let b = |seed| Bias::GaussMarkov { mean: [0.0, 0.0], std_m_s: 0.02, tau_s: 7200.0, seed };
+    let b = |seed| Bias::GaussMarkov {
+        mean: [0.0, 0.0],
+        std_m_s: 0.02,
+        tau_s: 7200.0,
+        seed,
+    };
     let f1 = b(3).field("bias", 86_400.0, 60.0).unwrap();
     let f2 = b(3).field("bias", 86_400.0, 60.0).unwrap();
     let f3 = b(4).field("bias", 86_400.0, 60.0).unwrap();
@@ -39,8 +55,17 @@ fn same_seed_same_bias_and_other_seed_differs() {
 
 #[test]
 fn sampled_bias_interpolates_linearly_and_covers_the_run() {
-    let f = Bias::GaussMarkov { mean: [0.1, 0.0], std_m_s: 0.02, tau_s: 7200.0, seed: 1 }.field("bias", 3600.0, 60.0).unwrap();
-    let BiasField::Sampled { step_s, values } = &f else { panic!("sampled") };
+    let f = Bias::GaussMarkov {
+        mean: [0.1, 0.0],
+        std_m_s: 0.02,
+        tau_s: 7200.0,
+        seed: 1,
+    }
+    .field("bias", 3600.0, 60.0)
+    .unwrap();
+    let BiasField::Sampled { step_s, values } = &f else {
+        panic!("sampled")
+    };
     assert_eq!(*step_s, 30.0);
     assert!(values.len() as f64 * step_s >= 3600.0 + 30.0);
     let mid = f.velocity(45.0);

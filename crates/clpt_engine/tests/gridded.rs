@@ -10,7 +10,14 @@ use clpt_engine::{EngineError, simulate};
 fn uniform_grid(u: f64, v: f64, half_m: f64) -> GriddedFlow {
     let axis = vec![-half_m, 0.0, half_m];
     let slice = |c: f64| vec![vec![c; 3]; 3];
-    GriddedFlow { x_m: axis.clone(), y_m: axis, t_s: vec![0.0], u: vec![slice(u)], v: vec![slice(v)], outside: OutsidePolicy::Error }
+    GriddedFlow {
+        x_m: axis.clone(),
+        y_m: axis,
+        t_s: vec![0.0],
+        u: vec![slice(u)],
+        v: vec![slice(v)],
+        outside: OutsidePolicy::Error,
+    }
 }
 
 #[test]
@@ -32,11 +39,32 @@ fn bilinear_is_exact_for_bilinear_fields() {
     let ys = vec![-5_000.0, 4_000.0];
     let ts = vec![0.0, 10_000.0];
     let grid = |c: usize| -> Vec<Vec<Vec<f64>>> {
-        ts.iter().map(|&t| ys.iter().map(|&y| xs.iter().map(|&x| if c == 0 { f(x, y, t).0 } else { f(x, y, t).1 }).collect()).collect()).collect()
+        ts.iter()
+            .map(|&t| {
+                ys.iter()
+                    .map(|&y| {
+                        xs.iter()
+                            .map(|&x| if c == 0 { f(x, y, t).0 } else { f(x, y, t).1 })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect()
     };
     let (u, v) = (grid(0), grid(1));
-    let g = GriddedFlow { x_m: xs, y_m: ys, t_s: ts, u, v, outside: OutsidePolicy::Error };
-    for (x, y, t) in [(-9_000.0, -4_000.0, 0.0), (1_234.0, 3_999.0, 5_000.0), (6_999.0, 0.0, 10_000.0)] {
+    let g = GriddedFlow {
+        x_m: xs,
+        y_m: ys,
+        t_s: ts,
+        u,
+        v,
+        outside: OutsidePolicy::Error,
+    };
+    for (x, y, t) in [
+        (-9_000.0, -4_000.0, 0.0),
+        (1_234.0, 3_999.0, 5_000.0),
+        (6_999.0, 0.0, 10_000.0),
+    ] {
         let s = g.sample(Vec2::new(x, y), t);
         let want = f(x, y, t);
         assert!((s.velocity - Vec2::new(want.0, want.1)).norm() < 1e-12, "{x},{y},{t}");
@@ -63,8 +91,16 @@ fn malformed_grid_csv_names_the_line() {
     let cases = [
         ("t_s,x_m,y_m,u\n0,0,0,1\n", 1, "missing column \"v\""),
         ("t_s,x_m,y_m,u,v\n0,0,0,1,1\n0,1,0,abc,1\n", 3, "not a finite number"),
-        ("t_s,x_m,y_m,u,v\n0,0,0,1,1\n0,1,0,1,1\n0,0,1,1,1\n0,1,1,1,1\n0,1,1,2,2\n", 0, "full grid"),
-        ("t_s,x_m,y_m,u,v\n0,0,0,1,1\n0,1,0,1,1\n0,0,1,1,1\n0,0,1,2,2\n", 5, "duplicate node"),
+        (
+            "t_s,x_m,y_m,u,v\n0,0,0,1,1\n0,1,0,1,1\n0,0,1,1,1\n0,1,1,1,1\n0,1,1,2,2\n",
+            0,
+            "full grid",
+        ),
+        (
+            "t_s,x_m,y_m,u,v\n0,0,0,1,1\n0,1,0,1,1\n0,0,1,1,1\n0,0,1,2,2\n",
+            5,
+            "duplicate node",
+        ),
     ];
     for (text, line, what) in cases {
         match GriddedFlow::from_csv(text, "grid.csv") {
@@ -80,7 +116,14 @@ fn malformed_grid_csv_names_the_line() {
 fn grid_over(x: [f64; 2], y: [f64; 2], outside: OutsidePolicy) -> GriddedFlow {
     let slice = vec![vec![0.15, 0.15], vec![0.15, 0.15]];
     let slice_v = vec![vec![0.03, 0.03], vec![0.03, 0.03]];
-    GriddedFlow { x_m: x.to_vec(), y_m: y.to_vec(), t_s: vec![0.0], u: vec![slice], v: vec![slice_v], outside }
+    GriddedFlow {
+        x_m: x.to_vec(),
+        y_m: y.to_vec(),
+        t_s: vec![0.0],
+        u: vec![slice],
+        v: vec![slice_v],
+        outside,
+    }
 }
 
 #[test]

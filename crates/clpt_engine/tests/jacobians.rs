@@ -17,8 +17,22 @@ fn tidal_field() -> ModelFlowField {
         mean: [0.05, -0.02],
         amplitude_gradient_per_m: [1.0e-5, -4.0e-6],
         constituents: vec![
-            Constituent { name: "M2".into(), major: 0.12, minor: 0.02, inclination_deg: 30.0, phase_deg: 40.0, period_h: None },
-            Constituent { name: "K1".into(), major: 0.04, minor: -0.01, inclination_deg: 110.0, phase_deg: 200.0, period_h: None },
+            Constituent {
+                name: "M2".into(),
+                major: 0.12,
+                minor: 0.02,
+                inclination_deg: 30.0,
+                phase_deg: 40.0,
+                period_h: None,
+            },
+            Constituent {
+                name: "K1".into(),
+                major: 0.04,
+                minor: -0.01,
+                inclination_deg: 110.0,
+                phase_deg: 200.0,
+                period_h: None,
+            },
         ],
     }
     .field("model_flow", 86_400.0)
@@ -39,7 +53,11 @@ fn gridded_field() -> ModelFlowField {
                         x_m.iter()
                             .map(|&x| {
                                 let a = (x / 30_000.0).sin() * (y / 25_000.0).cos() * 0.1;
-                                if c == 0 { 0.1 + a + t * 1e-7 } else { 0.02 - a * 0.5 + y * 1e-6 }
+                                if c == 0 {
+                                    0.1 + a + t * 1e-7
+                                } else {
+                                    0.02 - a * 0.5 + y * 1e-6
+                                }
                             })
                             .collect()
                     })
@@ -47,13 +65,25 @@ fn gridded_field() -> ModelFlowField {
             })
             .collect()
     };
-    let g = GriddedFlow { x_m: x_m.clone(), y_m: y_m.clone(), t_s: t_s.clone(), u: field(0), v: field(1), outside: OutsidePolicy::Clamp };
+    let g = GriddedFlow {
+        x_m: x_m.clone(),
+        y_m: y_m.clone(),
+        t_s: t_s.clone(),
+        u: field(0),
+        v: field(1),
+        outside: OutsidePolicy::Clamp,
+    };
     ModelFlow::Gridded(g).field("model_flow", 86_400.0).unwrap()
 }
 
 fn fields() -> Vec<(&'static str, ModelFlowField)> {
     vec![
-        ("constant", ModelFlow::Constant { velocity: [0.15, 0.03] }.field("model_flow", 1.0).unwrap()),
+        (
+            "constant",
+            ModelFlow::Constant { velocity: [0.15, 0.03] }
+                .field("model_flow", 1.0)
+                .unwrap(),
+        ),
         ("tidal", tidal_field()),
         ("gridded", gridded_field()),
     ]
@@ -61,14 +91,22 @@ fn fields() -> Vec<(&'static str, ModelFlowField)> {
 
 #[test]
 fn flow_jacobians_match_finite_differences() {
-    let points = [Vec2::new(-13_000.0, 7_300.0), Vec2::new(4_100.0, -2_700.0), Vec2::new(11_900.0, 13_300.0)];
+    let points = [
+        Vec2::new(-13_000.0, 7_300.0),
+        Vec2::new(4_100.0, -2_700.0),
+        Vec2::new(11_900.0, 13_300.0),
+    ];
     for (name, field) in fields() {
         for &p in &points {
             for t in [0.0, 7_777.0, 50_000.0] {
                 let s = field.sample(p, t);
                 let fd = fd_jacobian(|q| field.velocity(q, t), p, 1.0);
                 let tol = 1e-9 + 1e-6 * fd.norm();
-                assert!((s.jacobian - fd).norm() < tol, "{name} at {p:?}, t={t}: {} vs {fd}", s.jacobian);
+                assert!(
+                    (s.jacobian - fd).norm() < tol,
+                    "{name} at {p:?}, t={t}: {} vs {fd}",
+                    s.jacobian
+                );
                 assert!((s.velocity - field.velocity(p, t)).norm() < 1e-15);
             }
         }
@@ -78,7 +116,12 @@ fn flow_jacobians_match_finite_differences() {
 #[test]
 fn net_velocity_jacobian_matches_finite_differences() {
     let ctrl = StationKeeping::new(0.24, Vec2::new(300.0, -200.0));
-    let points = [Vec2::new(-20_000.0, 8_000.0), Vec2::new(3_000.0, 9_000.0), Vec2::new(-1_500.0, -6_000.0), Vec2::new(900.0, 400.0)];
+    let points = [
+        Vec2::new(-20_000.0, 8_000.0),
+        Vec2::new(3_000.0, 9_000.0),
+        Vec2::new(-1_500.0, -6_000.0),
+        Vec2::new(900.0, 400.0),
+    ];
     for (name, field) in fields() {
         for &p in &points {
             for t in [0.0, 20_000.0] {
@@ -96,11 +139,16 @@ fn net_velocity_jacobian_matches_finite_differences() {
 #[test]
 fn net_velocity_jacobian_when_cross_flow_is_clipped() {
     let ctrl = StationKeeping::new(0.24, Vec2::zeros());
-    let flow = ModelFlow::Constant { velocity: [0.05, 0.30] }.field("model_flow", 1.0).unwrap();
+    let flow = ModelFlow::Constant { velocity: [0.05, 0.30] }
+        .field("model_flow", 1.0)
+        .unwrap();
     let p = Vec2::new(-20_000.0, 500.0);
     let cmd = ctrl.command(p, flow.velocity(p, 0.0));
     assert!(!cmd.feasible);
-    assert!((cmd.through_water.norm() - 0.24).abs() < 1e-12, "full speed against the cross flow");
+    assert!(
+        (cmd.through_water.norm() - 0.24).abs() < 1e-12,
+        "full speed against the cross flow"
+    );
     let s = flow.sample(p, 0.0);
     let dv = ctrl.net_velocity_jacobian(p, s.velocity, &s.jacobian);
     let fd = fd_jacobian(|q| ctrl.net_velocity(q, flow.velocity(q, 0.0)), p, 0.5);

@@ -50,8 +50,14 @@ fn tidal_form_of_the_issue_is_accepted() {
 
 #[test]
 fn invalid_forms_name_the_field() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut Value)>)> = vec![
-        ("speed", Box::new(|v| { v.as_object_mut().unwrap().remove("speed"); })),
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Edit)> = vec![
+        (
+            "speed",
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("speed");
+            }),
+        ),
         ("speed", Box::new(|v| v["speed"] = json!("fast"))),
         ("speed", Box::new(|v| v["speed"] = json!(0))),
         ("speed", Box::new(|v| v["speed"] = json!(-0.2))),
@@ -64,22 +70,57 @@ fn invalid_forms_name_the_field() {
         ("start", Box::new(|v| v["start"] = json!([30, 40]))),
         ("goal", Box::new(|v| v["goal"] = json!([0, 0, 0]))),
         ("start", Box::new(|v| v["start"] = json!([1]))),
-        ("model_flow", Box::new(|v| v["model_flow"] = json!({"kind": "vortex", "velocity": [0, 0]}))),
-        ("model_flow", Box::new(|v| v["model_flow"] = json!({"kind": "constant", "velocity": [0, 0, 1]}))),
+        (
+            "model_flow",
+            Box::new(|v| v["model_flow"] = json!({"kind": "vortex", "velocity": [0, 0]})),
+        ),
+        (
+            "model_flow",
+            Box::new(|v| v["model_flow"] = json!({"kind": "constant", "velocity": [0, 0, 1]})),
+        ),
         ("bias", Box::new(|v| v["bias"] = json!({"kind": "random"}))),
         ("bias", Box::new(|v| v["bias"] = json!({"velocity": [0, 0]}))),
-        ("bias.tau_s", Box::new(|v| v["bias"] = json!({"kind": "gauss_markov", "mean": [0, 0], "std_m_s": 0.01, "tau_s": 0}))),
-        ("bias.std_m_s", Box::new(|v| v["bias"] = json!({"kind": "gauss_markov", "mean": [0, 0], "std_m_s": -1, "tau_s": 10}))),
-        ("model_flow.constituents[0].minor", Box::new(|v| v["model_flow"] = json!({"kind": "tidal", "mean": [0, 0],
-            "constituents": [{"name": "M2", "major": 0.1, "minor": 0.2, "inclination_deg": 0, "phase_deg": 0}]}))),
-        ("model_flow.constituents[0].name", Box::new(|v| v["model_flow"] = json!({"kind": "tidal", "mean": [0, 0],
-            "constituents": [{"name": "Z7", "major": 0.1, "minor": 0.0, "inclination_deg": 0, "phase_deg": 0}]}))),
-        ("model_flow.t_s", Box::new(|v| v["model_flow"] = json!({"kind": "gridded", "x_m": [0, 1], "y_m": [0, 1], "t_s": [0, 10],
-            "u": [[[0, 0], [0, 0]], [[0, 0], [0, 0]]], "v": [[[0, 0], [0, 0]], [[0, 0], [0, 0]]]}))),
-        ("model_flow.u[0][1]", Box::new(|v| v["model_flow"] = json!({"kind": "gridded", "x_m": [0, 1], "y_m": [0, 1], "t_s": [0],
-            "u": [[[0, 0], [0]]], "v": [[[0, 0], [0, 0]]]}))),
+        (
+            "bias.tau_s",
+            Box::new(|v| v["bias"] = json!({"kind": "gauss_markov", "mean": [0, 0], "std_m_s": 0.01, "tau_s": 0})),
+        ),
+        (
+            "bias.std_m_s",
+            Box::new(|v| v["bias"] = json!({"kind": "gauss_markov", "mean": [0, 0], "std_m_s": -1, "tau_s": 10})),
+        ),
+        (
+            "model_flow.constituents[0].minor",
+            Box::new(|v| {
+                v["model_flow"] = json!({"kind": "tidal", "mean": [0, 0],
+            "constituents": [{"name": "M2", "major": 0.1, "minor": 0.2, "inclination_deg": 0, "phase_deg": 0}]})
+            }),
+        ),
+        (
+            "model_flow.constituents[0].name",
+            Box::new(|v| {
+                v["model_flow"] = json!({"kind": "tidal", "mean": [0, 0],
+            "constituents": [{"name": "Z7", "major": 0.1, "minor": 0.0, "inclination_deg": 0, "phase_deg": 0}]})
+            }),
+        ),
+        (
+            "model_flow.t_s",
+            Box::new(|v| {
+                v["model_flow"] = json!({"kind": "gridded", "x_m": [0, 1], "y_m": [0, 1], "t_s": [0, 10],
+            "u": [[[0, 0], [0, 0]], [[0, 0], [0, 0]]], "v": [[[0, 0], [0, 0]], [[0, 0], [0, 0]]]})
+            }),
+        ),
+        (
+            "model_flow.u[0][1]",
+            Box::new(|v| {
+                v["model_flow"] = json!({"kind": "gridded", "x_m": [0, 1], "y_m": [0, 1], "t_s": [0],
+            "u": [[[0, 0], [0]]], "v": [[[0, 0], [0, 0]]]})
+            }),
+        ),
         ("arrival_radius_m", Box::new(|v| v["arrival_radius_m"] = json!(0))),
-        ("origin.lat_deg", Box::new(|v| v["origin"] = json!({"lat_deg": 95, "lon_deg": 0}))),
+        (
+            "origin.lat_deg",
+            Box::new(|v| v["origin"] = json!({"lat_deg": 95, "lon_deg": 0})),
+        ),
         ("spede", Box::new(|v| v["spede"] = json!(0.3))),
     ];
     for (field, edit) in cases {
@@ -111,7 +152,13 @@ fn presets_are_valid_and_round_trip() {
         let back = Scenario::from_json(&s.to_json_pretty()).unwrap();
         assert_eq!(s, back, "{name}");
         let run = simulate(&s).unwrap();
-        assert!(run.real_m.iter().chain(&run.virtual_m).all(|p| p.iter().all(|x| x.is_finite())), "{name}");
+        assert!(
+            run.real_m
+                .iter()
+                .chain(&run.virtual_m)
+                .all(|p| p.iter().all(|x| x.is_finite())),
+            "{name}"
+        );
     }
     assert!(preset("no-such").is_none());
 }

@@ -1,0 +1,150 @@
+//! The `clpt` binary end to end: series output, presets, the benchmark
+//! report, and one-line errors with a non-zero exit code.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+const MINIMAL: &str = r#"{
+  "speed": 0.24,
+  "goal": [0, 0],
+  "start": [-20000, 8000],
+  "model_flow": {"kind": "constant", "velocity": [0.15, 0.03]},
+  "bias": {"kind": "constant", "velocity": [-0.0764, -0.0083]},
+  "duration_s": 50400,
+  "dt_s": 30
+}"#;
+
+fn clpt(args: &[&str], stdin: Option<&str>) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_clpt"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn clpt");
+    if let Some(text) = stdin {
+        child.stdin.take().unwrap().write_all(text.as_bytes()).unwrap();
+    } else {
+        drop(child.stdin.take());
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn assert_one_line_error(out: &Output, needle: &str) {
+    assert!(!out.status.success(), "should fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "one line on stderr: {err}");
+    assert!(err.contains(needle), "stderr lacks {needle:?}: {err}");
+    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+}
+
+#[test]
+fn run_prints_the_series_as_csv() {
+    let out = clpt(&["run", "-", "--format", "csv"], Some(MINIMAL));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "t_s",
+        "real_x_m",
+        "real_y_m",
+        "virtual_x_m",
+        "virtual_y_m",
+        "err_obs_m",
+        "err_lin_m",
+        "err_analytic_m",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 50400 / 30 + 1);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let at = rows.iter().find(|r| r[col("t_s")] == "39600").unwrap();
+    let obs: f64 = at[col("err_obs_m")].parse().unwrap();
+    let ana: f64 = at[col("err_analytic_m")].parse().unwrap();
+    assert!(
+        (obs - 2654.0).abs() < 2.0 && (ana - 2586.4).abs() < 1.0,
+        "obs {obs}, analytic {ana}"
+    );
+    // Real minus virtual in the position columns is the observed error.
+    let dx: f64 = at[col("real_x_m")].parse::<f64>().unwrap() - at[col("virtual_x_m")].parse::<f64>().unwrap();
+    let dy: f64 = at[col("real_y_m")].parse::<f64>().unwrap() - at[col("virtual_y_m")].parse::<f64>().unwrap();
+    assert!((dx.hypot(dy) - obs).abs() < 1e-6);
+}
+
+#[test]
+fn run_prints_json_with_nulls_past_the_horizon() {
+    let long = MINIMAL.replace("50400", "72000");
+    let out = clpt(&["run", "-", "--format", "json"], Some(&long));
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ana = v["series"]["err_analytic_m"].as_array().unwrap();
+    assert!(ana[10].is_number());
+    assert!(ana.last().unwrap().is_null(), "72000 s is past r0/beta ≈ 61000 s");
+    let horizon = v["summary"]["closed_form"]["horizon_s"].as_f64().unwrap();
+    assert!((horizon - 61_003.0).abs() < 5.0, "{horizon}");
+    assert_eq!(v["scenario"]["speed"], 0.24);
+}
+
+#[test]
+fn presets_list_and_print_valid_scenarios() {
+    let out = clpt(&["presets"], None);
+    assert!(out.status.success());
+    let list = String::from_utf8(out.stdout).unwrap();
+    for name in ["simulation-1", "simulation-2"] {
+        assert!(list.contains(name), "{list}");
+        let out = clpt(&["preset", name], None);
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        let back = clpt(&["run", "-"], Some(&text));
+        assert!(
+            back.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&back.stderr)
+        );
+    }
+    assert_one_line_error(&clpt(&["preset", "nope"], None), "no preset");
+}
+
+#[test]
+fn bench_reports_the_figures() {
+    let out = clpt(&["bench", "ensemble", "--vehicles", "500", "--threads", "2"], None);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "vehicle_steps_per_s",
+        "wall_s",
+        "vehicles",
+        "threads",
+        "final_position_0",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["vehicles"], 500);
+    assert_eq!(v["threads"], 2);
+    let rate = v["vehicle_steps_per_s"].as_f64().unwrap();
+    let wall = v["wall_s"].as_f64().unwrap();
+    assert!(
+        (rate * wall - 500.0 * 1440.0).abs() < 1.0,
+        "rate × wall = vehicle-steps"
+    );
+    // Same seed, same vehicle 0, whatever the thread count.
+    let one = clpt(&["bench", "ensemble", "--vehicles", "500", "--threads", "1"], None);
+    let w: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    assert_eq!(v["final_position_0"], w["final_position_0"]);
+}
+
+#[test]
+fn errors_are_one_line_and_nonzero() {
+    assert_one_line_error(&clpt(&["run", "/no/such/file.json"], None), "/no/such/file.json");
+    assert_one_line_error(&clpt(&["run", "-"], Some("{not json")), "scenario JSON");
+    assert_one_line_error(&clpt(&["run", "-"], Some(&MINIMAL.replace("0.24", "-1"))), "speed");
+    assert_one_line_error(
+        &clpt(&["run", "-"], Some(&MINIMAL.replace("\"dt_s\": 30", "\"dt_s\": 0"))),
+        "dt_s",
+    );
+    assert_one_line_error(&clpt(&["bench", "ensemble", "--vehicles", "0"], None), "--vehicles");
+    let bad_arg = clpt(&["run"], None);
+    assert!(!bad_arg.status.success());
+}

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Runs every check and test of CLPT Lab: format, lints (native and wasm32),
+# native unit/integration/UI tests, the release web build with its size,
+# and the headless-browser tests. `.ci/run` calls exactly this.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+export PATH="$PWD/scripts/node/node_modules/.bin:$HOME/.cargo/bin:$PATH"
+step() { echo; echo "==== $* ($(date -u +%H:%M:%S))"; }
+
+step "tools"
+scripts/setup-tools.sh --browser
+rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
+rustup component list --installed | grep -q '^clippy' || rustup component add clippy
+
+step "cargo fmt --check"
+cargo fmt --all --check
+
+step "clippy (native, all targets)"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "clippy (wasm32)"
+cargo clippy -p clpt_lab -p clpt_engine --target wasm32-unknown-unknown -- -D warnings
+
+step "cargo test (native: engine, CLI, UI)"
+cargo test --workspace
+
+step "web build (trunk, release)"
+trunk build --release
+scripts/wasm-size.sh
+
+step "browser tests (headless Chromium)"
+node --test tests/browser/

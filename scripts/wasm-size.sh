@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Print the size of the Trunk-built wasm module, raw and gzip -9.
+#   scripts/wasm-size.sh [path/to/clpt_lab_bg.wasm]
+# Default: $CLPT_DIST/clpt_lab_bg.wasm, CLPT_DIST defaulting to <repo>/dist.
+# Assumes Trunk.toml `filehash = false` (otherwise the name carries a hash).
+# MB here means 10^6 bytes.
+set -euo pipefail
+
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+wasm="${1:-${CLPT_DIST:-$repo/dist}/clpt_lab_bg.wasm}"
+
+if [[ ! -f "$wasm" ]]; then
+  echo "wasm-size: $wasm not found — run \`trunk build --release\` first (Trunk.toml must set filehash = false)" >&2
+  exit 1
+fi
+
+raw=$(wc -c < "$wasm" | tr -d ' ')
+gz=$(gzip -9 -c "$wasm" | wc -c | tr -d ' ')
+awk -v r="$raw" -v g="$gz" 'BEGIN {
+  printf "wasm_size raw_bytes=%d gzip_bytes=%d (raw %.2f MB, gzip %.2f MB)\n", r, g, r / 1e6, g / 1e6
+}'

@@ -1,0 +1,208 @@
+//! The left panel: preset picker, the scenario's numbers (each with units and
+//! an allowed range), and a summary of what the engine computed.
+
+use crate::app::ClptApp;
+use crate::fields::{FieldOutcome, fmt_value};
+use clpt_engine::presets::{PRESET_NAMES, preset};
+use clpt_engine::{Bias, ModelFlow, Scenario};
+
+/// Which vector of the scenario a field edits.
+#[derive(Clone, Copy)]
+enum Vector {
+    Start,
+    Goal,
+    Flow,
+    Bias,
+}
+
+fn vector_of(s: &Scenario, which: Vector) -> Option<[f64; 2]> {
+    match which {
+        Vector::Start => Some(s.start),
+        Vector::Goal => Some(s.goal),
+        Vector::Flow => match &s.model_flow {
+            ModelFlow::Constant { velocity } => Some(*velocity),
+            ModelFlow::Tidal { mean, .. } => Some(*mean),
+            ModelFlow::Gridded(_) => None,
+        },
+        Vector::Bias => match &s.bias {
+            Bias::Constant { velocity } => Some(*velocity),
+            Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(*mean),
+        },
+    }
+}
+
+fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
+    match which {
+        Vector::Start => s.start = v,
+        Vector::Goal => s.goal = v,
+        Vector::Flow => match &mut s.model_flow {
+            ModelFlow::Constant { velocity } => *velocity = v,
+            ModelFlow::Tidal { mean, .. } => *mean = v,
+            ModelFlow::Gridded(_) => {}
+        },
+        Vector::Bias => match &mut s.bias {
+            Bias::Constant { velocity } => *velocity = v,
+            Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => *mean = v,
+        },
+    }
+}
+
+impl ClptApp {
+    fn commit(&mut self, outcome: FieldOutcome, apply: impl FnOnce(&mut Scenario, f64)) {
+        match outcome {
+            FieldOutcome::Idle => {}
+            FieldOutcome::Refused(msg) => self.last_error = Some(msg),
+            FieldOutcome::Value(v) => {
+                let mut s = self.scenario.clone();
+                apply(&mut s, v);
+                self.try_set_scenario(s);
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn vector_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        which: Vector,
+        id: &str,
+        label: &str,
+        unit: &str,
+        scale: f64,
+        limit: f64,
+    ) {
+        let Some(v) = vector_of(&self.scenario, which) else {
+            return;
+        };
+        for (c, axis) in ["east", "north"].into_iter().enumerate() {
+            let field = format!("{label} {axis}");
+            let out = self
+                .fields
+                .number_ui(ui, &format!("{id}.{c}"), &field, unit, v[c] / scale, -limit, limit);
+            self.commit(out, |s, x| {
+                if let Some(mut w) = vector_of(s, which) {
+                    w[c] = x * scale;
+                    set_vector(s, which, w);
+                }
+            });
+        }
+    }
+}
+
+/// Draws the control panel.
+pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    ui.heading("Scenario");
+    ui.horizontal(|ui| {
+        let current = app.preset.clone();
+        let shown = preset(&current).and_then(|s| s.name).unwrap_or(current.clone());
+        egui::ComboBox::from_label("preset")
+            .selected_text(shown)
+            .show_ui(ui, |ui| {
+                for name in PRESET_NAMES {
+                    let label = preset(name).and_then(|s| s.name).unwrap_or(name.to_string());
+                    if ui.selectable_label(current == name, label).clicked() {
+                        app.load_preset(name);
+                    }
+                }
+            });
+        if ui.button("Reset").on_hover_text("Reload the chosen preset").clicked() {
+            let name = app.preset.clone();
+            app.load_preset(&name);
+        }
+    });
+    if let Some(d) = &app.scenario.description {
+        ui.label(egui::RichText::new(d).small());
+    }
+    if let Some(err) = &app.last_error {
+        ui.colored_label(
+            ui.visuals().error_fg_color,
+            format!("Refused: {err}. The last good scenario is kept."),
+        );
+    }
+    ui.separator();
+
+    ui.strong("Vehicle");
+    let out = app
+        .fields
+        .number_ui(ui, "speed", "speed", "m/s", app.scenario.speed, 0.01, 10.0);
+    app.commit(out, |s, v| s.speed = v);
+    app.vector_ui(ui, Vector::Start, "start", "start", "km", 1000.0, 10_000.0);
+    app.vector_ui(ui, Vector::Goal, "goal", "goal", "km", 1000.0, 10_000.0);
+    let out = app.fields.number_ui(
+        ui,
+        "arrival",
+        "arrival radius",
+        "m",
+        app.scenario.arrival_radius_m,
+        1.0,
+        100_000.0,
+    );
+    app.commit(out, |s, v| s.arrival_radius_m = v);
+
+    ui.separator();
+    let flow_kind = match &app.scenario.model_flow {
+        ModelFlow::Constant { .. } => "constant",
+        ModelFlow::Tidal { .. } => "tidal (mean shown)",
+        ModelFlow::Gridded(_) => "gridded",
+    };
+    ui.strong(format!("Model flow F_M: {flow_kind}"));
+    app.vector_ui(ui, Vector::Flow, "flow", "F_M", "m/s", 1.0, 10.0);
+    let bias_kind = match &app.scenario.bias {
+        Bias::Constant { .. } => "constant",
+        Bias::Harmonic { .. } => "harmonic (mean shown)",
+        Bias::GaussMarkov { .. } => "Gauss–Markov (mean shown)",
+    };
+    ui.strong(format!("Bias f: {bias_kind}"));
+    app.vector_ui(ui, Vector::Bias, "bias", "f", "m/s", 1.0, 5.0);
+
+    ui.separator();
+    ui.strong("Time");
+    let out = app.fields.number_ui(
+        ui,
+        "duration",
+        "duration",
+        "h",
+        app.scenario.duration_s / 3600.0,
+        0.1,
+        1440.0,
+    );
+    app.commit(out, |s, v| s.duration_s = v * 3600.0);
+    let out = app
+        .fields
+        .number_ui(ui, "dt", "step dt", "s", app.scenario.dt_s, 0.1, 3600.0);
+    app.commit(out, |s, v| s.dt_s = v);
+
+    ui.separator();
+    summary_ui(app, ui);
+}
+
+fn summary_ui(app: &ClptApp, ui: &mut egui::Ui) {
+    let Some(run) = &app.run else { return };
+    ui.strong("What the engine computed");
+    let hours = |s: Option<f64>| s.map_or("not within the run".to_string(), |s| format!("{:.2} h", s / 3600.0));
+    ui.label(format!("virtual arrival: {}", hours(run.arrival_virtual_s)));
+    ui.label(format!("real arrival: {}", hours(run.arrival_real_s)));
+    let last = run.len() - 1;
+    ui.label(format!("final |x − z|: {:.0} m", run.err_obs(last).norm()));
+    let infeasible = run.infeasible_virtual.iter().filter(|&&b| b).count();
+    if infeasible > 0 {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!(
+                "cross flow exceeds the speed for {:.1} h (controller at full speed against it)",
+                infeasible as f64 * app.scenario.dt_s / 3600.0
+            ),
+        );
+    }
+    match run.closed_form {
+        Some(cf) => {
+            ui.label(format!("α = {}", fmt_value(cf.alpha)));
+            ui.label(format!("β = {} m/s", fmt_value(cf.beta_m_s)));
+            ui.label(format!("r₀ = {:.2} km", cf.r0_m / 1000.0));
+            ui.label(format!("horizon r₀/β = {}", hours(cf.horizon_s())));
+        }
+        None => {
+            ui.label("closed form: not applicable (needs constant F_M and f, and |F_M·N| < s)");
+        }
+    }
+}

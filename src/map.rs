@@ -1,0 +1,233 @@
+//! The map: east/north in km with equal aspect, the model flow as arrows,
+//! both trajectories, the predicted real position, and the draggable goal
+//! and start markers (dragging a marker does not pan the map).
+
+use crate::app::{ClptApp, Marker};
+use clpt_engine::geom::Vec2;
+use egui::Color32;
+use egui_plot::{Arrows, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
+
+/// Pointer distance (points) within which a marker can be grabbed.
+const GRAB_RADIUS_PX: f32 = 14.0;
+
+/// Colours shared by the map and the plots.
+pub(crate) mod colors {
+    use egui::Color32;
+    pub const VIRTUAL: Color32 = Color32::from_rgb(66, 135, 245);
+    pub const REAL: Color32 = Color32::from_rgb(245, 130, 48);
+    pub const PREDICTED: Color32 = Color32::from_rgb(60, 180, 110);
+    pub const ANALYTIC: Color32 = Color32::from_rgb(200, 80, 200);
+    pub const GOAL: Color32 = Color32::from_rgb(230, 60, 60);
+    pub const START: Color32 = Color32::from_rgb(150, 150, 150);
+    pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
+}
+
+fn km(p: Vec2) -> [f64; 2] {
+    [p.x / 1000.0, p.y / 1000.0]
+}
+
+/// Index of the sample at or before `t_s`.
+pub(crate) fn sample_index(times_s: &[f64], t_s: f64) -> usize {
+    times_s.partition_point(|&t| t <= t_s).saturating_sub(1)
+}
+
+/// Arrow origins and tips (km) of the model flow on a grid over the view.
+struct FlowArrows {
+    origins: Vec<[f64; 2]>,
+    tips: Vec<[f64; 2]>,
+}
+
+fn flow_arrows(app: &ClptApp, bounds: &egui_plot::PlotBounds) -> Option<FlowArrows> {
+    let flow = app
+        .scenario
+        .model_flow
+        .field("model_flow", app.scenario.duration_s)
+        .ok()?;
+    let (min, max) = (bounds.min(), bounds.max());
+    let (w, h) = (max[0] - min[0], max[1] - min[1]);
+    if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+        return None;
+    }
+    let n = 14.0;
+    let step = w.max(h) / n;
+    // Arrow length: 1 m/s spans 0.8 grid steps.
+    let scale = 0.8 * step;
+    let (mut origins, mut tips) = (Vec::new(), Vec::new());
+    let mut y = (min[1] / step).ceil() * step;
+    while y <= max[1] {
+        let mut x = (min[0] / step).ceil() * step;
+        while x <= max[0] {
+            let v = flow.velocity(Vec2::new(x * 1000.0, y * 1000.0), app.time_s);
+            origins.push([x, y]);
+            tips.push([x + v.x * scale, y + v.y * scale]);
+            x += step;
+        }
+        y += step;
+    }
+    Some(FlowArrows { origins, tips })
+}
+
+/// Draws the map and handles marker drags.
+pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    let pointer = ui.input(|i| {
+        (
+            i.pointer.primary_pressed(),
+            i.pointer.primary_down(),
+            i.pointer.interact_pos(),
+        )
+    });
+    let (pressed, down, pointer_pos) = pointer;
+    let lock_pan = app.dragging.is_some() || app.marker_hot;
+    let origin = app.scenario.origin;
+    let plot = Plot::new("map")
+        .data_aspect(1.0)
+        .x_axis_label("east (km)")
+        .y_axis_label("north (km)")
+        .allow_drag(!lock_pan)
+        .allow_double_click_reset(false)
+        .legend(
+            Legend::default()
+                .position(egui_plot::Corner::RightTop)
+                .follow_insertion_order(true),
+        )
+        .label_formatter(move |pos| {
+            let (name, p) = crate::plots::hover_parts(pos);
+            let mut text = format!("{name}east {:.2} km\nnorth {:.2} km", p.x, p.y);
+            if let Some(o) = origin {
+                let (lat, lon) = o.lat_lon_from_local(Vec2::new(p.x * 1000.0, p.y * 1000.0));
+                text += &format!(
+                    "\n{:.4}° {}, {:.4}° {}",
+                    lat.abs(),
+                    if lat >= 0.0 { "N" } else { "S" },
+                    lon.abs(),
+                    if lon >= 0.0 { "E" } else { "W" }
+                );
+            }
+            Some(text)
+        });
+    let goal = app.scenario.goal;
+    let start = app.scenario.start;
+    let run = app.run.as_ref();
+    let k = run.map(|r| sample_index(&r.times_s, app.time_s));
+    let mut grab: Option<(Marker, PlotPoint)> = None;
+    let mut hot = false;
+    let mut px = None;
+    let refit = std::mem::take(&mut app.refit_map);
+    let response = plot.show(ui, |plot_ui| {
+        // The view fits the data only when asked (new preset, double click), so
+        // a dragged marker stays under the pointer and the view never jumps.
+        plot_ui.set_auto_bounds(refit);
+        let bounds = plot_ui.plot_bounds();
+        if let Some(FlowArrows { origins, tips }) = flow_arrows(app, &bounds) {
+            plot_ui.arrows(
+                Arrows::new("model flow F_M", origins, tips)
+                    .color(Color32::from_gray(140))
+                    .tip_length(6.0),
+            );
+        }
+        if let (Some(run), Some(k)) = (run, k) {
+            let virt: Vec<[f64; 2]> = run.virtual_m.iter().map(|&p| km(p)).collect();
+            let real: Vec<[f64; 2]> = run.real_m.iter().map(|&p| km(p)).collect();
+            let pred: Vec<[f64; 2]> = run
+                .virtual_m
+                .iter()
+                .zip(&run.err_lin_m)
+                .filter_map(|(&z, e)| e.map(|e| km(z + e)))
+                .collect();
+            plot_ui.line(
+                Line::new("virtual (in F_M)", PlotPoints::new(virt))
+                    .color(colors::VIRTUAL)
+                    .width(2.0),
+            );
+            plot_ui.line(
+                Line::new("real (in F_M + f)", PlotPoints::new(real))
+                    .color(colors::REAL)
+                    .width(2.0)
+                    .style(LineStyle::dashed_dense()),
+            );
+            plot_ui.line(
+                Line::new("predicted real (virtual + linearized e)", PlotPoints::new(pred))
+                    .color(colors::PREDICTED)
+                    .width(1.5)
+                    .style(LineStyle::dotted_dense()),
+            );
+            let now_v = km(run.virtual_m[k]);
+            let now_r = km(run.real_m[k]);
+            plot_ui.points(
+                Points::new("virtual now", vec![now_v])
+                    .color(colors::VIRTUAL)
+                    .radius(5.0)
+                    .shape(MarkerShape::Diamond),
+            );
+            plot_ui.points(
+                Points::new("real now", vec![now_r])
+                    .color(colors::REAL)
+                    .radius(5.0)
+                    .shape(MarkerShape::Diamond),
+            );
+            if let Some(e) = run.err_lin_m[k] {
+                let p = km(run.virtual_m[k] + e);
+                plot_ui.points(
+                    Points::new("predicted now", vec![p])
+                        .color(colors::PREDICTED)
+                        .radius(4.0)
+                        .shape(MarkerShape::Cross),
+                );
+            }
+        }
+        let goal_km = [goal[0] / 1000.0, goal[1] / 1000.0];
+        let start_km = [start[0] / 1000.0, start[1] / 1000.0];
+        plot_ui.points(
+            Points::new("goal (drag me)", vec![goal_km])
+                .color(colors::GOAL)
+                .radius(8.0)
+                .shape(MarkerShape::Circle)
+                .filled(true),
+        );
+        plot_ui.points(
+            Points::new("start (drag me)", vec![start_km])
+                .color(colors::START)
+                .radius(7.0)
+                .shape(MarkerShape::Square)
+                .filled(true),
+        );
+
+        let g_px = plot_ui.screen_from_plot(PlotPoint::new(goal_km[0], goal_km[1]));
+        let s_px = plot_ui.screen_from_plot(PlotPoint::new(start_km[0], start_km[1]));
+        px = Some(([g_px.x, g_px.y], [s_px.x, s_px.y]));
+        if let Some(pos) = pointer_pos {
+            let inside = plot_ui.response().rect.contains(pos);
+            let near_goal = pos.distance(g_px) <= GRAB_RADIUS_PX;
+            let near_start = pos.distance(s_px) <= GRAB_RADIUS_PX;
+            hot = inside && (near_goal || near_start);
+            if pressed && inside && app.dragging.is_none() {
+                // The goal wins when both are under the pointer.
+                if near_goal {
+                    grab = Some((Marker::Goal, plot_ui.plot_from_screen(pos)));
+                } else if near_start {
+                    grab = Some((Marker::Start, plot_ui.plot_from_screen(pos)));
+                }
+            } else if let Some(m) = app.dragging.filter(|_| down) {
+                grab = Some((m, plot_ui.plot_from_screen(pos)));
+            }
+        }
+    });
+    if response.response.double_clicked() {
+        app.refit_map = true;
+    }
+    app.marker_px = px;
+    app.marker_hot = hot;
+    match grab {
+        Some((m, p)) => {
+            app.dragging = Some(m);
+            app.move_marker(m, [p.x * 1000.0, p.y * 1000.0]);
+        }
+        None if !down => app.dragging = None,
+        None => {}
+    }
+    if app.dragging.is_some() {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Grabbing);
+    } else if hot {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
+    }
+}

@@ -1,0 +1,181 @@
+//! UI tests of the app shell with egui_kittest (headless, no GPU): it boots,
+//! publishes the test hook, lets the user drag markers without panning the
+//! map, loads presets, and refuses bad values while keeping the last good
+//! scenario.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+fn harness() -> Harness<'static, clpt_lab::ClptApp> {
+    let mut h = Harness::builder()
+        .with_size([1280.0, 720.0])
+        .build_eframe(|cc| clpt_lab::ClptApp::new(cc));
+    h.run();
+    h
+}
+
+/// The virtual vehicle a quarter of the way through the run (before arrival).
+fn early_virtual(app: &clpt_lab::ClptApp) -> clpt_engine::geom::Vec2 {
+    let run = app.run.as_ref().expect("a run");
+    run.virtual_m[run.len() / 4]
+}
+
+#[test]
+fn shell_boots_with_layout_and_hook() {
+    let h = harness();
+    h.get_by_label("CLPT Lab");
+    h.get_by_label("Scenario");
+    h.get_by_role_and_label(Role::TextInput, "speed");
+    let app = h.state();
+    assert!(app.run.is_some(), "the default scenario simulates");
+    let (goal, start) = app.marker_px.expect("markers drawn");
+    assert!(goal.iter().chain(&start).all(|v| v.is_finite()));
+    // The map is in the central area: right of the controls, above the error plot.
+    assert!(
+        goal[0] > 250.0 && goal[0] < 1280.0 && goal[1] > 30.0 && goal[1] < 720.0,
+        "goal at {goal:?}"
+    );
+    let state: serde_json::Value = serde_json::from_str(&clpt_lab::hook::state_json()).unwrap();
+    for key in ["goal", "start", "speed", "model_flow", "bias"] {
+        assert!(state.get(key).is_some(), "hook state lacks {key}: {state}");
+    }
+    assert_eq!(clpt_lab::hook::screen_pos("goal"), Some(goal));
+    assert_eq!(clpt_lab::hook::screen_pos("nothing"), None);
+}
+
+fn drag(h: &mut Harness<'static, clpt_lab::ClptApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for i in 1..=4 {
+        h.hover_at(from + (to - from) * (i as f32 / 4.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.run();
+}
+
+#[test]
+fn dragging_markers_moves_them_not_the_map() {
+    for (which, idx) in [("goal", 0usize), ("start", 1usize)] {
+        let mut h = harness();
+        let before = h.state().scenario.clone();
+        let run_before = early_virtual(h.state());
+        let (g_px, s_px) = h.state().marker_px.unwrap();
+        // Pixels per km from the two markers' separation.
+        let d_px = ((g_px[0] - s_px[0]).powi(2) + (g_px[1] - s_px[1]).powi(2)).sqrt() as f64;
+        let d_km =
+            ((before.goal[0] - before.start[0]).powi(2) + (before.goal[1] - before.start[1]).powi(2)).sqrt() / 1000.0;
+        let px_per_km = d_px / d_km;
+        let (grab, other) = if idx == 0 { (g_px, s_px) } else { (s_px, g_px) };
+        let from = egui::pos2(grab[0], grab[1]);
+        let to = from + egui::vec2(-40.0, 30.0);
+        drag(&mut h, from, to);
+        let after = h.state().scenario.clone();
+        let (moved, fixed_before, fixed_after) = if idx == 0 {
+            (
+                (after.goal[0] - before.goal[0], after.goal[1] - before.goal[1]),
+                before.start,
+                after.start,
+            )
+        } else {
+            (
+                (after.start[0] - before.start[0], after.start[1] - before.start[1]),
+                before.goal,
+                after.goal,
+            )
+        };
+        let want = (-40.0 / px_per_km * 1000.0, -30.0 / px_per_km * 1000.0);
+        assert!(
+            (moved.0 - want.0).abs() < 0.05 * want.0.abs() + 20.0,
+            "{which} east moved {} m, want {}",
+            moved.0,
+            want.0
+        );
+        assert!(
+            (moved.1 - want.1).abs() < 0.05 * want.1.abs() + 20.0,
+            "{which} north moved {} m, want {}",
+            moved.1,
+            want.1
+        );
+        assert_eq!(fixed_before, fixed_after, "the other marker stays");
+        // The map did not pan: the other marker is where it was on screen.
+        let (g2, s2) = h.state().marker_px.unwrap();
+        let other_after = if idx == 0 { s2 } else { g2 };
+        assert!(
+            (other_after[0] - other[0]).abs() < 1.0 && (other_after[1] - other[1]).abs() < 1.0,
+            "map panned: {other:?} → {other_after:?}"
+        );
+        assert!(
+            (early_virtual(h.state()) - run_before).norm() > 100.0,
+            "the run was recomputed"
+        );
+        assert!(h.state().dragging.is_none());
+        // The marker followed the pointer.
+        let (g3, s3) = h.state().marker_px.unwrap();
+        let grabbed_after = if idx == 0 { g3 } else { s3 };
+        assert!(
+            (grabbed_after[0] - to.x).abs() < 1.5 && (grabbed_after[1] - to.y).abs() < 1.5,
+            "{which} at {grabbed_after:?}, pointer at {to:?}"
+        );
+    }
+}
+
+#[test]
+fn presets_load_from_the_picker() {
+    let mut h = harness();
+    h.get_by_label("preset").click();
+    h.run();
+    h.get_by_label("Simulation II").click();
+    h.run();
+    assert_eq!(h.state().preset, "simulation-2");
+    assert_eq!(
+        h.state().scenario,
+        clpt_engine::presets::preset("simulation-2").unwrap()
+    );
+    for name in clpt_engine::presets::PRESET_NAMES {
+        let app = h.state_mut();
+        assert!(app.load_preset(name), "{name}");
+        assert_eq!(app.scenario, clpt_engine::presets::preset(name).unwrap());
+        h.run();
+        assert!(h.state().marker_px.is_some());
+    }
+}
+
+#[test]
+fn refused_values_keep_the_last_good_scenario() {
+    let mut h = harness();
+    let good = h.state().scenario.clone();
+    h.get_by_role_and_label(Role::TextInput, "speed").focus();
+    h.run();
+    h.get_by_role_and_label(Role::TextInput, "speed").type_text("x");
+    h.run();
+    assert_eq!(
+        h.get_by_role_and_label(Role::TextInput, "speed").value().as_deref(),
+        Some("0.24x")
+    );
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let err = h.state().last_error.clone().expect("refused");
+    assert!(err.contains("speed") && err.contains("m/s"), "{err}");
+    assert_eq!(h.state().scenario, good);
+
+    // A value in the field's range that the engine refuses: the start inside the arrival radius.
+    let radius = h.get_by_role_and_label(Role::TextInput, "arrival radius");
+    radius.focus();
+    h.run();
+    for _ in 0..6 {
+        h.key_press(egui::Key::Backspace);
+    }
+    h.get_by_role_and_label(Role::TextInput, "arrival radius")
+        .type_text("30000");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let err = h.state().last_error.clone().expect("refused by the engine");
+    assert!(err.contains("start") && err.contains("arrival radius"), "{err}");
+    assert_eq!(h.state().scenario, good);
+    assert!(h.state().run.is_some());
+}

@@ -1,0 +1,419 @@
+// Shared helpers for the CLPT Lab headless-browser tests.
+//
+//   startServer(dir)      tiny static HTTP server on 127.0.0.1 (free port)
+//   launchBrowser()       /usr/bin/chromium via playwright-core, headless
+//   newAppPage(browser)   a page with the standard 1280x720 viewport
+//   collectErrors(page)   records console errors, page errors, failed responses
+//   waitForApp(page)      waits for the first frame + the JS test hook
+//   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
+//   imageStats(img)       distinct colours / dominant colour share
+//
+// Environment:
+//   CLPT_DIST      directory to serve (default <repo>/dist)
+//   CLPT_CHROMIUM  browser executable (default /usr/bin/chromium)
+
+import fs from 'node:fs';
+import fsp from 'node:fs/promises';
+import http from 'node:http';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import zlib from 'node:zlib';
+
+import { chromium } from 'playwright-core';
+
+export const REPO_ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+export const DIST_DIR = path.resolve(process.env.CLPT_DIST || path.join(REPO_ROOT, 'dist'));
+export const ARTIFACT_DIR = path.join(REPO_ROOT, 'target', 'browser');
+export const CHROMIUM_PATH = process.env.CLPT_CHROMIUM || '/usr/bin/chromium';
+export const VIEWPORT = { width: 1280, height: 720 };
+
+// Flags from shared/reference/TOOLCHAIN.md. playwright-core adds --headless,
+// --no-sandbox (chromiumSandbox defaults to false), --enable-unsafe-swiftshader
+// and a fresh temporary --user-data-dir itself; it refuses a --user-data-dir
+// in `args` (use launchPersistentContext for that). Repeating a flag it already
+// passes is harmless.
+export const CHROMIUM_ARGS = [
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+
+// ------------------------------------------------------------------ server
+
+const MIME = {
+  '.html': 'text/html; charset=utf-8',
+  '.htm': 'text/html; charset=utf-8',
+  '.js': 'text/javascript; charset=utf-8',
+  '.mjs': 'text/javascript; charset=utf-8',
+  '.wasm': 'application/wasm',
+  '.json': 'application/json; charset=utf-8',
+  '.webmanifest': 'application/manifest+json; charset=utf-8',
+  '.css': 'text/css; charset=utf-8',
+  '.png': 'image/png',
+  '.jpg': 'image/jpeg',
+  '.jpeg': 'image/jpeg',
+  '.gif': 'image/gif',
+  '.svg': 'image/svg+xml',
+  '.ico': 'image/x-icon',
+  '.webp': 'image/webp',
+  '.txt': 'text/plain; charset=utf-8',
+  '.map': 'application/json; charset=utf-8',
+  '.ttf': 'font/ttf',
+  '.otf': 'font/otf',
+  '.woff': 'font/woff',
+  '.woff2': 'font/woff2',
+};
+
+export function mimeType(file) {
+  return MIME[path.extname(file).toLowerCase()] || 'application/octet-stream';
+}
+
+/**
+ * Serve `dir` on 127.0.0.1 on a free port.
+ * Returns { url, port, log, close() }; `log` lists every request as
+ * { method, url, status } so a test can also assert "no 4xx/5xx at all",
+ * which catches requests Playwright does not report (e.g. favicon fetches
+ * made by the browser process).
+ */
+export async function startServer(dir = DIST_DIR) {
+  const root = path.resolve(dir);
+  const log = [];
+  const server = http.createServer(async (req, res) => {
+    const entry = { method: req.method, url: req.url, status: 0 };
+    log.push(entry);
+    const send = (status, headers, body) => {
+      entry.status = status;
+      res.writeHead(status, { 'Cache-Control': 'no-cache', ...headers });
+      res.end(req.method === 'HEAD' ? undefined : body);
+    };
+    try {
+      if (req.method !== 'GET' && req.method !== 'HEAD') {
+        return send(405, { 'Content-Type': 'text/plain', Allow: 'GET, HEAD' }, 'method not allowed\n');
+      }
+      let rel;
+      try {
+        rel = decodeURIComponent(new URL(req.url, 'http://localhost').pathname);
+      } catch {
+        return send(400, { 'Content-Type': 'text/plain' }, 'bad request\n');
+      }
+      let file = path.resolve(root, '.' + rel);
+      if (file !== root && !file.startsWith(root + path.sep)) {
+        return send(403, { 'Content-Type': 'text/plain' }, 'forbidden\n');
+      }
+      let stat = await fsp.stat(file).catch(() => null);
+      if (stat && stat.isDirectory()) {
+        file = path.join(file, 'index.html');
+        stat = await fsp.stat(file).catch(() => null);
+      }
+      if (!stat || !stat.isFile()) {
+        return send(404, { 'Content-Type': 'text/plain' }, `not found: ${rel}\n`);
+      }
+      const body = await fsp.readFile(file);
+      send(200, { 'Content-Type': mimeType(file), 'Content-Length': body.length }, body);
+    } catch (err) {
+      send(500, { 'Content-Type': 'text/plain' }, `error: ${err}\n`);
+    }
+  });
+  await new Promise((resolve, reject) => {
+    server.once('error', reject);
+    server.listen(0, '127.0.0.1', resolve);
+  });
+  const { port } = server.address();
+  return {
+    port,
+    url: `http://127.0.0.1:${port}`,
+    log,
+    failures: () => log.filter((e) => e.status >= 400),
+    close: () =>
+      new Promise((resolve) => {
+        server.close(() => resolve());
+        server.closeAllConnections?.();
+      }),
+  };
+}
+
+// ------------------------------------------------------------------ browser
+
+/** Launch headless Chromium. Extra playwright launch options may be passed. */
+export async function launchBrowser(options = {}) {
+  if (!fs.existsSync(CHROMIUM_PATH)) {
+    throw new Error(
+      `Chromium not found at ${CHROMIUM_PATH} (apt-get install chromium, or set CLPT_CHROMIUM)`,
+    );
+  }
+  const { args = [], ...rest } = options;
+  return chromium.launch({
+    executablePath: CHROMIUM_PATH,
+    headless: true,
+    args: [...CHROMIUM_ARGS, ...args],
+    ...rest,
+  });
+}
+
+/** A fresh context + page with the standard viewport (1280x720, DPR 1). */
+export async function newAppPage(browser, contextOptions = {}) {
+  const context = await browser.newContext({
+    viewport: VIEWPORT,
+    deviceScaleFactor: 1,
+    ...contextOptions,
+  });
+  const page = await context.newPage();
+  return { context, page };
+}
+
+/**
+ * Record everything that should fail a test: console messages of type
+ * "error", uncaught page errors, responses with status >= 400, failed
+ * requests (other than aborted ones) and renderer crashes.
+ * Returns { list, ignore(regex), summary() }; `list` holds strings.
+ */
+export function collectErrors(page, { ignore = [] } = {}) {
+  const list = [];
+  const ignored = [...ignore];
+  const push = (msg) => {
+    if (!ignored.some((re) => re.test(msg))) list.push(msg);
+  };
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') {
+      const loc = msg.location();
+      const where = loc && loc.url ? ` (${loc.url}:${loc.lineNumber})` : '';
+      push(`console.error: ${msg.text()}${where}`);
+    }
+  });
+  page.on('pageerror', (err) => push(`pageerror: ${err && err.stack ? err.stack : err}`));
+  page.on('response', (res) => {
+    if (res.status() >= 400) push(`HTTP ${res.status()} ${res.request().method()} ${res.url()}`);
+  });
+  page.on('requestfailed', (req) => {
+    const failure = req.failure();
+    const text = failure ? failure.errorText : 'unknown';
+    if (text.includes('ERR_ABORTED')) return; // navigation/preload cancellations
+    push(`request failed: ${req.method()} ${req.url()} (${text})`);
+  });
+  page.on('crash', () => push('renderer crashed'));
+  return {
+    list,
+    ignore: (re) => ignored.push(re),
+    summary: () => (list.length ? list.map((e) => `  - ${e}`).join('\n') : '  (none)'),
+  };
+}
+
+/**
+ * Wait until the app has drawn its first frame and the JS test hook works:
+ * `#loading_text` is gone AND window.wasmBindings.clpt_screen_pos('goal')
+ * returns two finite numbers. Fails early with the text of #panic_message
+ * if the app panicked. Returns { firstFrameMs, goal } where firstFrameMs is
+ * measured in the page from navigation start (performance.now()).
+ */
+export async function waitForApp(page, { timeout = 30_000, probe = 'goal' } = {}) {
+  let handle;
+  try {
+    handle = await page.waitForFunction(
+      (probeName) => {
+        const panic = document.getElementById('panic_message');
+        if (panic && panic.classList.contains('shown')) {
+          return { panic: panic.textContent || '(empty panic message)' };
+        }
+        const loading = document.getElementById('loading_text');
+        if (loading && loading.isConnected && getComputedStyle(loading).display !== 'none') {
+          return false;
+        }
+        const b = window.wasmBindings;
+        if (!b || typeof b.clpt_screen_pos !== 'function') return false;
+        let pos;
+        try {
+          pos = b.clpt_screen_pos(probeName);
+        } catch {
+          return false;
+        }
+        if (pos == null || !(Array.isArray(pos) || ArrayBuffer.isView(pos))) return false;
+        const arr = Array.from(pos, Number);
+        if (arr.length !== 2 || !arr.every(Number.isFinite)) return false;
+        return { firstFrameMs: performance.now(), pos: arr };
+      },
+      probe,
+      { timeout, polling: 50 },
+    );
+  } catch (err) {
+    const state = await page
+      .evaluate(() => ({
+        loadingText: !!document.getElementById('loading_text'),
+        hasBindings: !!window.wasmBindings,
+        panic: document.getElementById('panic_message')?.textContent || '',
+      }))
+      .catch((e) => ({ evaluateFailed: String(e) }));
+    throw new Error(
+      `app did not become ready within ${timeout} ms: ${err.message}\npage state: ${JSON.stringify(state)}`,
+    );
+  }
+  const value = await handle.jsonValue();
+  await handle.dispose();
+  if (value.panic) throw new Error(`app panicked:\n${value.panic}`);
+  return { firstFrameMs: Math.round(value.firstFrameMs), [probe]: value.pos, pos: value.pos };
+}
+
+/** JSON.parse(window.wasmBindings.clpt_state()) */
+export async function readState(page) {
+  const text = await page.evaluate(() => window.wasmBindings.clpt_state());
+  return JSON.parse(text);
+}
+
+/** Screen position (CSS px) of a named app element, via the JS hook. */
+export async function screenPos(page, name) {
+  const pos = await page.evaluate(
+    (n) => {
+      const p = window.wasmBindings.clpt_screen_pos(n);
+      return p == null ? null : Array.from(p, Number);
+    },
+    name,
+  );
+  return pos;
+}
+
+export async function ensureArtifactDir() {
+  await fsp.mkdir(ARTIFACT_DIR, { recursive: true });
+  return ARTIFACT_DIR;
+}
+
+// ------------------------------------------------------------------ PNG
+
+const PNG_SIGNATURE = Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+const CHANNELS = { 0: 1, 2: 3, 3: 1, 4: 2, 6: 4 };
+
+/**
+ * Decode an 8-bit, non-interlaced PNG (greyscale, grey+alpha, RGB, RGBA or
+ * palette) into { width, height, data } with `data` RGBA8 (Uint8Array).
+ * Handles filter types 0-4 (None, Sub, Up, Average, Paeth).
+ */
+export function decodePng(buf) {
+  buf = Buffer.isBuffer(buf) ? buf : Buffer.from(buf);
+  if (buf.length < 8 || !buf.subarray(0, 8).equals(PNG_SIGNATURE)) throw new Error('not a PNG');
+  let pos = 8;
+  let ihdr = null;
+  let palette = null;
+  let trns = null;
+  const idat = [];
+  while (pos + 8 <= buf.length) {
+    const len = buf.readUInt32BE(pos);
+    const type = buf.toString('latin1', pos + 4, pos + 8);
+    const data = buf.subarray(pos + 8, pos + 8 + len);
+    if (data.length !== len) throw new Error(`truncated PNG chunk ${type}`);
+    pos += 12 + len;
+    if (type === 'IHDR') {
+      ihdr = {
+        width: data.readUInt32BE(0),
+        height: data.readUInt32BE(4),
+        bitDepth: data[8],
+        colorType: data[9],
+        interlace: data[12],
+      };
+    } else if (type === 'PLTE') palette = data;
+    else if (type === 'tRNS') trns = data;
+    else if (type === 'IDAT') idat.push(data);
+    else if (type === 'IEND') break;
+  }
+  if (!ihdr) throw new Error('PNG without IHDR');
+  const { width, height, bitDepth, colorType, interlace } = ihdr;
+  if (bitDepth !== 8) throw new Error(`unsupported PNG bit depth ${bitDepth}`);
+  if (interlace !== 0) throw new Error('interlaced PNG not supported');
+  const ch = CHANNELS[colorType];
+  if (!ch) throw new Error(`unsupported PNG colour type ${colorType}`);
+  if (colorType === 3 && !palette) throw new Error('palette PNG without PLTE');
+
+  const raw = zlib.inflateSync(Buffer.concat(idat));
+  const stride = width * ch;
+  if (raw.length < height * (stride + 1)) throw new Error('PNG image data too short');
+  const pix = new Uint8Array(height * stride);
+  const bpp = ch; // bytes per pixel (8-bit samples)
+  for (let y = 0; y < height; y++) {
+    const filter = raw[y * (stride + 1)];
+    const src = y * (stride + 1) + 1;
+    const dst = y * stride;
+    const prev = dst - stride;
+    for (let x = 0; x < stride; x++) {
+      const cur = raw[src + x];
+      const a = x >= bpp ? pix[dst + x - bpp] : 0;
+      const b = y > 0 ? pix[prev + x] : 0;
+      const c = x >= bpp && y > 0 ? pix[prev + x - bpp] : 0;
+      let v;
+      switch (filter) {
+        case 0: v = cur; break;
+        case 1: v = cur + a; break;
+        case 2: v = cur + b; break;
+        case 3: v = cur + ((a + b) >> 1); break;
+        case 4: {
+          const p = a + b - c;
+          const pa = Math.abs(p - a);
+          const pb = Math.abs(p - b);
+          const pc = Math.abs(p - c);
+          v = cur + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+          break;
+        }
+        default:
+          throw new Error(`bad PNG filter type ${filter} in row ${y}`);
+      }
+      pix[dst + x] = v & 0xff;
+    }
+  }
+
+  const out = new Uint8Array(width * height * 4);
+  for (let i = 0, n = width * height; i < n; i++) {
+    const o = i * 4;
+    const s = i * ch;
+    switch (colorType) {
+      case 0:
+        out[o] = out[o + 1] = out[o + 2] = pix[s];
+        out[o + 3] = 255;
+        break;
+      case 4:
+        out[o] = out[o + 1] = out[o + 2] = pix[s];
+        out[o + 3] = pix[s + 1];
+        break;
+      case 2:
+        out[o] = pix[s]; out[o + 1] = pix[s + 1]; out[o + 2] = pix[s + 2];
+        out[o + 3] = 255;
+        break;
+      case 6:
+        out[o] = pix[s]; out[o + 1] = pix[s + 1]; out[o + 2] = pix[s + 2]; out[o + 3] = pix[s + 3];
+        break;
+      case 3: {
+        const idx = pix[s];
+        out[o] = palette[idx * 3]; out[o + 1] = palette[idx * 3 + 1]; out[o + 2] = palette[idx * 3 + 2];
+        out[o + 3] = trns && idx < trns.length ? trns[idx] : 255;
+        break;
+      }
+    }
+  }
+  return { width, height, data: out };
+}
+
+/** Colour statistics of a decoded image: distinct RGBA colours and the share of the most common one. */
+export function imageStats(img) {
+  const counts = new Map();
+  const { data } = img;
+  const n = img.width * img.height;
+  for (let i = 0; i < n; i++) {
+    const o = i * 4;
+    const key = ((data[o] << 24) | (data[o + 1] << 16) | (data[o + 2] << 8) | data[o + 3]) >>> 0;
+    counts.set(key, (counts.get(key) || 0) + 1);
+  }
+  let topKey = 0;
+  let topCount = 0;
+  for (const [k, c] of counts) {
+    if (c > topCount) {
+      topCount = c;
+      topKey = k;
+    }
+  }
+  const hex = topKey.toString(16).padStart(8, '0');
+  return {
+    pixels: n,
+    distinctColours: counts.size,
+    dominantColour: `#${hex}`,
+    dominantShare: n ? topCount / n : 0,
+  };
+}
