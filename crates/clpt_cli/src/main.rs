@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use clpt_engine::ensemble::{self, benchmark};
-use clpt_engine::{Scenario, output, presets, simulate};
+use clpt_engine::{Scenario, harmonics, output, presets, simulate};
 use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -47,11 +47,48 @@ enum Command {
         /// Name, as listed by `clpt presets`.
         name: String,
     },
+    /// The paper's field case on synthetic data: fit 7 days of flow error, simulate
+    /// 28 h with sampled control, compare predictions at the fixes (RMS, m).
+    Field {
+        /// Seed of the synthetic flow-error noise.
+        #[arg(long, default_value_t = clpt_engine::presets::FIELD_CASE_SEED)]
+        seed: u64,
+    },
+    /// Estimate a constant bias from the fixes of a sampled-control scenario.
+    Estimate {
+        /// Scenario JSON file with `surfacing_period_s` (`-` reads standard input).
+        scenario: String,
+    },
+    /// Harmonic analysis of a flow-error series.
+    Harmonics {
+        #[command(subcommand)]
+        which: Harmonics,
+    },
     /// Throughput benchmarks.
     Bench {
         #[command(subcommand)]
         which: Bench,
     },
+}
+
+#[derive(Subcommand)]
+enum Harmonics {
+    /// Least-squares fit of a mean and tidal constituents to `t_s,u,v` samples (m/s).
+    Fit {
+        /// CSV with the header `t_s,u,v` (`-` reads standard input).
+        series: String,
+        /// Comma-separated names (M2,K1,...) or `auto` (Rayleigh criterion for the record length).
+        #[arg(long, default_value = "auto")]
+        constituents: String,
+        /// Output format (JSON only).
+        #[arg(long, value_enum, default_value = "json")]
+        format: FitFormat,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FitFormat {
+    Json,
 }
 
 #[derive(Subcommand)]
@@ -136,6 +173,16 @@ fn run(cli: Cli) -> Result<(), String> {
             })?;
             emit(&format!("{}\n", s.to_json_pretty()))
         }
+        Command::Field { seed } => field_report(seed),
+        Command::Estimate { scenario } => estimate_report(&scenario),
+        Command::Harmonics {
+            which:
+                Harmonics::Fit {
+                    series,
+                    constituents,
+                    format: FitFormat::Json,
+                },
+        } => harmonics_fit(&series, &constituents),
         Command::Bench {
             which:
                 Bench::Ensemble {
@@ -145,6 +192,82 @@ fn run(cli: Cli) -> Result<(), String> {
                 },
         } => bench_ensemble(vehicles, threads, seed),
     }
+}
+
+fn field_report(seed: u64) -> Result<(), String> {
+    let fc = clpt_engine::field::field_case(seed).map_err(|e| e.to_string())?;
+    let pts = |v: &[clpt_engine::Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    let out = serde_json::json!({
+        "history_h": fc.history.record_length_s() / 3600.0,
+        "fit": fc.fit,
+        "fix_times_s": fc.fix_times_s,
+        "observed_error_m": pts(&fc.observed_m),
+        "predicted_constant_m": pts(&fc.predicted_constant_m),
+        "predicted_forecast_m": pts(&fc.predicted_forecast_m),
+        "rms_constant_m": fc.rms_constant_m,
+        "rms_forecast_m": fc.rms_forecast_m,
+        "paper": {"rms_constant_m": 760.0, "rms_forecast_m": 1300.0},
+    });
+    emit(&format!(
+        "{}\n",
+        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+    ))
+}
+
+fn estimate_report(path: &str) -> Result<(), String> {
+    let s = load_scenario(path)?;
+    if s.surfacing_period_s.is_none() {
+        return Err(format!(
+            "{path}: surfacing_period_s: bias estimation needs fixes, so a sampled-control scenario"
+        ));
+    }
+    let run = simulate(&s).map_err(|e| e.to_string())?;
+    let steps: Vec<serde_json::Value> = clpt_engine::estimate::progressive_estimates(&run, s.gps_noise_m)
+        .into_iter()
+        .map(|p| {
+            let c = p.estimate.covariance;
+            serde_json::json!({
+                "t_s": p.t_s,
+                "bias_m_s": [p.estimate.bias_m_s.x, p.estimate.bias_m_s.y],
+                "std_m_s": [c[(0, 0)].max(0.0).sqrt(), c[(1, 1)].max(0.0).sqrt()],
+                "covariance_m2_s2": [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]],
+                "future_rms_m": p.future_rms_m,
+            })
+        })
+        .collect();
+    let out = serde_json::json!({ "fixes": run.fixes.len(), "gps_noise_m": s.gps_noise_m, "estimates": steps });
+    emit(&format!(
+        "{}\n",
+        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+    ))
+}
+
+fn harmonics_fit(path: &str, constituents: &str) -> Result<(), String> {
+    let text = read_input(path)?;
+    let series = harmonics::Series::from_csv(&text, path).map_err(|e| e.to_string())?;
+    let names: Vec<String> = if constituents.trim().eq_ignore_ascii_case("auto") {
+        harmonics::auto_constituents(series.record_length_s())
+    } else {
+        constituents
+            .split(',')
+            .map(|n| n.trim().to_string())
+            .filter(|n| !n.is_empty())
+            .collect()
+    };
+    if names.is_empty() {
+        return Err(format!(
+            "no constituent can be resolved by a record of {:.1} h (M2 needs at least 12.4 h)",
+            series.record_length_s() / 3600.0
+        ));
+    }
+    let fit = harmonics::fit(&series, &names).map_err(|e| e.to_string())?;
+    let mut v = serde_json::to_value(&fit).map_err(|e| e.to_string())?;
+    // Ready to paste into a scenario as its bias (phases referred to t_s = 0).
+    v["bias"] = serde_json::to_value(fit.as_bias(0.0)).map_err(|e| e.to_string())?;
+    emit(&format!(
+        "{}\n",
+        serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?
+    ))
 }
 
 fn bench_ensemble(vehicles: usize, threads: Option<usize>, seed: u64) -> Result<(), String> {

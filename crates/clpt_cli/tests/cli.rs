@@ -148,3 +148,77 @@ fn errors_are_one_line_and_nonzero() {
     let bad_arg = clpt(&["run"], None);
     assert!(!bad_arg.status.success());
 }
+
+#[test]
+fn harmonics_fit_prints_ellipses_and_a_pasteable_bias() {
+    // 7 days, hourly: M2 + K1 around the paper's mean bias.
+    let mut csv = String::from("t_s,u,v\n");
+    for k in 0..=168 {
+        let t = k as f64 * 3600.0;
+        let (wm2, wk1) = (
+            28.984_104_2f64.to_radians() / 3600.0,
+            15.041_068_6f64.to_radians() / 3600.0,
+        );
+        let u = -0.0764 + 0.03 * (wm2 * t - 0.5).cos() + 0.01 * (wk1 * t).cos();
+        let v = -0.0083 + 0.01 * (wm2 * t - 0.5).sin();
+        csv += &format!("{t},{u},{v}\n");
+    }
+    let out = clpt(
+        &["harmonics", "fit", "-", "--constituents", "M2,K1", "--format", "json"],
+        Some(&csv),
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["mean"][0].as_f64().unwrap() + 0.0764).abs() < 1e-9);
+    let m2 = &v["constituents"][0];
+    assert_eq!(m2["name"], "M2");
+    assert!((m2["major"].as_f64().unwrap() - 0.03).abs() < 1e-9 && (m2["minor"].as_f64().unwrap() - 0.01).abs() < 1e-9);
+    assert!((m2["phase_deg"].as_f64().unwrap() - 0.5f64.to_degrees()).abs() < 1e-6);
+    // The bias pastes into a scenario as is.
+    let mut scenario: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    scenario["bias"] = v["bias"].clone();
+    let run = clpt(&["run", "-"], Some(&scenario.to_string()));
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    // auto picks M2 and K1 for 7 days; M2 with S2 is refused with the length needed.
+    let auto = clpt(&["harmonics", "fit", "-"], Some(&csv));
+    let a: serde_json::Value = serde_json::from_slice(&auto.stdout).unwrap();
+    let names: Vec<&str> = a["constituents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        names.contains(&"M2") && names.contains(&"K1") && !names.contains(&"S2"),
+        "{names:?}"
+    );
+    assert_one_line_error(
+        &clpt(&["harmonics", "fit", "-", "--constituents", "M2,S2"], Some(&csv)),
+        "S2",
+    );
+    assert_one_line_error(&clpt(&["harmonics", "fit", "-"], Some("t_s,u,v\n0,1,x\n")), "line 2");
+}
+
+#[test]
+fn field_and_estimate_report_their_figures() {
+    let out = clpt(&["field"], None);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (a, b) = (
+        v["rms_constant_m"].as_f64().unwrap(),
+        v["rms_forecast_m"].as_f64().unwrap(),
+    );
+    assert!(a > 0.0 && b > 0.0);
+    assert_eq!(v["fix_times_s"].as_array().unwrap().len(), 8);
+
+    let mut s: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    s["surfacing_period_s"] = serde_json::json!(10800);
+    s["gps_noise_m"] = serde_json::json!(15);
+    let out = clpt(&["estimate", "-"], Some(&s.to_string()));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let est = v["estimates"].as_array().unwrap();
+    let last = &est[est.len() - 1]["bias_m_s"];
+    assert!((last[0].as_f64().unwrap() + 0.0764).abs() < 0.01, "{last}");
+    assert_one_line_error(&clpt(&["estimate", "-"], Some(MINIMAL)), "surfacing_period_s");
+}

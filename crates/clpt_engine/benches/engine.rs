@@ -41,3 +41,33 @@ fn ensemble_one_thread(b: divan::Bencher, vehicles: usize) {
         .with_inputs(|| init.clone())
         .bench_local_refs(|state| ensemble::integrate(&params, &table, state));
 }
+
+/// Harmonic fit of 7 days of hourly data for 4 constituents.
+#[divan::bench]
+fn harmonic_fit_7_days_4_constituents(b: divan::Bencher) {
+    use clpt_engine::harmonics::{Series, fit};
+    let mut s = Series::default();
+    for k in 0..=168 {
+        let t = k as f64 * 3600.0;
+        s.t_s.push(t);
+        s.u.push(-0.07 + 0.03 * (1.405e-4 * t).cos() + 0.01 * (7.29e-5 * t).sin());
+        s.v.push(0.01 * (1.405e-4 * t).sin());
+    }
+    let names: Vec<String> = ["M2", "K1", "M3", "M4"].iter().map(|n| n.to_string()).collect();
+    b.bench(|| fit(divan::black_box(&s), &names).map(|f| f.residual_rms_m_s));
+}
+
+/// A 10,000-member Monte Carlo ensemble of the field preset (sampled control, 28 h at 30 s).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn field_case_ensemble_10k(b: divan::Bencher) {
+    use clpt_engine::geom::{Mat2, Vec2};
+    let s = preset("field-case").expect("preset");
+    let p = s.prepare().expect("valid");
+    let run = simulate(&s).expect("runs");
+    let last = run.len() - 1;
+    let cov = Mat2::identity() * 0.02 * 0.02;
+    b.bench(|| {
+        clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::new(-0.0764, -0.0083), &cov, 1, &[last])
+            .map(|m| m.members)
+    });
+}

@@ -38,6 +38,16 @@ pub enum Bias {
         #[serde(default = "default_seed")]
         seed: u64,
     },
+    /// A measured or synthetic series, linear between samples and held
+    /// constant outside them; times from the start of the run.
+    Series {
+        /// Sample times, strictly increasing, s.
+        t_s: Vec<f64>,
+        /// East component, m/s.
+        u: Vec<f64>,
+        /// North component, m/s.
+        v: Vec<f64>,
+    },
 }
 
 fn default_seed() -> u64 {
@@ -61,6 +71,13 @@ pub enum BiasField {
         /// Sample spacing, s.
         step_s: f64,
         /// Values at `k · step_s`, m/s.
+        values: Vec<Vec2>,
+    },
+    /// An irregular series, linear between samples, constant outside.
+    Irregular {
+        /// Sample times, s.
+        t_s: Vec<f64>,
+        /// Values, m/s.
         values: Vec<Vec2>,
     },
 }
@@ -109,6 +126,38 @@ impl Bias {
                     values: gauss_markov_series(mean, *std_m_s, *tau_s, step_s, n, *seed),
                 })
             }
+            Self::Series { t_s, u, v } => {
+                if t_s.is_empty() || t_s.len() != u.len() || t_s.len() != v.len() {
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.t_s"),
+                        format!(
+                            "t_s, u and v need the same, non-zero length; got {}, {}, {}",
+                            t_s.len(),
+                            u.len(),
+                            v.len()
+                        ),
+                    ));
+                }
+                if t_s.iter().any(|t| !t.is_finite()) || t_s.windows(2).any(|w| w[1] <= w[0]) {
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.t_s"),
+                        "must be finite and strictly increasing",
+                    ));
+                }
+                if let Some(k) =
+                    (0..u.len()).find(|&k| !(u[k].is_finite() && v[k].is_finite() && u[k].hypot(v[k]) <= 5.0))
+                {
+                    return Err(ScenarioError::invalid(
+                        format!("{field}.u[{k}]"),
+                        "u and v must be finite with a speed of at most 5 m/s",
+                    ));
+                }
+                let values = u.iter().zip(v).map(|(&a, &b)| Vec2::new(a, b)).collect();
+                Ok(BiasField::Irregular {
+                    t_s: t_s.clone(),
+                    values,
+                })
+            }
         }
     }
 }
@@ -151,6 +200,17 @@ impl BiasField {
                 let k = (x.floor() as usize).min(values.len().saturating_sub(2));
                 let w = (x - k as f64).clamp(0.0, 1.0);
                 values[k] * (1.0 - w) + values[(k + 1).min(values.len() - 1)] * w
+            }
+            Self::Irregular { t_s: ts, values } => {
+                let j = ts.partition_point(|&x| x <= t_s);
+                if j == 0 {
+                    values[0]
+                } else if j >= ts.len() {
+                    values[ts.len() - 1]
+                } else {
+                    let w = (t_s - ts[j - 1]) / (ts[j] - ts[j - 1]);
+                    values[j - 1] * (1.0 - w) + values[j] * w
+                }
             }
         }
     }

@@ -142,13 +142,47 @@ impl Consts {
         // V = −c N + w T + F + b
         (c * ty + w * tx + fx + bx, -c * tx + w * ty + fy + by)
     }
+
+    /// Net velocity with a held through-water command `(vx, vy)` (sampled control).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn velocity_held(&self, x: f64, y: f64, bx: f64, by: f64, vx: f64, vy: f64, hx: f64, hy: f64) -> (f64, f64) {
+        let scale = 1.0 + self.grx * x + self.gry * y;
+        (vx + self.mx + scale * hx + bx, vy + self.my + scale * hy + by)
+    }
+
+    /// The controller's through-water command at `(x, y)` for the model flow with `h(t) = (hx, hy)`.
+    fn command(&self, x: f64, y: f64, hx: f64, hy: f64) -> (f64, f64) {
+        let (vx, vy) = self.velocity(x, y, 0.0, 0.0, hx, hy);
+        let scale = 1.0 + self.grx * x + self.gry * y;
+        (vx - (self.mx + scale * hx), vy - (self.my + scale * hy))
+    }
 }
 
-/// Integrates one chunk of vehicles through all steps.
+/// Slices of one chunk: positions, biases and (sampled control) held commands.
+struct Chunk<'a> {
+    x: &'a mut [f64],
+    y: &'a mut [f64],
+    bx: &'a [f64],
+    by: &'a [f64],
+    vx: &'a [f64],
+    vy: &'a [f64],
+}
+
+/// Integrates one chunk of vehicles through all steps of `table`; with
+/// `HELD`, each vehicle keeps its through-water command `(vx, vy)`.
 #[inline(always)]
-fn chunk_generic(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
-    let n = x.len().min(y.len()).min(bx.len()).min(by.len());
-    let (x, y, bx, by) = (&mut x[..n], &mut y[..n], &bx[..n], &by[..n]);
+fn chunk_generic<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
+    let mut n = c.x.len().min(c.y.len()).min(c.bx.len()).min(c.by.len());
+    if HELD {
+        n = n.min(c.vx.len()).min(c.vy.len());
+    }
+    let (x, y, bx, by) = (&mut c.x[..n], &mut c.y[..n], &c.bx[..n], &c.by[..n]);
+    let (vx, vy) = if HELD {
+        (&c.vx[..n], &c.vy[..n])
+    } else {
+        (&c.vx[..0], &c.vy[..0])
+    };
     let h2 = 0.5 * dt;
     let h6 = dt / 6.0;
     for row in table {
@@ -158,10 +192,17 @@ fn chunk_generic(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut
             let dx = k.gx0 - px;
             let dy = k.gy0 - py;
             let active = if dx * dx + dy * dy > k.r2_arr { h6 } else { 0.0 };
-            let (k1x, k1y) = k.velocity(px, py, bxi, byi, h0x, h0y);
-            let (k2x, k2y) = k.velocity(px + h2 * k1x, py + h2 * k1y, bxi, byi, h1x, h1y);
-            let (k3x, k3y) = k.velocity(px + h2 * k2x, py + h2 * k2y, bxi, byi, h1x, h1y);
-            let (k4x, k4y) = k.velocity(px + dt * k3x, py + dt * k3y, bxi, byi, h2x, h2y);
+            let vel = |qx: f64, qy: f64, hx: f64, hy: f64| {
+                if HELD {
+                    k.velocity_held(qx, qy, bxi, byi, vx[i], vy[i], hx, hy)
+                } else {
+                    k.velocity(qx, qy, bxi, byi, hx, hy)
+                }
+            };
+            let (k1x, k1y) = vel(px, py, h0x, h0y);
+            let (k2x, k2y) = vel(px + h2 * k1x, py + h2 * k1y, h1x, h1y);
+            let (k3x, k3y) = vel(px + h2 * k2x, py + h2 * k2y, h1x, h1y);
+            let (k4x, k4y) = vel(px + dt * k3x, py + dt * k3y, h2x, h2y);
             x[i] = px + active * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
             y[i] = py + active * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
         }
@@ -170,14 +211,14 @@ fn chunk_generic(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn chunk_avx2(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
-    chunk_generic(k, table, dt, x, y, bx, by)
+fn chunk_avx2<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
+    chunk_generic::<HELD>(k, table, dt, c)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2")]
-fn chunk_avx512(k: &Consts, table: &[[f64; 6]], dt: f64, x: &mut [f64], y: &mut [f64], bx: &[f64], by: &[f64]) {
-    chunk_generic(k, table, dt, x, y, bx, by)
+fn chunk_avx512<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
+    chunk_generic::<HELD>(k, table, dt, c)
 }
 
 /// The vector instruction set the ensemble kernel runs with.
@@ -238,24 +279,14 @@ impl Simd {
 }
 
 /// Runs one chunk with the instruction set `simd` (which [`Simd::detect`] checked).
-#[allow(clippy::too_many_arguments)]
-fn run_chunk(
-    simd: Simd,
-    k: &Consts,
-    table: &[[f64; 6]],
-    dt: f64,
-    x: &mut [f64],
-    y: &mut [f64],
-    bx: &[f64],
-    by: &[f64],
-) {
+fn run_chunk<const HELD: bool>(simd: Simd, k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
     match simd {
-        // SAFETY: `Simd::detect` returned these only when the CPU supports them.
+        // SAFETY: `Simd::detect` / `is_supported` returned these only when the CPU supports them.
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { chunk_avx512(k, table, dt, x, y, bx, by) },
+        Simd::Avx512 => unsafe { chunk_avx512::<HELD>(k, table, dt, c) },
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx2 => unsafe { chunk_avx2(k, table, dt, x, y, bx, by) },
-        _ => chunk_generic(k, table, dt, x, y, bx, by),
+        Simd::Avx2 => unsafe { chunk_avx2::<HELD>(k, table, dt, c) },
+        _ => chunk_generic::<HELD>(k, table, dt, c),
     }
 }
 
@@ -276,7 +307,52 @@ pub fn integrate_with(simd: Simd, params: &EnsembleParams, table: &[[f64; 6]], s
         .zip(bias_x.chunks(CHUNK))
         .zip(bias_y.chunks(CHUNK))
     {
-        run_chunk(simd, &k, table, params.dt_s, x, y, bx, by);
+        run_chunk::<false>(
+            simd,
+            &k,
+            table,
+            params.dt_s,
+            Chunk {
+                x,
+                y,
+                bx,
+                by,
+                vx: &[],
+                vy: &[],
+            },
+        );
+    }
+}
+
+/// Integrates with held through-water commands `(vx, vy)` per vehicle (one
+/// underwater leg of sampled control).
+pub fn integrate_held(params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState, vx: &[f64], vy: &[f64]) {
+    let simd = Simd::detect();
+    let k = Consts::new(params);
+    let table = &table[..params.steps.min(table.len())];
+    let EnsembleState { x, y, bias_x, bias_y } = state;
+    for (((((x, y), bx), by), vx), vy) in x
+        .chunks_mut(CHUNK)
+        .zip(y.chunks_mut(CHUNK))
+        .zip(bias_x.chunks(CHUNK))
+        .zip(bias_y.chunks(CHUNK))
+        .zip(vx.chunks(CHUNK))
+        .zip(vy.chunks(CHUNK))
+    {
+        run_chunk::<true>(simd, &k, table, params.dt_s, Chunk { x, y, bx, by, vx, vy });
+    }
+}
+
+/// The controller's through-water commands for every vehicle at one instant
+/// (`h` is the flow's time-only term then), written into `vx`, `vy`.
+pub fn commands(params: &EnsembleParams, h: [f64; 2], state: &EnsembleState, vx: &mut Vec<f64>, vy: &mut Vec<f64>) {
+    let k = Consts::new(params);
+    vx.clear();
+    vy.clear();
+    for i in 0..state.len() {
+        let (a, b) = k.command(state.x[i], state.y[i], h[0], h[1]);
+        vx.push(a);
+        vy.push(b);
     }
 }
 
@@ -292,7 +368,22 @@ pub fn integrate_parallel(params: &EnsembleParams, table: &[[f64; 6]], state: &m
         .zip(y.par_chunks_mut(CHUNK))
         .zip(bias_x.par_chunks(CHUNK))
         .zip(bias_y.par_chunks(CHUNK))
-        .for_each(|(((x, y), bx), by)| run_chunk(simd, &k, table, params.dt_s, x, y, bx, by));
+        .for_each(|(((x, y), bx), by)| {
+            run_chunk::<false>(
+                simd,
+                &k,
+                table,
+                params.dt_s,
+                Chunk {
+                    x,
+                    y,
+                    bx,
+                    by,
+                    vx: &[],
+                    vy: &[],
+                },
+            )
+        });
 }
 
 /// The benchmark workload of BENCHMARK.md.

@@ -16,6 +16,8 @@ pub mod closed_form;
 pub mod controller;
 pub mod ensemble;
 pub mod error;
+pub mod estimate;
+pub mod field;
 pub mod flow;
 pub mod geom;
 pub mod harmonics;
@@ -24,6 +26,7 @@ pub mod presets;
 pub mod scenario;
 pub mod simulate;
 pub mod tide;
+pub mod uncertainty;
 
 pub use bias::{Bias, BiasField};
 pub use closed_form::ClosedForm;

@@ -8,7 +8,8 @@ use serde_json::{Value, json};
 
 /// The CSV header, in column order. The three `err_*_m` without suffix are
 /// norms; `_t_m`/`_n_m` are components along `T` (toward the goal) and `N`.
-pub const CSV_COLUMNS: [&str; 19] = [
+/// Under sampled control, `fix_*` and `err_fix_m` (`|fix − z|`) are filled at surfacings only.
+pub const CSV_COLUMNS: [&str; 22] = [
     "t_s",
     "real_x_m",
     "real_y_m",
@@ -28,6 +29,9 @@ pub const CSV_COLUMNS: [&str; 19] = [
     "infeasible_virtual",
     "infeasible_real",
     "outside_domain",
+    "fix_x_m",
+    "fix_y_m",
+    "err_fix_m",
 ];
 
 fn cell(v: Option<f64>) -> String {
@@ -35,7 +39,7 @@ fn cell(v: Option<f64>) -> String {
 }
 
 /// One sample's row, as strings in [`CSV_COLUMNS`] order (empty for "none").
-fn row(run: &Run, k: usize) -> [String; 19] {
+fn row(run: &Run, k: usize) -> [String; 22] {
     let obs = run.err_obs(k);
     let lin = run.err_lin_m[k];
     let ana = run.err_analytic_m[k];
@@ -43,6 +47,11 @@ fn row(run: &Run, k: usize) -> [String; 19] {
     let (ot, on) = run.along_tn(k, obs);
     let pred = lin.map(|e| run.virtual_m[k] + e);
     let flag = |b: bool| if b { "1".to_string() } else { "0".to_string() };
+    let fix = run
+        .fixes
+        .binary_search_by_key(&k, |f| f.index)
+        .ok()
+        .map(|i| &run.fixes[i]);
     [
         run.times_s[k].to_string(),
         run.real_m[k].x.to_string(),
@@ -63,6 +72,9 @@ fn row(run: &Run, k: usize) -> [String; 19] {
         flag(run.infeasible_virtual[k]),
         flag(run.infeasible_real[k]),
         flag(run.outside_domain[k]),
+        cell(fix.map(|f| f.position_m.x)),
+        cell(fix.map(|f| f.position_m.y)),
+        cell(fix.map(|f| f.observed_error(run).norm())),
     ]
 }
 
@@ -97,6 +109,7 @@ pub fn run_summary(run: &Run) -> Value {
         "infeasible_samples_virtual": run.infeasible_virtual.iter().filter(|&&b| b).count(),
         "infeasible_samples_real": run.infeasible_real.iter().filter(|&&b| b).count(),
         "closed_form": cf,
+        "fixes": run.fixes.len(),
     })
 }
 
@@ -106,7 +119,7 @@ pub fn run_to_json(run: &Run) -> Value {
     let mut cols: Vec<Vec<Value>> = vec![Vec::with_capacity(run.len()); CSV_COLUMNS.len()];
     for k in 0..run.len() {
         for (j, s) in row(run, k).into_iter().enumerate() {
-            let v = if j >= 16 {
+            let v = if (16..19).contains(&j) {
                 Value::Bool(s == "1")
             } else {
                 s.parse::<f64>().ok().map_or(Value::Null, |x| json!(x))

@@ -17,7 +17,10 @@ pub const LONG_BAY: GeoOrigin = GeoOrigin {
 pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 
 /// Names of the built-in scenarios, in menu order.
-pub const PRESET_NAMES: [&str; 3] = ["simulation-1", "simulation-2", "strong-cross-flow"];
+pub const PRESET_NAMES: [&str; 4] = ["simulation-1", "simulation-2", "field-case", "strong-cross-flow"];
+
+/// Seed of the synthetic flow-error record of the `field-case` preset.
+pub const FIELD_CASE_SEED: u64 = 1;
 
 fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
     Constituent {
@@ -46,6 +49,9 @@ pub fn preset(name: &str) -> Option<Scenario> {
         dt_s: 30.0,
         arrival_radius_m: DEFAULT_ARRIVAL_RADIUS_M,
         origin: Some(LONG_BAY),
+        surfacing_period_s: None,
+        gps_noise_m: 0.0,
+        gps_seed: 1,
     };
     let s = match name {
         "simulation-1" => Scenario {
@@ -84,6 +90,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
             duration_s: 24.0 * 3600.0,
             ..base
         },
+        "field-case" => crate::field::truth_scenario(FIELD_CASE_SEED).1,
         _ => return None,
     };
     Some(s)

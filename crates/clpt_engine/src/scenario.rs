@@ -53,6 +53,29 @@ pub struct Scenario {
     /// Geographic origin of the local frame (for latitude/longitude labels).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<GeoOrigin>,
+    /// Sampled control: the vehicles surface every this many seconds, get a
+    /// fix and a new heading, and hold it underwater. Absent: continuous control.
+    /// Must be a multiple of `dt_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surfacing_period_s: Option<f64>,
+    /// Standard deviation of each component of a GPS fix, m (sampled control).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub gps_noise_m: f64,
+    /// Seed of the GPS noise.
+    #[serde(default = "default_gps_seed", skip_serializing_if = "is_default_gps_seed")]
+    pub gps_seed: u64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn default_gps_seed() -> u64 {
+    1
+}
+
+fn is_default_gps_seed(v: &u64) -> bool {
+    *v == 1
 }
 
 /// A validated scenario in the form the integrators use.
@@ -70,6 +93,12 @@ pub struct Prepared {
     pub times_s: Vec<f64>,
     /// Arrival radius, m.
     pub arrival_radius_m: f64,
+    /// Sampled control: steps between surfacings (`None`: continuous control).
+    pub surfacing_every_steps: Option<usize>,
+    /// GPS noise per component, m.
+    pub gps_noise_m: f64,
+    /// Seed of the GPS noise.
+    pub gps_seed: u64,
 }
 
 impl Scenario {
@@ -155,6 +184,32 @@ impl Scenario {
                 ));
             }
         }
+        let surfacing_every_steps = match self.surfacing_period_s {
+            None => None,
+            Some(period) => {
+                let ratio = period / dt;
+                if !(period.is_finite() && period >= dt && period <= d) {
+                    return Err(ScenarioError::invalid(
+                        "surfacing_period_s",
+                        format!("must be in [dt_s, duration_s] = [{dt}, {d}] s, got {period}"),
+                    ));
+                }
+                if (ratio - ratio.round()).abs() > 1e-6 {
+                    return Err(ScenarioError::invalid(
+                        "surfacing_period_s",
+                        format!("must be a multiple of dt_s = {dt} s, got {period} s ({ratio:.3} steps)"),
+                    ));
+                }
+                Some(ratio.round() as usize)
+            }
+        };
+        let gps = self.gps_noise_m;
+        if !(gps.is_finite() && (0.0..=10_000.0).contains(&gps)) {
+            return Err(ScenarioError::invalid(
+                "gps_noise_m",
+                format!("must be in [0, 10000] m, got {gps}"),
+            ));
+        }
         let flow = self.model_flow.field("model_flow", d)?;
         let bias = self.bias.field("bias", d, dt)?;
         let n = steps as usize;
@@ -167,6 +222,9 @@ impl Scenario {
             bias,
             times_s,
             arrival_radius_m: ar,
+            surfacing_every_steps,
+            gps_noise_m: gps,
+            gps_seed: self.gps_seed,
         })
     }
 }

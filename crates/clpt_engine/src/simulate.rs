@@ -5,6 +5,13 @@
 //! virtual position (an augmented state), so they are exactly as accurate as
 //! the trajectory they linearize about.
 //!
+//! Sampled control (a scenario with `surfacing_period_s`): at each surfacing
+//! both vehicles get a fix — the real one with GPS noise — and a new heading
+//! from the controller at the fixed position, then hold that through-water
+//! velocity until the next surfacing. Linearized about the virtual path, the
+//! held command adds a constant forcing `Dv(z_k) e(t_k)` over the interval:
+//! `ė = DF e + Dv_k e(t_k) + f` and `Ṁ = DF M + Dv_k M(t_k) + I`.
+//!
 //! Arrival: a vehicle within the arrival radius of the goal at the start of a
 //! step holds station there (it stops) for the rest of the run. The series
 //! still covers the whole duration. The linearization does not describe
@@ -17,6 +24,8 @@ use crate::flow::ModelFlowField;
 use crate::flow::OutsidePolicy;
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::{Prepared, Scenario};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
 
 /// The time series of one simulated scenario; index `k` is the sample at `times_s[k]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,8 +54,47 @@ pub struct Run {
     pub arrival_virtual_s: Option<f64>,
     /// Time at which the real vehicle reached the arrival radius, s.
     pub arrival_real_s: Option<f64>,
-    /// The closed form's constants, when the scenario has constant flow and bias.
+    /// The closed form's constants, when the scenario has constant flow and
+    /// bias and continuous control.
     pub closed_form: Option<ClosedForm>,
+    /// GPS fixes of the real vehicle at the surfacings (sampled control only).
+    pub fixes: Vec<Fix>,
+}
+
+/// One surfacing of the real vehicle under sampled control.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fix {
+    /// Sample index of the surfacing.
+    pub index: usize,
+    /// Time of the surfacing, s.
+    pub t_s: f64,
+    /// The GPS fix (true position plus noise), m.
+    pub position_m: Vec2,
+    /// Linearized gain of each earlier fix's GPS noise on this fix's error:
+    /// entry `j` is `∂(x − z)(t_k)/∂n_j` (the real vehicle steered from the
+    /// noisy fix `j`). Lets the bias estimate account for that feedback.
+    pub noise_gain: Vec<Mat2>,
+}
+
+impl Fix {
+    /// The observed error at this fix, `fix − z(t)`, m.
+    pub fn observed_error(&self, run: &Run) -> Vec2 {
+        self.position_m - run.virtual_m[self.index]
+    }
+}
+
+/// How the vehicles steer during a step.
+#[derive(Debug, Clone, Copy)]
+enum Steering {
+    /// The controller acts at every instant.
+    Continuous,
+    /// Commands held since the last surfacing, with the linearization's forcing.
+    Held {
+        virtual_v: Vec2,
+        real_v: Vec2,
+        forcing_e: Vec2,
+        forcing_m: Mat2,
+    },
 }
 
 impl Run {
@@ -79,18 +127,42 @@ pub fn simulate(scenario: &Scenario) -> Result<Run, EngineError> {
 }
 
 /// Derivatives of the augmented virtual state `(z, e, M)`.
-fn virtual_rhs(p: &Prepared, t: f64, z: Vec2, e: Vec2, m: &Mat2) -> (Vec2, Vec2, Mat2) {
+fn virtual_rhs(p: &Prepared, steer: Steering, t: f64, z: Vec2, e: Vec2, m: &Mat2) -> (Vec2, Vec2, Mat2) {
     let s = p.flow.sample(z, t);
-    let v = p.controller.net_velocity(z, s.velocity);
-    let dv = p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian);
     let f = p.bias.velocity(t);
-    (v, dv * e + f, dv * m + Mat2::identity())
+    match steer {
+        Steering::Continuous => {
+            let v = p.controller.net_velocity(z, s.velocity);
+            let dv = p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian);
+            (v, dv * e + f, dv * m + Mat2::identity())
+        }
+        Steering::Held {
+            virtual_v,
+            forcing_e,
+            forcing_m,
+            ..
+        } => (
+            virtual_v + s.velocity,
+            s.jacobian * e + forcing_e + f,
+            s.jacobian * m + forcing_m + Mat2::identity(),
+        ),
+    }
 }
 
 /// Velocity of the real vehicle: its controller trusts `F_M`, the ocean adds `f`.
-fn real_rhs(p: &Prepared, t: f64, x: Vec2) -> Vec2 {
+fn real_rhs(p: &Prepared, steer: Steering, t: f64, x: Vec2) -> Vec2 {
     let fm = p.flow.velocity(x, t);
-    p.controller.net_velocity(x, fm) + p.bias.velocity(t)
+    let v = match steer {
+        Steering::Continuous => p.controller.command(x, fm).through_water,
+        Steering::Held { real_v, .. } => real_v,
+    };
+    v + fm + p.bias.velocity(t)
+}
+
+/// `Dv`, the Jacobian of the through-water command alone, at `z`.
+fn command_jacobian(p: &Prepared, z: Vec2, t: f64) -> Mat2 {
+    let s = p.flow.sample(z, t);
+    p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian) - s.jacobian
 }
 
 /// Simulates a prepared scenario.
@@ -98,10 +170,19 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
     let n = p.times_s.len();
     let goal = p.controller.goal_m;
     let r_arr = p.arrival_radius_m;
-    let closed_form = match (p.flow.as_constant(), p.bias.as_constant()) {
-        (Some(fm), Some(_)) => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
+    let closed_form = match (p.flow.as_constant(), p.bias.as_constant(), p.surfacing_every_steps) {
+        (Some(fm), Some(_), None) => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
         _ => None,
     };
+    let mut gps_rng = rand_pcg::Pcg64::seed_from_u64(p.gps_seed);
+    let mut gps_noise = || -> Vec2 {
+        let (a, b): (f64, f64) = (StandardNormal.sample(&mut gps_rng), StandardNormal.sample(&mut gps_rng));
+        Vec2::new(a, b) * p.gps_noise_m
+    };
+    let mut steer = Steering::Continuous;
+    // G_j(t) = ∂(x − z)/∂n_j for every fix j so far, and their held forcing Dv_k (G_j(t_k) + δ_jk I).
+    let mut gains: Vec<Mat2> = Vec::new();
+    let mut gain_forcing: Vec<Mat2> = Vec::new();
     let bias0 = p.bias.as_constant();
     let clamp_ok = match &p.flow {
         ModelFlowField::Gridded(g) => g.outside == OutsidePolicy::Clamp,
@@ -122,6 +203,7 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         arrival_virtual_s: None,
         arrival_real_s: None,
         closed_form,
+        fixes: Vec::new(),
     };
 
     let (mut z, mut x) = (p.start_m, p.start_m);
@@ -169,23 +251,62 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
             .push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
         run.outside_domain.push(outside);
 
+        if p.surfacing_every_steps.is_some_and(|every| k % every == 0) {
+            let fix = x + gps_noise();
+            run.fixes.push(Fix {
+                index: k,
+                t_s: t,
+                position_m: fix,
+                noise_gain: gains.clone(),
+            });
+            let dv = command_jacobian(p, z, t);
+            gains.push(Mat2::zeros());
+            let last = gains.len() - 1;
+            gain_forcing = gains
+                .iter()
+                .enumerate()
+                .map(|(j, g)| dv * (g + if j == last { Mat2::identity() } else { Mat2::zeros() }))
+                .collect();
+            steer = Steering::Held {
+                virtual_v: p.controller.command(z, sz.velocity).through_water,
+                real_v: p.controller.command(fix, p.flow.velocity(fix, t)).through_water,
+                forcing_e: dv * e,
+                forcing_m: dv * m,
+            };
+        }
+
         let Some(&t_next) = p.times_s.get(k + 1) else { break };
         let h = t_next - t;
         let th = t + 0.5 * h;
         if virtual_moving {
-            let (k1z, k1e, k1m) = virtual_rhs(p, t, z, e, &m);
-            let (k2z, k2e, k2m) = virtual_rhs(p, th, z + 0.5 * h * k1z, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
-            let (k3z, k3e, k3m) = virtual_rhs(p, th, z + 0.5 * h * k2z, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
-            let (k4z, k4e, k4m) = virtual_rhs(p, t_next, z + h * k3z, e + h * k3e, &(m + h * k3m));
+            let (k1z, k1e, k1m) = virtual_rhs(p, steer, t, z, e, &m);
+            let (k2z, k2e, k2m) = virtual_rhs(p, steer, th, z + 0.5 * h * k1z, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
+            let (k3z, k3e, k3m) = virtual_rhs(p, steer, th, z + 0.5 * h * k2z, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
+            let (k4z, k4e, k4m) = virtual_rhs(p, steer, t_next, z + h * k3z, e + h * k3e, &(m + h * k3m));
+            if !gains.is_empty() {
+                let df = [
+                    p.flow.sample(z, t).jacobian,
+                    p.flow.sample(z + 0.5 * h * k1z, th).jacobian,
+                    p.flow.sample(z + 0.5 * h * k2z, th).jacobian,
+                    p.flow.sample(z + h * k3z, t_next).jacobian,
+                ];
+                for (g, fc) in gains.iter_mut().zip(&gain_forcing) {
+                    let l1 = df[0] * *g + fc;
+                    let l2 = df[1] * (*g + 0.5 * h * l1) + fc;
+                    let l3 = df[2] * (*g + 0.5 * h * l2) + fc;
+                    let l4 = df[3] * (*g + h * l3) + fc;
+                    *g += h / 6.0 * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
+                }
+            }
             z += h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
             e += h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
             m += h / 6.0 * (k1m + 2.0 * k2m + 2.0 * k3m + k4m);
         }
         if run.arrival_real_s.is_none() {
-            let k1 = real_rhs(p, t, x);
-            let k2 = real_rhs(p, th, x + 0.5 * h * k1);
-            let k3 = real_rhs(p, th, x + 0.5 * h * k2);
-            let k4 = real_rhs(p, t_next, x + h * k3);
+            let k1 = real_rhs(p, steer, t, x);
+            let k2 = real_rhs(p, steer, th, x + 0.5 * h * k1);
+            let k3 = real_rhs(p, steer, th, x + 0.5 * h * k2);
+            let k4 = real_rhs(p, steer, t_next, x + h * k3);
             x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
     }

@@ -13,7 +13,7 @@ use crate::geom::{Vec2, rotation, vec2};
 use serde::{Deserialize, Serialize};
 
 /// Standard constituents: name and angular speed in degrees per hour.
-pub const STANDARD_CONSTITUENTS: [(&str, f64); 10] = [
+pub const STANDARD_CONSTITUENTS: [(&str, f64); 12] = [
     ("M2", 28.984_104_2),
     ("S2", 30.0),
     ("N2", 28.439_729_5),
@@ -24,6 +24,8 @@ pub const STANDARD_CONSTITUENTS: [(&str, f64); 10] = [
     ("Q1", 13.398_660_9),
     ("M4", 57.968_208_4),
     ("MS4", 58.984_104_2),
+    ("M3", 43.476_156_3),
+    ("M6", 86.952_312_7),
 ];
 
 /// Angular speed (°/h) of a standard constituent, by name (case-insensitive).
@@ -180,7 +182,9 @@ impl Ellipse {
         }
         let mut inclination_deg = theta.to_degrees();
         if inclination_deg >= 180.0 {
+            // θ just below π rounds to 180°: the same ellipse is (θ − 180°, φ + 180°).
             inclination_deg -= 180.0;
+            phi += pi;
         }
         let mut phase_deg = phi.to_degrees().rem_euclid(360.0);
         if phase_deg >= 360.0 {
@@ -261,6 +265,8 @@ mod tests {
             (0.3, 0.0, 0.0, 0.0),
             (0.2, 0.199, 95.0, 181.0),
             (0.05, -0.01, 179.5, 359.0),
+            (0.03, 0.01, 0.0, 28.647_889_756_541_16),
+            (0.03, 0.01, 1e-14, 100.0),
         ];
         for (a, b, th, ph) in cases {
             let e = Ellipse {

@@ -19,6 +19,9 @@ fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
         bias: BiasField::Constant(bias),
         times_s: (0..=steps).map(|k| k as f64 * benchmark::DT_S).collect(),
         arrival_radius_m: 200.0,
+        surfacing_every_steps: None,
+        gps_noise_m: 0.0,
+        gps_seed: 1,
     };
     *simulate_prepared(&prepared).unwrap().real_m.last().unwrap()
 }

@@ -1,0 +1,229 @@
+//! Uncertainty of the predicted position (MATH.md §5): for a random constant
+//! bias `f ~ N(μ, Σ_f)`, `E[e] = M μ` and `Cov[e] = M Σ_f Mᵀ` (an ellipse
+//! around the predicted real position); for a Gauss–Markov bias the
+//! covariance of the augmented state `[e; f]` by the Lyapunov equation; and a
+//! seeded Monte Carlo ensemble of real vehicles to check both.
+
+use crate::ensemble::{self, EnsembleParams, EnsembleState};
+use crate::error::EngineError;
+use crate::geom::{Mat2, Vec2};
+use crate::scenario::Prepared;
+use crate::simulate::Run;
+use nalgebra::{Matrix4, Vector4};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Mean and covariance of the error for `f ~ N(mean, cov)` given `M`.
+pub fn error_mean_cov(m: &Mat2, mean_f: Vec2, cov_f: &Mat2) -> (Vec2, Mat2) {
+    (m * mean_f, m * cov_f * m.transpose())
+}
+
+/// An ellipse of a 2×2 covariance at `k` standard deviations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CovEllipse {
+    /// Semi-major axis, m.
+    pub semi_major_m: f64,
+    /// Semi-minor axis, m.
+    pub semi_minor_m: f64,
+    /// Angle of the major axis from east, counter-clockwise, rad.
+    pub angle_rad: f64,
+}
+
+impl CovEllipse {
+    /// The `k`-sigma ellipse of `cov` (symmetric positive semi-definite).
+    pub fn from_cov(cov: &Mat2, k: f64) -> Self {
+        let (a, b, c) = (cov[(0, 0)], 0.5 * (cov[(0, 1)] + cov[(1, 0)]), cov[(1, 1)]);
+        let mean = 0.5 * (a + c);
+        let d = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+        let (l1, l2) = ((mean + d).max(0.0), (mean - d).max(0.0));
+        Self {
+            semi_major_m: k * l1.sqrt(),
+            semi_minor_m: k * l2.sqrt(),
+            angle_rad: 0.5 * (2.0 * b).atan2(a - c),
+        }
+    }
+
+    /// `n` points on the ellipse centred at `centre` (for drawing), m.
+    pub fn outline(&self, centre: Vec2, n: usize) -> Vec<Vec2> {
+        let (s, c) = self.angle_rad.sin_cos();
+        (0..=n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                let (u, v) = (self.semi_major_m * t.cos(), self.semi_minor_m * t.sin());
+                centre + Vec2::new(c * u - s * v, s * u + c * v)
+            })
+            .collect()
+    }
+}
+
+/// A symmetric square root `L` with `L Lᵀ = cov` (eigen-decomposition, so a
+/// singular covariance is fine).
+fn sqrt_cov(cov: &Mat2) -> Mat2 {
+    let eig = nalgebra::SymmetricEigen::new(0.5 * (cov + cov.transpose()));
+    let d = Mat2::from_diagonal(&eig.eigenvalues.map(|l| l.max(0.0).sqrt()));
+    eig.eigenvectors * d * eig.eigenvectors.transpose()
+}
+
+/// The statistics of a Monte Carlo ensemble at chosen samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarlo {
+    /// Members.
+    pub members: usize,
+    /// Sample indices of the snapshots (into the run's times).
+    pub indices: Vec<usize>,
+    /// Sample mean of `x_i − z` at each snapshot, m.
+    pub mean_error_m: Vec<Vec2>,
+    /// Sample covariance of `x_i − z` at each snapshot, m².
+    pub cov_error_m2: Vec<Mat2>,
+    /// Member positions at the last snapshot (east, north), m.
+    pub last_positions_m: EnsembleState,
+}
+
+/// The ensemble parameters of a prepared scenario, or why it cannot run as one.
+pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), EngineError> {
+    let unsupported = |m: &str| EngineError::Input {
+        source_name: "Monte Carlo".into(),
+        line: 0,
+        message: m.into(),
+    };
+    let (mean, gradient_per_m, series) = ensemble::flow_parts(&p.flow)
+        .ok_or_else(|| unsupported("gridded model flows are not supported by the ensemble"))?;
+    let steps = p.times_s.len() - 1;
+    let dt = p.times_s.get(1).copied().unwrap_or(0.0) - p.times_s[0];
+    if (p.times_s[steps] - steps as f64 * dt).abs() > 1e-6 * dt {
+        return Err(unsupported("the ensemble needs duration_s to be a multiple of dt_s"));
+    }
+    let params = EnsembleParams {
+        goal: [p.controller.goal_m.x, p.controller.goal_m.y],
+        speed_m_s: p.controller.speed_m_s,
+        max_cross_fraction: p.controller.max_cross_fraction,
+        arrival_radius_m: p.arrival_radius_m,
+        mean,
+        gradient_per_m,
+        dt_s: dt,
+        steps,
+    };
+    let table = ensemble::stage_table(&series, dt, steps);
+    Ok((params, table))
+}
+
+/// Runs `members` real vehicles, each with a constant bias drawn from
+/// `N(mean, cov)` (seeded), under the scenario's flow and control (continuous
+/// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
+/// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
+pub fn monte_carlo(
+    p: &Prepared,
+    virtual_run: &Run,
+    members: usize,
+    mean: Vec2,
+    cov: &Mat2,
+    seed: u64,
+    snapshots: &[usize],
+) -> Result<MonteCarlo, EngineError> {
+    let (mut params, table) = ensemble_params(p)?;
+    let l = sqrt_cov(cov);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut st = EnsembleState::default();
+    for _ in 0..members {
+        let xi = Vec2::new(StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
+        let b = mean + l * xi;
+        st.x.push(p.start_m.x);
+        st.y.push(p.start_m.y);
+        st.bias_x.push(b.x);
+        st.bias_y.push(b.y);
+    }
+    let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= params.steps).collect();
+    if let Some(every) = p.surfacing_every_steps {
+        stops.extend((0..=params.steps).step_by(every));
+    }
+    stops.push(params.steps);
+    stops.sort_unstable();
+    stops.dedup();
+    let (mut vx, mut vy) = (Vec::new(), Vec::new());
+    let mut out = MonteCarlo {
+        members,
+        indices: Vec::new(),
+        mean_error_m: Vec::new(),
+        cov_error_m2: Vec::new(),
+        last_positions_m: EnsembleState::default(),
+    };
+    let mut at = 0usize;
+    for &stop in &stops {
+        if stop > at {
+            params.steps = stop - at;
+            let rows = &table[at..stop];
+            if p.surfacing_every_steps.is_some() {
+                ensemble::integrate_held(&params, rows, &mut st, &vx, &vy);
+            } else {
+                ensemble::integrate(&params, rows, &mut st);
+            }
+            at = stop;
+        }
+        if p.surfacing_every_steps.is_some_and(|every| at % every == 0) && at < table.len() {
+            let h = [table[at][0], table[at][1]];
+            ensemble::commands(&params, h, &st, &mut vx, &mut vy);
+        }
+        if snapshots.binary_search(&at).is_ok() {
+            let z = virtual_run.virtual_m[at];
+            let n = members as f64;
+            let mean_e = (0..members).fold(Vec2::zeros(), |a, i| a + Vec2::new(st.x[i] - z.x, st.y[i] - z.y)) / n;
+            let cov_e = (0..members).fold(Mat2::zeros(), |a, i| {
+                let d = Vec2::new(st.x[i] - z.x, st.y[i] - z.y) - mean_e;
+                a + d * d.transpose()
+            }) / (n - 1.0).max(1.0);
+            out.indices.push(at);
+            out.mean_error_m.push(mean_e);
+            out.cov_error_m2.push(cov_e);
+        }
+    }
+    out.last_positions_m = st;
+    Ok(out)
+}
+
+/// Mean error and covariance for a Gauss–Markov bias (`ḟ = −(f − μ)/τ + w`,
+/// stationary std `σ` per component, started stationary): the augmented state
+/// `s = [e; f − μ]` obeys `ṡ = A s + [μ; 0]` with `A = [[DV, I], [0, −I/τ]]`,
+/// its covariance `Ṗ = A P + P Aᵀ + Q`, `Q = diag(0, 0, 2σ²/τ, 2σ²/τ)`.
+/// Integrated by RK4 along the run's virtual path (continuous control; DV at
+/// stage times from the flow and the virtual position, linear between samples).
+/// Returns `(E[e], Cov[e])` at every sample until the virtual vehicle arrives.
+pub fn gauss_markov_covariance(p: &Prepared, run: &Run, mean: Vec2, std_m_s: f64, tau_s: f64) -> Vec<(Vec2, Mat2)> {
+    let q = 2.0 * std_m_s * std_m_s / tau_s;
+    let a_of = |t: f64, z: Vec2| -> Matrix4<f64> {
+        let s = p.flow.sample(z, t);
+        let dv = p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian);
+        let mut a = Matrix4::zeros();
+        a.fixed_view_mut::<2, 2>(0, 0).copy_from(&dv);
+        a.fixed_view_mut::<2, 2>(0, 2).copy_from(&Mat2::identity());
+        a.fixed_view_mut::<2, 2>(2, 2).copy_from(&(-Mat2::identity() / tau_s));
+        a
+    };
+    let qm = Matrix4::from_diagonal(&Vector4::new(0.0, 0.0, q, q));
+    let forcing = Vector4::new(mean.x, mean.y, 0.0, 0.0);
+    let mut s = Vector4::zeros();
+    let mut pm = Matrix4::from_diagonal(&Vector4::new(0.0, 0.0, std_m_s * std_m_s, std_m_s * std_m_s));
+    let mut out = Vec::with_capacity(run.len());
+    let to2 = |s: &Vector4<f64>, pm: &Matrix4<f64>| (Vec2::new(s[0], s[1]), pm.fixed_view::<2, 2>(0, 0).into_owned());
+    for k in 0..run.len() {
+        if run.err_lin_m[k].is_none() {
+            break;
+        }
+        out.push(to2(&s, &pm));
+        let Some(&t1) = run.times_s.get(k + 1) else { break };
+        if run.err_lin_m[k + 1].is_none() {
+            break;
+        }
+        let (t0, z0, z1) = (run.times_s[k], run.virtual_m[k], run.virtual_m[k + 1]);
+        let h = t1 - t0;
+        let (a0, am, a1) = (a_of(t0, z0), a_of(t0 + 0.5 * h, (z0 + z1) * 0.5), a_of(t1, z1));
+        let fs = |a: &Matrix4<f64>, s: &Vector4<f64>| a * s + forcing;
+        let fp = |a: &Matrix4<f64>, m: &Matrix4<f64>| a * m + m * a.transpose() + qm;
+        let (k1, l1) = (fs(&a0, &s), fp(&a0, &pm));
+        let (k2, l2) = (fs(&am, &(s + k1 * (0.5 * h))), fp(&am, &(pm + l1 * (0.5 * h))));
+        let (k3, l3) = (fs(&am, &(s + k2 * (0.5 * h))), fp(&am, &(pm + l2 * (0.5 * h))));
+        let (k4, l4) = (fs(&a1, &(s + k3 * h)), fp(&a1, &(pm + l3 * h)));
+        s += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        pm += (l1 + l2 * 2.0 + l3 * 2.0 + l4) * (h / 6.0);
+    }
+    out
+}
