@@ -40,6 +40,69 @@ pub struct ClptApp {
     /// Fit the map's view to the data on the next frame.
     pub(crate) refit_map: bool,
     pub(crate) fields: FieldBuffers,
+    /// The compass arrow being dragged.
+    pub(crate) compass_drag: Option<crate::compass::CompassArrow>,
+    /// Standard deviation of each bias component for the ellipse and the ensemble, m/s.
+    pub bias_std_m_s: f64,
+    /// Draw the linear 2σ error ellipse around the predicted real position.
+    pub show_ellipse: bool,
+    /// Members of the Monte Carlo ensemble (0: none).
+    pub ensemble_members: usize,
+    /// The ensemble being computed (in slices across frames) or done.
+    pub ensemble: Option<EnsembleJob>,
+    /// The constant bias estimated from the fixes (sampled control).
+    pub bias_estimate: Option<clpt_engine::estimate::BiasEstimate>,
+    /// The field case's RMS figures (constant mean bias, harmonic forecast), m.
+    pub field_rms_m: Option<(f64, f64)>,
+    /// A short informational message (not an error).
+    pub notice: Option<String>,
+    /// Save the state between runs (the real app; not the tests).
+    persist: bool,
+    /// Time of the last save, s (egui's clock), and whether something changed since.
+    last_save_s: f64,
+    dirty: bool,
+}
+
+/// Schema version of the stored state.
+const STATE_VERSION: u64 = 1;
+
+/// What survives a reload: the scenario and the view.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredState {
+    version: u64,
+    scenario: Scenario,
+    preset: String,
+    time_s: f64,
+    dark_mode: bool,
+}
+
+/// A Monte Carlo ensemble computed a batch per frame, so the UI never freezes.
+pub struct EnsembleJob {
+    /// Members asked for.
+    pub total: usize,
+    /// Members computed so far.
+    pub done: usize,
+    /// Sample indices of the snapshots.
+    pub snapshots: Vec<usize>,
+    /// Member positions (east, north, m) at each snapshot.
+    pub positions: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Why the ensemble cannot run, if it cannot.
+    pub error: Option<String>,
+    batch: usize,
+    seed: u64,
+}
+
+/// The mean of the scenario's bias, m/s (the series' average for a series).
+pub(crate) fn bias_mean(s: &Scenario) -> clpt_engine::Vec2 {
+    use clpt_engine::Bias;
+    match &s.bias {
+        Bias::Constant { velocity } => clpt_engine::geom::vec2(*velocity),
+        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => clpt_engine::geom::vec2(*mean),
+        Bias::Series { u, v, .. } => {
+            let n = u.len().max(1) as f64;
+            clpt_engine::Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n)
+        }
+    }
 }
 
 impl Default for ClptApp {
@@ -59,6 +122,17 @@ impl Default for ClptApp {
             marker_px: None,
             refit_map: true,
             fields: FieldBuffers::default(),
+            compass_drag: None,
+            bias_std_m_s: 0.02,
+            show_ellipse: true,
+            ensemble_members: 0,
+            ensemble: None,
+            bias_estimate: None,
+            field_rms_m: None,
+            notice: None,
+            persist: false,
+            last_save_s: 0.0,
+            dirty: false,
         };
         app.recompute();
         app.time_s = app.scenario.duration_s * 0.5;
@@ -78,9 +152,100 @@ fn fallback_scenario() -> Scenario {
 }
 
 impl ClptApp {
-    /// The app as eframe creates it.
+    /// The app as eframe creates it: the defaults, or the scenario of the link it was opened with.
     pub fn new(_cc: &eframe::CreationContext<'_>) -> Self {
-        Self::default()
+        let mut app = Self::default();
+        if let Some(fragment) = crate::platform::initial_fragment() {
+            app.load_fragment(&fragment);
+        }
+        app
+    }
+
+    /// The desktop and web app: like [`Self::new`], and it keeps its state
+    /// between runs. A link wins over the stored state; stored state that is
+    /// corrupt or from another schema falls back to the defaults with a notice.
+    pub fn with_persistence(cc: &eframe::CreationContext<'_>) -> Self {
+        let mut app = Self {
+            persist: true,
+            ..Self::default()
+        };
+        let from_link = crate::platform::initial_fragment().is_some_and(|f| app.load_fragment(&f));
+        if let (false, Some(text)) = (from_link, crate::platform::load_state()) {
+            app.restore(&cc.egui_ctx, &text);
+        }
+        app
+    }
+
+    fn restore(&mut self, ctx: &egui::Context, text: &str) {
+        match serde_json::from_str::<StoredState>(text) {
+            Ok(st) if st.version == STATE_VERSION => {
+                if self.try_set_scenario(st.scenario) {
+                    self.preset = st.preset;
+                    self.time_s = st.time_s.clamp(0.0, self.scenario.duration_s);
+                    ctx.set_theme(if st.dark_mode {
+                        egui::Theme::Dark
+                    } else {
+                        egui::Theme::Light
+                    });
+                } else {
+                    self.notice = Some("The saved scenario was refused; the defaults are shown.".into());
+                    self.last_error = None;
+                }
+            }
+            Ok(st) => {
+                self.notice = Some(format!(
+                    "Saved state of schema {} ignored (this version uses {STATE_VERSION}).",
+                    st.version
+                ))
+            }
+            Err(_) => self.notice = Some("The saved state could not be read; the defaults are shown.".into()),
+        }
+        self.dirty = false;
+    }
+
+    fn save_if_due(&mut self, ui: &egui::Ui) {
+        let now = ui.input(|i| i.time);
+        if !(self.persist && self.dirty && now - self.last_save_s > 1.0) {
+            return;
+        }
+        let st = StoredState {
+            version: STATE_VERSION,
+            scenario: self.scenario.clone(),
+            preset: self.preset.clone(),
+            time_s: self.time_s,
+            dark_mode: ui.visuals().dark_mode,
+        };
+        if let Ok(text) = serde_json::to_string(&st) {
+            crate::platform::save_state(&text);
+        }
+        self.last_save_s = now;
+        self.dirty = false;
+    }
+
+    /// Loads the scenario of a link fragment; a malformed one keeps the current
+    /// scenario and says why. Fragments that are not scenario links (`dev`) are ignored.
+    pub fn load_fragment(&mut self, fragment: &str) -> bool {
+        use clpt_engine::share::{ShareError, scenario_from_fragment};
+        match scenario_from_fragment(fragment) {
+            Ok(s) => {
+                self.preset = "link".into();
+                self.fields.clear();
+                self.refit_map = true;
+                let ok = self.try_set_scenario(s);
+                self.time_s = self.scenario.duration_s * 0.5;
+                ok
+            }
+            Err(ShareError::Missing) if !fragment.trim_start_matches('#').contains('.') => false,
+            Err(e) => {
+                self.last_error = Some(format!("link: {e}; the default scenario is shown"));
+                false
+            }
+        }
+    }
+
+    /// The shareable link of the current scenario.
+    pub fn share_link(&self) -> String {
+        crate::platform::share_link(&clpt_engine::share::fragment_from_scenario(&self.scenario))
     }
 
     /// Replaces the scenario if it is valid and simulates; otherwise keeps the
@@ -88,10 +253,16 @@ impl ClptApp {
     pub fn try_set_scenario(&mut self, candidate: Scenario) -> bool {
         match simulate(&candidate) {
             Ok(run) => {
+                self.bias_estimate =
+                    clpt_engine::estimate::estimate_constant_bias(&run, &run.fixes, candidate.gps_noise_m);
                 self.scenario = candidate;
                 self.run = Some(run);
                 self.last_error = None;
+                self.field_rms_m = None;
                 self.time_s = self.time_s.clamp(0.0, self.scenario.duration_s);
+                self.restart_ensemble();
+                crate::platform::set_fragment(&clpt_engine::share::fragment_from_scenario(&self.scenario));
+                self.dirty = true;
                 true
             }
             Err(e) => {
@@ -110,6 +281,11 @@ impl ClptApp {
                 self.refit_map = true;
                 let ok = self.try_set_scenario(s);
                 self.time_s = self.scenario.duration_s * 0.5;
+                if ok && name == "field-case" {
+                    self.field_rms_m = clpt_engine::field::field_case(clpt_engine::presets::FIELD_CASE_SEED)
+                        .ok()
+                        .and_then(|fc| Some((fc.rms_constant_m?, fc.rms_forecast_m?)));
+                }
                 ok
             }
             None => {
@@ -129,12 +305,71 @@ impl ClptApp {
         self.try_set_scenario(s)
     }
 
+    /// Starts the Monte Carlo ensemble again for the current scenario (or drops it).
+    pub fn restart_ensemble(&mut self) {
+        let Some(run) = &self.run else { return };
+        if self.ensemble_members == 0 {
+            self.ensemble = None;
+            return;
+        }
+        let steps = run.len().saturating_sub(1).max(1);
+        let snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
+        self.ensemble = Some(EnsembleJob {
+            total: self.ensemble_members,
+            done: 0,
+            positions: vec![(Vec::new(), Vec::new()); snapshots.len()],
+            snapshots,
+            error: None,
+            // About 1.5 million vehicle-steps per frame.
+            batch: (1_500_000 / steps).clamp(20, 20_000),
+            seed: 1,
+        });
+    }
+
+    /// Computes one batch of the ensemble, if one is pending.
+    fn step_ensemble(&mut self, ui: &egui::Ui) {
+        let (Some(job), Some(run)) = (self.ensemble.as_mut(), self.run.as_ref()) else {
+            return;
+        };
+        if job.done >= job.total || job.error.is_some() {
+            return;
+        }
+        let n = job.batch.min(job.total - job.done);
+        let cov = clpt_engine::Mat2::identity() * self.bias_std_m_s * self.bias_std_m_s;
+        let result = self.scenario.prepare().map_err(|e| e.to_string()).and_then(|p| {
+            clpt_engine::uncertainty::monte_carlo(
+                &p,
+                run,
+                n,
+                bias_mean(&self.scenario),
+                &cov,
+                job.seed + job.done as u64,
+                &job.snapshots,
+            )
+            .map_err(|e| e.to_string())
+        });
+        match result {
+            Ok(mc) => {
+                for (dst, src) in job.positions.iter_mut().zip(mc.snapshot_positions_m) {
+                    dst.0.extend(src.0);
+                    dst.1.extend(src.1);
+                }
+                job.done += n;
+                ui.ctx().request_repaint();
+            }
+            Err(e) => job.error = Some(e),
+        }
+    }
+
     fn recompute(&mut self) {
         let s = self.scenario.clone();
         self.try_set_scenario(s);
     }
 
     fn advance_time(&mut self, ui: &egui::Ui) {
+        if let Some(play) = hook::take_play_request() {
+            self.playing = play;
+        }
         if !self.playing {
             return;
         }
@@ -179,6 +414,15 @@ impl ClptApp {
                     .logarithmic(true)
                     .text("h per s"),
             );
+            ui.separator();
+            if ui
+                .button("Copy link")
+                .on_hover_text("Copy a link that carries this whole scenario")
+                .clicked()
+            {
+                ui.ctx().copy_text(self.share_link());
+                self.notice = Some("Link copied to the clipboard.".into());
+            }
         });
     }
 
@@ -199,6 +443,8 @@ impl ClptApp {
 impl eframe::App for ClptApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.advance_time(ui);
+        self.step_ensemble(ui);
+        self.save_if_due(ui);
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar_ui(ui));
         let narrow = ui.available_width() < 760.0;
         let panel = egui::Panel::left("controls")

@@ -8,14 +8,14 @@ use clpt_engine::{Bias, ModelFlow, Scenario};
 
 /// Which vector of the scenario a field edits.
 #[derive(Clone, Copy)]
-enum Vector {
+pub(crate) enum Vector {
     Start,
     Goal,
     Flow,
     Bias,
 }
 
-fn vector_of(s: &Scenario, which: Vector) -> Option<[f64; 2]> {
+pub(crate) fn vector_of(s: &Scenario, which: Vector) -> Option<[f64; 2]> {
     match which {
         Vector::Start => Some(s.start),
         Vector::Goal => Some(s.goal),
@@ -27,11 +27,12 @@ fn vector_of(s: &Scenario, which: Vector) -> Option<[f64; 2]> {
         Vector::Bias => match &s.bias {
             Bias::Constant { velocity } => Some(*velocity),
             Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(*mean),
+            Bias::Series { .. } => None,
         },
     }
 }
 
-fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
+pub(crate) fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
     match which {
         Vector::Start => s.start = v,
         Vector::Goal => s.goal = v,
@@ -43,6 +44,7 @@ fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
         Vector::Bias => match &mut s.bias {
             Bias::Constant { velocity } => *velocity = v,
             Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => *mean = v,
+            Bias::Series { .. } => {}
         },
     }
 }
@@ -113,6 +115,9 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     if let Some(d) = &app.scenario.description {
         ui.label(egui::RichText::new(d).small());
     }
+    if let Some(n) = &app.notice {
+        ui.label(egui::RichText::new(n).small());
+    }
     if let Some(err) = &app.last_error {
         ui.colored_label(
             ui.visuals().error_fg_color,
@@ -145,15 +150,49 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         ModelFlow::Tidal { .. } => "tidal (mean shown)",
         ModelFlow::Gridded(_) => "gridded",
     };
-    ui.strong(format!("Model flow F_M: {flow_kind}"));
+    ui.horizontal(|ui| {
+        ui.strong(format!("Model flow F_M: {flow_kind}"));
+        flow_kind_ui(app, ui);
+    });
     app.vector_ui(ui, Vector::Flow, "flow", "F_M", "m/s", 1.0, 10.0);
     let bias_kind = match &app.scenario.bias {
         Bias::Constant { .. } => "constant",
         Bias::Harmonic { .. } => "harmonic (mean shown)",
         Bias::GaussMarkov { .. } => "Gauss–Markov (mean shown)",
+        Bias::Series { .. } => "a series (field record)",
     };
-    ui.strong(format!("Bias f: {bias_kind}"));
+    ui.horizontal(|ui| {
+        ui.strong(format!("Bias f: {bias_kind}"));
+        bias_kind_ui(app, ui);
+    });
     app.vector_ui(ui, Vector::Bias, "bias", "f", "m/s", 1.0, 5.0);
+    if let Bias::GaussMarkov {
+        std_m_s, tau_s, seed, ..
+    } = app.scenario.bias.clone()
+    {
+        let out = app.fields.number_ui(ui, "gm.std", "f std", "m/s", std_m_s, 0.0, 5.0);
+        app.commit(out, |s, v| {
+            if let Bias::GaussMarkov { std_m_s, .. } = &mut s.bias {
+                *std_m_s = v;
+            }
+        });
+        let out = app
+            .fields
+            .number_ui(ui, "gm.tau", "f correlation time", "h", tau_s / 3600.0, 0.01, 10_000.0);
+        app.commit(out, |s, v| {
+            if let Bias::GaussMarkov { tau_s, .. } = &mut s.bias {
+                *tau_s = v * 3600.0;
+            }
+        });
+        let out = app.fields.number_ui(ui, "gm.seed", "f seed", "", seed as f64, 0.0, 1e9);
+        app.commit(out, |s, v| {
+            if let Bias::GaussMarkov { seed, .. } = &mut s.bias {
+                *seed = v as u64;
+            }
+        });
+    }
+    ui.label(egui::RichText::new("Drag the arrow tips: F_M blue, f orange").small());
+    crate::compass::compass_ui(app, ui);
 
     ui.separator();
     ui.strong("Time");
@@ -173,7 +212,157 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     app.commit(out, |s, v| s.dt_s = v);
 
     ui.separator();
+    sampling_ui(app, ui);
+    ui.separator();
+    uncertainty_ui(app, ui);
+
+    ui.separator();
     summary_ui(app, ui);
+    ui.separator();
+    crate::teach::teach_ui(app, ui);
+}
+
+fn flow_kind_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    let mean = vector_of(&app.scenario, Vector::Flow).unwrap_or([0.15, 0.03]);
+    let constant = matches!(app.scenario.model_flow, ModelFlow::Constant { .. });
+    if constant
+        && ui
+            .small_button("make tidal")
+            .on_hover_text("Add M2 and K1 tidal ellipses around this mean")
+            .clicked()
+    {
+        let mut s = app.scenario.clone();
+        if let Some(ModelFlow::Tidal {
+            amplitude_gradient_per_m,
+            constituents,
+            ..
+        }) = preset("simulation-2").map(|p| p.model_flow)
+        {
+            s.model_flow = ModelFlow::Tidal {
+                mean,
+                amplitude_gradient_per_m,
+                constituents,
+            };
+            app.try_set_scenario(s);
+        }
+    } else if !constant
+        && ui
+            .small_button("make constant")
+            .on_hover_text("Keep only the mean flow")
+            .clicked()
+    {
+        let mut s = app.scenario.clone();
+        s.model_flow = ModelFlow::Constant { velocity: mean };
+        app.try_set_scenario(s);
+    }
+}
+
+fn bias_kind_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    let mean = vector_of(&app.scenario, Vector::Bias).unwrap_or(clpt_engine::presets::PAPER_BIAS_M_S);
+    let current = match app.scenario.bias {
+        Bias::Constant { .. } => 0,
+        Bias::GaussMarkov { .. } => 1,
+        _ => 2,
+    };
+    let mut chosen = current;
+    egui::ComboBox::from_label("bias kind")
+        .selected_text(["constant", "Gauss–Markov", "other"][current])
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut chosen, 0, "constant");
+            ui.selectable_value(&mut chosen, 1, "Gauss–Markov");
+        });
+    if chosen != current {
+        let mut s = app.scenario.clone();
+        s.bias = match chosen {
+            0 => Bias::Constant { velocity: mean },
+            _ => Bias::GaussMarkov {
+                mean,
+                std_m_s: 0.02,
+                tau_s: 6.0 * 3600.0,
+                seed: 1,
+            },
+        };
+        app.fields.clear();
+        app.try_set_scenario(s);
+    }
+}
+
+fn sampling_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    ui.strong("Sampled control (GPS fixes)");
+    let mut sampled = app.scenario.surfacing_period_s.is_some();
+    if ui
+        .checkbox(&mut sampled, "surface every")
+        .on_hover_text("Fix, new heading, hold it underwater")
+        .changed()
+    {
+        let mut s = app.scenario.clone();
+        let period = (3.0 * 3600.0 / s.dt_s).round().max(1.0) * s.dt_s;
+        s.surfacing_period_s = sampled.then_some(period.min(s.duration_s));
+        app.try_set_scenario(s);
+    }
+    if let Some(period) = app.scenario.surfacing_period_s {
+        let out = app
+            .fields
+            .number_ui(ui, "surfacing", "surfacing period", "h", period / 3600.0, 0.01, 240.0);
+        app.commit(out, |s, v| s.surfacing_period_s = Some(v * 3600.0));
+        let out = app.fields.number_ui(
+            ui,
+            "gps",
+            "GPS noise (std)",
+            "m",
+            app.scenario.gps_noise_m,
+            0.0,
+            10_000.0,
+        );
+        app.commit(out, |s, v| s.gps_noise_m = v);
+        if let Some(est) = app.bias_estimate {
+            let sd = |i: usize| est.covariance[(i, i)].max(0.0).sqrt();
+            ui.label(format!(
+                "bias from the fixes: ({:.4} ± {:.4}, {:.4} ± {:.4}) m/s",
+                est.bias_m_s.x,
+                sd(0),
+                est.bias_m_s.y,
+                sd(1)
+            ));
+        }
+    }
+}
+
+fn uncertainty_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
+    ui.strong("Uncertainty of the bias");
+    let out = app
+        .fields
+        .number_ui(ui, "bias_std", "f std (each axis)", "m/s", app.bias_std_m_s, 0.0, 1.0);
+    if let crate::fields::FieldOutcome::Value(v) = out {
+        app.bias_std_m_s = v;
+        app.restart_ensemble();
+    } else if let crate::fields::FieldOutcome::Refused(msg) = out {
+        app.last_error = Some(msg);
+    }
+    ui.checkbox(&mut app.show_ellipse, "2σ error ellipse (linear: M Σ_f M^T)");
+    let out = app.fields.number_ui(
+        ui,
+        "members",
+        "ensemble members",
+        "",
+        app.ensemble_members as f64,
+        0.0,
+        100_000.0,
+    );
+    if let crate::fields::FieldOutcome::Value(v) = out {
+        app.ensemble_members = v as usize;
+        app.restart_ensemble();
+    } else if let crate::fields::FieldOutcome::Refused(msg) = out {
+        app.last_error = Some(msg);
+    }
+    if let Some(job) = &app.ensemble {
+        if let Some(err) = &job.error {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("ensemble: {err}"));
+        } else {
+            let frac = job.done as f32 / job.total.max(1) as f32;
+            ui.add(egui::ProgressBar::new(frac).text(format!("Monte Carlo {} / {} members", job.done, job.total)));
+        }
+    }
 }
 
 fn summary_ui(app: &ClptApp, ui: &mut egui::Ui) {

@@ -20,6 +20,17 @@ pub struct Published {
 
 thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
+    static PLAY_REQUEST: std::cell::Cell<Option<bool>> = const { std::cell::Cell::new(None) };
+}
+
+/// Asks the app to start (`true`) or stop the animation on its next frame.
+pub fn request_play(playing: bool) {
+    PLAY_REQUEST.with(|c| c.set(Some(playing)));
+}
+
+/// The pending play request, if any (taken by the app).
+pub fn take_play_request() -> Option<bool> {
+    PLAY_REQUEST.with(|c| c.take())
 }
 
 /// Replaces the published state (called once per frame by the app).

@@ -7,10 +7,13 @@
 //! (Trunk → WASM); `hook` is what browser tests read.
 
 mod app;
+mod compass;
 mod controls;
 mod fields;
 pub mod hook;
 mod map;
+mod platform;
 mod plots;
+mod teach;
 
-pub use app::{ClptApp, Marker};
+pub use app::{ClptApp, EnsembleJob, Marker};

@@ -16,7 +16,7 @@ fn main() -> eframe::Result {
     eframe::run_native(
         "CLPT Lab",
         options,
-        Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::new(cc)))),
+        Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::with_persistence(cc)))),
     )
 }
 
@@ -63,7 +63,7 @@ mod web {
                 .start(
                     canvas,
                     eframe::WebOptions::default(),
-                    Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::new(cc)))),
+                    Box::new(|cc| Ok(Box::new(clpt_lab::ClptApp::with_persistence(cc)))),
                 )
                 .await;
             if let Some(loading) = document.get_element_by_id("loading_text") {
@@ -90,6 +90,12 @@ mod web {
     #[wasm_bindgen]
     pub fn clpt_screen_pos(name: &str) -> Option<Vec<f32>> {
         clpt_lab::hook::screen_pos(name).map(|p| p.to_vec())
+    }
+
+    /// Starts (`true`) or stops the time animation (test hook).
+    #[wasm_bindgen]
+    pub fn clpt_play(playing: bool) {
+        clpt_lab::hook::request_play(playing);
     }
 
     /// Runs the BENCHMARK.md ensemble workload in this browser on one thread

@@ -5,7 +5,7 @@
 use crate::app::{ClptApp, Marker};
 use clpt_engine::geom::Vec2;
 use egui::Color32;
-use egui_plot::{Arrows, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
+use egui_plot::{Arrows, AxisHints, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
 
 /// Pointer distance (points) within which a marker can be grabbed.
 const GRAB_RADIUS_PX: f32 = 14.0;
@@ -20,6 +20,38 @@ pub(crate) mod colors {
     pub const GOAL: Color32 = Color32::from_rgb(230, 60, 60);
     pub const START: Color32 = Color32::from_rgb(150, 150, 150);
     pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
+}
+
+fn fmt_lat(lat: f64) -> String {
+    format!("{:.3}°{}", lat.abs(), if lat >= 0.0 { "N" } else { "S" })
+}
+
+fn fmt_lon(lon: f64) -> String {
+    format!("{:.3}°{}", lon.abs(), if lon >= 0.0 { "E" } else { "W" })
+}
+
+/// A scale bar in the lower left of the view: a round length near a fifth of its width.
+fn scale_bar(bounds: &egui_plot::PlotBounds) -> Option<([[f64; 2]; 2], String)> {
+    let (min, max) = (bounds.min(), bounds.max());
+    let w = max[0] - min[0];
+    if !(w.is_finite() && w > 0.0) {
+        return None;
+    }
+    let target = w / 5.0;
+    let p = 10f64.powf(target.log10().floor());
+    let len = [10.0, 5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|l| *l <= target)
+        .unwrap_or(p);
+    let x0 = min[0] + 0.05 * w;
+    let y0 = min[1] + 0.06 * (max[1] - min[1]);
+    let label = if len >= 1.0 {
+        format!("{len} km")
+    } else {
+        format!("{:.0} m", len * 1000.0)
+    };
+    Some(([[x0, y0], [x0 + len, y0]], label))
 }
 
 fn km(p: Vec2) -> [f64; 2] {
@@ -79,10 +111,28 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     let (pressed, down, pointer_pos) = pointer;
     let lock_pan = app.dragging.is_some() || app.marker_hot;
     let origin = app.scenario.origin;
+
+    let mut x_axes = vec![AxisHints::new_x().label("east (km)")];
+    let mut y_axes = vec![AxisHints::new_y().label("north (km)")];
+    if let Some(o) = origin {
+        // Latitude/longitude on the top and right axes (equirectangular about the origin).
+        x_axes.push(
+            AxisHints::new_x()
+                .label("longitude")
+                .placement(egui_plot::VPlacement::Top)
+                .formatter(move |mark, _| fmt_lon(o.lat_lon_from_local(Vec2::new(mark.value * 1000.0, 0.0)).1)),
+        );
+        y_axes.push(
+            AxisHints::new_y()
+                .label("latitude")
+                .placement(egui_plot::HPlacement::Right)
+                .formatter(move |mark, _| fmt_lat(o.lat_lon_from_local(Vec2::new(0.0, mark.value * 1000.0)).0)),
+        );
+    }
     let plot = Plot::new("map")
         .data_aspect(1.0)
-        .x_axis_label("east (km)")
-        .y_axis_label("north (km)")
+        .custom_x_axes(x_axes)
+        .custom_y_axes(y_axes)
         .allow_drag(!lock_pan)
         .allow_double_click_reset(false)
         .legend(
@@ -109,6 +159,8 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     let start = app.scenario.start;
     let run = app.run.as_ref();
     let k = run.map(|r| sample_index(&r.times_s, app.time_s));
+    let (show_ellipse, bias_std, time_s) = (app.show_ellipse, app.bias_std_m_s, app.time_s);
+    let cloud = app.ensemble.as_ref().filter(|j| j.error.is_none() && j.done > 0);
     let mut grab: Option<(Marker, PlotPoint)> = None;
     let mut hot = false;
     let mut px = None;
@@ -118,6 +170,16 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         // a dragged marker stays under the pointer and the view never jumps.
         plot_ui.set_auto_bounds(refit);
         let bounds = plot_ui.plot_bounds();
+        if let Some((seg, label)) = scale_bar(&bounds) {
+            let mid = PlotPoint::new(0.5 * (seg[0][0] + seg[1][0]), seg[0][1]);
+            plot_ui.line(
+                Line::new("", PlotPoints::new(seg.to_vec()))
+                    .color(Color32::from_gray(120))
+                    .width(3.0)
+                    .allow_hover(false),
+            );
+            plot_ui.text(egui_plot::Text::new("", mid, label).anchor(egui::Align2::CENTER_BOTTOM));
+        }
         if let Some(FlowArrows { origins, tips }) = flow_arrows(app, &bounds) {
             plot_ui.arrows(
                 Arrows::new("model flow F_M", origins, tips)
@@ -166,13 +228,45 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
                     .shape(MarkerShape::Diamond),
             );
             if let Some(e) = run.err_lin_m[k] {
-                let p = km(run.virtual_m[k] + e);
+                let centre = run.virtual_m[k] + e;
                 plot_ui.points(
-                    Points::new("predicted now", vec![p])
+                    Points::new("predicted now", vec![km(centre)])
                         .color(colors::PREDICTED)
                         .radius(4.0)
                         .shape(MarkerShape::Cross),
                 );
+                if let (true, Some(m)) = (show_ellipse && bias_std > 0.0, run.sensitivity_s[k]) {
+                    let cov = m * m.transpose() * (bias_std * bias_std);
+                    let ring = clpt_engine::uncertainty::CovEllipse::from_cov(&cov, 2.0).outline(centre, 72);
+                    let pts: Vec<[f64; 2]> = ring.into_iter().map(km).collect();
+                    plot_ui.line(
+                        Line::new("2σ ellipse (linear)", PlotPoints::new(pts))
+                            .color(colors::PREDICTED)
+                            .width(1.5),
+                    );
+                }
+            }
+            if let Some(job) = cloud {
+                let nearest = (0..job.snapshots.len()).min_by(|&a, &b| {
+                    let da = (run.times_s[job.snapshots[a]] - time_s).abs();
+                    let db = (run.times_s[job.snapshots[b]] - time_s).abs();
+                    da.total_cmp(&db)
+                });
+                if let Some((xs, ys)) = nearest.and_then(|j| job.positions.get(j)) {
+                    let pts: Vec<[f64; 2]> = xs
+                        .iter()
+                        .zip(ys)
+                        .take(20_000)
+                        .map(|(x, y)| [x / 1000.0, y / 1000.0])
+                        .collect();
+                    let name = format!("ensemble ({} members)", job.done);
+                    plot_ui.points(
+                        Points::new(name, pts)
+                            .color(colors::REAL.gamma_multiply(0.35))
+                            .radius(1.2)
+                            .filled(true),
+                    );
+                }
             }
         }
         let goal_km = [goal[0] / 1000.0, goal[1] / 1000.0];

@@ -179,3 +179,22 @@ fn refused_values_keep_the_last_good_scenario() {
     assert_eq!(h.state().scenario, good);
     assert!(h.state().run.is_some());
 }
+
+#[test]
+fn every_panel_renders_with_the_bundled_fonts() {
+    // kittest panics on a glyph the fonts lack: open the teaching panel and
+    // show each preset (sampled control, closed form or not, ensemble on).
+    let mut h = harness();
+    h.get_by_label("What you are seeing").click();
+    h.run();
+    for name in clpt_engine::presets::PRESET_NAMES {
+        h.state_mut().load_preset(name);
+        h.state_mut().ensemble_members = 300;
+        h.state_mut().restart_ensemble();
+        h.run();
+        let app = h.state();
+        let job = app.ensemble.as_ref().expect("an ensemble was started");
+        assert!(job.error.is_none(), "{name}: {:?}", job.error);
+        assert_eq!(job.done, job.total, "{name}: the ensemble completes across frames");
+    }
+}

@@ -24,6 +24,7 @@ pub mod harmonics;
 pub mod output;
 pub mod presets;
 pub mod scenario;
+pub mod share;
 pub mod simulate;
 pub mod tide;
 pub mod uncertainty;

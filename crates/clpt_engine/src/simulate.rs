@@ -251,7 +251,7 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
             .push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
         run.outside_domain.push(outside);
 
-        if p.surfacing_every_steps.is_some_and(|every| k % every == 0) {
+        if p.surfacing_every_steps.is_some_and(|every| k.is_multiple_of(every)) {
             let fix = x + gps_noise();
             run.fixes.push(Fix {
                 index: k,

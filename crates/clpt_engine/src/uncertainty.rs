@@ -75,7 +75,9 @@ pub struct MonteCarlo {
     pub mean_error_m: Vec<Vec2>,
     /// Sample covariance of `x_i − z` at each snapshot, m².
     pub cov_error_m2: Vec<Mat2>,
-    /// Member positions at the last snapshot (east, north), m.
+    /// Member positions at each snapshot (east, north), m.
+    pub snapshot_positions_m: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Member positions at the end of the run, m.
     pub last_positions_m: EnsembleState,
 }
 
@@ -145,6 +147,7 @@ pub fn monte_carlo(
         indices: Vec::new(),
         mean_error_m: Vec::new(),
         cov_error_m2: Vec::new(),
+        snapshot_positions_m: Vec::new(),
         last_positions_m: EnsembleState::default(),
     };
     let mut at = 0usize;
@@ -159,7 +162,7 @@ pub fn monte_carlo(
             }
             at = stop;
         }
-        if p.surfacing_every_steps.is_some_and(|every| at % every == 0) && at < table.len() {
+        if p.surfacing_every_steps.is_some_and(|every| at.is_multiple_of(every)) && at < table.len() {
             let h = [table[at][0], table[at][1]];
             ensemble::commands(&params, h, &st, &mut vx, &mut vy);
         }
@@ -174,6 +177,7 @@ pub fn monte_carlo(
             out.indices.push(at);
             out.mean_error_m.push(mean_e);
             out.cov_error_m2.push(cov_e);
+            out.snapshot_positions_m.push((st.x.clone(), st.y.clone()));
         }
     }
     out.last_positions_m = st;
