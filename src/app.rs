@@ -63,6 +63,17 @@ pub struct ClptApp {
     dirty: bool,
 }
 
+/// What opening a link did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkOutcome {
+    /// The link's scenario is shown.
+    Loaded,
+    /// The fragment is not a scenario link (e.g. `#dev`).
+    NotALink,
+    /// The link was refused; `last_error` says why.
+    Refused,
+}
+
 /// Schema version of the stored state.
 const STATE_VERSION: u64 = 1;
 
@@ -154,8 +165,10 @@ fn fallback_scenario() -> Scenario {
 impl ClptApp {
     /// The app as eframe creates it: the defaults, or the scenario of the link it was opened with.
     pub fn new(_cc: &eframe::CreationContext<'_>) -> Self {
+        // Read the link before the defaults rewrite the address bar.
+        let fragment = crate::platform::initial_fragment();
         let mut app = Self::default();
-        if let Some(fragment) = crate::platform::initial_fragment() {
+        if let Some(fragment) = fragment {
             app.load_fragment(&fragment);
         }
         app
@@ -165,12 +178,14 @@ impl ClptApp {
     /// between runs. A link wins over the stored state; stored state that is
     /// corrupt or from another schema falls back to the defaults with a notice.
     pub fn with_persistence(cc: &eframe::CreationContext<'_>) -> Self {
+        let fragment = crate::platform::initial_fragment();
         let mut app = Self {
             persist: true,
             ..Self::default()
         };
-        let from_link = crate::platform::initial_fragment().is_some_and(|f| app.load_fragment(&f));
-        if let (false, Some(text)) = (from_link, crate::platform::load_state()) {
+        let link = fragment.map_or(LinkOutcome::NotALink, |f| app.load_fragment(&f));
+        // A link wins; a refused link keeps the defaults (and its message).
+        if let (LinkOutcome::NotALink, Some(text)) = (link, crate::platform::load_state()) {
             app.restore(&cc.egui_ctx, &text);
         }
         app
@@ -224,21 +239,24 @@ impl ClptApp {
 
     /// Loads the scenario of a link fragment; a malformed one keeps the current
     /// scenario and says why. Fragments that are not scenario links (`dev`) are ignored.
-    pub fn load_fragment(&mut self, fragment: &str) -> bool {
+    pub fn load_fragment(&mut self, fragment: &str) -> LinkOutcome {
         use clpt_engine::share::{ShareError, scenario_from_fragment};
         match scenario_from_fragment(fragment) {
             Ok(s) => {
                 self.preset = "link".into();
                 self.fields.clear();
                 self.refit_map = true;
-                let ok = self.try_set_scenario(s);
-                self.time_s = self.scenario.duration_s * 0.5;
-                ok
+                if self.try_set_scenario(s) {
+                    self.time_s = self.scenario.duration_s * 0.5;
+                    LinkOutcome::Loaded
+                } else {
+                    LinkOutcome::Refused
+                }
             }
-            Err(ShareError::Missing) if !fragment.trim_start_matches('#').contains('.') => false,
+            Err(ShareError::Missing) => LinkOutcome::NotALink,
             Err(e) => {
-                self.last_error = Some(format!("link: {e}; the default scenario is shown"));
-                false
+                self.last_error = Some(format!("link refused: {e}"));
+                LinkOutcome::Refused
             }
         }
     }

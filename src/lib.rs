@@ -16,4 +16,4 @@ mod platform;
 mod plots;
 mod teach;
 
-pub use app::{ClptApp, EnsembleJob, Marker};
+pub use app::{ClptApp, EnsembleJob, LinkOutcome, Marker};

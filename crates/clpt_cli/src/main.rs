@@ -40,6 +40,11 @@ enum Command {
         /// Scenario JSON file (`-` reads standard input).
         scenario: String,
     },
+    /// Print the link fragment (`s1.…`) that carries a scenario; append it to the web app's address after `#`.
+    Link {
+        /// Scenario JSON file (`-` reads standard input).
+        scenario: String,
+    },
     /// List the built-in scenarios.
     Presets,
     /// Print a built-in scenario as scenario JSON.
@@ -155,6 +160,10 @@ fn run(cli: Cli) -> Result<(), String> {
                 "{}\n",
                 serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
             ))
+        }
+        Command::Link { scenario } => {
+            let s = load_scenario(&scenario)?;
+            emit(&format!("{}\n", clpt_engine::share::fragment_from_scenario(&s)))
         }
         Command::Presets => {
             let mut text = String::new();

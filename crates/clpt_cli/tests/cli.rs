@@ -222,3 +222,12 @@ fn field_and_estimate_report_their_figures() {
     assert!((last[0].as_f64().unwrap() + 0.0764).abs() < 0.01, "{last}");
     assert_one_line_error(&clpt(&["estimate", "-"], Some(MINIMAL)), "surfacing_period_s");
 }
+
+#[test]
+fn link_prints_a_fragment_that_decodes_to_the_scenario() {
+    let out = clpt(&["link", "-"], Some(MINIMAL));
+    assert!(out.status.success());
+    let frag = String::from_utf8(out.stdout).unwrap();
+    let s = clpt_engine::share::scenario_from_fragment(frag.trim()).unwrap();
+    assert_eq!(s, clpt_engine::Scenario::from_json(MINIMAL).unwrap());
+}

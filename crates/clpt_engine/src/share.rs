@@ -1,7 +1,11 @@
-//! Scenario links: the whole scenario in a URL fragment, compact and
-//! versioned — `s1.` followed by the base64url (no padding) of the
-//! raw-deflated scenario JSON. A malformed or unknown-version fragment is
-//! refused with a message that says what was wrong.
+//! Scenario links: the whole scenario in a URL fragment, versioned — `s1.`
+//! followed by the base64url (no padding) of the compact scenario JSON. A
+//! malformed or unknown-version fragment is refused with a message that says
+//! what was wrong.
+//!
+//! Deflating the JSON would make links about 40 % shorter, but the
+//! compressor costs the browser build more than the wasm size budget allows;
+//! a later version (`s2.`) can add it, and this reader will name the version.
 
 use crate::error::ScenarioError;
 use crate::scenario::Scenario;
@@ -36,8 +40,7 @@ pub enum ShareError {
 /// The fragment (without `#`) that encodes `scenario`.
 pub fn fragment_from_scenario(scenario: &Scenario) -> String {
     let json = serde_json::to_vec(scenario).unwrap_or_default();
-    let packed = miniz_oxide::deflate::compress_to_vec(&json, 9);
-    format!("{FRAGMENT_VERSION}.{}", URL_SAFE_NO_PAD.encode(packed))
+    format!("{FRAGMENT_VERSION}.{}", URL_SAFE_NO_PAD.encode(json))
 }
 
 /// The scenario of a fragment (with or without the leading `#`).
@@ -58,11 +61,12 @@ pub fn scenario_from_fragment(fragment: &str) -> Result<Scenario, ShareError> {
             },
         );
     }
-    let packed = URL_SAFE_NO_PAD
+    if payload.len() > MAX_SCENARIO_BYTES / 3 * 4 {
+        return Err(ShareError::Encoding(format!("longer than {MAX_SCENARIO_BYTES} bytes")));
+    }
+    let json = URL_SAFE_NO_PAD
         .decode(payload)
         .map_err(|e| ShareError::Encoding(format!("base64: {e}")))?;
-    let json = miniz_oxide::inflate::decompress_to_vec_with_limit(&packed, MAX_SCENARIO_BYTES)
-        .map_err(|e| ShareError::Encoding(format!("deflate: {:?}", e.status)))?;
     let text = String::from_utf8(json).map_err(|_| ShareError::Encoding("not UTF-8".into()))?;
     Ok(Scenario::from_json(&text)?)
 }

@@ -18,9 +18,10 @@ fn presets_round_trip_and_are_compact() {
             "URL-safe: {f}"
         );
         assert_eq!(scenario_from_fragment(&format!("#{f}")).unwrap(), s, "{name}");
+        // Compact: the base64 of the compact JSON, no more.
         let json_len = serde_json::to_string(&s).unwrap().len();
         assert!(
-            f.len() < json_len,
+            f.len() <= 3 + json_len.div_ceil(3) * 4,
             "{name}: fragment {} vs JSON {json_len} bytes",
             f.len()
         );
@@ -40,7 +41,7 @@ fn malformed_and_old_fragments_are_refused() {
     assert!(matches!(scenario_from_fragment("s1.!!!"), Err(ShareError::Encoding(_))));
     let cut = &good[..good.len() / 2];
     assert!(
-        matches!(scenario_from_fragment(cut), Err(ShareError::Encoding(_))),
+        matches!(scenario_from_fragment(cut), Err(ShareError::Encoding(_) | ShareError::Scenario(_))),
         "a truncated link"
     );
     // Valid encoding of JSON that is not a valid scenario: the field is named.
@@ -48,8 +49,7 @@ fn malformed_and_old_fragments_are_refused() {
     bad.speed = -1.0;
     let f = format!("s1.{}", {
         use base64::Engine as _;
-        let json = serde_json::to_vec(&bad).unwrap();
-        base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(miniz_oxide::deflate::compress_to_vec(&json, 6))
+        base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(serde_json::to_vec(&bad).unwrap())
     });
     let e = scenario_from_fragment(&f).unwrap_err();
     assert!(e.to_string().contains("speed"), "{e}");
