@@ -56,6 +56,16 @@ pub struct ClptApp {
     pub field_rms_m: Option<(f64, f64)>,
     /// A short informational message (not an error).
     pub notice: Option<String>,
+    /// A glider track the user imported, compared with the run (redone when the run changes).
+    pub track: Option<clpt_engine::track::TrackComparison>,
+    /// The imported track's fixes.
+    pub(crate) track_fixes: Vec<clpt_engine::track::TrackFix>,
+    /// A harmonic fit of a flow-error series the user imported.
+    pub imported_fit: Option<(String, clpt_engine::harmonics::HarmonicFit)>,
+    /// The desktop's "open a file" path field.
+    pub(crate) open_path: String,
+    /// A screenshot delivered by the integration, waiting to be saved as PNG.
+    pub(crate) screenshot: std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>,
     /// Save the state between runs (the real app; not the tests).
     persist: bool,
     /// Time of the last save, s (egui's clock), and whether something changed since.
@@ -141,6 +151,11 @@ impl Default for ClptApp {
             bias_estimate: None,
             field_rms_m: None,
             notice: None,
+            track: None,
+            track_fixes: Vec::new(),
+            imported_fit: None,
+            open_path: String::new(),
+            screenshot: Default::default(),
             persist: false,
             last_save_s: 0.0,
             dirty: false,
@@ -274,6 +289,8 @@ impl ClptApp {
                 self.bias_estimate =
                     clpt_engine::estimate::estimate_constant_bias(&run, &run.fixes, candidate.gps_noise_m);
                 self.scenario = candidate;
+                self.track = (!self.track_fixes.is_empty())
+                    .then(|| clpt_engine::track::compare_track(&run, &self.track_fixes, self.scenario.gps_noise_m));
                 self.run = Some(run);
                 self.last_error = None;
                 self.field_rms_m = None;
@@ -463,6 +480,7 @@ impl eframe::App for ClptApp {
         self.advance_time(ui);
         self.step_ensemble(ui);
         self.save_if_due(ui);
+        self.poll_files(ui);
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar_ui(ui));
         let narrow = ui.available_width() < 760.0;
         let panel = egui::Panel::left("controls")

@@ -217,6 +217,8 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     uncertainty_ui(app, ui);
 
     ui.separator();
+    crate::files::files_ui(app, ui);
+    ui.separator();
     summary_ui(app, ui);
     ui.separator();
     crate::teach::teach_ui(app, ui);

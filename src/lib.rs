@@ -10,6 +10,7 @@ mod app;
 mod compass;
 mod controls;
 mod fields;
+mod files;
 pub mod hook;
 mod map;
 mod platform;

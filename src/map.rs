@@ -161,6 +161,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     let k = run.map(|r| sample_index(&r.times_s, app.time_s));
     let (show_ellipse, bias_std, time_s) = (app.show_ellipse, app.bias_std_m_s, app.time_s);
     let cloud = app.ensemble.as_ref().filter(|j| j.error.is_none() && j.done > 0);
+    let track = app.track.as_ref();
     let mut grab: Option<(Marker, PlotPoint)> = None;
     let mut hot = false;
     let mut px = None;
@@ -268,6 +269,15 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
                     );
                 }
             }
+        }
+        if let Some(track) = track {
+            let pts: Vec<[f64; 2]> = track.fixes.iter().map(|f| km(f.position_m)).collect();
+            plot_ui.points(
+                Points::new("your glider's fixes", pts)
+                    .color(colors::REAL)
+                    .radius(4.0)
+                    .shape(MarkerShape::Asterisk),
+            );
         }
         let goal_km = [goal[0] / 1000.0, goal[1] / 1000.0];
         let start_km = [start[0] / 1000.0, start[1] / 1000.0];

@@ -97,3 +97,102 @@ pub fn save_state(text: &str) {
         }
     }
 }
+
+/// Files the user picked (web) or dropped, waiting for the app: name and bytes.
+#[cfg(target_arch = "wasm32")]
+mod picked {
+    use std::cell::RefCell;
+    thread_local! {
+        pub static INPUT: RefCell<Option<web_sys::HtmlInputElement>> = const { RefCell::new(None) };
+        pub static FILES: RefCell<Vec<(String, Vec<u8>)>> = const { RefCell::new(Vec::new()) };
+    }
+}
+
+/// Opens the browser's file picker (web); the file arrives through [`take_picked_files`].
+/// On the desktop the app uses a path field and drag and drop instead.
+pub fn pick_file() {
+    #[cfg(target_arch = "wasm32")]
+    {
+        use wasm_bindgen::JsCast as _;
+        let Some(doc) = web_sys::window().and_then(|w| w.document()) else {
+            return;
+        };
+        let Some(input) = doc
+            .create_element("input")
+            .ok()
+            .and_then(|e| e.dyn_into::<web_sys::HtmlInputElement>().ok())
+        else {
+            return;
+        };
+        input.set_type("file");
+        input.set_accept(".json,.csv,application/json,text/csv");
+        input.click();
+        picked::INPUT.with(|c| *c.borrow_mut() = Some(input));
+    }
+}
+
+/// Queues a file read asynchronously (web) for the app's next frame.
+#[cfg(target_arch = "wasm32")]
+pub fn push_picked_file(name: String, bytes: Vec<u8>) {
+    picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
+}
+
+/// The files picked since the last call (web; always empty on the desktop).
+pub fn take_picked_files() -> Vec<(String, Vec<u8>)> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        picked::INPUT.with(|c| {
+            let mut slot = c.borrow_mut();
+            let file = slot.as_ref().and_then(|i| i.files()).and_then(|f| f.get(0));
+            if let Some(file) = file {
+                *slot = None;
+                let name = file.name();
+                wasm_bindgen_futures::spawn_local(async move {
+                    if let Ok(buf) = wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await {
+                        let bytes = js_sys::Uint8Array::new(&buf).to_vec();
+                        picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
+                    }
+                });
+            }
+        });
+        picked::FILES.with(|f| std::mem::take(&mut *f.borrow_mut()))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    Vec::new()
+}
+
+/// Saves `bytes` as `name`: a download on the web, a file in the current
+/// directory on the desktop. Returns where it went.
+pub fn save_file(name: &str, mime: &str, bytes: &[u8]) -> Result<String, String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        use wasm_bindgen::JsCast as _;
+        let fail = |what: &str| format!("could not download {name}: {what}");
+        let array = js_sys::Uint8Array::from(bytes);
+        let parts = js_sys::Array::of1(&array);
+        let opts = web_sys::BlobPropertyBag::new();
+        opts.set_type(mime);
+        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).map_err(|_| fail("blob"))?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|_| fail("object URL"))?;
+        let doc = web_sys::window()
+            .and_then(|w| w.document())
+            .ok_or_else(|| fail("no document"))?;
+        let a = doc
+            .create_element("a")
+            .ok()
+            .and_then(|e| e.dyn_into::<web_sys::HtmlAnchorElement>().ok())
+            .ok_or_else(|| fail("no anchor"))?;
+        a.set_href(&url);
+        a.set_download(name);
+        a.click();
+        let _ = web_sys::Url::revoke_object_url(&url);
+        Ok(format!("downloaded {name}"))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = mime;
+        let path = std::env::current_dir().map_err(|e| e.to_string())?.join(name);
+        std::fs::write(&path, bytes).map_err(|e| format!("could not write {}: {e}", path.display()))?;
+        Ok(format!("saved {}", path.display()))
+    }
+}

@@ -96,6 +96,13 @@ fn norm_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
         .map(|f| [f.t_s / 3600.0, f.observed_error(run).norm()])
         .collect();
     let horizon_h = run.closed_form.and_then(|cf| cf.horizon_s()).map(|s| s / 3600.0);
+    let track: Vec<[f64; 2]> = app.track.as_ref().map_or(Vec::new(), |c| {
+        c.fixes
+            .iter()
+            .zip(&c.observed_m)
+            .map(|(f, e)| [f.t_s / 3600.0, e.norm()])
+            .collect()
+    });
     let now_h = app.time_s / 3600.0;
     let mut clicked = None;
     time_plot("errors", "|e| (m)")
@@ -130,6 +137,14 @@ fn norm_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
                         .radius(4.0)
                         .shape(MarkerShape::Circle)
                         .filled(true),
+                );
+            }
+            if !track.is_empty() {
+                plot_ui.points(
+                    Points::new("your glider: |fix − z|", track)
+                        .color(colors::REAL)
+                        .radius(4.0)
+                        .shape(MarkerShape::Asterisk),
                 );
             }
             plot_ui.vline(VLine::new("now", now_h).color(colors::NOW).width(2.0));

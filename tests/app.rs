@@ -198,3 +198,58 @@ fn every_panel_renders_with_the_bundled_fonts() {
         assert_eq!(job.done, job.total, "{name}: the ensemble completes across frames");
     }
 }
+
+#[test]
+fn files_import_and_refuse_by_name() {
+    let mut h = harness();
+    let good = h.state().scenario.clone();
+    let app = h.state_mut();
+    // A refused scenario file names the field and keeps the scenario.
+    assert!(!app.import_file("bad.json", br#"{"speed": -1}"#));
+    let err = app.last_error.clone().unwrap();
+    assert!(err.contains("bad.json") && err.contains("goal"), "{err}");
+    assert_eq!(app.scenario, good);
+    // The shipped example files load.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let scenario = std::fs::read(format!("{root}/assets/scenario-simulation-1.json")).unwrap();
+    assert!(app.import_file("scenario-simulation-1.json", &scenario));
+    assert_eq!(app.scenario.duration_s, 50_400.0);
+    let series = std::fs::read(format!("{root}/assets/flow-error-7d.csv")).unwrap();
+    assert!(app.import_file("flow-error-7d.csv", &series));
+    let (_, fit) = app.imported_fit.clone().unwrap();
+    assert!((fit.mean[0] + 0.0764).abs() < 0.005, "{:?}", fit.mean);
+    assert!(fit.constituents.iter().any(|c| c.name == "M2"));
+    // The example track is in lat/lon: it needs the scenario's origin (the preset has one).
+    app.load_preset("simulation-1");
+    let track = std::fs::read(format!("{root}/assets/glider-track.csv")).unwrap();
+    assert!(app.import_file("glider-track.csv", &track), "{:?}", app.last_error);
+    let cmp = app.track.clone().unwrap();
+    assert_eq!(cmp.fixes.len(), 5);
+    assert!(cmp.bias.is_some());
+    // A malformed CSV names the line.
+    assert!(!app.import_file("t.csv", b"t_s,x_m,y_m\n0,1,2\n10,oops,3\n"));
+    assert!(app.last_error.clone().unwrap().contains("line 3"));
+    assert!(!app.import_file("notes.txt", b"hello"));
+    h.run();
+}
+
+#[test]
+fn links_round_trip_through_the_app() {
+    let mut h = harness();
+    let mut s = clpt_engine::presets::preset("simulation-2").unwrap();
+    s.goal = [1500.0, -250.0];
+    let fragment = clpt_engine::share::fragment_from_scenario(&s);
+    let app = h.state_mut();
+    assert_eq!(
+        app.load_fragment(&format!("#{fragment}")),
+        clpt_lab::LinkOutcome::Loaded
+    );
+    assert_eq!(app.scenario, s);
+    assert!(app.share_link().ends_with(&fragment));
+    assert_eq!(app.load_fragment("#dev"), clpt_lab::LinkOutcome::NotALink);
+    assert_eq!(app.load_fragment("#s1.broken"), clpt_lab::LinkOutcome::Refused);
+    assert!(app.last_error.clone().unwrap().contains("link"));
+    assert_eq!(app.scenario, s, "a refused link keeps the scenario");
+    assert_eq!(app.load_fragment("#s9.AAAA"), clpt_lab::LinkOutcome::Refused);
+    h.run();
+}

@@ -169,6 +169,20 @@ struct Chunk<'a> {
     vy: &'a [f64],
 }
 
+impl<'a> Chunk<'a> {
+    /// A chunk under continuous control (no held commands).
+    fn continuous(x: &'a mut [f64], y: &'a mut [f64], bx: &'a [f64], by: &'a [f64]) -> Self {
+        Self {
+            x,
+            y,
+            bx,
+            by,
+            vx: &[],
+            vy: &[],
+        }
+    }
+}
+
 /// Integrates one chunk of vehicles through all steps of `table`; with
 /// `HELD`, each vehicle keeps its through-water command `(vx, vy)`.
 #[inline(always)]
@@ -307,20 +321,7 @@ pub fn integrate_with(simd: Simd, params: &EnsembleParams, table: &[[f64; 6]], s
         .zip(bias_x.chunks(CHUNK))
         .zip(bias_y.chunks(CHUNK))
     {
-        run_chunk::<false>(
-            simd,
-            &k,
-            table,
-            params.dt_s,
-            Chunk {
-                x,
-                y,
-                bx,
-                by,
-                vx: &[],
-                vy: &[],
-            },
-        );
+        run_chunk::<false>(simd, &k, table, params.dt_s, Chunk::continuous(x, y, bx, by));
     }
 }
 
@@ -369,20 +370,7 @@ pub fn integrate_parallel(params: &EnsembleParams, table: &[[f64; 6]], state: &m
         .zip(bias_x.par_chunks(CHUNK))
         .zip(bias_y.par_chunks(CHUNK))
         .for_each(|(((x, y), bx), by)| {
-            run_chunk::<false>(
-                simd,
-                &k,
-                table,
-                params.dt_s,
-                Chunk {
-                    x,
-                    y,
-                    bx,
-                    by,
-                    vx: &[],
-                    vy: &[],
-                },
-            )
+            run_chunk::<false>(simd, &k, table, params.dt_s, Chunk::continuous(x, y, bx, by))
         });
 }
 

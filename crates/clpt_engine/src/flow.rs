@@ -77,34 +77,7 @@ impl GriddedFlow {
             line,
             message,
         };
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
-        let headers = rdr.headers().map_err(|e| err(1, e.to_string()))?.clone();
-        let col = |name: &str| {
-            headers.iter().position(|h| h == name).ok_or_else(|| {
-                err(
-                    1,
-                    format!("missing column {name:?}; the header must be t_s,x_m,y_m,u,v"),
-                )
-            })
-        };
-        let idx = [col("t_s")?, col("x_m")?, col("y_m")?, col("u")?, col("v")?];
-        let mut rows = Vec::new();
-        for (k, rec) in rdr.records().enumerate() {
-            let line = k + 2;
-            let rec = rec.map_err(|e| err(line, e.to_string()))?;
-            let mut vals = [0.0; 5];
-            for (j, &i) in idx.iter().enumerate() {
-                let cell = rec.get(i).unwrap_or("");
-                vals[j] = cell
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| err(line, format!("column {}: {cell:?} is not a finite number", &headers[i])))?;
-            }
-            rows.push((line, vals));
-        }
+        let rows = crate::table::read_numeric(text, source_name, &["t_s", "x_m", "y_m", "u", "v"], "t_s,x_m,y_m,u,v")?;
         let axis = |j: usize| {
             let mut a: Vec<f64> = rows.iter().map(|r| r.1[j]).collect();
             a.sort_by(f64::total_cmp);

@@ -35,33 +35,8 @@ impl Series {
             line,
             message,
         };
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .flexible(true)
-            .from_reader(text.as_bytes());
-        let headers = rdr.headers().map_err(|e| err(1, e.to_string()))?.clone();
-        let col = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| err(1, format!("missing column {name:?}; the header must be t_s,u,v")))
-        };
-        let idx = [col("t_s")?, col("u")?, col("v")?];
         let mut s = Series::default();
-        for (k, rec) in rdr.records().enumerate() {
-            let line = k + 2;
-            let rec = rec.map_err(|e| err(line, e.to_string()))?;
-            let mut vals = [0.0; 3];
-            for (j, &i) in idx.iter().enumerate() {
-                let cell = rec
-                    .get(i)
-                    .ok_or_else(|| err(line, format!("missing value for column {}", &headers[i])))?;
-                vals[j] = cell
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| err(line, format!("column {}: {cell:?} is not a finite number", &headers[i])))?;
-            }
+        for (line, vals) in crate::table::read_numeric(text, source_name, &["t_s", "u", "v"], "t_s,u,v")? {
             if let Some(&prev) = s.t_s.last() {
                 if vals[0] == prev {
                     return Err(err(line, format!("duplicate time t_s = {}", vals[0])));

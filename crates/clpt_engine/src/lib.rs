@@ -26,7 +26,9 @@ pub mod presets;
 pub mod scenario;
 pub mod share;
 pub mod simulate;
+pub mod table;
 pub mod tide;
+pub mod track;
 pub mod uncertainty;
 
 pub use bias::{Bias, BiasField};

@@ -41,7 +41,10 @@ fn malformed_and_old_fragments_are_refused() {
     assert!(matches!(scenario_from_fragment("s1.!!!"), Err(ShareError::Encoding(_))));
     let cut = &good[..good.len() / 2];
     assert!(
-        matches!(scenario_from_fragment(cut), Err(ShareError::Encoding(_) | ShareError::Scenario(_))),
+        matches!(
+            scenario_from_fragment(cut),
+            Err(ShareError::Encoding(_) | ShareError::Scenario(_))
+        ),
         "a truncated link"
     );
     // Valid encoding of JSON that is not a valid scenario: the field is named.

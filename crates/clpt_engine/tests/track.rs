@@ -1,0 +1,79 @@
+//! Glider tracks: both CSV layouts load, malformed lines are reported by
+//! number, and a track of the real vehicle's own positions gives back the
+//! observed error and the bias.
+
+use clpt_engine::EngineError;
+use clpt_engine::geom::Vec2;
+use clpt_engine::presets::preset;
+use clpt_engine::simulate;
+use clpt_engine::track::{compare_track, read_track};
+
+#[test]
+fn both_layouts_load_and_agree() {
+    let s = preset("simulation-1").unwrap();
+    let o = s.origin.unwrap();
+    let pts = [
+        (0.0, Vec2::new(-20_000.0, 8_000.0)),
+        (10_800.0, Vec2::new(-16_000.0, 6_100.0)),
+    ];
+    let mut metres = String::from("t_s,x_m,y_m\n");
+    let mut degrees = String::from("t_s, lat_deg, lon_deg, note\n");
+    for (t, p) in pts {
+        metres += &format!("{t},{},{}\n", p.x, p.y);
+        let (lat, lon) = o.lat_lon_from_local(p);
+        degrees += &format!("{t}, {lat}, {lon}, surfacing\n");
+    }
+    let a = read_track(&metres, "m.csv", None).unwrap();
+    let b = read_track(&degrees, "d.csv", Some(o)).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.t_s, y.t_s);
+        assert!((x.position_m - y.position_m).norm() < 1e-6);
+    }
+}
+
+#[test]
+fn malformed_tracks_are_reported_by_line() {
+    let o = preset("simulation-1").unwrap().origin;
+    let cases = [
+        ("t_s,x_m\n0,1\n", 1, "missing column"),
+        ("t_s,x_m,y_m\n0,1,2\n3600,x,2\n", 3, "not a finite number"),
+        ("t_s,x_m,y_m\n0,1,2\n0,1,2\n", 3, "times must increase"),
+        ("t_s,x_m,y_m\n0,1\n", 2, "missing value"),
+        ("t_s,x_m,y_m\n", 2, "no fixes"),
+    ];
+    for (text, line, what) in cases {
+        match read_track(text, "track.csv", o) {
+            Err(EngineError::Input { line: l, message, .. }) => {
+                assert_eq!(l, line, "{message}");
+                assert!(message.contains(what), "{message}");
+            }
+            other => panic!("{text:?}: {other:?}"),
+        }
+    }
+    assert!(
+        read_track("t_s,lat_deg,lon_deg\n0,33.6,-78.7\n", "t.csv", None).is_err(),
+        "degrees need an origin"
+    );
+}
+
+#[test]
+fn the_real_vehicles_own_track_gives_back_the_observed_error_and_bias() {
+    let mut s = preset("simulation-1").unwrap();
+    s.bias = clpt_engine::Bias::Constant {
+        velocity: [-0.0015, 0.0008],
+    };
+    let run = simulate(&s).unwrap();
+    let mut text = String::from("t_s,x_m,y_m\n");
+    for k in (0..run.len()).step_by(360) {
+        text += &format!("{},{},{}\n", run.times_s[k], run.real_m[k].x, run.real_m[k].y);
+    }
+    text += "999999,0,0\n";
+    let track = read_track(&text, "t.csv", None).unwrap();
+    let cmp = compare_track(&run, &track, 0.0);
+    assert_eq!(cmp.outside, 1);
+    for (f, e) in cmp.fixes.iter().zip(&cmp.observed_m) {
+        assert!((e - run.err_obs(f.index)).norm() < 1e-9);
+    }
+    let b = cmp.bias.unwrap().bias_m_s;
+    assert!((b - Vec2::new(-0.0015, 0.0008)).norm() < 1e-3 * 0.0017, "{b}");
+}
