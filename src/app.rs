@@ -73,6 +73,13 @@ pub struct ClptApp {
     dirty: bool,
 }
 
+/// Vehicle-steps of Monte Carlo per frame: a few milliseconds of work at the
+/// measured speed (~86 M/s native, ~10 M/s in the browser), so the UI keeps its frame rate.
+#[cfg(target_arch = "wasm32")]
+const ENSEMBLE_STEPS_PER_FRAME: usize = 60_000;
+#[cfg(not(target_arch = "wasm32"))]
+const ENSEMBLE_STEPS_PER_FRAME: usize = 400_000;
+
 /// What opening a link did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LinkOutcome {
@@ -355,8 +362,7 @@ impl ClptApp {
             positions: vec![(Vec::new(), Vec::new()); snapshots.len()],
             snapshots,
             error: None,
-            // About 1.5 million vehicle-steps per frame.
-            batch: (1_500_000 / steps).clamp(20, 20_000),
+            batch: (ENSEMBLE_STEPS_PER_FRAME / steps).clamp(5, 20_000),
             seed: 1,
         });
     }

@@ -191,7 +191,8 @@ fn every_panel_renders_with_the_bundled_fonts() {
         h.state_mut().load_preset(name);
         h.state_mut().ensemble_members = 300;
         h.state_mut().restart_ensemble();
-        h.run();
+        // The ensemble is computed a batch per frame: it keeps repainting until done.
+        h.run_steps(60);
         let app = h.state();
         let job = app.ensemble.as_ref().expect("an ensemble was started");
         assert!(job.error.is_none(), "{name}: {:?}", job.error);

@@ -61,6 +61,9 @@ pub struct Run {
     pub fixes: Vec<Fix>,
 }
 
+/// Most surfacings for which the noise gains of [`Fix::noise_gain`] are tracked.
+pub const MAX_GAIN_FIXES: usize = 400;
+
 /// One surfacing of the real vehicle under sampled control.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fix {
@@ -180,6 +183,10 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         Vec2::new(a, b) * p.gps_noise_m
     };
     let mut steer = Steering::Continuous;
+    // The noise gains cost O(fixes²); beyond MAX_GAIN_FIXES surfacings (or
+    // without GPS noise) they are not tracked and estimation falls back to OLS.
+    let surfacings = p.surfacing_every_steps.map_or(0, |every| n.div_ceil(every));
+    let track_gains = p.gps_noise_m > 0.0 && surfacings <= MAX_GAIN_FIXES;
     // G_j(t) = ∂(x − z)/∂n_j for every fix j so far, and their held forcing Dv_k (G_j(t_k) + δ_jk I).
     let mut gains: Vec<Mat2> = Vec::new();
     let mut gain_forcing: Vec<Mat2> = Vec::new();
@@ -257,15 +264,23 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
                 index: k,
                 t_s: t,
                 position_m: fix,
-                noise_gain: gains.clone(),
+                noise_gain: if track_gains { gains.clone() } else { Vec::new() },
             });
             let dv = command_jacobian(p, z, t);
-            gains.push(Mat2::zeros());
-            let last = gains.len() - 1;
+            if track_gains {
+                gains.push(Mat2::zeros());
+            }
+            let last = gains.len().checked_sub(1);
             gain_forcing = gains
                 .iter()
                 .enumerate()
-                .map(|(j, g)| dv * (g + if j == last { Mat2::identity() } else { Mat2::zeros() }))
+                .map(|(j, g)| {
+                    dv * (g + if Some(j) == last {
+                        Mat2::identity()
+                    } else {
+                        Mat2::zeros()
+                    })
+                })
                 .collect();
             steer = Steering::Held {
                 virtual_v: p.controller.command(z, sz.velocity).through_water,

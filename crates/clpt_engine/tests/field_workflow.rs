@@ -298,3 +298,18 @@ fn field_case_reports_rms_figures_from_its_series() {
     assert!(a > 10.0 && b > 10.0 && a < 20_000.0 && b < 20_000.0, "{a} {b}");
     assert_eq!(fc.scenario, preset("field-case").unwrap());
 }
+
+#[test]
+fn many_surfacings_fall_back_to_ordinary_least_squares() {
+    // 30 days, surfacing every 30 min: more fixes than the gains are tracked for.
+    let mut s = sampled([-0.001, 0.0005]);
+    s.duration_s = 30.0 * 86_400.0;
+    s.dt_s = 300.0;
+    s.surfacing_period_s = Some(1800.0);
+    s.gps_noise_m = 10.0;
+    let run = simulate(&s).unwrap();
+    assert!(run.fixes.len() > clpt_engine::simulate::MAX_GAIN_FIXES);
+    assert!(run.fixes.iter().all(|f| f.noise_gain.is_empty()));
+    let est = estimate_constant_bias(&run, &run.fixes, 10.0).unwrap();
+    assert!(est.bias_m_s.iter().all(|x| x.is_finite()));
+}
