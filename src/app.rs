@@ -120,6 +120,17 @@ pub struct EnsembleJob {
     seed: u64,
 }
 
+impl EnsembleJob {
+    /// Index of the snapshot closest to `t_s` (`times_s` are the run's sample times).
+    pub fn nearest_snapshot(&self, times_s: &[f64], t_s: f64) -> Option<usize> {
+        (0..self.snapshots.len()).min_by(|&a, &b| {
+            let da = (times_s[self.snapshots[a]] - t_s).abs();
+            let db = (times_s[self.snapshots[b]] - t_s).abs();
+            da.total_cmp(&db)
+        })
+    }
+}
+
 /// The mean of the scenario's bias, m/s (the series' average for a series).
 pub(crate) fn bias_mean(s: &Scenario) -> clpt_engine::Vec2 {
     use clpt_engine::Bias;

@@ -112,11 +112,7 @@ impl ClptApp {
     /// The ensemble's member positions at the snapshot nearest the time cursor, as CSV.
     pub fn ensemble_csv(&self) -> Option<String> {
         let (job, run) = (self.ensemble.as_ref()?, self.run.as_ref()?);
-        let j = (0..job.snapshots.len()).min_by(|&a, &b| {
-            let da = (run.times_s[job.snapshots[a]] - self.time_s).abs();
-            let db = (run.times_s[job.snapshots[b]] - self.time_s).abs();
-            da.total_cmp(&db)
-        })?;
+        let j = job.nearest_snapshot(&run.times_s, self.time_s)?;
         let (xs, ys) = job.positions.get(j)?;
         let t = run.times_s[job.snapshots[j]];
         let mut out = String::from("member,t_s,x_m,y_m\n");

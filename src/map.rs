@@ -248,11 +248,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
                 }
             }
             if let Some(job) = cloud {
-                let nearest = (0..job.snapshots.len()).min_by(|&a, &b| {
-                    let da = (run.times_s[job.snapshots[a]] - time_s).abs();
-                    let db = (run.times_s[job.snapshots[b]] - time_s).abs();
-                    da.total_cmp(&db)
-                });
+                let nearest = job.nearest_snapshot(&run.times_s, time_s);
                 if let Some((xs, ys)) = nearest.and_then(|j| job.positions.get(j)) {
                     let pts: Vec<[f64; 2]> = xs
                         .iter()
