@@ -105,6 +105,8 @@ pub fn run_summary(run: &Run) -> Value {
         "samples": run.len(),
         "arrival_virtual_s": run.arrival_virtual_s,
         "arrival_real_s": run.arrival_real_s,
+        "switches_virtual_s": run.switches_virtual_s,
+        "switches_real_s": run.switches_real_s,
         "final_err_obs_m": run.err_obs(last).norm(),
         "infeasible_samples_virtual": run.infeasible_virtual.iter().filter(|&&b| b).count(),
         "infeasible_samples_real": run.infeasible_real.iter().filter(|&&b| b).count(),

@@ -17,7 +17,13 @@ pub const LONG_BAY: GeoOrigin = GeoOrigin {
 pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 
 /// Names of the built-in scenarios, in menu order.
-pub const PRESET_NAMES: [&str; 4] = ["simulation-1", "simulation-2", "field-case", "strong-cross-flow"];
+pub const PRESET_NAMES: [&str; 5] = [
+    "simulation-1",
+    "simulation-2",
+    "field-case",
+    "strong-cross-flow",
+    "transect",
+];
 
 /// Seed of the synthetic flow-error record of the `field-case` preset.
 pub const FIELD_CASE_SEED: u64 = 1;
@@ -41,6 +47,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
         speed: 0.24,
         goal: [0.0, 0.0],
         start: [-20_000.0, 8_000.0],
+        transect_end: None,
         model_flow: ModelFlow::Constant { velocity: [0.15, 0.03] },
         bias: Bias::Constant {
             velocity: PAPER_BIAS_M_S,
@@ -88,6 +95,25 @@ pub fn preset(name: &str) -> Option<Scenario> {
             start: [-20_000.0, 0.0],
             model_flow: ModelFlow::Constant { velocity: [0.05, 0.30] },
             duration_s: 24.0 * 3600.0,
+            ..base
+        },
+        "transect" => Scenario {
+            name: Some("Transect".into()),
+            description: Some(
+                "The paper's second glider: it starts 1 km inside the shore end of an 11 km cross-shore transect \
+                 and shuttles along it, switching its station-keeping goal to the other end each time it arrives. \
+                 The closed form covers the first leg; at each switch the linearized error jumps by the saltation \
+                 matrix, because the real glider arrives earlier or later than the virtual one. The bias is a \
+                 quarter of the paper's, so the error stays small against the legs: with the full bias the real \
+                 glider arrives hours early and the linearization fails."
+                    .into(),
+            ),
+            start: [-6_000.0, 8_000.0],
+            transect_end: Some([-6_600.0, 8_800.0]),
+            bias: Bias::Constant {
+                velocity: [PAPER_BIAS_M_S[0] / 4.0, PAPER_BIAS_M_S[1] / 4.0],
+            },
+            duration_s: 48.0 * 3600.0,
             ..base
         },
         "field-case" => crate::field::truth_scenario(FIELD_CASE_SEED).1,

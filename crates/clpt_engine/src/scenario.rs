@@ -39,6 +39,12 @@ pub struct Scenario {
     pub goal: [f64; 2],
     /// Start of both vehicles `[east, north]`, m.
     pub start: [f64; 2],
+    /// The other end of a transect `[east, north]`, m. When set, each vehicle
+    /// switches its station-keeping goal between `goal` and this point every
+    /// time it arrives at the current one (the paper's transect-following
+    /// glider) instead of holding station. Absent: station keeping at `goal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transect_end: Option<[f64; 2]>,
     /// The modeled flow `F_M` that the controller and the virtual vehicle trust.
     pub model_flow: ModelFlow,
     /// The bias `f`: real flow = `F_M + f`.
@@ -85,6 +91,8 @@ pub struct Prepared {
     pub controller: StationKeeping,
     /// Start, m.
     pub start_m: Vec2,
+    /// The other end of the transect, m (`None`: station keeping at the goal).
+    pub transect_end_m: Option<Vec2>,
     /// The model flow.
     pub flow: ModelFlowField,
     /// The realised bias.
@@ -170,6 +178,23 @@ impl Scenario {
                 format!("start is on the goal: it is {r0:.1} m from the goal, inside the arrival radius of {ar} m"),
             ));
         }
+        let transect_end_m = match self.transect_end {
+            None => None,
+            Some(v) => {
+                let end = check_coord(v, "transect_end")?;
+                let len = (end - goal).norm();
+                if len <= 2.0 * ar {
+                    return Err(ScenarioError::invalid(
+                        "transect_end",
+                        format!(
+                            "the transect must be longer than twice the arrival radius ({} m), got {len:.1} m",
+                            2.0 * ar
+                        ),
+                    ));
+                }
+                Some(end)
+            }
+        };
         if let Some(o) = &self.origin {
             if !(o.lat_deg.is_finite() && o.lat_deg.abs() <= 85.0) {
                 return Err(ScenarioError::invalid(
@@ -218,6 +243,7 @@ impl Scenario {
         Ok(Prepared {
             controller: StationKeeping::new(speed, goal),
             start_m: start,
+            transect_end_m,
             flow,
             bias,
             times_s,

@@ -17,8 +17,21 @@
 //! still covers the whole duration. The linearization does not describe
 //! station holding, so the linearized error and `M` are reported only up to
 //! the virtual vehicle's arrival.
+//!
+//! Transects (a scenario with `transect_end`): instead of holding station, a
+//! vehicle that reaches its goal switches to the other end. Under continuous
+//! control the crossing of the arrival circle is located inside the step and
+//! the step is split there; the linearized error and `M` jump by the
+//! saltation matrix `S = I + (V⁺ − V⁻) ∇gᵀ / (∇g·V⁻)` (`g = |x − goal| − r`,
+//! `V∓` the net velocity toward the old and the new goal), which accounts to
+//! first order for the real vehicle switching earlier or later than the
+//! virtual one. Under sampled control a vehicle switches at a surfacing when
+//! its (fixed) position is within the arrival radius or the goal has been
+//! passed since the last surfacing; the switch is a discrete decision and the
+//! linearization carries on with the virtual vehicle's goal.
 
 use crate::closed_form::ClosedForm;
+use crate::controller::StationKeeping;
 use crate::error::EngineError;
 use crate::flow::ModelFlowField;
 use crate::flow::OutsidePolicy;
@@ -59,6 +72,10 @@ pub struct Run {
     pub closed_form: Option<ClosedForm>,
     /// GPS fixes of the real vehicle at the surfacings (sampled control only).
     pub fixes: Vec<Fix>,
+    /// Times at which the virtual vehicle switched to the other end of the transect, s.
+    pub switches_virtual_s: Vec<f64>,
+    /// Times at which the real vehicle switched to the other end of the transect, s.
+    pub switches_real_s: Vec<f64>,
 }
 
 /// Most surfacings for which the noise gains of [`Fix::noise_gain`] are tracked.
@@ -130,13 +147,21 @@ pub fn simulate(scenario: &Scenario) -> Result<Run, EngineError> {
 }
 
 /// Derivatives of the augmented virtual state `(z, e, M)`.
-fn virtual_rhs(p: &Prepared, steer: Steering, t: f64, z: Vec2, e: Vec2, m: &Mat2) -> (Vec2, Vec2, Mat2) {
+fn virtual_rhs(
+    p: &Prepared,
+    ctrl: &StationKeeping,
+    steer: Steering,
+    t: f64,
+    z: Vec2,
+    e: Vec2,
+    m: &Mat2,
+) -> (Vec2, Vec2, Mat2) {
     let s = p.flow.sample(z, t);
     let f = p.bias.velocity(t);
     match steer {
         Steering::Continuous => {
-            let v = p.controller.net_velocity(z, s.velocity);
-            let dv = p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian);
+            let v = ctrl.net_velocity(z, s.velocity);
+            let dv = ctrl.net_velocity_jacobian(z, s.velocity, &s.jacobian);
             (v, dv * e + f, dv * m + Mat2::identity())
         }
         Steering::Held {
@@ -153,19 +178,110 @@ fn virtual_rhs(p: &Prepared, steer: Steering, t: f64, z: Vec2, e: Vec2, m: &Mat2
 }
 
 /// Velocity of the real vehicle: its controller trusts `F_M`, the ocean adds `f`.
-fn real_rhs(p: &Prepared, steer: Steering, t: f64, x: Vec2) -> Vec2 {
+fn real_rhs(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, x: Vec2) -> Vec2 {
     let fm = p.flow.velocity(x, t);
     let v = match steer {
-        Steering::Continuous => p.controller.command(x, fm).through_water,
+        Steering::Continuous => ctrl.command(x, fm).through_water,
         Steering::Held { real_v, .. } => real_v,
     };
     v + fm + p.bias.velocity(t)
 }
 
 /// `Dv`, the Jacobian of the through-water command alone, at `z`.
-fn command_jacobian(p: &Prepared, z: Vec2, t: f64) -> Mat2 {
+fn command_jacobian(p: &Prepared, ctrl: &StationKeeping, z: Vec2, t: f64) -> Mat2 {
     let s = p.flow.sample(z, t);
-    p.controller.net_velocity_jacobian(z, s.velocity, &s.jacobian) - s.jacobian
+    ctrl.net_velocity_jacobian(z, s.velocity, &s.jacobian) - s.jacobian
+}
+
+/// One RK4 step of `(z, e, M)` over `h`; also returns the positions of the four stages.
+#[allow(clippy::too_many_arguments)]
+fn step_virtual(
+    p: &Prepared,
+    ctrl: &StationKeeping,
+    steer: Steering,
+    t: f64,
+    h: f64,
+    z: Vec2,
+    e: Vec2,
+    m: &Mat2,
+) -> (Vec2, Vec2, Mat2, [Vec2; 4]) {
+    let th = t + 0.5 * h;
+    let (k1z, k1e, k1m) = virtual_rhs(p, ctrl, steer, t, z, e, m);
+    let z2 = z + 0.5 * h * k1z;
+    let (k2z, k2e, k2m) = virtual_rhs(p, ctrl, steer, th, z2, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
+    let z3 = z + 0.5 * h * k2z;
+    let (k3z, k3e, k3m) = virtual_rhs(p, ctrl, steer, th, z3, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
+    let z4 = z + h * k3z;
+    let (k4z, k4e, k4m) = virtual_rhs(p, ctrl, steer, t + h, z4, e + h * k3e, &(m + h * k3m));
+    (
+        z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z),
+        e + h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e),
+        m + h / 6.0 * (k1m + 2.0 * k2m + 2.0 * k3m + k4m),
+        [z, z2, z3, z4],
+    )
+}
+
+/// One RK4 step of the real vehicle over `h`.
+fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f64, x: Vec2) -> Vec2 {
+    let th = t + 0.5 * h;
+    let k1 = real_rhs(p, ctrl, steer, t, x);
+    let k2 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k1);
+    let k3 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k2);
+    let k4 = real_rhs(p, ctrl, steer, t + h, x + h * k3);
+    x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+}
+
+/// Fraction of the step `a → b` (straight line) at which the path enters the
+/// circle of radius `r` about `goal` (`a` outside, `b` inside).
+fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> f64 {
+    let (d, u) = (a - goal, b - a);
+    let uu = u.norm_squared();
+    if uu == 0.0 {
+        return 1.0;
+    }
+    let du = d.dot(&u);
+    let disc = (du * du - uu * (d.norm_squared() - r * r)).max(0.0);
+    ((-du - disc.sqrt()) / uu).clamp(0.0, 1.0)
+}
+
+/// The saltation matrix of a goal switch from `old` to `new` at `z` (time `t`):
+/// how a small error just before the switch maps to just after it.
+pub fn saltation(p: &Prepared, old: &StationKeeping, new: &StationKeeping, z: Vec2, t: f64) -> Mat2 {
+    let fm = p.flow.velocity(z, t);
+    let (v_minus, v_plus) = (old.net_velocity(z, fm), new.net_velocity(z, fm));
+    let Some(frame) = old.frame(z) else {
+        return Mat2::identity();
+    };
+    let grad = -frame.t;
+    let denom = grad.dot(&v_minus);
+    if denom.abs() < 1e-12 {
+        return Mat2::identity();
+    }
+    Mat2::identity() + (v_plus - v_minus) * grad.transpose() / denom
+}
+
+/// The goal of leg `leg`: legs alternate between the goal and the transect end.
+fn leg_goal(p: &Prepared, leg: usize) -> Vec2 {
+    match p.transect_end_m {
+        Some(end) if leg % 2 == 1 => end,
+        _ => p.controller.goal_m,
+    }
+}
+
+/// The controller of leg `leg`.
+fn leg_controller(p: &Prepared, leg: usize) -> StationKeeping {
+    StationKeeping {
+        goal_m: leg_goal(p, leg),
+        ..p.controller
+    }
+}
+
+/// Sampled-control switching rule: at the surfacing position `q`, switch when
+/// within the arrival radius or when the goal lies behind the direction `dir`
+/// toward it at the previous surfacing (it was passed during the dive).
+fn passed_goal(goal: Vec2, q: Vec2, dir: Vec2, r: f64) -> bool {
+    let d = goal - q;
+    d.norm() <= r || d.dot(&dir) <= 0.0
 }
 
 /// Simulates a prepared scenario.
@@ -173,6 +289,9 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
     let n = p.times_s.len();
     let goal = p.controller.goal_m;
     let r_arr = p.arrival_radius_m;
+    let transect = p.transect_end_m.is_some();
+    let (mut leg_v, mut leg_r) = (0usize, 0usize);
+    let (mut ctrl_v, mut ctrl_r) = (p.controller, p.controller);
     let closed_form = match (p.flow.as_constant(), p.bias.as_constant(), p.surfacing_every_steps) {
         (Some(fm), Some(_), None) => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
         _ => None,
@@ -211,12 +330,16 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         arrival_real_s: None,
         closed_form,
         fixes: Vec::new(),
+        switches_virtual_s: Vec::new(),
+        switches_real_s: Vec::new(),
     };
 
     let (mut z, mut x) = (p.start_m, p.start_m);
     let mut e = Vec2::zeros();
     let mut m = Mat2::zeros();
     let mut tangent = (goal - z).normalize();
+    // Direction to each vehicle's goal at its last surfacing (sampled transects).
+    let (mut dir_v, mut dir_r) = (tangent, tangent);
     for k in 0..n {
         let t = p.times_s[k];
         // Record the sample at t.
@@ -232,13 +355,13 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
                 y_m: pos.y,
             });
         }
-        if run.arrival_virtual_s.is_none() && (goal - z).norm() <= r_arr {
+        if !transect && run.arrival_virtual_s.is_none() && (goal - z).norm() <= r_arr {
             run.arrival_virtual_s = Some(t);
         }
-        if run.arrival_real_s.is_none() && (goal - x).norm() <= r_arr {
+        if !transect && run.arrival_real_s.is_none() && (goal - x).norm() <= r_arr {
             run.arrival_real_s = Some(t);
         }
-        if let (Some(f), None) = (p.controller.frame(z), run.arrival_virtual_s) {
+        if let (Some(f), None) = (ctrl_v.frame(z), run.arrival_virtual_s) {
             tangent = f.t;
         }
         let virtual_moving = run.arrival_virtual_s.is_none();
@@ -248,14 +371,14 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         run.err_lin_m.push(lin_valid.then_some(e));
         run.sensitivity_s.push(lin_valid.then_some(m));
         run.err_analytic_m.push(match (&run.closed_form, bias0) {
-            (Some(cf), Some(f)) => cf.error(t, f),
+            (Some(cf), Some(f)) if run.switches_virtual_s.is_empty() => cf.error(t, f),
             _ => None,
         });
         run.tangent.push(tangent);
         run.infeasible_virtual
-            .push(virtual_moving && !p.controller.command(z, sz.velocity).feasible);
+            .push(virtual_moving && !ctrl_v.command(z, sz.velocity).feasible);
         run.infeasible_real
-            .push(run.arrival_real_s.is_none() && !p.controller.command(x, sx.velocity).feasible);
+            .push(run.arrival_real_s.is_none() && !ctrl_r.command(x, sx.velocity).feasible);
         run.outside_domain.push(outside);
 
         if p.surfacing_every_steps.is_some_and(|every| k.is_multiple_of(every)) {
@@ -266,7 +389,21 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
                 position_m: fix,
                 noise_gain: if track_gains { gains.clone() } else { Vec::new() },
             });
-            let dv = command_jacobian(p, z, t);
+            if transect && k > 0 {
+                if passed_goal(ctrl_v.goal_m, z, dir_v, r_arr) {
+                    leg_v += 1;
+                    ctrl_v = leg_controller(p, leg_v);
+                    run.switches_virtual_s.push(t);
+                }
+                if passed_goal(ctrl_r.goal_m, fix, dir_r, r_arr) {
+                    leg_r += 1;
+                    ctrl_r = leg_controller(p, leg_r);
+                    run.switches_real_s.push(t);
+                }
+            }
+            dir_v = ctrl_v.frame(z).map_or(dir_v, |f| f.t);
+            dir_r = ctrl_r.frame(fix).map_or(dir_r, |f| f.t);
+            let dv = command_jacobian(p, &ctrl_v, z, t);
             if track_gains {
                 gains.push(Mat2::zeros());
             }
@@ -283,8 +420,8 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
                 })
                 .collect();
             steer = Steering::Held {
-                virtual_v: p.controller.command(z, sz.velocity).through_water,
-                real_v: p.controller.command(fix, p.flow.velocity(fix, t)).through_water,
+                virtual_v: ctrl_v.command(z, sz.velocity).through_water,
+                real_v: ctrl_r.command(fix, p.flow.velocity(fix, t)).through_water,
                 forcing_e: dv * e,
                 forcing_m: dv * m,
             };
@@ -292,19 +429,24 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
 
         let Some(&t_next) = p.times_s.get(k + 1) else { break };
         let h = t_next - t;
-        let th = t + 0.5 * h;
+        let continuous = matches!(steer, Steering::Continuous);
         if virtual_moving {
-            let (k1z, k1e, k1m) = virtual_rhs(p, steer, t, z, e, &m);
-            let (k2z, k2e, k2m) = virtual_rhs(p, steer, th, z + 0.5 * h * k1z, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
-            let (k3z, k3e, k3m) = virtual_rhs(p, steer, th, z + 0.5 * h * k2z, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
-            let (k4z, k4e, k4m) = virtual_rhs(p, steer, t_next, z + h * k3z, e + h * k3e, &(m + h * k3m));
+            let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
+            if transect && continuous && (ctrl_v.goal_m - z1).norm() <= r_arr {
+                // Split the step where the arrival circle is entered and switch goals there.
+                let h1 = entry_fraction(z, z1, ctrl_v.goal_m, r_arr) * h;
+                let (zs, es, ms, _) = step_virtual(p, &ctrl_v, steer, t, h1, z, e, &m);
+                leg_v += 1;
+                let next = leg_controller(p, leg_v);
+                let jump = saltation(p, &ctrl_v, &next, zs, t + h1);
+                ctrl_v = next;
+                run.switches_virtual_s.push(t + h1);
+                (z1, e1, m1, _) = step_virtual(p, &ctrl_v, steer, t + h1, h - h1, zs, jump * es, &(jump * ms));
+            }
             if !gains.is_empty() {
-                let df = [
-                    p.flow.sample(z, t).jacobian,
-                    p.flow.sample(z + 0.5 * h * k1z, th).jacobian,
-                    p.flow.sample(z + 0.5 * h * k2z, th).jacobian,
-                    p.flow.sample(z + h * k3z, t_next).jacobian,
-                ];
+                let th = t + 0.5 * h;
+                let stage_t = [t, th, th, t_next];
+                let df: [Mat2; 4] = std::array::from_fn(|i| p.flow.sample(stages[i], stage_t[i]).jacobian);
                 for (g, fc) in gains.iter_mut().zip(&gain_forcing) {
                     let l1 = df[0] * *g + fc;
                     let l2 = df[1] * (*g + 0.5 * h * l1) + fc;
@@ -313,16 +455,19 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
                     *g += h / 6.0 * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
                 }
             }
-            z += h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
-            e += h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
-            m += h / 6.0 * (k1m + 2.0 * k2m + 2.0 * k3m + k4m);
+            (z, e, m) = (z1, e1, m1);
         }
         if run.arrival_real_s.is_none() {
-            let k1 = real_rhs(p, steer, t, x);
-            let k2 = real_rhs(p, steer, th, x + 0.5 * h * k1);
-            let k3 = real_rhs(p, steer, th, x + 0.5 * h * k2);
-            let k4 = real_rhs(p, steer, t_next, x + h * k3);
-            x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            let mut x1 = step_real(p, &ctrl_r, steer, t, h, x);
+            if transect && continuous && (ctrl_r.goal_m - x1).norm() <= r_arr {
+                let h1 = entry_fraction(x, x1, ctrl_r.goal_m, r_arr) * h;
+                let xs = step_real(p, &ctrl_r, steer, t, h1, x);
+                leg_r += 1;
+                ctrl_r = leg_controller(p, leg_r);
+                run.switches_real_s.push(t + h1);
+                x1 = step_real(p, &ctrl_r, steer, t + h1, h - h1, xs);
+            }
+            x = x1;
         }
     }
     Ok(run)

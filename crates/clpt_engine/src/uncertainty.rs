@@ -4,11 +4,12 @@
 //! covariance of the augmented state `[e; f]` by the Lyapunov equation; and a
 //! seeded Monte Carlo ensemble of real vehicles to check both.
 
+use crate::bias::BiasField;
 use crate::ensemble::{self, EnsembleParams, EnsembleState};
 use crate::error::EngineError;
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::Prepared;
-use crate::simulate::Run;
+use crate::simulate::{Run, simulate_prepared};
 use nalgebra::{Matrix4, Vector4};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -90,6 +91,11 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
     };
     let (mean, gradient_per_m, series) = ensemble::flow_parts(&p.flow)
         .ok_or_else(|| unsupported("gridded model flows are not supported by the ensemble"))?;
+    if p.transect_end_m.is_some() {
+        return Err(unsupported(
+            "transects are run member by member, not by the ensemble kernel",
+        ));
+    }
     let steps = p.times_s.len() - 1;
     let dt = p.times_s.get(1).copied().unwrap_or(0.0) - p.times_s[0];
     if (p.times_s[steps] - steps as f64 * dt).abs() > 1e-6 * dt {
@@ -113,6 +119,9 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// `N(mean, cov)` (seeded), under the scenario's flow and control (continuous
 /// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
+///
+/// Scenarios the vectorised ensemble kernel handles run through it; transects
+/// (goal switching) run member by member through [`simulate_prepared`].
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -122,7 +131,6 @@ pub fn monte_carlo(
     seed: u64,
     snapshots: &[usize],
 ) -> Result<MonteCarlo, EngineError> {
-    let (mut params, table) = ensemble_params(p)?;
     let l = sqrt_cov(cov);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     let mut st = EnsembleState::default();
@@ -134,14 +142,6 @@ pub fn monte_carlo(
         st.bias_x.push(b.x);
         st.bias_y.push(b.y);
     }
-    let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= params.steps).collect();
-    if let Some(every) = p.surfacing_every_steps {
-        stops.extend((0..=params.steps).step_by(every));
-    }
-    stops.push(params.steps);
-    stops.sort_unstable();
-    stops.dedup();
-    let (mut vx, mut vy) = (Vec::new(), Vec::new());
     let mut out = MonteCarlo {
         members,
         indices: Vec::new(),
@@ -150,6 +150,49 @@ pub fn monte_carlo(
         snapshot_positions_m: Vec::new(),
         last_positions_m: EnsembleState::default(),
     };
+    let record = |out: &mut MonteCarlo, at: usize, xs: Vec<f64>, ys: Vec<f64>| {
+        let z = virtual_run.virtual_m[at];
+        let n = members as f64;
+        let mean_e = (0..members).fold(Vec2::zeros(), |a, i| a + Vec2::new(xs[i] - z.x, ys[i] - z.y)) / n;
+        let cov_e = (0..members).fold(Mat2::zeros(), |a, i| {
+            let d = Vec2::new(xs[i] - z.x, ys[i] - z.y) - mean_e;
+            a + d * d.transpose()
+        }) / (n - 1.0).max(1.0);
+        out.indices.push(at);
+        out.mean_error_m.push(mean_e);
+        out.cov_error_m2.push(cov_e);
+        out.snapshot_positions_m.push((xs, ys));
+    };
+    if p.transect_end_m.is_some() {
+        let last = p.times_s.len() - 1;
+        let mut paths = Vec::with_capacity(members);
+        for i in 0..members {
+            let member = Prepared {
+                bias: BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i])),
+                gps_noise_m: 0.0,
+                ..p.clone()
+            };
+            paths.push(simulate_prepared(&member)?.real_m);
+        }
+        for &at in snapshots.iter().filter(|&&i| i <= last) {
+            let (xs, ys) = paths.iter().map(|r| (r[at].x, r[at].y)).unzip();
+            record(&mut out, at, xs, ys);
+        }
+        for (i, r) in paths.iter().enumerate() {
+            (st.x[i], st.y[i]) = (r[last].x, r[last].y);
+        }
+        out.last_positions_m = st;
+        return Ok(out);
+    }
+    let (mut params, table) = ensemble_params(p)?;
+    let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= params.steps).collect();
+    if let Some(every) = p.surfacing_every_steps {
+        stops.extend((0..=params.steps).step_by(every));
+    }
+    stops.push(params.steps);
+    stops.sort_unstable();
+    stops.dedup();
+    let (mut vx, mut vy) = (Vec::new(), Vec::new());
     let mut at = 0usize;
     for &stop in &stops {
         if stop > at {
@@ -167,17 +210,7 @@ pub fn monte_carlo(
             ensemble::commands(&params, h, &st, &mut vx, &mut vy);
         }
         if snapshots.binary_search(&at).is_ok() {
-            let z = virtual_run.virtual_m[at];
-            let n = members as f64;
-            let mean_e = (0..members).fold(Vec2::zeros(), |a, i| a + Vec2::new(st.x[i] - z.x, st.y[i] - z.y)) / n;
-            let cov_e = (0..members).fold(Mat2::zeros(), |a, i| {
-                let d = Vec2::new(st.x[i] - z.x, st.y[i] - z.y) - mean_e;
-                a + d * d.transpose()
-            }) / (n - 1.0).max(1.0);
-            out.indices.push(at);
-            out.mean_error_m.push(mean_e);
-            out.cov_error_m2.push(cov_e);
-            out.snapshot_positions_m.push((st.x.clone(), st.y.clone()));
+            record(&mut out, at, st.x.clone(), st.y.clone());
         }
     }
     out.last_positions_m = st;
@@ -190,7 +223,8 @@ pub fn monte_carlo(
 /// its covariance `Ṗ = A P + P Aᵀ + Q`, `Q = diag(0, 0, 2σ²/τ, 2σ²/τ)`.
 /// Integrated by RK4 along the run's virtual path (continuous control; DV at
 /// stage times from the flow and the virtual position, linear between samples).
-/// Returns `(E[e], Cov[e])` at every sample until the virtual vehicle arrives.
+/// Returns `(E[e], Cov[e])` at every sample until the virtual vehicle arrives
+/// (on a transect: until its first goal switch).
 pub fn gauss_markov_covariance(p: &Prepared, run: &Run, mean: Vec2, std_m_s: f64, tau_s: f64) -> Vec<(Vec2, Mat2)> {
     let q = 2.0 * std_m_s * std_m_s / tau_s;
     let a_of = |t: f64, z: Vec2| -> Matrix4<f64> {
@@ -208,13 +242,14 @@ pub fn gauss_markov_covariance(p: &Prepared, run: &Run, mean: Vec2, std_m_s: f64
     let mut pm = Matrix4::from_diagonal(&Vector4::new(0.0, 0.0, std_m_s * std_m_s, std_m_s * std_m_s));
     let mut out = Vec::with_capacity(run.len());
     let to2 = |s: &Vector4<f64>, pm: &Matrix4<f64>| (Vec2::new(s[0], s[1]), pm.fixed_view::<2, 2>(0, 0).into_owned());
+    let first_switch_s = run.switches_virtual_s.first().copied().unwrap_or(f64::INFINITY);
     for k in 0..run.len() {
         if run.err_lin_m[k].is_none() {
             break;
         }
         out.push(to2(&s, &pm));
         let Some(&t1) = run.times_s.get(k + 1) else { break };
-        if run.err_lin_m[k + 1].is_none() {
+        if run.err_lin_m[k + 1].is_none() || t1 > first_switch_s {
             break;
         }
         let (t0, z0, z1) = (run.times_s[k], run.virtual_m[k], run.virtual_m[k + 1]);

@@ -15,6 +15,7 @@ fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
     let prepared = Prepared {
         controller,
         start_m: start,
+        transect_end_m: None,
         flow: benchmark::model_flow().field("model_flow", 86_400.0).unwrap(),
         bias: BiasField::Constant(bias),
         times_s: (0..=steps).map(|k| k as f64 * benchmark::DT_S).collect(),
