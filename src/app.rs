@@ -13,6 +13,8 @@ pub enum Marker {
     Goal,
     /// The common start of both vehicles.
     Start,
+    /// The other end of a transect.
+    TransectEnd,
 }
 
 /// The whole app: the last good scenario, its run, and the view state.
@@ -33,10 +35,14 @@ pub struct ClptApp {
     pub play_rate_h_per_s: f64,
     /// The marker being dragged, if any.
     pub dragging: Option<Marker>,
+    /// On a narrow window: show the controls (true) or the map (false).
+    pub narrow_controls: bool,
     /// A marker under the pointer last frame (the map must not pan then).
     pub(crate) marker_hot: bool,
     /// Screen positions (points = CSS px) of the goal and start markers, last frame.
     pub marker_px: Option<([f32; 2], [f32; 2])>,
+    /// Screen position of the transect-end marker last frame, when there is a transect.
+    pub transect_end_px: Option<[f32; 2]>,
     /// Fit the map's view to the data on the next frame.
     pub(crate) refit_map: bool,
     pub(crate) fields: FieldBuffers,
@@ -72,6 +78,9 @@ pub struct ClptApp {
     last_save_s: f64,
     dirty: bool,
 }
+
+/// Below this window width (points) the controls and the map share the screen by turns.
+pub const NARROW_WIDTH_PX: f32 = 760.0;
 
 /// Vehicle-steps of Monte Carlo per frame: a few milliseconds of work at the
 /// measured speed (~86 M/s native, ~10 M/s in the browser), so the UI keeps its frame rate.
@@ -159,6 +168,8 @@ impl Default for ClptApp {
             dragging: None,
             marker_hot: false,
             marker_px: None,
+            transect_end_px: None,
+            narrow_controls: false,
             refit_map: true,
             fields: FieldBuffers::default(),
             compass_drag: None,
@@ -354,6 +365,7 @@ impl ClptApp {
         match marker {
             Marker::Goal => s.goal = p_m,
             Marker::Start => s.start = p_m,
+            Marker::TransectEnd => s.transect_end = Some(p_m),
         }
         self.try_set_scenario(s)
     }
@@ -366,6 +378,9 @@ impl ClptApp {
             return;
         }
         let steps = run.len().saturating_sub(1).max(1);
+        // Transects run member by member through the scalar integrator (about
+        // ten times the vectorised kernel's cost per vehicle-step).
+        let cost = if self.scenario.transect_end.is_some() { 10 } else { 1 };
         let snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
         self.ensemble = Some(EnsembleJob {
             total: self.ensemble_members,
@@ -373,7 +388,7 @@ impl ClptApp {
             positions: vec![(Vec::new(), Vec::new()); snapshots.len()],
             snapshots,
             error: None,
-            batch: (ENSEMBLE_STEPS_PER_FRAME / steps).clamp(5, 20_000),
+            batch: (ENSEMBLE_STEPS_PER_FRAME / steps / cost).clamp(1, 20_000),
             seed: 1,
         });
     }
@@ -453,6 +468,9 @@ impl ClptApp {
             if ui.button(play).clicked() {
                 self.playing = !self.playing;
             }
+            if ui.ctx().content_rect().width() < NARROW_WIDTH_PX {
+                ui.spacing_mut().slider_width = 80.0;
+            }
             let mut t_h = self.time_s / 3600.0;
             let max_h = self.scenario.duration_s / 3600.0;
             let slider = egui::Slider::new(&mut t_h, 0.0..=max_h)
@@ -488,6 +506,7 @@ impl ClptApp {
             p.goal_px = Some(g);
             p.start_px = Some(s);
         }
+        p.transect_end_px = self.transect_end_px;
         hook::publish(p);
     }
 }
@@ -498,14 +517,26 @@ impl eframe::App for ClptApp {
         self.step_ensemble(ui);
         self.save_if_due(ui);
         self.poll_files(ui);
-        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar_ui(ui));
-        let narrow = ui.available_width() < 760.0;
-        let panel = egui::Panel::left("controls")
-            .resizable(true)
-            .default_size(if narrow { 220.0 } else { 300.0 });
-        panel.show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| crate::controls::controls_ui(self, ui));
+        let narrow = ui.available_width() < NARROW_WIDTH_PX;
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            self.top_bar_ui(ui);
+            if narrow {
+                // Phone-width windows show the controls or the map, one at a time.
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.narrow_controls, false, "Map");
+                    ui.selectable_value(&mut self.narrow_controls, true, "Controls");
+                });
+            }
         });
+        let controls = |app: &mut Self, ui: &mut egui::Ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| crate::controls::controls_ui(app, ui));
+        };
+        if !narrow {
+            egui::Panel::left("controls")
+                .resizable(true)
+                .default_size(300.0)
+                .show(ui, |ui| controls(self, ui));
+        }
         let plot_h = (ui.available_height() * 0.36).clamp(140.0, 320.0);
         egui::Panel::bottom("error_plot")
             .resizable(true)
@@ -513,7 +544,13 @@ impl eframe::App for ClptApp {
             .show(ui, |ui| {
                 crate::plots::error_plot_ui(self, ui);
             });
-        egui::CentralPanel::default().show(ui, |ui| crate::map::map_ui(self, ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            if narrow && self.narrow_controls {
+                controls(self, ui);
+            } else {
+                crate::map::map_ui(self, ui);
+            }
+        });
         self.publish();
     }
 }

@@ -11,6 +11,7 @@ use clpt_engine::{Bias, ModelFlow, Scenario};
 pub(crate) enum Vector {
     Start,
     Goal,
+    TransectEnd,
     Flow,
     Bias,
 }
@@ -19,6 +20,7 @@ pub(crate) fn vector_of(s: &Scenario, which: Vector) -> Option<[f64; 2]> {
     match which {
         Vector::Start => Some(s.start),
         Vector::Goal => Some(s.goal),
+        Vector::TransectEnd => s.transect_end,
         Vector::Flow => match &s.model_flow {
             ModelFlow::Constant { velocity } => Some(*velocity),
             ModelFlow::Tidal { mean, .. } => Some(*mean),
@@ -36,6 +38,7 @@ pub(crate) fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
     match which {
         Vector::Start => s.start = v,
         Vector::Goal => s.goal = v,
+        Vector::TransectEnd => s.transect_end = Some(v),
         Vector::Flow => match &mut s.model_flow {
             ModelFlow::Constant { velocity } => *velocity = v,
             ModelFlow::Tidal { mean, .. } => *mean = v,
@@ -133,6 +136,25 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     app.commit(out, |s, v| s.speed = v);
     app.vector_ui(ui, Vector::Start, "start", "start", "km", 1000.0, 10_000.0);
     app.vector_ui(ui, Vector::Goal, "goal", "goal", "km", 1000.0, 10_000.0);
+    let mut transect = app.scenario.transect_end.is_some();
+    if ui
+        .checkbox(&mut transect, "transect: shuttle between the goal and an end")
+        .on_hover_text("On arrival a vehicle switches its goal to the other end instead of holding station")
+        .changed()
+    {
+        let mut s = app.scenario.clone();
+        s.transect_end = transect.then_some(s.start);
+        app.try_set_scenario(s);
+    }
+    app.vector_ui(
+        ui,
+        Vector::TransectEnd,
+        "transect_end",
+        "transect end",
+        "km",
+        1000.0,
+        10_000.0,
+    );
     let out = app.fields.number_ui(
         ui,
         "arrival",
@@ -371,8 +393,24 @@ fn summary_ui(app: &ClptApp, ui: &mut egui::Ui) {
     let Some(run) = &app.run else { return };
     ui.strong("What the engine computed");
     let hours = |s: Option<f64>| s.map_or("not within the run".to_string(), |s| format!("{:.2} h", s / 3600.0));
-    ui.label(format!("virtual arrival: {}", hours(run.arrival_virtual_s)));
-    ui.label(format!("real arrival: {}", hours(run.arrival_real_s)));
+    if app.scenario.transect_end.is_some() {
+        let list = |v: &[f64]| {
+            if v.is_empty() {
+                "none within the run".to_string()
+            } else {
+                v.iter()
+                    .map(|t| format!("{:.2}", t / 3600.0))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+                    + " h"
+            }
+        };
+        ui.label(format!("virtual goal switches: {}", list(&run.switches_virtual_s)));
+        ui.label(format!("real goal switches: {}", list(&run.switches_real_s)));
+    } else {
+        ui.label(format!("virtual arrival: {}", hours(run.arrival_virtual_s)));
+        ui.label(format!("real arrival: {}", hours(run.arrival_real_s)));
+    }
     let last = run.len() - 1;
     ui.label(format!("final |x − z|: {:.0} m", run.err_obs(last).norm()));
     let infeasible = run.infeasible_virtual.iter().filter(|&&b| b).count();

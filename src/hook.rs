@@ -14,6 +14,8 @@ pub struct Published {
     pub goal_px: Option<[f32; 2]>,
     /// Screen position of the start marker, CSS px.
     pub start_px: Option<[f32; 2]>,
+    /// Screen position of the transect-end marker, CSS px (transects only).
+    pub transect_end_px: Option<[f32; 2]>,
     /// The message shown for the last refused input, if any.
     pub last_error: Option<String>,
 }
@@ -52,13 +54,14 @@ pub fn state_json() -> String {
     })
 }
 
-/// Screen position (CSS px) of marker `"goal"` or `"start"`, once drawn.
+/// Screen position (CSS px) of marker `"goal"`, `"start"` or `"transect_end"`, once drawn.
 pub fn screen_pos(name: &str) -> Option<[f32; 2]> {
     PUBLISHED.with(|cell| {
         let p = cell.borrow();
         match name {
             "goal" => p.goal_px,
             "start" => p.start_px,
+            "transect_end" => p.transect_end_px,
             _ => None,
         }
     })

@@ -129,6 +129,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
                 .formatter(move |mark, _| fmt_lat(o.lat_lon_from_local(Vec2::new(0.0, mark.value * 1000.0)).0)),
         );
     }
+    let narrow = ui.ctx().content_rect().width() < crate::app::NARROW_WIDTH_PX;
     let plot = Plot::new("map")
         .data_aspect(1.0)
         .custom_x_axes(x_axes)
@@ -138,7 +139,12 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         .legend(
             Legend::default()
                 .position(egui_plot::Corner::RightTop)
-                .follow_insertion_order(true),
+                .follow_insertion_order(true)
+                .text_style(if narrow {
+                    egui::TextStyle::Small
+                } else {
+                    egui::TextStyle::Body
+                }),
         )
         .label_formatter(move |pos| {
             let (name, p) = crate::plots::hover_parts(pos);
@@ -157,6 +163,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         });
     let goal = app.scenario.goal;
     let start = app.scenario.start;
+    let transect_end = app.scenario.transect_end;
     let run = app.run.as_ref();
     let k = run.map(|r| sample_index(&r.times_s, app.time_s));
     let (show_ellipse, bias_std, time_s) = (app.show_ellipse, app.bias_std_m_s, app.time_s);
@@ -165,6 +172,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
     let mut grab: Option<(Marker, PlotPoint)> = None;
     let mut hot = false;
     let mut px = None;
+    let mut end_px = None;
     let refit = std::mem::take(&mut app.refit_map);
     let response = plot.show(ui, |plot_ui| {
         // The view fits the data only when asked (new preset, double click), so
@@ -277,6 +285,22 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         }
         let goal_km = [goal[0] / 1000.0, goal[1] / 1000.0];
         let start_km = [start[0] / 1000.0, start[1] / 1000.0];
+        let end_km = transect_end.map(|e| [e[0] / 1000.0, e[1] / 1000.0]);
+        if let Some(end_km) = end_km {
+            plot_ui.line(
+                Line::new("transect", PlotPoints::new(vec![goal_km, end_km]))
+                    .color(colors::GOAL.gamma_multiply(0.6))
+                    .width(1.0)
+                    .style(LineStyle::dashed_loose()),
+            );
+            plot_ui.points(
+                Points::new("transect end (drag me)", vec![end_km])
+                    .color(colors::GOAL)
+                    .radius(7.0)
+                    .shape(MarkerShape::Circle)
+                    .filled(false),
+            );
+        }
         plot_ui.points(
             Points::new("goal (drag me)", vec![goal_km])
                 .color(colors::GOAL)
@@ -294,18 +318,27 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
 
         let g_px = plot_ui.screen_from_plot(PlotPoint::new(goal_km[0], goal_km[1]));
         let s_px = plot_ui.screen_from_plot(PlotPoint::new(start_km[0], start_km[1]));
+        let e_px = end_km.map(|e| plot_ui.screen_from_plot(PlotPoint::new(e[0], e[1])));
         px = Some(([g_px.x, g_px.y], [s_px.x, s_px.y]));
+        end_px = e_px.map(|p| [p.x, p.y]);
         if let Some(pos) = pointer_pos {
             let inside = plot_ui.response().rect.contains(pos);
-            let near_goal = pos.distance(g_px) <= GRAB_RADIUS_PX;
-            let near_start = pos.distance(s_px) <= GRAB_RADIUS_PX;
-            hot = inside && (near_goal || near_start);
+            // The nearest marker within the grab radius (the goal wins a tie, then the start).
+            let candidates = [
+                (Marker::Goal, Some(g_px)),
+                (Marker::Start, Some(s_px)),
+                (Marker::TransectEnd, e_px),
+            ];
+            let under = candidates
+                .into_iter()
+                .filter_map(|(m, p)| p.map(|p| (m, pos.distance(p))))
+                .filter(|&(_, d)| d <= GRAB_RADIUS_PX)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(m, _)| m);
+            hot = inside && under.is_some();
             if pressed && inside && app.dragging.is_none() {
-                // The goal wins when both are under the pointer.
-                if near_goal {
-                    grab = Some((Marker::Goal, plot_ui.plot_from_screen(pos)));
-                } else if near_start {
-                    grab = Some((Marker::Start, plot_ui.plot_from_screen(pos)));
+                if let Some(m) = under {
+                    grab = Some((m, plot_ui.plot_from_screen(pos)));
                 }
             } else if let Some(m) = app.dragging.filter(|_| down) {
                 grab = Some((m, plot_ui.plot_from_screen(pos)));
@@ -316,6 +349,7 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         app.refit_map = true;
     }
     app.marker_px = px;
+    app.transect_end_px = end_px;
     app.marker_hot = hot;
     match grab {
         Some((m, p)) => {

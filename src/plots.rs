@@ -96,6 +96,7 @@ fn norm_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
         .map(|f| [f.t_s / 3600.0, f.observed_error(run).norm()])
         .collect();
     let horizon_h = run.closed_form.and_then(|cf| cf.horizon_s()).map(|s| s / 3600.0);
+    let switches_h: Vec<f64> = run.switches_virtual_s.iter().map(|s| s / 3600.0).collect();
     let track: Vec<[f64; 2]> = app.track.as_ref().map_or(Vec::new(), |c| {
         c.fixes
             .iter()
@@ -153,6 +154,13 @@ fn norm_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
                     VLine::new("horizon r₀/β", h)
                         .color(colors::ANALYTIC)
                         .style(LineStyle::dotted_loose()),
+                );
+            }
+            for &h in &switches_h {
+                plot_ui.vline(
+                    VLine::new("goal switch (virtual)", h)
+                        .color(colors::GOAL)
+                        .style(LineStyle::dashed_loose()),
                 );
             }
             if plot_ui.response().clicked() {

@@ -67,6 +67,18 @@ pub fn teach_ui(app: &ClptApp, ui: &mut egui::Ui) {
              in the compass to change F_M (blue) or f (orange). When the cross flow exceeds the speed the controller \
              cannot cancel it and the glider is carried off course (flagged in the summary).",
         );
+            if app.scenario.transect_end.is_some() {
+                ui.label(
+                    "Transect: on arrival each glider turns to the other end. The closed form covers the first leg \
+                 only. A glider that is behind the virtual one arrives later, so for a while the two head in opposite \
+                 directions. The linearized error accounts for that to first order by a jump at each virtual switch \
+                 (the dashed lines): e_after = S e_before with S = I + (V_new − V_old) n^T / (n·V_old), where \
+                 V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
+                 the arrival circle. Between the two \
+                 switches the real glider has not turned yet, so the curves disagree there by design; after both, \
+                 the gap is again second order in f.",
+                );
+            }
             if !run.fixes.is_empty() {
                 ui.label(
                     "Sampled control: the glider surfaces for a GPS fix, gets a new heading and holds it underwater. \

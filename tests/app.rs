@@ -192,7 +192,12 @@ fn every_panel_renders_with_the_bundled_fonts() {
         h.state_mut().ensemble_members = 300;
         h.state_mut().restart_ensemble();
         // The ensemble is computed a batch per frame: it keeps repainting until done.
-        h.run_steps(60);
+        for _ in 0..100 {
+            h.run_steps(5);
+            if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
+                break;
+            }
+        }
         let app = h.state();
         let job = app.ensemble.as_ref().expect("an ensemble was started");
         assert!(job.error.is_none(), "{name}: {:?}", job.error);
@@ -253,4 +258,105 @@ fn links_round_trip_through_the_app() {
     assert_eq!(app.scenario, s, "a refused link keeps the scenario");
     assert_eq!(app.load_fragment("#s9.AAAA"), clpt_lab::LinkOutcome::Refused);
     h.run();
+}
+
+/// A harness at `size` in `theme`, settled (a few frames so layout and fonts are final).
+fn harness_sized(size: [f32; 2], theme: egui::Theme) -> Harness<'static, clpt_lab::ClptApp> {
+    let mut h = Harness::builder()
+        .with_size(size)
+        .with_theme(theme)
+        .build_eframe(|cc| clpt_lab::ClptApp::new(cc));
+    h.run_steps(4);
+    h
+}
+
+#[test]
+fn snapshots_of_the_main_views_in_both_themes() {
+    // Rendered on the CPU (wgpu on Mesa llvmpipe) and compared with the
+    // images in tests/snapshots; `UPDATE_SNAPSHOTS=1 cargo test --test app`
+    // rewrites them after an intended change of the look.
+    let mut results = egui_kittest::SnapshotResults::new();
+    for (theme, tag) in [(egui::Theme::Light, "light"), (egui::Theme::Dark, "dark")] {
+        let mut h = harness_sized([1280.0, 720.0], theme);
+        assert_eq!(h.ctx.theme(), theme);
+        h.snapshot(format!("main_{tag}"));
+        h.state_mut().load_preset("transect");
+        h.run_steps(4);
+        h.snapshot(format!("transect_{tag}"));
+        // Scroll the panel to the header, open it, and scroll its text into view.
+        h.get_by_label("What you are seeing").scroll_to_me();
+        h.run_steps(30);
+        h.get_by_label("What you are seeing").click();
+        h.run_steps(30);
+        h.get_by_label_contains("Transect: on arrival").scroll_to_me();
+        h.run_steps(30);
+        h.snapshot(format!("teaching_{tag}"));
+        results.extend_harness(&mut h);
+
+        let mut phone = harness_sized([390.0, 844.0], theme);
+        phone.snapshot(format!("phone_map_{tag}"));
+        phone.get_by_label("Controls").click();
+        phone.run_steps(4);
+        phone.snapshot(format!("phone_controls_{tag}"));
+        results.extend_harness(&mut phone);
+    }
+    results.unwrap();
+}
+
+#[test]
+fn phone_width_shows_map_or_controls_by_turns() {
+    let mut h = harness_sized([390.0, 844.0], egui::Theme::Light);
+    // The map has the whole width: both markers are on screen, left to right.
+    let (goal, start) = h.state().marker_px.expect("map drawn");
+    for p in [goal, start] {
+        assert!(
+            p[0] > 0.0 && p[0] < 390.0 && p[1] > 0.0 && p[1] < 844.0,
+            "marker at {p:?}"
+        );
+    }
+    assert!(
+        goal[0] - start[0] > 200.0,
+        "the map spans the width: {start:?} → {goal:?}"
+    );
+    assert!(h.query_by_role_and_label(Role::TextInput, "speed").is_none());
+    // A drag on the narrow map still moves the goal.
+    let before = h.state().scenario.goal;
+    drag(
+        &mut h,
+        egui::pos2(goal[0], goal[1]),
+        egui::pos2(goal[0] - 30.0, goal[1] + 20.0),
+    );
+    assert_ne!(h.state().scenario.goal, before);
+    // The controls view offers the fields and keeps the scenario.
+    let moved = h.state().scenario.clone();
+    h.get_by_label("Controls").click();
+    h.run_steps(4);
+    h.get_by_role_and_label(Role::TextInput, "speed");
+    assert_eq!(h.state().scenario, moved);
+    h.get_by_label("Map").click();
+    h.run_steps(4);
+    assert!(h.query_by_role_and_label(Role::TextInput, "speed").is_none());
+}
+
+#[test]
+fn dragging_the_transect_end_changes_the_switches() {
+    let mut h = harness();
+    h.state_mut().load_preset("transect");
+    h.run_steps(4);
+    let before = h.state().scenario.clone();
+    let switches_before = h.state().run.as_ref().unwrap().switches_virtual_s.clone();
+    assert!(switches_before.len() >= 2);
+    let end = h.state().transect_end_px.expect("transect end drawn");
+    assert_eq!(clpt_lab::hook::screen_pos("transect_end"), Some(end));
+    let from = egui::pos2(end[0], end[1]);
+    drag(&mut h, from, from + egui::vec2(-25.0, -25.0));
+    let after = h.state().scenario.clone();
+    let (e0, e1) = (before.transect_end.unwrap(), after.transect_end.unwrap());
+    assert!(e1[0] < e0[0] - 100.0 && e1[1] > e0[1] + 100.0, "{e0:?} → {e1:?}");
+    assert_eq!(after.goal, before.goal);
+    let switches_after = &h.state().run.as_ref().unwrap().switches_virtual_s;
+    assert!(
+        (switches_after[1] - switches_before[1]).abs() > 60.0,
+        "the second switch moved: {switches_before:?} → {switches_after:?}"
+    );
 }
