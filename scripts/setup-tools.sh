@@ -43,6 +43,10 @@ export PATH="$root/scripts/node/node_modules/.bin:$PATH"
 apt_pkgs=()
 if [ "$need_browser" = "--browser" ]; then
   command -v chromium >/dev/null 2>&1 || apt_pkgs+=(chromium)
+  # The UI snapshot tests render with wgpu's GL backend on Mesa's llvmpipe (EGL, no display).
+  for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri; do
+    dpkg -s "$pkg" >/dev/null 2>&1 || apt_pkgs+=("$pkg")
+  done
 fi
 if [ ${#apt_pkgs[@]} -gt 0 ]; then
   say "installing Debian packages: ${apt_pkgs[*]}"

@@ -513,6 +513,13 @@ impl ClptApp {
 
 impl eframe::App for ClptApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.shell_ui(ui);
+    }
+}
+
+impl ClptApp {
+    /// One frame of the whole app in `ui` (what eframe calls; benches call it directly).
+    pub fn shell_ui(&mut self, ui: &mut egui::Ui) {
         self.advance_time(ui);
         self.step_ensemble(ui);
         self.save_if_due(ui);

@@ -197,13 +197,11 @@ pub fn map_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
             );
         }
         if let (Some(run), Some(k)) = (run, k) {
-            let virt: Vec<[f64; 2]> = run.virtual_m.iter().map(|&p| km(p)).collect();
-            let real: Vec<[f64; 2]> = run.real_m.iter().map(|&p| km(p)).collect();
-            let pred: Vec<[f64; 2]> = run
-                .virtual_m
-                .iter()
-                .zip(&run.err_lin_m)
-                .filter_map(|(&z, e)| e.map(|e| km(z + e)))
+            let drawn = || crate::plots::line_samples(run.len());
+            let virt: Vec<[f64; 2]> = drawn().map(|k| km(run.virtual_m[k])).collect();
+            let real: Vec<[f64; 2]> = drawn().map(|k| km(run.real_m[k])).collect();
+            let pred: Vec<[f64; 2]> = drawn()
+                .filter_map(|k| run.err_lin_m[k].map(|e| km(run.virtual_m[k] + e)))
                 .collect();
             plot_ui.line(
                 Line::new("virtual (in F_M)", PlotPoints::new(virt))

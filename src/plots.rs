@@ -10,6 +10,17 @@ use clpt_engine::estimate::rms_difference;
 use egui_plot::{HoverPosition, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, VLine};
 
 /// Name line (with a trailing newline, or empty) and position of a hover.
+/// Most points drawn per series: beyond about twice a plot's width in pixels
+/// more points add no detail, only layout and tessellation time.
+const MAX_LINE_POINTS: usize = 800;
+
+/// The sample indices drawn for a series of `n` samples: evenly strided, always with the last.
+pub(crate) fn line_samples(n: usize) -> impl Iterator<Item = usize> {
+    let stride = n.div_ceil(MAX_LINE_POINTS).max(1);
+    let last = n.checked_sub(1).filter(|l| l % stride != 0);
+    (0..n).step_by(stride).chain(last)
+}
+
 pub(crate) fn hover_parts(pos: &HoverPosition<'_>) -> (String, PlotPoint) {
     match pos {
         HoverPosition::NearDataPoint {
@@ -84,7 +95,9 @@ fn norm_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
     let run = app.run.as_ref()?;
     let t_h: Vec<f64> = run.times_s.iter().map(|t| t / 3600.0).collect();
     let series = |f: &dyn Fn(usize) -> Option<f64>| -> Vec<[f64; 2]> {
-        (0..run.len()).filter_map(|k| f(k).map(|v| [t_h[k], v])).collect()
+        line_samples(run.len())
+            .filter_map(|k| f(k).map(|v| [t_h[k], v]))
+            .collect()
     };
     let sampled = !run.fixes.is_empty();
     let obs = series(&|k| Some(run.err_obs(k).norm()));
@@ -174,7 +187,7 @@ fn component_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
     let run = app.run.as_ref()?;
     let t_h: Vec<f64> = run.times_s.iter().map(|t| t / 3600.0).collect();
     let comp = |f: &dyn Fn(usize) -> Option<clpt_engine::Vec2>, which: usize| -> Vec<[f64; 2]> {
-        (0..run.len())
+        line_samples(run.len())
             .filter_map(|k| {
                 f(k).map(|v| {
                     let (t, n) = run.along_tn(k, v);
@@ -234,4 +247,27 @@ fn component_plot_ui(app: &ClptApp, ui: &mut egui::Ui) -> Option<f64> {
             }
         });
     clicked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::line_samples;
+
+    #[test]
+    fn line_samples_are_bounded_strided_and_keep_the_ends() {
+        for n in [0usize, 1, 2, 1499, 1500, 1501, 2401, 5761, 100_000] {
+            let idx: Vec<usize> = line_samples(n).collect();
+            assert!(idx.len() <= super::MAX_LINE_POINTS + 1, "n = {n}: {} points", idx.len());
+            if n == 0 {
+                assert!(idx.is_empty());
+                continue;
+            }
+            assert_eq!(idx[0], 0);
+            assert_eq!(*idx.last().unwrap(), n - 1, "n = {n}");
+            assert!(idx.windows(2).all(|w| w[1] > w[0]), "n = {n}: increasing");
+            if n <= super::MAX_LINE_POINTS {
+                assert_eq!(idx.len(), n, "short series are drawn whole");
+            }
+        }
+    }
 }

@@ -108,6 +108,25 @@ fn presets_list_and_print_valid_scenarios() {
 }
 
 #[test]
+fn validate_reports_the_goal_switches_of_a_transect() {
+    let text = String::from_utf8(clpt(&["preset", "transect"], None).stdout).unwrap();
+    let out = clpt(&["validate", "-"], Some(&text));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let json_start = stdout.find('{').expect("a JSON summary");
+    let summary: serde_json::Value = serde_json::from_str(&stdout[json_start..]).expect("JSON");
+    let switches = summary["switches_virtual_s"].as_array().expect("switch times");
+    assert!(switches.len() >= 2, "{summary}");
+    let times: Vec<f64> = switches.iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0] + 3600.0), "{times:?}");
+    assert!(summary["arrival_virtual_s"].is_null());
+    // A transect end on the goal is refused by name.
+    let mut s: serde_json::Value = serde_json::from_str(&text).unwrap();
+    s["transect_end"] = serde_json::json!([10.0, 0.0]);
+    assert_one_line_error(&clpt(&["validate", "-"], Some(&s.to_string())), "transect_end");
+}
+
+#[test]
 fn bench_reports_the_figures() {
     let out = clpt(&["bench", "ensemble", "--vehicles", "500", "--threads", "2"], None);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

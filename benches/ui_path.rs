@@ -1,0 +1,61 @@
+//! The app's UI path, measured natively without a window: what happens when
+//! the user drags the goal — the recompute (`try_set_scenario`: simulation,
+//! bias estimate, link) and a whole frame at 1280×720 (the recompute, egui
+//! layout of every panel, and tessellation into triangles; only the GPU upload
+//! is left out). Run with `cargo bench --bench ui_path`.
+
+use clpt_engine::presets;
+use clpt_lab::{ClptApp, Marker};
+
+fn main() {
+    divan::main();
+}
+
+const PRESETS: [&str; 3] = ["simulation-1", "simulation-2", "transect"];
+
+/// An app showing `preset`, with a settled first frame.
+fn app_with(preset: &str, ctx: &egui::Context) -> ClptApp {
+    let mut app = ClptApp::default();
+    assert!(app.load_preset(preset), "preset {preset}");
+    let _ = ctx.run_ui(input(), |ui| app.shell_ui(ui));
+    app
+}
+
+fn input() -> egui::RawInput {
+    egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 720.0))),
+        ..Default::default()
+    }
+}
+
+/// The goal moved by `i` tens of metres (each iteration a new scenario).
+fn goal_at(app: &ClptApp, i: usize) -> [f64; 2] {
+    let g = presets::preset(&app.preset).map_or([0.0, 0.0], |s| s.goal);
+    [g[0] + 10.0 * (i % 50) as f64, g[1] - 5.0 * (i % 50) as f64]
+}
+
+#[divan::bench(args = PRESETS)]
+fn recompute_after_goal_drag(b: divan::Bencher, preset: &str) {
+    let ctx = egui::Context::default();
+    let mut app = app_with(preset, &ctx);
+    let mut i = 0usize;
+    b.bench_local(|| {
+        i += 1;
+        let goal = goal_at(&app, i);
+        app.move_marker(Marker::Goal, goal)
+    });
+}
+
+#[divan::bench(args = PRESETS)]
+fn frame_while_dragging_goal(b: divan::Bencher, preset: &str) {
+    let ctx = egui::Context::default();
+    let mut app = app_with(preset, &ctx);
+    let mut i = 0usize;
+    b.bench_local(|| {
+        i += 1;
+        let goal = goal_at(&app, i);
+        app.move_marker(Marker::Goal, goal);
+        let out = ctx.run_ui(input(), |ui| app.shell_ui(ui));
+        ctx.tessellate(out.shapes, out.pixels_per_point).len()
+    });
+}
