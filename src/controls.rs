@@ -4,6 +4,7 @@
 use crate::app::ClptApp;
 use crate::fields::{FieldOutcome, fmt_value};
 use clpt_engine::presets::{PRESET_NAMES, preset};
+use clpt_engine::tide::Constituent;
 use clpt_engine::{Bias, ModelFlow, Scenario};
 
 /// Which vector of the scenario a field edits.
@@ -52,7 +53,107 @@ pub(crate) fn set_vector(s: &mut Scenario, which: Vector, v: [f64; 2]) {
     }
 }
 
+/// Which list of tidal constituents a field edits.
+#[derive(Clone, Copy)]
+enum Tides {
+    /// The tidal model flow's.
+    Flow,
+    /// The harmonic bias's.
+    Bias,
+}
+
+fn constituents_mut(s: &mut Scenario, which: Tides) -> Option<&mut Vec<Constituent>> {
+    match (which, &mut s.model_flow, &mut s.bias) {
+        (Tides::Flow, ModelFlow::Tidal { constituents, .. }, _) => Some(constituents),
+        (Tides::Bias, _, Bias::Harmonic { constituents, .. }) => Some(constituents),
+        _ => None,
+    }
+}
+
+/// The editable numbers of a constituent: key, label, unit, range.
+const CONSTITUENT_FIELDS: [(&str, &str, &str, f64, f64); 4] = [
+    ("major", "semi-major", "m/s", 0.0, 10.0),
+    ("minor", "semi-minor (+ ccw)", "m/s", -10.0, 10.0),
+    ("inclination", "inclination", "deg", -360.0, 360.0),
+    ("phase", "phase", "deg", -360.0, 360.0),
+];
+
+fn constituent_value(c: &Constituent, key: &str) -> f64 {
+    match key {
+        "major" => c.major,
+        "minor" => c.minor,
+        "inclination" => c.inclination_deg,
+        _ => c.phase_deg,
+    }
+}
+
+fn set_constituent_value(c: &mut Constituent, key: &str, v: f64) {
+    match key {
+        "major" => c.major = v,
+        "minor" => c.minor = v,
+        "inclination" => c.inclination_deg = v,
+        _ => c.phase_deg = v,
+    }
+}
+
 impl ClptApp {
+    /// The constituents of the tidal flow or the harmonic bias, each number editable.
+    fn constituents_ui(&mut self, ui: &mut egui::Ui, which: Tides, prefix: &str) {
+        let Some(list) = constituents_mut(&mut self.scenario.clone(), which).map(|c| c.clone()) else {
+            return;
+        };
+        egui::CollapsingHeader::new(format!("{prefix} tidal constituents ({})", list.len()))
+            .id_salt(("constituents", prefix))
+            .show(ui, |ui| {
+                ui.label(
+                    egui::RichText::new(
+                        "Ellipses of velocity: semi-axes in m/s (minor > 0 turns counter-clockwise), \
+                         inclination from east and Greenwich phase in degrees.",
+                    )
+                    .small(),
+                );
+                for (i, c) in list.iter().enumerate() {
+                    for (key, label, unit, min, max) in CONSTITUENT_FIELDS {
+                        let out = self.fields.number_ui(
+                            ui,
+                            &format!("{prefix}.{i}.{key}"),
+                            &format!("{prefix} {} {label}", c.name),
+                            unit,
+                            constituent_value(c, key),
+                            min,
+                            max,
+                        );
+                        self.commit(out, |s, v| {
+                            if let Some(c) = constituents_mut(s, which).and_then(|cs| cs.get_mut(i)) {
+                                set_constituent_value(c, key, v);
+                            }
+                        });
+                    }
+                }
+                if let (Tides::Flow, ModelFlow::Tidal { amplitude_gradient_per_m, .. }) =
+                    (which, &self.scenario.model_flow)
+                {
+                    let g = *amplitude_gradient_per_m;
+                    for (c, axis) in ["east", "north"].into_iter().enumerate() {
+                        let out = self.fields.number_ui(
+                            ui,
+                            &format!("{prefix}.gradient.{c}"),
+                            &format!("amplitude gradient {axis}"),
+                            "1/km",
+                            g[c] * 1000.0,
+                            -1.0,
+                            1.0,
+                        );
+                        self.commit(out, |s, v| {
+                            if let ModelFlow::Tidal { amplitude_gradient_per_m, .. } = &mut s.model_flow {
+                                amplitude_gradient_per_m[c] = v / 1000.0;
+                            }
+                        });
+                    }
+                }
+            });
+    }
+
     fn commit(&mut self, outcome: FieldOutcome, apply: impl FnOnce(&mut Scenario, f64)) {
         match outcome {
             FieldOutcome::Idle => {}
@@ -177,6 +278,7 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         flow_kind_ui(app, ui);
     });
     app.vector_ui(ui, Vector::Flow, "flow", "F_M", "m/s", 1.0, 10.0);
+    app.constituents_ui(ui, Tides::Flow, "F_M");
     let bias_kind = match &app.scenario.bias {
         Bias::Constant { .. } => "constant",
         Bias::Harmonic { .. } => "harmonic (mean shown)",
@@ -188,6 +290,7 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         bias_kind_ui(app, ui);
     });
     app.vector_ui(ui, Vector::Bias, "bias", "f", "m/s", 1.0, 5.0);
+    app.constituents_ui(ui, Tides::Bias, "f");
     if let Bias::GaussMarkov {
         std_m_s, tau_s, seed, ..
     } = app.scenario.bias.clone()

@@ -360,3 +360,52 @@ fn dragging_the_transect_end_changes_the_switches() {
         "the second switch moved: {switches_before:?} → {switches_after:?}"
     );
 }
+
+/// Replaces the text of the field labelled `label` and commits it with Enter.
+fn set_field(h: &mut Harness<'static, clpt_lab::ClptApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, label).focus();
+    h.run();
+    for _ in 0..12 {
+        h.key_press(egui::Key::Backspace);
+    }
+    h.get_by_role_and_label(Role::TextInput, label).type_text(text);
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+}
+
+#[test]
+fn tidal_constituents_are_editable_and_checked() {
+    let mut h = harness();
+    h.state_mut().load_preset("simulation-2");
+    h.run();
+    let header = h.get_by_label("F_M tidal constituents (2)");
+    header.scroll_to_me();
+    h.run_steps(30);
+    h.get_by_label("F_M tidal constituents (2)").click();
+    h.run_steps(10);
+    let z_before = early_virtual(h.state());
+    set_field(&mut h, "F_M M2 semi-major", "0.2");
+    let app = h.state();
+    assert_eq!(app.last_error, None);
+    let clpt_engine::ModelFlow::Tidal { constituents, .. } = &app.scenario.model_flow else {
+        panic!("still tidal")
+    };
+    assert_eq!(constituents[0].major, 0.2);
+    assert!((early_virtual(app) - z_before).norm() > 10.0, "the run was recomputed");
+    // |minor| > major is refused by the engine, naming the field; the scenario stays.
+    let good = h.state().scenario.clone();
+    set_field(&mut h, "F_M K1 semi-minor (+ ccw)", "0.5");
+    let err = h.state().last_error.clone().expect("refused");
+    assert!(err.contains("constituents[1].minor"), "{err}");
+    assert_eq!(h.state().scenario, good);
+    // The amplitude gradient is in 1/km and refused beyond its range.
+    set_field(&mut h, "amplitude gradient east", "0.5");
+    let clpt_engine::ModelFlow::Tidal { amplitude_gradient_per_m, .. } = &h.state().scenario.model_flow else {
+        panic!("still tidal")
+    };
+    assert!((amplitude_gradient_per_m[0] - 5e-4).abs() < 1e-12);
+    set_field(&mut h, "amplitude gradient east", "7");
+    let err = h.state().last_error.clone().expect("refused by the field");
+    assert!(err.contains("amplitude gradient east") && err.contains("1/km"), "{err}");
+}
