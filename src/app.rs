@@ -378,9 +378,9 @@ impl ClptApp {
             return;
         }
         let steps = run.len().saturating_sub(1).max(1);
-        // Transects run member by member through the scalar integrator (about
-        // ten times the vectorised kernel's cost per vehicle-step).
-        let cost = if self.scenario.transect_end.is_some() { 10 } else { 1 };
+        // Transects run member by member through the scalar integrator: about
+        // 4.7 M vehicle-steps/s natively against the vectorised kernel's ~86 M/s.
+        let cost = if self.scenario.transect_end.is_some() { 20 } else { 1 };
         let snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
         self.ensemble = Some(EnsembleJob {
             total: self.ensemble_members,

@@ -130,8 +130,13 @@ impl ClptApp {
                         });
                     }
                 }
-                if let (Tides::Flow, ModelFlow::Tidal { amplitude_gradient_per_m, .. }) =
-                    (which, &self.scenario.model_flow)
+                if let (
+                    Tides::Flow,
+                    ModelFlow::Tidal {
+                        amplitude_gradient_per_m,
+                        ..
+                    },
+                ) = (which, &self.scenario.model_flow)
                 {
                     let g = *amplitude_gradient_per_m;
                     for (c, axis) in ["east", "north"].into_iter().enumerate() {
@@ -145,7 +150,11 @@ impl ClptApp {
                             1.0,
                         );
                         self.commit(out, |s, v| {
-                            if let ModelFlow::Tidal { amplitude_gradient_per_m, .. } = &mut s.model_flow {
+                            if let ModelFlow::Tidal {
+                                amplitude_gradient_per_m,
+                                ..
+                            } = &mut s.model_flow
+                            {
                                 amplitude_gradient_per_m[c] = v / 1000.0;
                             }
                         });

@@ -401,7 +401,11 @@ fn tidal_constituents_are_editable_and_checked() {
     assert_eq!(h.state().scenario, good);
     // The amplitude gradient is in 1/km and refused beyond its range.
     set_field(&mut h, "amplitude gradient east", "0.5");
-    let clpt_engine::ModelFlow::Tidal { amplitude_gradient_per_m, .. } = &h.state().scenario.model_flow else {
+    let clpt_engine::ModelFlow::Tidal {
+        amplitude_gradient_per_m,
+        ..
+    } = &h.state().scenario.model_flow
+    else {
         panic!("still tidal")
     };
     assert!((amplitude_gradient_per_m[0] - 5e-4).abs() < 1e-12);

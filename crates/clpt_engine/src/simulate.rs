@@ -286,6 +286,18 @@ fn passed_goal(goal: Vec2, q: Vec2, dir: Vec2, r: f64) -> bool {
 
 /// Simulates a prepared scenario.
 pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
+    simulate_with(p, true)
+}
+
+/// The real vehicle's positions at every sample, without the virtual vehicle,
+/// its linearization or `M` (a Monte Carlo member; about a quarter of the work).
+pub fn simulate_real_positions(p: &Prepared) -> Result<Vec<Vec2>, EngineError> {
+    Ok(simulate_with(p, false)?.real_m)
+}
+
+/// The simulation; with `with_virtual` false the virtual vehicle stays at the
+/// start (its series are then meaningless) and only the real one is integrated.
+fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let n = p.times_s.len();
     let goal = p.controller.goal_m;
     let r_arr = p.arrival_radius_m;
@@ -293,7 +305,7 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
     let (mut leg_v, mut leg_r) = (0usize, 0usize);
     let (mut ctrl_v, mut ctrl_r) = (p.controller, p.controller);
     let closed_form = match (p.flow.as_constant(), p.bias.as_constant(), p.surfacing_every_steps) {
-        (Some(fm), Some(_), None) => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
+        (Some(fm), Some(_), None) if with_virtual => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
         _ => None,
     };
     let mut gps_rng = rand_pcg::Pcg64::seed_from_u64(p.gps_seed);
@@ -305,7 +317,7 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
     // The noise gains cost O(fixes²); beyond MAX_GAIN_FIXES surfacings (or
     // without GPS noise) they are not tracked and estimation falls back to OLS.
     let surfacings = p.surfacing_every_steps.map_or(0, |every| n.div_ceil(every));
-    let track_gains = p.gps_noise_m > 0.0 && surfacings <= MAX_GAIN_FIXES;
+    let track_gains = with_virtual && p.gps_noise_m > 0.0 && surfacings <= MAX_GAIN_FIXES;
     // G_j(t) = ∂(x − z)/∂n_j for every fix j so far, and their held forcing Dv_k (G_j(t_k) + δ_jk I).
     let mut gains: Vec<Mat2> = Vec::new();
     let mut gain_forcing: Vec<Mat2> = Vec::new();
@@ -430,7 +442,7 @@ pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
         let Some(&t_next) = p.times_s.get(k + 1) else { break };
         let h = t_next - t;
         let continuous = matches!(steer, Steering::Continuous);
-        if virtual_moving {
+        if virtual_moving && with_virtual {
             let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
             if transect && continuous && (ctrl_v.goal_m - z1).norm() <= r_arr {
                 // Split the step where the arrival circle is entered and switch goals there.

@@ -9,7 +9,7 @@ use crate::ensemble::{self, EnsembleParams, EnsembleState};
 use crate::error::EngineError;
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::Prepared;
-use crate::simulate::{Run, simulate_prepared};
+use crate::simulate::{Run, simulate_real_positions};
 use nalgebra::{Matrix4, Vector4};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -121,7 +121,7 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
 ///
 /// Scenarios the vectorised ensemble kernel handles run through it; transects
-/// (goal switching) run member by member through [`simulate_prepared`].
+/// (goal switching) run member by member through [`simulate_real_positions`].
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -172,7 +172,7 @@ pub fn monte_carlo(
                 gps_noise_m: 0.0,
                 ..p.clone()
             };
-            paths.push(simulate_prepared(&member)?.real_m);
+            paths.push(simulate_real_positions(&member)?);
         }
         for &at in snapshots.iter().filter(|&&i| i <= last) {
             let (xs, ys) = paths.iter().map(|r| (r[at].x, r[at].y)).unzip();

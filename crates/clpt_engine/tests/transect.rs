@@ -184,3 +184,17 @@ fn transect_end_is_validated() {
     let back = Scenario::from_json(&t.to_json_pretty()).unwrap();
     assert_eq!(back.transect_end, t.transect_end);
 }
+
+#[test]
+fn real_only_positions_equal_the_full_simulation() {
+    let mut sampled = transect();
+    sampled.surfacing_period_s = Some(1800.0);
+    sampled.gps_noise_m = 15.0;
+    let cases = [transect(), sampled, presets::preset("simulation-2").unwrap()];
+    for s in cases {
+        let p = s.prepare().unwrap();
+        let full = clpt_engine::simulate::simulate_prepared(&p).unwrap().real_m;
+        let real = clpt_engine::simulate::simulate_real_positions(&p).unwrap();
+        assert_eq!(full, real, "{:?}", s.name);
+    }
+}
