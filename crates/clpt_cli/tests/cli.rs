@@ -4,15 +4,8 @@
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-const MINIMAL: &str = r#"{
-  "speed": 0.24,
-  "goal": [0, 0],
-  "start": [-20000, 8000],
-  "model_flow": {"kind": "constant", "velocity": [0.15, 0.03]},
-  "bias": {"kind": "constant", "velocity": [-0.0764, -0.0083]},
-  "duration_s": 50400,
-  "dt_s": 30
-}"#;
+/// The minimal scenario of the README (the shipped example file).
+const MINIMAL: &str = include_str!("../../../assets/scenario-simulation-1.json");
 
 fn clpt(args: &[&str], stdin: Option<&str>) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_clpt"))

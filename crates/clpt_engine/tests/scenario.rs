@@ -7,15 +7,8 @@ use clpt_engine::{Scenario, ScenarioError, simulate};
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-const MINIMAL: &str = r#"{
-  "speed": 0.24,
-  "goal": [0, 0],
-  "start": [-20000, 8000],
-  "model_flow": {"kind": "constant", "velocity": [0.15, 0.03]},
-  "bias": {"kind": "constant", "velocity": [-0.0764, -0.0083]},
-  "duration_s": 50400,
-  "dt_s": 30
-}"#;
+/// The minimal scenario of the README (the shipped example file).
+const MINIMAL: &str = include_str!("../../../assets/scenario-simulation-1.json");
 
 fn base() -> Value {
     serde_json::from_str(MINIMAL).unwrap()
