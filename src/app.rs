@@ -79,6 +79,10 @@ pub struct ClptApp {
     dirty: bool,
 }
 
+/// Most steps of a transect run for which the app computes a Monte Carlo
+/// ensemble (one member, ~20 ms natively and several times that in the browser).
+const TRANSECT_ENSEMBLE_MAX_STEPS: usize = 100_000;
+
 /// Below this window width (points) the controls and the map share the screen by turns.
 pub const NARROW_WIDTH_PX: f32 = 760.0;
 
@@ -380,14 +384,25 @@ impl ClptApp {
         let steps = run.len().saturating_sub(1).max(1);
         // Transects run member by member through the scalar integrator: about
         // 4.7 M vehicle-steps/s natively against the vectorised kernel's ~86 M/s.
-        let cost = if self.scenario.transect_end.is_some() { 20 } else { 1 };
-        let snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
+        let transect = self.scenario.transect_end.is_some();
+        let cost = if transect { 20 } else { 1 };
+        // A transect member is one uninterrupted run: keep it within a frame's budget.
+        let refused = (transect && steps > TRANSECT_ENSEMBLE_MAX_STEPS).then(|| {
+            format!(
+                "a transect ensemble runs each member within one frame, so it needs at most \
+                 {TRANSECT_ENSEMBLE_MAX_STEPS} steps (duration_s / dt_s); this run has {steps}: \
+                 raise dt_s or shorten duration_s"
+            )
+        });
+        let mut snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
+        // Short runs repeat indices; the ensemble reports each index once.
+        snapshots.dedup();
         self.ensemble = Some(EnsembleJob {
             total: self.ensemble_members,
             done: 0,
             positions: vec![(Vec::new(), Vec::new()); snapshots.len()],
             snapshots,
-            error: None,
+            error: refused,
             batch: (ENSEMBLE_STEPS_PER_FRAME / steps / cost).clamp(1, 20_000),
             seed: 1,
         });
@@ -553,6 +568,8 @@ impl ClptApp {
             });
         egui::CentralPanel::default().show(ui, |ui| {
             if narrow && self.narrow_controls {
+                // The map is not drawn: its marker positions would be stale.
+                (self.marker_px, self.transect_end_px, self.marker_hot) = (None, None, false);
                 controls(self, ui);
             } else {
                 crate::map::map_ui(self, ui);

@@ -62,6 +62,14 @@ enum Tides {
     Bias,
 }
 
+fn constituents_of(s: &Scenario, which: Tides) -> Option<&Vec<Constituent>> {
+    match (which, &s.model_flow, &s.bias) {
+        (Tides::Flow, ModelFlow::Tidal { constituents, .. }, _) => Some(constituents),
+        (Tides::Bias, _, Bias::Harmonic { constituents, .. }) => Some(constituents),
+        _ => None,
+    }
+}
+
 fn constituents_mut(s: &mut Scenario, which: Tides) -> Option<&mut Vec<Constituent>> {
     match (which, &mut s.model_flow, &mut s.bias) {
         (Tides::Flow, ModelFlow::Tidal { constituents, .. }, _) => Some(constituents),
@@ -99,7 +107,7 @@ fn set_constituent_value(c: &mut Constituent, key: &str, v: f64) {
 impl ClptApp {
     /// The constituents of the tidal flow or the harmonic bias, each number editable.
     fn constituents_ui(&mut self, ui: &mut egui::Ui, which: Tides, prefix: &str) {
-        let Some(list) = constituents_mut(&mut self.scenario.clone(), which).map(|c| c.clone()) else {
+        let Some(list) = constituents_of(&self.scenario, which).cloned() else {
             return;
         };
         egui::CollapsingHeader::new(format!("{prefix} tidal constituents ({})", list.len()))
@@ -253,7 +261,13 @@ pub fn controls_ui(app: &mut ClptApp, ui: &mut egui::Ui) {
         .changed()
     {
         let mut s = app.scenario.clone();
-        s.transect_end = transect.then_some(s.start);
+        // The start, or farther out along the goal-to-start line if the start is too close.
+        s.transect_end = transect.then(|| {
+            let (g, st) = (s.goal, s.start);
+            let d = ((st[0] - g[0]).powi(2) + (st[1] - g[1]).powi(2)).sqrt();
+            let k = (3.0 * s.arrival_radius_m / d.max(f64::MIN_POSITIVE)).max(1.0);
+            [g[0] + k * (st[0] - g[0]), g[1] + k * (st[1] - g[1])]
+        });
         app.try_set_scenario(s);
     }
     app.vector_ui(

@@ -74,9 +74,8 @@ pub fn teach_ui(app: &ClptApp, ui: &mut egui::Ui) {
                  directions. The linearized error accounts for that to first order by a jump at each virtual switch \
                  (the dashed lines): e_after = S e_before with S = I + (V_new − V_old) n^T / (n·V_old), where \
                  V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
-                 the arrival circle. Between the two \
-                 switches the real glider has not turned yet, so the curves disagree there by design; after both, \
-                 the gap is again second order in f.",
+                 the arrival circle. Between the two switches the real glider has not turned yet, so the curves \
+                 disagree there by design; after both, the gap is again second order in f.",
                 );
             }
             if !run.fixes.is_empty() {

@@ -333,6 +333,11 @@ fn phone_width_shows_map_or_controls_by_turns() {
     h.run_steps(4);
     h.get_by_role_and_label(Role::TextInput, "speed");
     assert_eq!(h.state().scenario, moved);
+    assert!(
+        h.state().marker_px.is_none(),
+        "no stale marker positions while the map is hidden"
+    );
+    assert_eq!(clpt_lab::hook::screen_pos("goal"), None);
     h.get_by_label("Map").click();
     h.run_steps(4);
     assert!(h.query_by_role_and_label(Role::TextInput, "speed").is_none());
@@ -412,4 +417,31 @@ fn tidal_constituents_are_editable_and_checked() {
     set_field(&mut h, "amplitude gradient east", "7");
     let err = h.state().last_error.clone().expect("refused by the field");
     assert!(err.contains("amplitude gradient east") && err.contains("1/km"), "{err}");
+}
+
+#[test]
+fn transect_ensembles_run_in_frame_sized_members_or_say_why_not() {
+    let mut h = harness();
+    let app = h.state_mut();
+    assert!(app.load_preset("transect"));
+    app.ensemble_members = 12;
+    app.restart_ensemble();
+    for _ in 0..20 {
+        h.run_steps(5);
+        if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
+            break;
+        }
+    }
+    let job = h.state().ensemble.as_ref().expect("started");
+    assert_eq!((job.done, job.error.clone()), (12, None));
+    // 48 h at 1 s is 172,800 steps per member: refused, naming what to change.
+    let mut s = h.state().scenario.clone();
+    s.dt_s = 1.0;
+    assert!(h.state_mut().try_set_scenario(s));
+    h.state_mut().restart_ensemble();
+    h.run();
+    let job = h.state().ensemble.as_ref().expect("a job that says why");
+    let err = job.error.clone().expect("refused");
+    assert!(err.contains("dt_s") && err.contains("172800"), "{err}");
+    assert_eq!(job.done, 0);
 }

@@ -240,7 +240,7 @@ impl ModelFlow {
                     return Err(ScenarioError::invalid(
                         format!("{field}.amplitude_gradient_per_m"),
                         format!(
-                            "|g| must be at most 1e-3 per m (amplitude doubling within 1 km), got {:.3e}",
+                            "|g| must be at most 1e-3 per m (1 per km: amplitude doubling within 1 km), got {:.3e} per m",
                             g.norm()
                         ),
                     ));

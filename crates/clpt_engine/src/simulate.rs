@@ -26,9 +26,10 @@
 //! `V∓` the net velocity toward the old and the new goal), which accounts to
 //! first order for the real vehicle switching earlier or later than the
 //! virtual one. Under sampled control a vehicle switches at a surfacing when
-//! its (fixed) position is within the arrival radius or the goal has been
-//! passed since the last surfacing; the switch is a discrete decision and the
-//! linearization carries on with the virtual vehicle's goal.
+//! the straight line from its previous surfacing position (for the real one:
+//! fix to fix) came within the arrival radius of the goal; the switch is a
+//! discrete decision and the linearization carries on with the virtual
+//! vehicle's goal.
 
 use crate::closed_form::ClosedForm;
 use crate::controller::StationKeeping;
@@ -232,16 +233,21 @@ fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f6
 }
 
 /// Fraction of the step `a → b` (straight line) at which the path enters the
-/// circle of radius `r` about `goal` (`a` outside, `b` inside).
-fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> f64 {
+/// circle of radius `r` about `goal`, if it does within the step — also when a
+/// long step crosses the circle and ends outside it again.
+fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> Option<f64> {
     let (d, u) = (a - goal, b - a);
-    let uu = u.norm_squared();
-    if uu == 0.0 {
-        return 1.0;
+    if d.norm_squared() <= r * r {
+        return Some(0.0);
     }
+    let uu = u.norm_squared();
     let du = d.dot(&u);
-    let disc = (du * du - uu * (d.norm_squared() - r * r)).max(0.0);
-    ((-du - disc.sqrt()) / uu).clamp(0.0, 1.0)
+    let disc = du * du - uu * (d.norm_squared() - r * r);
+    if uu == 0.0 || disc < 0.0 {
+        return None;
+    }
+    let tau = (-du - disc.sqrt()) / uu;
+    (0.0..=1.0).contains(&tau).then_some(tau)
 }
 
 /// The saltation matrix of a goal switch from `old` to `new` at `z` (time `t`):
@@ -276,12 +282,11 @@ fn leg_controller(p: &Prepared, leg: usize) -> StationKeeping {
     }
 }
 
-/// Sampled-control switching rule: at the surfacing position `q`, switch when
-/// within the arrival radius or when the goal lies behind the direction `dir`
-/// toward it at the previous surfacing (it was passed during the dive).
-fn passed_goal(goal: Vec2, q: Vec2, dir: Vec2, r: f64) -> bool {
-    let d = goal - q;
-    d.norm() <= r || d.dot(&dir) <= 0.0
+/// Sampled-control switching rule: at a surfacing, switch when the dive from
+/// the previous surfacing position `q_prev` to this one `q` (as a straight
+/// line, all a glider knows of it) came within the arrival radius of the goal.
+fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
+    entry_fraction(q_prev, q, goal, r).is_some() || (goal - q).norm() <= r
 }
 
 /// Simulates a prepared scenario.
@@ -350,8 +355,8 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let mut e = Vec2::zeros();
     let mut m = Mat2::zeros();
     let mut tangent = (goal - z).normalize();
-    // Direction to each vehicle's goal at its last surfacing (sampled transects).
-    let (mut dir_v, mut dir_r) = (tangent, tangent);
+    // Each vehicle's position at its last surfacing, as it knew it (sampled transects).
+    let (mut last_v, mut last_r) = (p.start_m, p.start_m);
     for k in 0..n {
         let t = p.times_s[k];
         // Record the sample at t.
@@ -402,19 +407,18 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 noise_gain: if track_gains { gains.clone() } else { Vec::new() },
             });
             if transect && k > 0 {
-                if passed_goal(ctrl_v.goal_m, z, dir_v, r_arr) {
+                if passed_goal(ctrl_v.goal_m, last_v, z, r_arr) {
                     leg_v += 1;
                     ctrl_v = leg_controller(p, leg_v);
                     run.switches_virtual_s.push(t);
                 }
-                if passed_goal(ctrl_r.goal_m, fix, dir_r, r_arr) {
+                if passed_goal(ctrl_r.goal_m, last_r, fix, r_arr) {
                     leg_r += 1;
                     ctrl_r = leg_controller(p, leg_r);
                     run.switches_real_s.push(t);
                 }
             }
-            dir_v = ctrl_v.frame(z).map_or(dir_v, |f| f.t);
-            dir_r = ctrl_r.frame(fix).map_or(dir_r, |f| f.t);
+            (last_v, last_r) = (z, fix);
             let dv = command_jacobian(p, &ctrl_v, z, t);
             if track_gains {
                 gains.push(Mat2::zeros());
@@ -444,9 +448,10 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         let continuous = matches!(steer, Steering::Continuous);
         if virtual_moving && with_virtual {
             let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
-            if transect && continuous && (ctrl_v.goal_m - z1).norm() <= r_arr {
+            let entry = entry_fraction(z, z1, ctrl_v.goal_m, r_arr).filter(|_| transect && continuous);
+            if let Some(tau) = entry {
                 // Split the step where the arrival circle is entered and switch goals there.
-                let h1 = entry_fraction(z, z1, ctrl_v.goal_m, r_arr) * h;
+                let h1 = tau * h;
                 let (zs, es, ms, _) = step_virtual(p, &ctrl_v, steer, t, h1, z, e, &m);
                 leg_v += 1;
                 let next = leg_controller(p, leg_v);
@@ -471,8 +476,9 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         }
         if run.arrival_real_s.is_none() {
             let mut x1 = step_real(p, &ctrl_r, steer, t, h, x);
-            if transect && continuous && (ctrl_r.goal_m - x1).norm() <= r_arr {
-                let h1 = entry_fraction(x, x1, ctrl_r.goal_m, r_arr) * h;
+            let entry = entry_fraction(x, x1, ctrl_r.goal_m, r_arr).filter(|_| transect && continuous);
+            if let Some(tau) = entry {
+                let h1 = tau * h;
                 let xs = step_real(p, &ctrl_r, steer, t, h1, x);
                 leg_r += 1;
                 ctrl_r = leg_controller(p, leg_r);

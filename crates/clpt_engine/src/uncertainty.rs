@@ -165,21 +165,24 @@ pub fn monte_carlo(
     };
     if p.transect_end_m.is_some() {
         let last = p.times_s.len() - 1;
-        let mut paths = Vec::with_capacity(members);
+        let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
+        at.dedup();
+        let mut kept = vec![(Vec::with_capacity(members), Vec::with_capacity(members)); at.len()];
+        let mut member = Prepared {
+            gps_noise_m: 0.0,
+            ..p.clone()
+        };
         for i in 0..members {
-            let member = Prepared {
-                bias: BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i])),
-                gps_noise_m: 0.0,
-                ..p.clone()
-            };
-            paths.push(simulate_real_positions(&member)?);
+            member.bias = BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i]));
+            let path = simulate_real_positions(&member)?;
+            for (k, (xs, ys)) in at.iter().zip(kept.iter_mut()) {
+                xs.push(path[*k].x);
+                ys.push(path[*k].y);
+            }
+            (st.x[i], st.y[i]) = (path[last].x, path[last].y);
         }
-        for &at in snapshots.iter().filter(|&&i| i <= last) {
-            let (xs, ys) = paths.iter().map(|r| (r[at].x, r[at].y)).unzip();
-            record(&mut out, at, xs, ys);
-        }
-        for (i, r) in paths.iter().enumerate() {
-            (st.x[i], st.y[i]) = (r[last].x, r[last].y);
+        for (k, (xs, ys)) in at.into_iter().zip(kept) {
+            record(&mut out, k, xs, ys);
         }
         out.last_positions_m = st;
         return Ok(out);

@@ -29,8 +29,17 @@ fn along_speed(s_m_s: f64, flow: Vec2, from: Vec2, to: Vec2) -> f64 {
 
 #[test]
 fn virtual_switch_times_follow_straight_leg_kinematics() {
-    let s = transect();
-    let run = simulate(&s).expect("runs");
+    // dt_s = 1800 s: one step covers ~470 m, more than the 200 m arrival
+    // circle, so a step can cross the circle and end outside it again.
+    for dt_s in [30.0, 1800.0] {
+        let mut s = transect();
+        s.dt_s = dt_s;
+        check_switch_times(&s);
+    }
+}
+
+fn check_switch_times(s: &Scenario) {
+    let run = simulate(s).expect("runs");
     let (a, b) = (Vec2::from(s.goal), Vec2::from(s.transect_end.expect("has an end")));
     let flow = Vec2::new(0.15, 0.03);
     let r = s.arrival_radius_m;
@@ -39,12 +48,11 @@ fn virtual_switch_times_follow_straight_leg_kinematics() {
     let t2 = t1 + ((b - a).norm() - 2.0 * r) / along_speed(s.speed, flow, a, b);
     let t3 = t2 + ((b - a).norm() - 2.0 * r) / along_speed(s.speed, flow, b, a);
     let sw = &run.switches_virtual_s;
-    assert!(sw.len() >= 2, "expected at least two switches in 48 h, got {sw:?}");
+    assert!(t3 < s.duration_s, "the preset covers three switches");
+    assert_eq!(sw.len(), 3, "dt {} s: switches {sw:?}", s.dt_s);
     assert!((sw[0] - t1).abs() < 1.0, "first switch {} s, kinematics {t1} s", sw[0]);
     assert!((sw[1] - t2).abs() < 1.0, "second switch {} s, kinematics {t2} s", sw[1]);
-    if let Some(&t) = sw.get(2) {
-        assert!((t - t3).abs() < 1.0, "third switch {t} s, kinematics {t3} s");
-    }
+    assert!((sw[2] - t3).abs() < 1.0, "third switch {} s, kinematics {t3} s", sw[2]);
     // The real vehicle also shuttles, and never holds station.
     assert!(run.switches_real_s.len() >= 2);
     assert!(run.arrival_virtual_s.is_none() && run.arrival_real_s.is_none());
@@ -123,6 +131,22 @@ fn sampled_transect_switches_at_surfacings() {
     assert!(run.switches_real_s.len() >= 2, "{:?}", run.switches_real_s);
     for &t in run.switches_virtual_s.iter().chain(&run.switches_real_s) {
         assert!((t / 3600.0 - (t / 3600.0).round()).abs() < 1e-9, "switch at {t} s");
+    }
+    // Each real switch: the straight line between its last two fixes passed
+    // within the arrival radius of the end it was heading for.
+    let r = s.arrival_radius_m;
+    let ends = [Vec2::from(s.goal), Vec2::from(s.transect_end.unwrap())];
+    for (leg, &t) in run.switches_real_s.iter().enumerate() {
+        let j = run.fixes.iter().position(|f| f.t_s == t).expect("a fix at the switch");
+        let (a, b) = (run.fixes[j - 1].position_m, run.fixes[j].position_m);
+        let g = ends[leg % 2];
+        let u = b - a;
+        let along = ((g - a).dot(&u) / u.norm_squared()).clamp(0.0, 1.0);
+        let miss = (a + u * along - g).norm();
+        assert!(
+            miss <= r + 1e-6,
+            "switch {leg} at {t} s: the dive passed {miss} m from the goal"
+        );
     }
     // Each virtual switch happens near an end of the transect (within one dive of it).
     let (a, b) = (Vec2::from(s.goal), Vec2::from(s.transect_end.unwrap()));
