@@ -180,6 +180,16 @@ fn refused_values_keep_the_last_good_scenario() {
     assert!(h.state().run.is_some());
 }
 
+/// Runs frames (at most `max_frames`) until the ensemble, computed a batch per frame, is done.
+fn run_until_ensemble_done(h: &mut Harness<'static, clpt_lab::ClptApp>, max_frames: usize) {
+    for _ in 0..max_frames / 5 {
+        h.run_steps(5);
+        if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
+            break;
+        }
+    }
+}
+
 #[test]
 fn every_panel_renders_with_the_bundled_fonts() {
     // kittest panics on a glyph the fonts lack: open the teaching panel and
@@ -192,12 +202,7 @@ fn every_panel_renders_with_the_bundled_fonts() {
         h.state_mut().ensemble_members = 300;
         h.state_mut().restart_ensemble();
         // The ensemble is computed a batch per frame: it keeps repainting until done.
-        for _ in 0..100 {
-            h.run_steps(5);
-            if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
-                break;
-            }
-        }
+        run_until_ensemble_done(&mut h, 500);
         let app = h.state();
         let job = app.ensemble.as_ref().expect("an ensemble was started");
         assert!(job.error.is_none(), "{name}: {:?}", job.error);
@@ -426,12 +431,7 @@ fn transect_ensembles_run_in_frame_sized_members_or_say_why_not() {
     assert!(app.load_preset("transect"));
     app.ensemble_members = 12;
     app.restart_ensemble();
-    for _ in 0..20 {
-        h.run_steps(5);
-        if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
-            break;
-        }
-    }
+    run_until_ensemble_done(&mut h, 100);
     let job = h.state().ensemble.as_ref().expect("started");
     assert_eq!((job.done, job.error.clone()), (12, None));
     // 48 h at 1 s is 172,800 steps per member: refused, naming what to change.

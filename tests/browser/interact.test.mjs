@@ -5,7 +5,7 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
 
-import { DIST_DIR, collectErrors, launchBrowser, newAppPage, readState, screenPos, startServer, waitForApp } from './util.mjs';
+import { DIST_DIR, collectErrors, dragMouse, launchBrowser, newAppPage, readState, screenPos, startServer, waitForApp } from './util.mjs';
 
 test('dragging the goal changes the scenario; playing raises no errors', { timeout: 180_000 }, async () => {
   const server = await startServer(DIST_DIR);
@@ -27,14 +27,7 @@ test('dragging the goal changes the scenario; playing raises no errors', { timeo
     const mPerPx = dM / dPx;
 
     const [dx, dy] = [-60, 40];
-    await page.mouse.move(gx, gy);
-    await page.mouse.down();
-    for (let i = 1; i <= 6; i++) {
-      await page.mouse.move(gx + (dx * i) / 6, gy + (dy * i) / 6);
-      await page.waitForTimeout(30);
-    }
-    await page.mouse.up();
-    await page.waitForTimeout(300);
+    await dragMouse(page, [gx, gy], [dx, dy]);
 
     const after = await readState(page);
     const moved = [after.goal[0] - before.goal[0], after.goal[1] - before.goal[1]];

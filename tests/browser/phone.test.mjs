@@ -8,7 +8,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 
-import { DIST_DIR, REPO_ROOT, collectErrors, launchBrowser, newAppPage, readState, screenPos, startServer, waitForApp } from './util.mjs';
+import { DIST_DIR, REPO_ROOT, collectErrors, dragMouse, launchBrowser, newAppPage, readState, screenPos, startServer, waitForApp } from './util.mjs';
 
 const CLPT_BIN = process.env.CLPT_BIN || path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const PHONE = { width: 390, height: 844 };
@@ -40,14 +40,7 @@ test('phone width: the transect end drags and the scenario follows', { timeout: 
 
     const [ex, ey] = markers.transect_end;
     const [dx, dy] = [-20, -25];
-    await page.mouse.move(ex, ey);
-    await page.mouse.down();
-    for (let i = 1; i <= 5; i++) {
-      await page.mouse.move(ex + (dx * i) / 5, ey + (dy * i) / 5);
-      await page.waitForTimeout(30);
-    }
-    await page.mouse.up();
-    await page.waitForTimeout(300);
+    await dragMouse(page, [ex, ey], [dx, dy], 5);
     const after = await readState(page);
     assert.ok(after.transect_end[0] < before.transect_end[0] - 100, `end east ${before.transect_end[0]} → ${after.transect_end[0]}`);
     assert.ok(after.transect_end[1] > before.transect_end[1] + 100, `end north ${before.transect_end[1]} → ${after.transect_end[1]}`);

@@ -5,6 +5,7 @@
 //   newAppPage(browser)   a page with the standard 1280x720 viewport
 //   collectErrors(page)   records console errors, page errors, failed responses
 //   waitForApp(page)      waits for the first frame + the JS test hook
+//   dragMouse(page, p, d) press, move in steps, release, settle
 //   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
 //   imageStats(img)       distinct colours / dominant colour share
 //
@@ -257,6 +258,18 @@ export async function waitForApp(page, { timeout = 30_000, probe = 'goal' } = {}
 }
 
 /** JSON.parse(window.wasmBindings.clpt_state()) */
+/** Press at (x, y), move by (dx, dy) in `steps` pointer moves, release, and let the app settle. */
+export async function dragMouse(page, [x, y], [dx, dy], steps = 6) {
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  for (let i = 1; i <= steps; i++) {
+    await page.mouse.move(x + (dx * i) / steps, y + (dy * i) / steps);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+}
+
 export async function readState(page) {
   const text = await page.evaluate(() => window.wasmBindings.clpt_state());
   return JSON.parse(text);

@@ -445,10 +445,13 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
 
         let Some(&t_next) = p.times_s.get(k + 1) else { break };
         let h = t_next - t;
-        let continuous = matches!(steer, Steering::Continuous);
+        // Goal switches are located inside the step only on continuous-control transects.
+        let locate_switch = transect && matches!(steer, Steering::Continuous);
         if virtual_moving && with_virtual {
             let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
-            let entry = entry_fraction(z, z1, ctrl_v.goal_m, r_arr).filter(|_| transect && continuous);
+            let entry = locate_switch
+                .then(|| entry_fraction(z, z1, ctrl_v.goal_m, r_arr))
+                .flatten();
             if let Some(tau) = entry {
                 // Split the step where the arrival circle is entered and switch goals there.
                 let h1 = tau * h;
@@ -476,7 +479,9 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         }
         if run.arrival_real_s.is_none() {
             let mut x1 = step_real(p, &ctrl_r, steer, t, h, x);
-            let entry = entry_fraction(x, x1, ctrl_r.goal_m, r_arr).filter(|_| transect && continuous);
+            let entry = locate_switch
+                .then(|| entry_fraction(x, x1, ctrl_r.goal_m, r_arr))
+                .flatten();
             if let Some(tau) = entry {
                 let h1 = tau * h;
                 let xs = step_real(p, &ctrl_r, steer, t, h1, x);
