@@ -1,4 +1,4 @@
-// The ensemble workload (BENCHMARK.md) run in the browser build, on one
+// The ensemble workload (docs/benchmark.md) run in the browser build, on one
 // thread: prints its throughput (measured, not asserted) and checks that the
 // wasm32 engine ends vehicle 0 where the native engine does (to 1e-6 m).
 //

@@ -28,7 +28,8 @@ export const ARTIFACT_DIR = path.join(REPO_ROOT, 'target', 'browser');
 export const CHROMIUM_PATH = process.env.CLPT_CHROMIUM || '/usr/bin/chromium';
 export const VIEWPORT = { width: 1280, height: 720 };
 
-// Flags from shared/reference/TOOLCHAIN.md. playwright-core adds --headless,
+// Flags for this machine's closed network (without the networking flags Chromium
+// floods it with refused connections). playwright-core adds --headless,
 // --no-sandbox (chromiumSandbox defaults to false), --enable-unsafe-swiftshader
 // and a fresh temporary --user-data-dir itself; it refuses a --user-data-dir
 // in `args` (use launchPersistentContext for that). Repeating a flag it already

@@ -98,7 +98,7 @@ enum FitFormat {
 
 #[derive(Subcommand)]
 enum Bench {
-    /// The ensemble workload of BENCHMARK.md: N real vehicles, tidal flow, RK4, dt 60 s, 24 h.
+    /// The ensemble workload of docs/benchmark.md: N real vehicles, tidal flow, RK4, dt 60 s, 24 h.
     Ensemble {
         /// Number of vehicles.
         #[arg(long, default_value_t = 10_000)]
@@ -174,12 +174,9 @@ fn run(cli: Cli) -> Result<(), String> {
             emit(&text)
         }
         Command::Preset { name } => {
-            let s = presets::preset(&name).ok_or_else(|| {
-                format!(
-                    "no preset {name:?}; choose one of: {}",
-                    presets::PRESET_NAMES.join(", ")
-                )
-            })?;
+            let s = presets::PresetId::from_name(&name)
+                .map_err(|e| e.to_string())?
+                .scenario();
             emit(&format!("{}\n", s.to_json_pretty()))
         }
         Command::Field { seed } => field_report(seed),
@@ -309,7 +306,7 @@ fn bench_ensemble(vehicles: usize, threads: Option<usize>, seed: u64) -> Result<
     let p0 = benchmark::position(&state, 0).unwrap_or_default();
     let steps = vehicles as f64 * params.steps as f64;
     let out = serde_json::json!({
-        "workload": "BENCHMARK.md ensemble: tidal F_M, constant bias per vehicle, RK4, dt 60 s, 24 h",
+        "workload": "docs/benchmark.md ensemble: tidal F_M, constant bias per vehicle, RK4, dt 60 s, 24 h",
         "vehicles": vehicles,
         "threads": threads,
         "simd": ensemble::Simd::detect().name(),

@@ -1,5 +1,5 @@
 //! Engine benchmarks (`cargo bench -p clpt_engine`): one scenario end to end,
-//! and the ensemble workload of BENCHMARK.md on one thread.
+//! and the ensemble workload of docs/benchmark.md on one thread.
 
 use clpt_engine::ensemble::{self, benchmark};
 use clpt_engine::presets::preset;

@@ -1,10 +1,11 @@
 //! Flow biases `f(t)`: the part of the real ocean the model misses. All kinds
 //! are spatially uniform, which is what the error sensitivity matrix
-//! (MATH.md §5) assumes.
+//! (docs/model.md §5) assumes.
 
 use crate::error::ScenarioError;
 use crate::geom::Vec2;
-use crate::tide::{Constituent, HarmonicSeries, check_finite_vec};
+use crate::tide::{Constituent, HarmonicSeries};
+use crate::validate::{self, MAX_BIAS_SPEED_M_S, check_velocity};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
@@ -88,13 +89,16 @@ impl Bias {
     pub fn field(&self, field: &str, duration_s: f64, dt_s: f64) -> Result<BiasField, ScenarioError> {
         match self {
             Self::Constant { velocity } => {
-                let v = check_finite_vec(*velocity, &format!("{field}.velocity"))?;
-                check_speed(v.norm(), &format!("{field}.velocity"))?;
+                let v = check_velocity(
+                    *velocity,
+                    MAX_BIAS_SPEED_M_S,
+                    &format!("{field}.velocity"),
+                    "bias speed",
+                )?;
                 Ok(BiasField::Constant(v))
             }
             Self::Harmonic { mean, constituents } => {
-                let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
-                check_speed(mean.norm(), &format!("{field}.mean"))?;
+                let mean = check_velocity(*mean, MAX_BIAS_SPEED_M_S, &format!("{field}.mean"), "bias speed")?;
                 let series = HarmonicSeries::from_constituents(constituents, &format!("{field}.constituents"))?;
                 Ok(BiasField::Harmonic { mean, series })
             }
@@ -104,20 +108,9 @@ impl Bias {
                 tau_s,
                 seed,
             } => {
-                let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
-                check_speed(mean.norm(), &format!("{field}.mean"))?;
-                if !(std_m_s.is_finite() && (0.0..=5.0).contains(std_m_s)) {
-                    return Err(ScenarioError::invalid(
-                        format!("{field}.std_m_s"),
-                        format!("must be in [0, 5] m/s, got {std_m_s}"),
-                    ));
-                }
-                if !(tau_s.is_finite() && *tau_s > 0.0 && *tau_s <= 1.0e9) {
-                    return Err(ScenarioError::invalid(
-                        format!("{field}.tau_s"),
-                        format!("must be a time in (0, 1e9] s, got {tau_s}"),
-                    ));
-                }
+                let mean = check_velocity(*mean, MAX_BIAS_SPEED_M_S, &format!("{field}.mean"), "bias speed")?;
+                validate::GAUSS_MARKOV_STD.check(*std_m_s, &format!("{field}.std_m_s"))?;
+                validate::GAUSS_MARKOV_TAU.check(*tau_s, &format!("{field}.tau_s"))?;
                 // Half-step samples: RK4's stage times fall on them exactly.
                 let step_s = dt_s * 0.5;
                 let n = (duration_s / step_s).ceil() as usize + 2;
@@ -144,8 +137,8 @@ impl Bias {
                         "must be finite and strictly increasing",
                     ));
                 }
-                if let Some(k) =
-                    (0..u.len()).find(|&k| !(u[k].is_finite() && v[k].is_finite() && u[k].hypot(v[k]) <= 5.0))
+                if let Some(k) = (0..u.len())
+                    .find(|&k| !(u[k].is_finite() && v[k].is_finite() && u[k].hypot(v[k]) <= MAX_BIAS_SPEED_M_S))
                 {
                     return Err(ScenarioError::invalid(
                         format!("{field}.u[{k}]"),
@@ -160,16 +153,6 @@ impl Bias {
             }
         }
     }
-}
-
-fn check_speed(v: f64, field: &str) -> Result<(), ScenarioError> {
-    if v > 5.0 {
-        return Err(ScenarioError::invalid(
-            field,
-            format!("bias speed must be at most 5 m/s, got {v:.3} m/s"),
-        ));
-    }
-    Ok(())
 }
 
 /// `n` samples, `step_s` apart, of a stationary first-order Gauss–Markov

@@ -1,5 +1,5 @@
 //! The closed-form linearized error for constant flow and constant bias
-//! (MATH.md §4; the paper's Prop. 3.1 and eq. 27, with the paper's sign typos
+//! (docs/model.md §4; the paper's Prop. 3.1 and eq. 27, with the paper's sign typos
 //! corrected).
 
 use crate::geom::{Mat2, Vec2, rot90};
@@ -85,7 +85,7 @@ impl ClosedForm {
     }
 
     /// Components of `e(t)` along `T` and `N` from the component formulas of
-    /// MATH.md §4 (independent of [`Self::error`]; the tests compare them).
+    /// docs/model.md §4 (independent of [`Self::error`]; the tests compare them).
     pub fn error_components(&self, t_s: f64, bias: Vec2) -> Option<(f64, f64)> {
         let rho = self.r0_m - self.beta_m_s * t_s;
         if t_s < 0.0 || rho <= 0.0 {

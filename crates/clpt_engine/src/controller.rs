@@ -1,5 +1,5 @@
-//! The flow-canceling station-keeping controller (MATH.md §2) and the
-//! Jacobian of the net velocity it produces (MATH.md §3).
+//! The flow-canceling station-keeping controller (docs/model.md §2) and the
+//! Jacobian of the net velocity it produces (docs/model.md §3).
 //!
 //! With `T` the unit vector to the goal, `N = J T`, `c = F_M·N`:
 //! the through-water velocity is `v = −c N + √(s² − c²) T`, so the modeled
@@ -101,7 +101,7 @@ impl StationKeeping {
     }
 
     /// `DV = Dv + DF`, the Jacobian of the net velocity in position (1/s),
-    /// given the flow and its Jacobian at `p` (MATH.md §3).
+    /// given the flow and its Jacobian at `p` (docs/model.md §3).
     pub fn net_velocity_jacobian(&self, p: Vec2, flow: Vec2, flow_jacobian: &Mat2) -> Mat2 {
         let Some(f) = self.frame(p) else {
             return *flow_jacobian;

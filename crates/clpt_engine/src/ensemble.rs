@@ -1,4 +1,4 @@
-//! Many real vehicles at once: the throughput path (BENCHMARK.md).
+//! Many real vehicles at once: the throughput path (docs/benchmark.md).
 //!
 //! The single-vehicle integrator in [`crate::simulate`] is written for
 //! clarity with nalgebra types. This module is written for speed and is
@@ -121,7 +121,7 @@ impl Consts {
         }
     }
 
-    /// Net velocity of a real vehicle (MATH.md §2) with bias `(bx, by)`.
+    /// Net velocity of a real vehicle (docs/model.md §2) with bias `(bx, by)`.
     #[inline(always)]
     fn velocity(&self, x: f64, y: f64, bx: f64, by: f64, hx: f64, hy: f64) -> (f64, f64) {
         let scale = 1.0 + self.grx * x + self.gry * y;
@@ -374,7 +374,7 @@ pub fn integrate_parallel(params: &EnsembleParams, table: &[[f64; 6]], state: &m
         });
 }
 
-/// The benchmark workload of BENCHMARK.md.
+/// The benchmark workload of docs/benchmark.md.
 pub mod benchmark {
     use super::*;
 

@@ -1,4 +1,4 @@
-//! Bias estimation from GPS fixes (MATH.md §5): for a constant, spatially
+//! Bias estimation from GPS fixes (docs/model.md §5): for a constant, spatially
 //! uniform bias the error at a fix is `e_k ≈ M(t_k) f`, so the fixes give a
 //! least-squares `f̂` with a covariance, and re-predicting with `f̂` corrects
 //! the forecast of where the glider is.

@@ -83,8 +83,8 @@ fn truth_record(seed: u64) -> Series {
 
 /// The field case's scenario without its bias (tidal model flow, sampled control every 3.5 h).
 pub fn base_scenario() -> Scenario {
-    let mut s = presets::preset("simulation-2").unwrap_or_else(|| unreachable!("simulation-2 is built in"));
-    s.name = Some("Field case".into());
+    let mut s = presets::PresetId::Simulation2.scenario();
+    s.name = Some(presets::PresetId::FieldCase.title().into());
     s.description = Some(
         "A glider far from its goal, surfacing every 3.5 h for a GPS fix (10 m noise) and holding its heading underwater. \
          The real ocean's bias is a tidal residual around the mean bias plus noise; the prediction uses the mean bias \

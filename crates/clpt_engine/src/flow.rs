@@ -1,12 +1,13 @@
 //! Model flows `F_M(p, t)`: each gives its value and its analytic spatial
-//! Jacobian, which the linearized error (MATH.md §3) needs.
+//! Jacobian, which the linearized error (docs/model.md §3) needs.
 //!
 //! [`ModelFlow`] is the scenario file's form (serde); [`ModelFlowField`] is the
 //! validated, ready-to-evaluate form the integrators call.
 
 use crate::error::ScenarioError;
 use crate::geom::{Mat2, Vec2};
-use crate::tide::{Constituent, HarmonicSeries, check_finite_vec};
+use crate::tide::{Constituent, HarmonicSeries};
+use crate::validate::{MAX_AMPLITUDE_GRADIENT_PER_M, MAX_FLOW_SPEED_M_S, check_finite_vec, check_velocity};
 use serde::{Deserialize, Serialize};
 
 /// A model flow as written in a scenario file (`"kind"` selects the variant).
@@ -177,7 +178,7 @@ impl GriddedFlow {
                             format!("needs {nx} values (one per x_m), got {}", row.len()),
                         ));
                     }
-                    if let Some(ix) = row.iter().position(|v| !v.is_finite() || v.abs() > 10.0) {
+                    if let Some(ix) = row.iter().position(|v| !v.is_finite() || v.abs() > MAX_FLOW_SPEED_M_S) {
                         return Err(ScenarioError::invalid(
                             format!("{field}.{name}[{it}][{iy}][{ix}]"),
                             "must be a finite velocity in [-10, 10] m/s",
@@ -224,8 +225,7 @@ impl ModelFlow {
     pub fn field(&self, field: &str, duration_s: f64) -> Result<ModelFlowField, ScenarioError> {
         match self {
             Self::Constant { velocity } => {
-                let v = check_finite_vec(*velocity, &format!("{field}.velocity"))?;
-                check_speed(v.norm(), &format!("{field}.velocity"))?;
+                let v = check_velocity(*velocity, MAX_FLOW_SPEED_M_S, &format!("{field}.velocity"), "speed")?;
                 Ok(ModelFlowField::Constant(v))
             }
             Self::Tidal {
@@ -233,10 +233,9 @@ impl ModelFlow {
                 amplitude_gradient_per_m,
                 constituents,
             } => {
-                let mean = check_finite_vec(*mean, &format!("{field}.mean"))?;
-                check_speed(mean.norm(), &format!("{field}.mean"))?;
+                let mean = check_velocity(*mean, MAX_FLOW_SPEED_M_S, &format!("{field}.mean"), "speed")?;
                 let g = check_finite_vec(*amplitude_gradient_per_m, &format!("{field}.amplitude_gradient_per_m"))?;
-                if g.norm() > 1e-3 {
+                if g.norm() > MAX_AMPLITUDE_GRADIENT_PER_M {
                     return Err(ScenarioError::invalid(
                         format!("{field}.amplitude_gradient_per_m"),
                         format!(
@@ -258,16 +257,6 @@ impl ModelFlow {
             }
         }
     }
-}
-
-fn check_speed(v: f64, field: &str) -> Result<(), ScenarioError> {
-    if v > 10.0 {
-        return Err(ScenarioError::invalid(
-            field,
-            format!("speed must be at most 10 m/s, got {v:.3} m/s"),
-        ));
-    }
-    Ok(())
 }
 
 impl ModelFlowField {

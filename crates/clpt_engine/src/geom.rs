@@ -1,4 +1,4 @@
-//! Small 2-D linear-algebra vocabulary shared by the engine (MATH.md §1).
+//! Small 2-D linear-algebra vocabulary shared by the engine (docs/model.md §1).
 
 /// A 2-vector in the local east/north frame (metres, or m/s for velocities).
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -28,7 +28,7 @@ pub fn arr2(v: Vec2) -> [f64; 2] {
 
 /// The geographic origin of the local frame, for latitude/longitude display.
 ///
-/// Equirectangular about the origin (MATH.md §1): adequate at glider scales
+/// Equirectangular about the origin (docs/model.md §1): adequate at glider scales
 /// (tens of km), not for ocean-basin distances.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,4 +1,4 @@
-//! Harmonic analysis of a flow-error series (MATH.md §5): a least-squares fit
+//! Harmonic analysis of a flow-error series (docs/model.md §5): a least-squares fit
 //! of a mean and tidal constituents to `t_s,u,v` samples, reported as tidal
 //! ellipses in the scenario's convention (so a fit can be pasted back as a
 //! `harmonic` bias), with the Rayleigh criterion guarding what a record of a

@@ -9,7 +9,7 @@
 //! path) and, for constant flow and bias, in closed form (the paper's eq. 27).
 //!
 //! Units are SI throughout: metres in a local east/north frame, seconds, m/s.
-//! The mathematics is in the project's `MATH.md`; module docs cite its sections.
+//! The mathematics is in `docs/model.md`; module docs cite its sections.
 
 pub mod bias;
 pub mod closed_form;
@@ -30,6 +30,7 @@ pub mod table;
 pub mod tide;
 pub mod track;
 pub mod uncertainty;
+pub mod validate;
 
 pub use bias::{Bias, BiasField};
 pub use closed_form::ClosedForm;

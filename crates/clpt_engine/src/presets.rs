@@ -16,14 +16,93 @@ pub const LONG_BAY: GeoOrigin = GeoOrigin {
 /// The paper's mean flow bias, m/s.
 pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 
-/// Names of the built-in scenarios, in menu order.
-pub const PRESET_NAMES: [&str; 5] = [
-    "simulation-1",
-    "simulation-2",
-    "field-case",
-    "strong-cross-flow",
-    "transect",
-];
+/// A built-in scenario. Its kebab-case [`name`](PresetId::name) is how the
+/// CLI, links, stored state and files refer to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PresetId {
+    /// The paper's Simulation I: constant flow and bias (the closed form applies).
+    Simulation1,
+    /// The paper's Simulation II: the same bias in a tidal model flow.
+    Simulation2,
+    /// The paper's field comparison on synthetic data (sampled control, GPS fixes).
+    FieldCase,
+    /// A cross flow stronger than the glider's speed.
+    StrongCrossFlow,
+    /// The paper's second glider, shuttling along a transect.
+    Transect,
+}
+
+/// A name that is not one of the built-in scenarios.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("no preset {name:?}; choose one of {}", PresetId::names().join(", "))]
+pub struct UnknownPreset {
+    /// The name that was asked for.
+    pub name: String,
+}
+
+impl PresetId {
+    /// Every preset, in menu order.
+    pub const ALL: [PresetId; 5] = [
+        PresetId::Simulation1,
+        PresetId::Simulation2,
+        PresetId::FieldCase,
+        PresetId::StrongCrossFlow,
+        PresetId::Transect,
+    ];
+
+    /// The kebab-case name (`simulation-1`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Simulation1 => "simulation-1",
+            Self::Simulation2 => "simulation-2",
+            Self::FieldCase => "field-case",
+            Self::StrongCrossFlow => "strong-cross-flow",
+            Self::Transect => "transect",
+        }
+    }
+
+    /// Every name, in menu order.
+    pub fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|p| p.name()).collect()
+    }
+
+    /// The preset of a kebab-case name.
+    pub fn from_name(name: &str) -> Result<Self, UnknownPreset> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| UnknownPreset { name: name.to_string() })
+    }
+
+    /// The scenario of this preset.
+    pub fn scenario(self) -> Scenario {
+        build(self)
+    }
+
+    /// The title shown in menus (the scenario's `name`).
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Simulation1 => "Simulation I",
+            Self::Simulation2 => "Simulation II",
+            Self::FieldCase => "Field case",
+            Self::StrongCrossFlow => "Strong cross flow",
+            Self::Transect => "Transect",
+        }
+    }
+}
+
+impl std::fmt::Display for PresetId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for PresetId {
+    type Err = UnknownPreset;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s)
+    }
+}
 
 /// Seed of the synthetic flow-error record of the `field-case` preset.
 pub const FIELD_CASE_SEED: u64 = 1;
@@ -39,8 +118,12 @@ fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_d
     }
 }
 
-/// A built-in scenario by name, or `None` if there is none of that name.
+/// A built-in scenario by its kebab-case name, or `None` if there is none of that name.
 pub fn preset(name: &str) -> Option<Scenario> {
+    PresetId::from_name(name).ok().map(PresetId::scenario)
+}
+
+fn build(id: PresetId) -> Scenario {
     let base = Scenario {
         name: None,
         description: None,
@@ -60,9 +143,9 @@ pub fn preset(name: &str) -> Option<Scenario> {
         gps_noise_m: 0.0,
         gps_seed: 1,
     };
-    let s = match name {
-        "simulation-1" => Scenario {
-            name: Some("Simulation I".into()),
+    match id {
+        PresetId::Simulation1 => Scenario {
+            name: Some(PresetId::Simulation1.title().into()),
             description: Some(
                 "The paper's Simulation I: constant model flow (0.15, 0.03) m/s and constant bias (-0.0764, -0.0083) m/s. \
                  The closed form (eq. 27) applies until the virtual glider reaches the goal."
@@ -70,8 +153,8 @@ pub fn preset(name: &str) -> Option<Scenario> {
             ),
             ..base
         },
-        "simulation-2" => Scenario {
-            name: Some("Simulation II".into()),
+        PresetId::Simulation2 => Scenario {
+            name: Some(PresetId::Simulation2.title().into()),
             description: Some(
                 "The paper's Simulation II: the same bias in a tidal model flow (M2 and K1 ellipses, amplitude growing offshore). \
                  The linearized error is integrated along the virtual path; no closed form applies."
@@ -85,8 +168,8 @@ pub fn preset(name: &str) -> Option<Scenario> {
             duration_s: 48.0 * 3600.0,
             ..base
         },
-        "strong-cross-flow" => Scenario {
-            name: Some("Strong cross flow".into()),
+        PresetId::StrongCrossFlow => Scenario {
+            name: Some(PresetId::StrongCrossFlow.title().into()),
             description: Some(
                 "A cross flow of 0.30 m/s exceeds the glider's 0.24 m/s: the controller cannot cancel it, spends its full speed \
                  against it and is carried off course. The infeasible span is flagged."
@@ -97,8 +180,8 @@ pub fn preset(name: &str) -> Option<Scenario> {
             duration_s: 24.0 * 3600.0,
             ..base
         },
-        "transect" => Scenario {
-            name: Some("Transect".into()),
+        PresetId::Transect => Scenario {
+            name: Some(PresetId::Transect.title().into()),
             description: Some(
                 "The paper's second glider: it starts 1 km inside the shore end of an 11 km cross-shore transect \
                  and shuttles along it, switching its station-keeping goal to the other end each time it arrives. \
@@ -116,13 +199,11 @@ pub fn preset(name: &str) -> Option<Scenario> {
             duration_s: 48.0 * 3600.0,
             ..base
         },
-        "field-case" => crate::field::truth_scenario(FIELD_CASE_SEED).1,
-        _ => return None,
-    };
-    Some(s)
+        PresetId::FieldCase => crate::field::truth_scenario(FIELD_CASE_SEED).1,
+    }
 }
 
 /// All built-in scenarios with their names.
 pub fn all() -> Vec<(&'static str, Scenario)> {
-    PRESET_NAMES.iter().filter_map(|&n| preset(n).map(|s| (n, s))).collect()
+    PresetId::ALL.iter().map(|&p| (p.name(), p.scenario())).collect()
 }

@@ -7,17 +7,12 @@ use crate::controller::StationKeeping;
 use crate::error::ScenarioError;
 use crate::flow::{ModelFlow, ModelFlowField};
 use crate::geom::{GeoOrigin, Vec2};
-use crate::tide::check_finite_vec;
+use crate::validate::{self, check_coord};
 use serde::{Deserialize, Serialize};
 
 /// Default arrival radius, m: inside it a vehicle holds station at the goal.
 pub const DEFAULT_ARRIVAL_RADIUS_M: f64 = 100.0;
-/// Largest number of integration steps a scenario may ask for.
-pub const MAX_STEPS: usize = 2_000_000;
-/// Largest duration, s (60 days).
-pub const MAX_DURATION_S: f64 = 60.0 * 86_400.0;
-/// Largest |coordinate| of the start and the goal, m.
-pub const MAX_COORD_M: f64 = 1.0e7;
+pub use crate::validate::{MAX_COORD_M, MAX_DURATION_S, MAX_STEPS};
 
 fn default_arrival_radius() -> f64 {
     DEFAULT_ARRIVAL_RADIUS_M
@@ -131,22 +126,10 @@ impl Scenario {
 
     /// Checks every field and builds the integrators' form.
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
-        let speed = self.speed;
-        if !(speed.is_finite() && speed > 0.0 && speed <= 10.0) {
-            return Err(ScenarioError::invalid(
-                "speed",
-                format!("through-water speed must be in (0, 10] m/s, got {speed}"),
-            ));
-        }
+        let speed = validate::SPEED.check(self.speed, "speed")?;
         let goal = check_coord(self.goal, "goal")?;
         let start = check_coord(self.start, "start")?;
-        let d = self.duration_s;
-        if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
-            return Err(ScenarioError::invalid(
-                "duration_s",
-                format!("must be in (0, {MAX_DURATION_S}] s (60 days), got {d}"),
-            ));
-        }
+        let d = validate::DURATION.check(self.duration_s, "duration_s")?;
         let dt = self.dt_s;
         if !(dt.is_finite() && dt > 0.0 && dt <= d) {
             return Err(ScenarioError::invalid(
@@ -164,13 +147,7 @@ impl Scenario {
                 ),
             ));
         }
-        let ar = self.arrival_radius_m;
-        if !(ar.is_finite() && ar > 0.0 && ar <= 1.0e5) {
-            return Err(ScenarioError::invalid(
-                "arrival_radius_m",
-                format!("must be in (0, 100000] m, got {ar}"),
-            ));
-        }
+        let ar = validate::ARRIVAL_RADIUS.check(self.arrival_radius_m, "arrival_radius_m")?;
         let r0 = (goal - start).norm();
         if r0 <= ar {
             return Err(ScenarioError::invalid(
@@ -196,18 +173,8 @@ impl Scenario {
             }
         };
         if let Some(o) = &self.origin {
-            if !(o.lat_deg.is_finite() && o.lat_deg.abs() <= 85.0) {
-                return Err(ScenarioError::invalid(
-                    "origin.lat_deg",
-                    format!("must be in [-85, 85] degrees, got {}", o.lat_deg),
-                ));
-            }
-            if !(o.lon_deg.is_finite() && o.lon_deg.abs() <= 180.0) {
-                return Err(ScenarioError::invalid(
-                    "origin.lon_deg",
-                    format!("must be in [-180, 180] degrees, got {}", o.lon_deg),
-                ));
-            }
+            validate::ORIGIN_LAT.check(o.lat_deg, "origin.lat_deg")?;
+            validate::ORIGIN_LON.check(o.lon_deg, "origin.lon_deg")?;
         }
         let surfacing_every_steps = match self.surfacing_period_s {
             None => None,
@@ -228,13 +195,7 @@ impl Scenario {
                 Some(ratio.round() as usize)
             }
         };
-        let gps = self.gps_noise_m;
-        if !(gps.is_finite() && (0.0..=10_000.0).contains(&gps)) {
-            return Err(ScenarioError::invalid(
-                "gps_noise_m",
-                format!("must be in [0, 10000] m, got {gps}"),
-            ));
-        }
+        let gps = validate::GPS_NOISE.check(self.gps_noise_m, "gps_noise_m")?;
         let flow = self.model_flow.field("model_flow", d)?;
         let bias = self.bias.field("bias", d, dt)?;
         let n = steps as usize;
@@ -253,15 +214,4 @@ impl Scenario {
             gps_seed: self.gps_seed,
         })
     }
-}
-
-fn check_coord(v: [f64; 2], field: &str) -> Result<Vec2, ScenarioError> {
-    let p = check_finite_vec(v, field)?;
-    if p.x.abs() > MAX_COORD_M || p.y.abs() > MAX_COORD_M {
-        return Err(ScenarioError::invalid(
-            field,
-            format!("coordinates must be within ±{MAX_COORD_M} m, got [{}, {}]", p.x, p.y),
-        ));
-    }
-    Ok(p)
 }

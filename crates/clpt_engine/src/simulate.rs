@@ -1,6 +1,6 @@
 //! The single-scenario simulation: the real vehicle in `F_M + f`, the virtual
 //! one in `F_M`, and along the virtual path the linearized error and the error
-//! sensitivity matrix (MATH.md §3, §5), all by classic RK4 at the scenario's
+//! sensitivity matrix (docs/model.md §3, §5), all by classic RK4 at the scenario's
 //! `dt_s`. The linearized error and `M` are integrated in the same RK4 as the
 //! virtual position (an augmented state), so they are exactly as accurate as
 //! the trajectory they linearize about.

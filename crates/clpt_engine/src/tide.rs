@@ -1,4 +1,4 @@
-//! Tidal constituents and tidal ellipses (MATH.md §5, issue's tidal form).
+//! Tidal constituents and tidal ellipses (docs/model.md §5, issue's tidal form).
 //!
 //! One constituent contributes `R(θ) [a cos(ωt − φ), b sin(ωt − φ)]`: `a` the
 //! semi-major axis (m/s), `b` the signed semi-minor axis (positive is
@@ -9,7 +9,7 @@
 //! [`Ellipse::from_coefficients`] convert between the two.
 
 use crate::error::ScenarioError;
-use crate::geom::{Vec2, rotation, vec2};
+use crate::geom::{Vec2, rotation};
 use serde::{Deserialize, Serialize};
 
 /// Standard constituents: name and angular speed in degrees per hour.
@@ -64,12 +64,7 @@ impl Constituent {
     /// Angular speed, rad/s, or an error naming `field` when the name is unknown.
     pub fn omega_rad_s(&self, field: &str) -> Result<f64, ScenarioError> {
         if let Some(p) = self.period_h {
-            if !(p.is_finite() && p > 0.0 && p <= 1.0e5) {
-                return Err(ScenarioError::invalid(
-                    format!("{field}.period_h"),
-                    format!("must be a period in hours in (0, 100000], got {p}"),
-                ));
-            }
+            crate::validate::CONSTITUENT_PERIOD.check(p, &format!("{field}.period_h"))?;
             return Ok(std::f64::consts::TAU / (p * 3600.0));
         }
         speed_deg_per_h(&self.name)
@@ -102,12 +97,7 @@ impl Constituent {
                 ));
             }
         }
-        if !(0.0..=10.0).contains(&self.major) {
-            return Err(ScenarioError::invalid(
-                format!("{field}.major"),
-                format!("semi-major axis must be in [0, 10] m/s, got {}", self.major),
-            ));
-        }
+        crate::validate::CONSTITUENT_MAJOR.check(self.major, &format!("{field}.major"))?;
         if self.minor.abs() > self.major {
             return Err(ScenarioError::invalid(
                 format!("{field}.minor"),
@@ -241,15 +231,6 @@ impl HarmonicSeries {
         (0..self.omega_rad_s.len())
             .map(|k| self.cos_coef[k].norm().hypot(self.sin_coef[k].norm()))
             .sum()
-    }
-}
-
-/// Checks that `[x, y]` is finite; `field` is its JSON path.
-pub fn check_finite_vec(v: [f64; 2], field: &str) -> Result<crate::geom::Vec2, ScenarioError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(vec2(v))
-    } else {
-        Err(ScenarioError::invalid(field, "must be two finite numbers"))
     }
 }
 

@@ -1,4 +1,4 @@
-//! Uncertainty of the predicted position (MATH.md §5): for a random constant
+//! Uncertainty of the predicted position (docs/model.md §5): for a random constant
 //! bias `f ~ N(μ, Σ_f)`, `E[e] = M μ` and `Cov[e] = M Σ_f Mᵀ` (an ellipse
 //! around the predicted real position); for a Gauss–Markov bias the
 //! covariance of the augmented state `[e; f]` by the Lyapunov equation; and a

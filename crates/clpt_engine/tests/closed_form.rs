@@ -1,4 +1,4 @@
-//! The closed form (MATH.md §4) against the numerically integrated linearized
+//! The closed form (docs/model.md §4) against the numerically integrated linearized
 //! error, its lemma, its check values, and the second-order gap to the
 //! nonlinear simulation.
 
@@ -82,7 +82,7 @@ fn math_md_check_values() {
     assert!((cf.beta_m_s - 0.35311).abs() < 5e-6, "beta {}", cf.beta_m_s);
     assert!((cf.alpha - 0.37142).abs() < 5e-6, "alpha {}", cf.alpha);
     let f = Vec2::new(-0.0764, -0.0083);
-    // MATH.md's "1.38 h" is 1.375 h (4950 s) rounded; at 4968 s |e| is already 375.8 m.
+    // docs/model.md §4 checks at 4950 s (1.375 h): at 4968 s (1.38 h) |e| is already 375.8 m.
     let e1 = cf.error(4950.0, f).unwrap().norm();
     let e2 = cf.error(11.0 * 3600.0, f).unwrap().norm();
     assert!((e1 - 374.5).abs() < 0.1, "|e(1.38 h)| = {e1}");

@@ -2,7 +2,7 @@
 //! every invalid form is refused with a message naming the field, and
 //! property tests over random feasible scenarios.
 
-use clpt_engine::presets::{PRESET_NAMES, preset};
+use clpt_engine::presets::{PresetId, preset};
 use clpt_engine::{Scenario, ScenarioError, simulate};
 use proptest::prelude::*;
 use serde_json::{Value, json};
@@ -140,8 +140,8 @@ fn non_finite_numbers_are_refused() {
 
 #[test]
 fn presets_are_valid_and_round_trip() {
-    for name in PRESET_NAMES {
-        let s = preset(name).unwrap();
+    for id in PresetId::ALL {
+        let (name, s) = (id.name(), id.scenario());
         let back = Scenario::from_json(&s.to_json_pretty()).unwrap();
         assert_eq!(s, back, "{name}");
         let run = simulate(&s).unwrap();
@@ -154,6 +154,12 @@ fn presets_are_valid_and_round_trip() {
         );
     }
     assert!(preset("no-such").is_none());
+    let e = PresetId::from_name("no-such").unwrap_err().to_string();
+    assert!(e.contains("no-such") && e.contains("simulation-1, simulation-2"), "{e}");
+    for id in PresetId::ALL {
+        assert_eq!(PresetId::from_name(id.name()), Ok(id));
+        assert_eq!(preset(id.name()), Some(id.scenario()));
+    }
 }
 
 #[test]

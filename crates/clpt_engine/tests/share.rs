@@ -1,15 +1,15 @@
 //! Scenario links: round trips (property test), compactness, and every
 //! malformed or old form refused with a message.
 
-use clpt_engine::presets::{PRESET_NAMES, preset};
+use clpt_engine::presets::{PresetId, preset};
 use clpt_engine::share::{ShareError, fragment_from_scenario, scenario_from_fragment};
 use clpt_engine::{Bias, ModelFlow};
 use proptest::prelude::*;
 
 #[test]
 fn presets_round_trip_and_are_compact() {
-    for name in PRESET_NAMES {
-        let s = preset(name).unwrap();
+    for id in PresetId::ALL {
+        let (name, s) = (id.name(), id.scenario());
         let f = fragment_from_scenario(&s);
         assert!(f.starts_with("s1."), "{f}");
         assert!(
