@@ -1,11 +1,11 @@
 //! The app's UI path, measured natively without a window: what happens when
-//! the user drags the goal — the recompute (`try_set_scenario`: simulation,
-//! bias estimate, link) and a whole frame at 1280×720 (the recompute, egui
+//! the user drags the goal — the recompute (the `MoveMarker` action:
+//! simulation, bias estimate, link fragment) and a whole frame at 1280×720 (the recompute, egui
 //! layout of every panel, and tessellation into triangles; only the GPU upload
 //! is left out). Run with `cargo bench --bench ui_path`.
 
-use clpt_engine::presets;
-use clpt_lab::{ClptApp, Marker};
+use clpt_engine::presets::PresetId;
+use clpt_lab::{Action, ClptApp, Effect, Marker};
 
 fn main() {
     divan::main();
@@ -16,7 +16,9 @@ const PRESETS: [&str; 3] = ["simulation-1", "simulation-2", "transect"];
 /// An app showing `preset`, with a settled first frame.
 fn app_with(preset: &str, ctx: &egui::Context) -> ClptApp {
     let mut app = ClptApp::default();
-    assert!(app.load_preset(preset), "preset {preset}");
+    let id = PresetId::from_name(preset).expect("a preset");
+    app.apply(ctx, [Action::LoadPreset(id)]);
+    assert_eq!(app.model.messages().error, None, "preset {preset}");
     let _ = ctx.run_ui(input(), |ui| app.shell_ui(ui));
     app
 }
@@ -29,8 +31,8 @@ fn input() -> egui::RawInput {
 }
 
 /// The goal moved by `i` tens of metres (each iteration a new scenario).
-fn goal_at(app: &ClptApp, i: usize) -> [f64; 2] {
-    let g = presets::preset(&app.preset).map_or([0.0, 0.0], |s| s.goal);
+fn goal_at(preset: &str, i: usize) -> [f64; 2] {
+    let g = PresetId::from_name(preset).map_or([0.0, 0.0], |p| p.scenario().goal);
     [g[0] + 10.0 * (i % 50) as f64, g[1] - 5.0 * (i % 50) as f64]
 }
 
@@ -41,8 +43,9 @@ fn recompute_after_goal_drag(b: divan::Bencher, preset: &str) {
     let mut i = 0usize;
     b.bench_local(|| {
         i += 1;
-        let goal = goal_at(&app, i);
-        app.move_marker(Marker::Goal, goal)
+        let effects = app.model.apply(Action::MoveMarker(Marker::Goal, goal_at(preset, i)));
+        assert!(matches!(effects.as_slice(), [Effect::SetFragment(_)]), "accepted");
+        effects
     });
 }
 
@@ -53,8 +56,7 @@ fn frame_while_dragging_goal(b: divan::Bencher, preset: &str) {
     let mut i = 0usize;
     b.bench_local(|| {
         i += 1;
-        let goal = goal_at(&app, i);
-        app.move_marker(Marker::Goal, goal);
+        app.apply(&ctx, [Action::MoveMarker(Marker::Goal, goal_at(preset, i))]);
         let out = ctx.run_ui(input(), |ui| app.shell_ui(ui));
         ctx.tessellate(out.shapes, out.pixels_per_point).len()
     });

@@ -1,28 +1,24 @@
-//! The test hook: what the app publishes each frame for browser tests (and
-//! anyone scripting the page) — the current scenario as JSON and the screen
+//! The test hook: what the app publishes for browser tests (and anyone
+//! scripting the page) — the current scenario as JSON and the screen
 //! positions (CSS pixels) of the map's markers. The web binary exports these
-//! as `window.wasmBindings.clpt_state()` and `clpt_screen_pos(name)`.
+//! as `window.wasmBindings.clpt_state()` and `clpt_screen_pos(name)`. The
+//! scenario is serialised only when it changes, not every frame.
 
-use std::cell::RefCell;
+use crate::ui::map::MarkerScreen;
+use std::cell::{Cell, RefCell};
 
-/// The published state.
+/// What the app published last.
 #[derive(Debug, Clone, Default)]
-pub struct Published {
-    /// The current (last good) scenario, as scenario JSON.
-    pub scenario_json: String,
-    /// Screen position of the goal marker, CSS px.
-    pub goal_px: Option<[f32; 2]>,
-    /// Screen position of the start marker, CSS px.
-    pub start_px: Option<[f32; 2]>,
-    /// Screen position of the transect-end marker, CSS px (transects only).
-    pub transect_end_px: Option<[f32; 2]>,
-    /// The message shown for the last refused input, if any.
-    pub last_error: Option<String>,
+struct Published {
+    scenario_json: String,
+    revision: Option<u64>,
+    markers: MarkerScreen,
+    last_error: Option<String>,
 }
 
 thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
-    static PLAY_REQUEST: std::cell::Cell<Option<bool>> = const { std::cell::Cell::new(None) };
+    static PLAY_REQUEST: Cell<Option<bool>> = const { Cell::new(None) };
 }
 
 /// Asks the app to start (`true`) or stop the animation on its next frame.
@@ -32,12 +28,28 @@ pub fn request_play(playing: bool) {
 
 /// The pending play request, if any (taken by the app).
 pub fn take_play_request() -> Option<bool> {
-    PLAY_REQUEST.with(|c| c.take())
+    PLAY_REQUEST.with(Cell::take)
 }
 
-/// Replaces the published state (called once per frame by the app).
-pub fn publish(p: Published) {
-    PUBLISHED.with(|cell| *cell.borrow_mut() = p);
+/// Publishes a frame: the markers and the message every frame, the scenario
+/// (from `scenario_json`, called only then) when `revision` changed.
+pub fn publish(
+    revision: u64,
+    scenario_json: impl FnOnce() -> String,
+    markers: MarkerScreen,
+    last_error: Option<&String>,
+) {
+    PUBLISHED.with(|cell| {
+        let mut p = cell.borrow_mut();
+        if p.revision != Some(revision) {
+            p.scenario_json = scenario_json();
+            p.revision = Some(revision);
+        }
+        p.markers = markers;
+        if p.last_error.as_ref() != last_error {
+            p.last_error = last_error.cloned();
+        }
+    });
 }
 
 /// The scenario JSON as last published, with the last error message.
@@ -57,11 +69,11 @@ pub fn state_json() -> String {
 /// Screen position (CSS px) of marker `"goal"`, `"start"` or `"transect_end"`, once drawn.
 pub fn screen_pos(name: &str) -> Option<[f32; 2]> {
     PUBLISHED.with(|cell| {
-        let p = cell.borrow();
+        let m = cell.borrow().markers;
         match name {
-            "goal" => p.goal_px,
-            "start" => p.start_px,
-            "transect_end" => p.transect_end_px,
+            "goal" => m.goal,
+            "start" => m.start,
+            "transect_end" => m.transect_end,
             _ => None,
         }
     })

@@ -1,20 +1,27 @@
 //! # CLPT Lab — the app shell
 //!
-//! An eframe app that owns the state, draws it and calls the engine
-//! (`clpt_engine`) for every number it shows. Layout: a top bar, the controls
-//! on the left, the map (east/north km) in the centre and the error plot below
-//! it. It builds for the desktop (`cargo run --release`) and for the browser
-//! (Trunk → WASM); `hook` is what browser tests read.
+//! An eframe app that shows what the engine (`clpt_engine`) computes.
+//! Layout: a top bar, the controls on the left, the map (east/north km) in
+//! the centre and the error plots below it. It builds for the desktop
+//! (`cargo run --release`) and for the browser (Trunk → WASM).
+//!
+//! The shape: `model` (no egui) owns the scenario, its run and everything
+//! derived, and is the only caller of the engine; `action` is the only way
+//! it changes; the panels in `ui` draw from the model read-only and push
+//! actions; `app` runs a frame and hands the actions' effects to `platform`.
+//! `persist` is the stored state, `hook` what browser tests read.
 
+mod action;
 mod app;
-mod compass;
-mod controls;
-mod fields;
-mod files;
 pub mod hook;
-mod map;
+mod import;
+mod model;
+mod persist;
 mod platform;
-mod plots;
-mod teach;
+pub mod ui;
 
-pub use app::{ClptApp, EnsembleJob, LinkOutcome, Marker};
+pub use action::{Action, Actions, Effect, LinkOutcome};
+pub use app::{ClptApp, View};
+pub use model::{Clock, EnsembleJob, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty};
+pub use persist::{Restore, STATE_VERSION};
+pub use platform::encode_png;

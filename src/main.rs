@@ -1,5 +1,6 @@
 //! CLPT Lab entry points: a native window (`cargo run --release`) or, on
-//! wasm32, the web app started by Trunk's loader, with the test hook exports.
+//! wasm32, the web app started by Trunk's loader (its test hook exports are
+//! in `web_exports`).
 
 #![cfg_attr(not(debug_assertions), windows_subsystem = "windows")]
 
@@ -21,6 +22,9 @@ fn main() -> eframe::Result {
 }
 
 #[cfg(target_arch = "wasm32")]
+mod web_exports;
+
+#[cfg(target_arch = "wasm32")]
 fn main() {
     web::start();
 }
@@ -28,7 +32,6 @@ fn main() {
 #[cfg(target_arch = "wasm32")]
 mod web {
     use wasm_bindgen::JsCast as _;
-    use wasm_bindgen::prelude::*;
 
     /// Shows a panic in the page instead of leaving a frozen canvas.
     fn install_panic_message() {
@@ -78,47 +81,5 @@ mod web {
                 }
             }
         });
-    }
-
-    /// The current scenario as JSON (test hook).
-    #[wasm_bindgen]
-    pub fn clpt_state() -> String {
-        clpt_lab::hook::state_json()
-    }
-
-    /// CSS-pixel position `[x, y]` of the map marker `"goal"` or `"start"` (test hook).
-    #[wasm_bindgen]
-    pub fn clpt_screen_pos(name: &str) -> Option<Vec<f32>> {
-        clpt_lab::hook::screen_pos(name).map(|p| p.to_vec())
-    }
-
-    /// Starts (`true`) or stops the time animation (test hook).
-    #[wasm_bindgen]
-    pub fn clpt_play(playing: bool) {
-        clpt_lab::hook::request_play(playing);
-    }
-
-    /// Runs the BENCHMARK.md ensemble workload in this browser on one thread
-    /// and returns the figures as JSON (`vehicle_steps_per_s`, `wall_s`, …).
-    #[wasm_bindgen]
-    pub fn clpt_bench_ensemble(vehicles: usize) -> String {
-        use clpt_engine::ensemble::{self, benchmark};
-        let vehicles = vehicles.clamp(1, 1_000_000);
-        let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
-        let params = benchmark::params();
-        let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
-        let mut state = benchmark::initial_state(vehicles, 2026);
-        let t0 = now();
-        ensemble::integrate(&params, &table, &mut state);
-        let wall_s = (now() - t0) / 1000.0;
-        let p0 = benchmark::position(&state, 0).unwrap_or_default();
-        serde_json::json!({
-            "vehicles": vehicles,
-            "threads": 1,
-            "wall_s": wall_s,
-            "vehicle_steps_per_s": (vehicles * params.steps) as f64 / wall_s.max(1e-9),
-            "final_position_0": [p0.x, p0.y],
-        })
-        .to_string()
     }
 }

@@ -1,5 +1,13 @@
 //! What differs between the browser and the desktop: where a scenario link
-//! comes from and goes to.
+//! comes from and goes to, where the state is kept, how files come in and go
+//! out, the clipboard — and carrying out the model's [`Effect`]s.
+
+use crate::action::{Action, Effect};
+
+/// A platform outcome as the action that reports it.
+pub fn report(outcome: Result<String, String>) -> Action {
+    outcome.map_or_else(Action::Refuse, Action::Notify)
+}
 
 /// The scenario fragment the app was opened with, if any (web: the URL's
 /// `#…`; desktop: a first command-line argument that is a link or a fragment).
@@ -195,4 +203,74 @@ pub fn save_file(name: &str, mime: &str, bytes: &[u8]) -> Result<String, String>
         std::fs::write(&path, bytes).map_err(|e| format!("could not write {}: {e}", path.display()))?;
         Ok(format!("saved {}", path.display()))
     }
+}
+
+/// Reads a file the user named (desktop); the message names the path.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn read_file(path: &str) -> Result<Vec<u8>, String> {
+    std::fs::read(path).map_err(|e| format!("{path}: {e}"))
+}
+
+/// Reads a file the user named: the browser has no paths (it uses the picker).
+#[cfg(target_arch = "wasm32")]
+pub fn read_file(path: &str) -> Result<Vec<u8>, String> {
+    Err(format!(
+        "{path}: the browser opens files with the picker or a drop, not by path"
+    ))
+}
+
+/// A screenshot delivered by the integration, waiting to be saved as PNG.
+pub type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
+
+/// Encodes an RGBA image as PNG.
+pub fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
+    let [w, h] = image.size;
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let img =
+        image::RgbaImage::from_raw(w as u32, h as u32, rgba).ok_or_else(|| "screenshot: bad image size".to_string())?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| format!("screenshot: {e}"))?;
+    Ok(png)
+}
+
+/// Carries out an effect. Returns what comes back to the model, if anything:
+/// a notice or a failure to report, or the bytes of a file that was read.
+pub fn execute(effect: Effect, ctx: &egui::Context, screenshot: &ScreenshotSlot) -> Option<Action> {
+    match effect {
+        Effect::SetFragment(f) => {
+            set_fragment(&f);
+            None
+        }
+        Effect::Save { name, mime, bytes } => Some(report(save_file(name, mime, &bytes))),
+        Effect::PickFile => {
+            pick_file();
+            None
+        }
+        Effect::ReadFile(path) => Some(match read_file(&path) {
+            Ok(bytes) => Action::Import { name: path, bytes },
+            Err(e) => Action::Refuse(e),
+        }),
+        Effect::CopyLink(f) => {
+            ctx.copy_text(share_link(&f));
+            None
+        }
+        Effect::Screenshot => {
+            let slot = screenshot.clone();
+            let repaint = ctx.clone();
+            ctx.request_screenshot(move |image| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(image);
+                }
+                repaint.request_repaint();
+            });
+            None
+        }
+    }
+}
+
+/// The screenshot that arrived since the last call, as PNG bytes (or why it could not be encoded).
+pub fn take_screenshot_png(screenshot: &ScreenshotSlot) -> Option<Result<Vec<u8>, String>> {
+    let image = screenshot.lock().ok().and_then(|mut slot| slot.take())?;
+    Some(encode_png(&image))
 }

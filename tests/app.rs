@@ -3,21 +3,35 @@
 //! map, loads presets, and refuses bad values while keeping the last good
 //! scenario.
 
+use clpt_engine::presets::PresetId;
+use clpt_lab::{Action, ClptApp, Source};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
-fn harness() -> Harness<'static, clpt_lab::ClptApp> {
+/// Applies an action to the harness's app the way a frame does.
+fn act(h: &mut Harness<'static, ClptApp>, action: Action) {
+    let ctx = h.ctx.clone();
+    h.state_mut().apply(&ctx, [action]);
+}
+
+/// The goal's and the start's screen positions, once the map is drawn.
+fn marker_px(app: &ClptApp) -> Option<([f32; 2], [f32; 2])> {
+    let m = app.view.map.screen;
+    Some((m.goal?, m.start?))
+}
+
+fn harness() -> Harness<'static, ClptApp> {
     let mut h = Harness::builder()
         .with_size([1280.0, 720.0])
-        .build_eframe(|cc| clpt_lab::ClptApp::new(cc));
+        .build_eframe(|cc| ClptApp::new(cc));
     h.run();
     h
 }
 
 /// The virtual vehicle a quarter of the way through the run (before arrival).
-fn early_virtual(app: &clpt_lab::ClptApp) -> clpt_engine::geom::Vec2 {
-    let run = app.run.as_ref().expect("a run");
+fn early_virtual(app: &ClptApp) -> clpt_engine::geom::Vec2 {
+    let run = app.model.run();
     run.virtual_m[run.len() / 4]
 }
 
@@ -28,8 +42,8 @@ fn shell_boots_with_layout_and_hook() {
     h.get_by_label("Scenario");
     h.get_by_role_and_label(Role::TextInput, "speed");
     let app = h.state();
-    assert!(app.run.is_some(), "the default scenario simulates");
-    let (goal, start) = app.marker_px.expect("markers drawn");
+    assert!(app.model.run().len() > 1, "the default scenario simulates");
+    let (goal, start) = marker_px(app).expect("markers drawn");
     assert!(goal.iter().chain(&start).all(|v| v.is_finite()));
     // The map is in the central area: right of the controls, above the error plot.
     assert!(
@@ -44,7 +58,7 @@ fn shell_boots_with_layout_and_hook() {
     assert_eq!(clpt_lab::hook::screen_pos("nothing"), None);
 }
 
-fn drag(h: &mut Harness<'static, clpt_lab::ClptApp>, from: egui::Pos2, to: egui::Pos2) {
+fn drag(h: &mut Harness<'static, ClptApp>, from: egui::Pos2, to: egui::Pos2) {
     h.hover_at(from);
     h.step();
     h.drag_at(from);
@@ -61,9 +75,9 @@ fn drag(h: &mut Harness<'static, clpt_lab::ClptApp>, from: egui::Pos2, to: egui:
 fn dragging_markers_moves_them_not_the_map() {
     for (which, idx) in [("goal", 0usize), ("start", 1usize)] {
         let mut h = harness();
-        let before = h.state().scenario.clone();
+        let before = h.state().model.scenario().clone();
         let run_before = early_virtual(h.state());
-        let (g_px, s_px) = h.state().marker_px.unwrap();
+        let (g_px, s_px) = marker_px(h.state()).unwrap();
         // Pixels per km from the two markers' separation.
         let d_px = ((g_px[0] - s_px[0]).powi(2) + (g_px[1] - s_px[1]).powi(2)).sqrt() as f64;
         let d_km =
@@ -73,7 +87,7 @@ fn dragging_markers_moves_them_not_the_map() {
         let from = egui::pos2(grab[0], grab[1]);
         let to = from + egui::vec2(-40.0, 30.0);
         drag(&mut h, from, to);
-        let after = h.state().scenario.clone();
+        let after = h.state().model.scenario().clone();
         let (moved, fixed_before, fixed_after) = if idx == 0 {
             (
                 (after.goal[0] - before.goal[0], after.goal[1] - before.goal[1]),
@@ -102,7 +116,7 @@ fn dragging_markers_moves_them_not_the_map() {
         );
         assert_eq!(fixed_before, fixed_after, "the other marker stays");
         // The map did not pan: the other marker is where it was on screen.
-        let (g2, s2) = h.state().marker_px.unwrap();
+        let (g2, s2) = marker_px(h.state()).unwrap();
         let other_after = if idx == 0 { s2 } else { g2 };
         assert!(
             (other_after[0] - other[0]).abs() < 1.0 && (other_after[1] - other[1]).abs() < 1.0,
@@ -112,9 +126,9 @@ fn dragging_markers_moves_them_not_the_map() {
             (early_virtual(h.state()) - run_before).norm() > 100.0,
             "the run was recomputed"
         );
-        assert!(h.state().dragging.is_none());
+        assert!(h.state().view.map.dragging.is_none());
         // The marker followed the pointer.
-        let (g3, s3) = h.state().marker_px.unwrap();
+        let (g3, s3) = marker_px(h.state()).unwrap();
         let grabbed_after = if idx == 0 { g3 } else { s3 };
         assert!(
             (grabbed_after[0] - to.x).abs() < 1.5 && (grabbed_after[1] - to.y).abs() < 1.5,
@@ -130,24 +144,21 @@ fn presets_load_from_the_picker() {
     h.run();
     h.get_by_label("Simulation II").click();
     h.run();
-    assert_eq!(h.state().preset, "simulation-2");
-    assert_eq!(
-        h.state().scenario,
-        clpt_engine::presets::preset("simulation-2").unwrap()
-    );
-    for name in clpt_engine::presets::PRESET_NAMES {
-        let app = h.state_mut();
-        assert!(app.load_preset(name), "{name}");
-        assert_eq!(app.scenario, clpt_engine::presets::preset(name).unwrap());
+    assert_eq!(h.state().model.source(), &Source::Preset(PresetId::Simulation2));
+    assert_eq!(h.state().model.scenario(), &PresetId::Simulation2.scenario());
+    for id in PresetId::ALL {
+        act(&mut h, Action::LoadPreset(id));
+        assert_eq!(h.state().model.scenario(), &id.scenario(), "{id}");
+        assert_eq!(h.state().model.messages().error, None, "{id}");
         h.run();
-        assert!(h.state().marker_px.is_some());
+        assert!(marker_px(h.state()).is_some());
     }
 }
 
 #[test]
 fn refused_values_keep_the_last_good_scenario() {
     let mut h = harness();
-    let good = h.state().scenario.clone();
+    let good = h.state().model.scenario().clone();
     h.get_by_role_and_label(Role::TextInput, "speed").focus();
     h.run();
     h.get_by_role_and_label(Role::TextInput, "speed").type_text("x");
@@ -158,9 +169,9 @@ fn refused_values_keep_the_last_good_scenario() {
     );
     h.key_press(egui::Key::Enter);
     h.run();
-    let err = h.state().last_error.clone().expect("refused");
+    let err = h.state().model.messages().error.clone().expect("refused");
     assert!(err.contains("speed") && err.contains("m/s"), "{err}");
-    assert_eq!(h.state().scenario, good);
+    assert_eq!(h.state().model.scenario(), &good);
 
     // A value in the field's range that the engine refuses: the start inside the arrival radius.
     let radius = h.get_by_role_and_label(Role::TextInput, "arrival radius");
@@ -174,17 +185,17 @@ fn refused_values_keep_the_last_good_scenario() {
     h.run();
     h.key_press(egui::Key::Enter);
     h.run();
-    let err = h.state().last_error.clone().expect("refused by the engine");
+    let err = h.state().model.messages().error.clone().expect("refused by the engine");
     assert!(err.contains("start") && err.contains("arrival radius"), "{err}");
-    assert_eq!(h.state().scenario, good);
-    assert!(h.state().run.is_some());
+    assert_eq!(h.state().model.scenario(), &good);
+    assert!(h.state().model.run().len() > 1);
 }
 
 /// Runs frames (at most `max_frames`) until the ensemble, computed a batch per frame, is done.
-fn run_until_ensemble_done(h: &mut Harness<'static, clpt_lab::ClptApp>, max_frames: usize) {
+fn run_until_ensemble_done(h: &mut Harness<'static, ClptApp>, max_frames: usize) {
     for _ in 0..max_frames / 5 {
         h.run_steps(5);
-        if h.state().ensemble.as_ref().is_some_and(|j| j.done >= j.total) {
+        if h.state().model.ensemble().is_some_and(|j| j.done >= j.total) {
             break;
         }
     }
@@ -197,80 +208,89 @@ fn every_panel_renders_with_the_bundled_fonts() {
     let mut h = harness();
     h.get_by_label("What you are seeing").click();
     h.run();
-    for name in clpt_engine::presets::PRESET_NAMES {
-        h.state_mut().load_preset(name);
-        h.state_mut().ensemble_members = 300;
-        h.state_mut().restart_ensemble();
+    for name in PresetId::ALL {
+        act(&mut h, Action::LoadPreset(name));
+        act(&mut h, Action::SetEnsembleMembers(300));
         // The ensemble is computed a batch per frame: it keeps repainting until done.
         run_until_ensemble_done(&mut h, 500);
         let app = h.state();
-        let job = app.ensemble.as_ref().expect("an ensemble was started");
+        let job = app.model.ensemble().expect("an ensemble was started");
         assert!(job.error.is_none(), "{name}: {:?}", job.error);
         assert_eq!(job.done, job.total, "{name}: the ensemble completes across frames");
     }
 }
 
+/// Imports a file through the action, returning the message it left (the error, if any).
+fn import(h: &mut Harness<'static, ClptApp>, name: &str, bytes: &[u8]) -> Option<String> {
+    act(
+        h,
+        Action::Import {
+            name: name.into(),
+            bytes: bytes.to_vec(),
+        },
+    );
+    h.state().model.messages().error.clone()
+}
+
 #[test]
 fn files_import_and_refuse_by_name() {
     let mut h = harness();
-    let good = h.state().scenario.clone();
-    let app = h.state_mut();
+    let good = h.state().model.scenario().clone();
     // A refused scenario file names the field and keeps the scenario.
-    assert!(!app.import_file("bad.json", br#"{"speed": -1}"#));
-    let err = app.last_error.clone().unwrap();
+    let err = import(&mut h, "bad.json", br#"{"speed": -1}"#).expect("refused");
     assert!(err.contains("bad.json") && err.contains("goal"), "{err}");
-    assert_eq!(app.scenario, good);
+    assert_eq!(h.state().model.scenario(), &good);
     // The shipped example files load.
     let root = env!("CARGO_MANIFEST_DIR");
     let scenario = std::fs::read(format!("{root}/assets/scenario-simulation-1.json")).unwrap();
-    assert!(app.import_file("scenario-simulation-1.json", &scenario));
-    assert_eq!(app.scenario.duration_s, 50_400.0);
+    assert_eq!(import(&mut h, "scenario-simulation-1.json", &scenario), None);
+    assert_eq!(h.state().model.scenario().duration_s, 50_400.0);
     let series = std::fs::read(format!("{root}/assets/flow-error-7d.csv")).unwrap();
-    assert!(app.import_file("flow-error-7d.csv", &series));
-    let (_, fit) = app.imported_fit.clone().unwrap();
+    assert_eq!(import(&mut h, "flow-error-7d.csv", &series), None);
+    let fit = h.state().model.imported_fit().unwrap().fit.clone();
     assert!((fit.mean[0] + 0.0764).abs() < 0.005, "{:?}", fit.mean);
     assert!(fit.constituents.iter().any(|c| c.name == "M2"));
     // The example track is in lat/lon: it needs the scenario's origin (the preset has one).
-    app.load_preset("simulation-1");
+    act(&mut h, Action::LoadPreset(PresetId::Simulation1));
     let track = std::fs::read(format!("{root}/assets/glider-track.csv")).unwrap();
-    assert!(app.import_file("glider-track.csv", &track), "{:?}", app.last_error);
-    let cmp = app.track.clone().unwrap();
+    assert_eq!(import(&mut h, "glider-track.csv", &track), None);
+    let cmp = h.state().model.track().unwrap().comparison.clone();
     assert_eq!(cmp.fixes.len(), 5);
     assert!(cmp.bias.is_some());
     // A malformed CSV names the line.
-    assert!(!app.import_file("t.csv", b"t_s,x_m,y_m\n0,1,2\n10,oops,3\n"));
-    assert!(app.last_error.clone().unwrap().contains("line 3"));
-    assert!(!app.import_file("notes.txt", b"hello"));
+    let err = import(&mut h, "t.csv", b"t_s,x_m,y_m\n0,1,2\n10,oops,3\n").expect("refused");
+    assert!(err.contains("line 3"), "{err}");
+    assert!(import(&mut h, "notes.txt", b"hello").is_some());
     h.run();
 }
 
 #[test]
 fn links_round_trip_through_the_app() {
     let mut h = harness();
-    let mut s = clpt_engine::presets::preset("simulation-2").unwrap();
+    let mut s = PresetId::Simulation2.scenario();
     s.goal = [1500.0, -250.0];
     let fragment = clpt_engine::share::fragment_from_scenario(&s);
     let app = h.state_mut();
     assert_eq!(
-        app.load_fragment(&format!("#{fragment}")),
+        app.model.open_link(&format!("#{fragment}")),
         clpt_lab::LinkOutcome::Loaded
     );
-    assert_eq!(app.scenario, s);
+    assert_eq!(app.model.scenario(), &s);
     assert!(app.share_link().ends_with(&fragment));
-    assert_eq!(app.load_fragment("#dev"), clpt_lab::LinkOutcome::NotALink);
-    assert_eq!(app.load_fragment("#s1.broken"), clpt_lab::LinkOutcome::Refused);
-    assert!(app.last_error.clone().unwrap().contains("link"));
-    assert_eq!(app.scenario, s, "a refused link keeps the scenario");
-    assert_eq!(app.load_fragment("#s9.AAAA"), clpt_lab::LinkOutcome::Refused);
+    assert_eq!(app.model.open_link("#dev"), clpt_lab::LinkOutcome::NotALink);
+    assert_eq!(app.model.open_link("#s1.broken"), clpt_lab::LinkOutcome::Refused);
+    assert!(app.model.messages().error.clone().unwrap().contains("link"));
+    assert_eq!(app.model.scenario(), &s, "a refused link keeps the scenario");
+    assert_eq!(app.model.open_link("#s9.AAAA"), clpt_lab::LinkOutcome::Refused);
     h.run();
 }
 
 /// A harness at `size` in `theme`, settled (a few frames so layout and fonts are final).
-fn harness_sized(size: [f32; 2], theme: egui::Theme) -> Harness<'static, clpt_lab::ClptApp> {
+fn harness_sized(size: [f32; 2], theme: egui::Theme) -> Harness<'static, ClptApp> {
     let mut h = Harness::builder()
         .with_size(size)
         .with_theme(theme)
-        .build_eframe(|cc| clpt_lab::ClptApp::new(cc));
+        .build_eframe(|cc| ClptApp::new(cc));
     h.run_steps(4);
     h
 }
@@ -285,7 +305,7 @@ fn snapshots_of_the_main_views_in_both_themes() {
         let mut h = harness_sized([1280.0, 720.0], theme);
         assert_eq!(h.ctx.theme(), theme);
         h.snapshot(format!("main_{tag}"));
-        h.state_mut().load_preset("transect");
+        act(&mut h, Action::LoadPreset(PresetId::Transect));
         h.run_steps(4);
         h.snapshot(format!("transect_{tag}"));
         // Scroll the panel to the header, open it, and scroll its text into view.
@@ -312,7 +332,7 @@ fn snapshots_of_the_main_views_in_both_themes() {
 fn phone_width_shows_map_or_controls_by_turns() {
     let mut h = harness_sized([390.0, 844.0], egui::Theme::Light);
     // The map has the whole width: both markers are on screen, left to right.
-    let (goal, start) = h.state().marker_px.expect("map drawn");
+    let (goal, start) = marker_px(h.state()).expect("map drawn");
     for p in [goal, start] {
         assert!(
             p[0] > 0.0 && p[0] < 390.0 && p[1] > 0.0 && p[1] < 844.0,
@@ -325,21 +345,21 @@ fn phone_width_shows_map_or_controls_by_turns() {
     );
     assert!(h.query_by_role_and_label(Role::TextInput, "speed").is_none());
     // A drag on the narrow map still moves the goal.
-    let before = h.state().scenario.goal;
+    let before = h.state().model.scenario().goal;
     drag(
         &mut h,
         egui::pos2(goal[0], goal[1]),
         egui::pos2(goal[0] - 30.0, goal[1] + 20.0),
     );
-    assert_ne!(h.state().scenario.goal, before);
+    assert_ne!(h.state().model.scenario().goal, before);
     // The controls view offers the fields and keeps the scenario.
-    let moved = h.state().scenario.clone();
+    let moved = h.state().model.scenario().clone();
     h.get_by_label("Controls").click();
     h.run_steps(4);
     h.get_by_role_and_label(Role::TextInput, "speed");
-    assert_eq!(h.state().scenario, moved);
+    assert_eq!(h.state().model.scenario(), &moved);
     assert!(
-        h.state().marker_px.is_none(),
+        marker_px(h.state()).is_none(),
         "no stale marker positions while the map is hidden"
     );
     assert_eq!(clpt_lab::hook::screen_pos("goal"), None);
@@ -351,20 +371,20 @@ fn phone_width_shows_map_or_controls_by_turns() {
 #[test]
 fn dragging_the_transect_end_changes_the_switches() {
     let mut h = harness();
-    h.state_mut().load_preset("transect");
+    act(&mut h, Action::LoadPreset(PresetId::Transect));
     h.run_steps(4);
-    let before = h.state().scenario.clone();
-    let switches_before = h.state().run.as_ref().unwrap().switches_virtual_s.clone();
+    let before = h.state().model.scenario().clone();
+    let switches_before = h.state().model.run().switches_virtual_s.clone();
     assert!(switches_before.len() >= 2);
-    let end = h.state().transect_end_px.expect("transect end drawn");
+    let end = h.state().view.map.screen.transect_end.expect("transect end drawn");
     assert_eq!(clpt_lab::hook::screen_pos("transect_end"), Some(end));
     let from = egui::pos2(end[0], end[1]);
     drag(&mut h, from, from + egui::vec2(-25.0, -25.0));
-    let after = h.state().scenario.clone();
+    let after = h.state().model.scenario().clone();
     let (e0, e1) = (before.transect_end.unwrap(), after.transect_end.unwrap());
     assert!(e1[0] < e0[0] - 100.0 && e1[1] > e0[1] + 100.0, "{e0:?} → {e1:?}");
     assert_eq!(after.goal, before.goal);
-    let switches_after = &h.state().run.as_ref().unwrap().switches_virtual_s;
+    let switches_after = &h.state().model.run().switches_virtual_s;
     assert!(
         (switches_after[1] - switches_before[1]).abs() > 60.0,
         "the second switch moved: {switches_before:?} → {switches_after:?}"
@@ -372,7 +392,7 @@ fn dragging_the_transect_end_changes_the_switches() {
 }
 
 /// Replaces the text of the field labelled `label` and commits it with Enter.
-fn set_field(h: &mut Harness<'static, clpt_lab::ClptApp>, label: &str, text: &str) {
+fn set_field(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
     h.get_by_role_and_label(Role::TextInput, label).focus();
     h.run();
     for _ in 0..12 {
@@ -387,7 +407,7 @@ fn set_field(h: &mut Harness<'static, clpt_lab::ClptApp>, label: &str, text: &st
 #[test]
 fn tidal_constituents_are_editable_and_checked() {
     let mut h = harness();
-    h.state_mut().load_preset("simulation-2");
+    act(&mut h, Action::LoadPreset(PresetId::Simulation2));
     h.run();
     let header = h.get_by_label("F_M tidal constituents (2)");
     header.scroll_to_me();
@@ -397,50 +417,48 @@ fn tidal_constituents_are_editable_and_checked() {
     let z_before = early_virtual(h.state());
     set_field(&mut h, "F_M M2 semi-major", "0.2");
     let app = h.state();
-    assert_eq!(app.last_error, None);
-    let clpt_engine::ModelFlow::Tidal { constituents, .. } = &app.scenario.model_flow else {
+    assert_eq!(app.model.messages().error, None);
+    let clpt_engine::ModelFlow::Tidal { constituents, .. } = &app.model.scenario().model_flow else {
         panic!("still tidal")
     };
     assert_eq!(constituents[0].major, 0.2);
     assert!((early_virtual(app) - z_before).norm() > 10.0, "the run was recomputed");
     // |minor| > major is refused by the engine, naming the field; the scenario stays.
-    let good = h.state().scenario.clone();
+    let good = h.state().model.scenario().clone();
     set_field(&mut h, "F_M K1 semi-minor (+ ccw)", "0.5");
-    let err = h.state().last_error.clone().expect("refused");
+    let err = h.state().model.messages().error.clone().expect("refused");
     assert!(err.contains("constituents[1].minor"), "{err}");
-    assert_eq!(h.state().scenario, good);
+    assert_eq!(h.state().model.scenario(), &good);
     // The amplitude gradient is in 1/km and refused beyond its range.
     set_field(&mut h, "amplitude gradient east", "0.5");
     let clpt_engine::ModelFlow::Tidal {
         amplitude_gradient_per_m,
         ..
-    } = &h.state().scenario.model_flow
+    } = &h.state().model.scenario().model_flow
     else {
         panic!("still tidal")
     };
     assert!((amplitude_gradient_per_m[0] - 5e-4).abs() < 1e-12);
     set_field(&mut h, "amplitude gradient east", "7");
-    let err = h.state().last_error.clone().expect("refused by the field");
+    let err = h.state().model.messages().error.clone().expect("refused by the field");
     assert!(err.contains("amplitude gradient east") && err.contains("1/km"), "{err}");
 }
 
 #[test]
 fn transect_ensembles_run_in_frame_sized_members_or_say_why_not() {
     let mut h = harness();
-    let app = h.state_mut();
-    assert!(app.load_preset("transect"));
-    app.ensemble_members = 12;
-    app.restart_ensemble();
+    act(&mut h, Action::LoadPreset(PresetId::Transect));
+    act(&mut h, Action::SetEnsembleMembers(12));
     run_until_ensemble_done(&mut h, 100);
-    let job = h.state().ensemble.as_ref().expect("started");
+    let job = h.state().model.ensemble().expect("started");
     assert_eq!((job.done, job.error.clone()), (12, None));
     // 48 h at 1 s is 172,800 steps per member: refused, naming what to change.
-    let mut s = h.state().scenario.clone();
+    let mut s = h.state().model.scenario().clone();
     s.dt_s = 1.0;
-    assert!(h.state_mut().try_set_scenario(s));
-    h.state_mut().restart_ensemble();
+    act(&mut h, Action::SetScenario(Box::new(s)));
+    assert_eq!(h.state().model.scenario().dt_s, 1.0);
     h.run();
-    let job = h.state().ensemble.as_ref().expect("a job that says why");
+    let job = h.state().model.ensemble().expect("a job that says why");
     let err = job.error.clone().expect("refused");
     assert!(err.contains("dt_s") && err.contains("172800"), "{err}");
     assert_eq!(job.done, 0);

@@ -1,0 +1,95 @@
+//! Files in: a scenario JSON, a glider track CSV or a flow-error CSV, told
+//! apart by name and header. A refused file names the problem (its line or
+//! field) and keeps the current scenario.
+
+use crate::model::{Model, Source};
+use clpt_engine::Scenario;
+use clpt_engine::harmonics::{self, Series};
+use clpt_engine::track::read_track;
+
+/// What kind of file a name and its first line describe.
+#[derive(Debug, PartialEq, Eq)]
+enum Kind {
+    Scenario,
+    FlowError,
+    Track,
+}
+
+fn kind_of(name: &str, text: &str) -> Option<Kind> {
+    let lower = name.to_ascii_lowercase();
+    if lower.ends_with(".json") || text.trim_start().starts_with('{') {
+        return Some(Kind::Scenario);
+    }
+    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').map(str::trim).collect();
+    let has = |c: &str| header.contains(&c);
+    if has("t_s") && has("u") && has("v") && !has("x_m") {
+        Some(Kind::FlowError)
+    } else if has("t_s") && ((has("x_m") && has("y_m")) || (has("lat_deg") && has("lon_deg"))) {
+        Some(Kind::Track)
+    } else {
+        None
+    }
+}
+
+impl Model {
+    /// Imports a file by its name and contents. Returns whether it was used.
+    pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
+        let Ok(text) = std::str::from_utf8(bytes) else {
+            self.messages.error = Some(format!("{name}: not a text file (UTF-8)"));
+            return false;
+        };
+        let result = match kind_of(name, text) {
+            Some(Kind::Scenario) => Scenario::from_json(text)
+                .map_err(|e| format!("{name}: {e}"))
+                .map(|s| self.load(Source::File { name: name.to_string() }, s)),
+            Some(Kind::FlowError) => Series::from_csv(text, name)
+                .map_err(|e| e.to_string())
+                .and_then(|series| {
+                    let names = harmonics::auto_constituents(series.record_length_s());
+                    harmonics::fit(&series, &names).map_err(|e| e.to_string())
+                })
+                .map(|fit| {
+                    self.messages.notice = Some(format!(
+                        "{name}: harmonic fit of {} samples ({:.1} days)",
+                        fit.samples,
+                        fit.record_length_h / 24.0
+                    ));
+                    self.set_imported_fit(name.to_string(), fit);
+                    true
+                }),
+            Some(Kind::Track) => read_track(text, name, self.scenario().origin)
+                .map_err(|e| e.to_string())
+                .map(|fixes| {
+                    let cmp = &self.set_track(fixes).comparison;
+                    let notice = format!(
+                        "{name}: {} fixes compared with the prediction ({} outside the run)",
+                        cmp.fixes.len(),
+                        cmp.outside
+                    );
+                    self.messages.notice = Some(notice);
+                    true
+                }),
+            None => Err(format!(
+                "{name}: not a scenario (.json), a flow-error series (t_s,u,v) or a glider track (t_s,x_m,y_m or t_s,lat_deg,lon_deg)"
+            )),
+        };
+        result.unwrap_or_else(|e| {
+            self.messages.error = Some(e);
+            false
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinds_are_told_apart() {
+        assert_eq!(kind_of("a.json", "{}"), Some(Kind::Scenario));
+        assert_eq!(kind_of("a.csv", "t_s,u,v\n0,1,2"), Some(Kind::FlowError));
+        assert_eq!(kind_of("a.csv", "t_s, x_m, y_m\n"), Some(Kind::Track));
+        assert_eq!(kind_of("a.csv", "t_s,lat_deg,lon_deg\n"), Some(Kind::Track));
+        assert_eq!(kind_of("a.csv", "a,b\n"), None);
+    }
+}

@@ -1,0 +1,529 @@
+//! The app's model, with no egui in it: the scenario, its validated form
+//! (`Prepared`), its `Run`, everything derived from them (bias estimate,
+//! imported track and fit, field-case figures, Monte Carlo job), where the
+//! scenario came from, the time cursor and the messages. It is the only
+//! caller of the engine, and it keeps the rule that a refused input leaves
+//! the last good scenario in place. It changes only through
+//! [`Model::apply`](crate::action) and the per-frame [`Model::step_ensemble`].
+
+use clpt_engine::estimate::BiasEstimate;
+use clpt_engine::harmonics::HarmonicFit;
+use clpt_engine::presets::{FIELD_CASE_SEED, PresetId};
+use clpt_engine::scenario::Prepared;
+use clpt_engine::track::{TrackComparison, TrackFix};
+use clpt_engine::{Bias, Mat2, Run, Scenario, Vec2};
+
+/// A draggable marker on the map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// The station-keeping goal.
+    Goal,
+    /// The common start of both vehicles.
+    Start,
+    /// The other end of a transect.
+    TransectEnd,
+}
+
+/// Where the scenario came from; *Reset* goes back to it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Source {
+    /// A built-in scenario.
+    Preset(PresetId),
+    /// A link (URL fragment) the app was opened with or given.
+    Link,
+    /// A scenario file the user opened.
+    File {
+        /// The file's name as the user gave it.
+        name: String,
+    },
+    /// The state kept from the last session, whose source was not a preset.
+    Restored,
+}
+
+impl Source {
+    /// The name stored with the state (a preset's kebab-case name, or a word).
+    pub fn stored_name(&self) -> String {
+        match self {
+            Self::Preset(id) => id.name().to_string(),
+            Self::Link => "link".into(),
+            Self::File { name } => name.clone(),
+            Self::Restored => "restored".into(),
+        }
+    }
+
+    /// What the preset picker shows for this source.
+    pub fn label(&self) -> String {
+        match self {
+            Self::Preset(id) => id.title().to_string(),
+            other => other.stored_name(),
+        }
+    }
+}
+
+/// The last refusal and the last informational message.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Messages {
+    /// Why the last input was refused (cleared by the next accepted scenario).
+    pub error: Option<String>,
+    /// A short informational message (not an error).
+    pub notice: Option<String>,
+}
+
+/// The time cursor and the animation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock {
+    /// The time cursor, s from the start of the run.
+    pub time_s: f64,
+    /// Whether the cursor advances by itself.
+    pub playing: bool,
+    /// Simulated hours per second of wall time while playing.
+    pub rate_h_per_s: f64,
+}
+
+/// How the uncertainty of the bias is shown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uncertainty {
+    /// Standard deviation of each bias component for the ellipse and the ensemble, m/s.
+    pub bias_std_m_s: f64,
+    /// Draw the linear 2σ error ellipse around the predicted real position.
+    pub show_ellipse: bool,
+    /// Members of the Monte Carlo ensemble (0: none).
+    pub ensemble_members: usize,
+}
+
+/// Allowed standard deviation of each bias component in the app, m/s.
+pub const BIAS_STD_RANGE: clpt_engine::validate::Range = clpt_engine::validate::Range::closed(0.0, 1.0, "m/s");
+/// Allowed number of Monte Carlo members in the app.
+pub const MAX_ENSEMBLE_MEMBERS: usize = 100_000;
+/// Allowed play rate, simulated hours per wall-clock second.
+pub const PLAY_RATE_H_PER_S: std::ops::RangeInclusive<f64> = 0.25..=12.0;
+
+/// A glider track the user imported and its comparison with the run.
+#[derive(Debug, Clone)]
+pub struct ImportedTrack {
+    /// The track's fixes.
+    pub fixes: Vec<TrackFix>,
+    /// The comparison with the current run (redone when the run changes).
+    pub comparison: TrackComparison,
+}
+
+/// A harmonic fit of a flow-error series the user imported.
+#[derive(Debug, Clone)]
+pub struct ImportedFit {
+    /// The file's name.
+    pub name: String,
+    /// The fit.
+    pub fit: HarmonicFit,
+}
+
+/// A Monte Carlo ensemble computed a batch per frame, so the UI never freezes.
+#[derive(Debug, Clone)]
+pub struct EnsembleJob {
+    /// Members asked for.
+    pub total: usize,
+    /// Members computed so far.
+    pub done: usize,
+    /// Sample indices of the snapshots.
+    pub snapshots: Vec<usize>,
+    /// Member positions (east, north, m) at each snapshot.
+    pub positions: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Why the ensemble cannot run, if it cannot.
+    pub error: Option<String>,
+    batch: usize,
+    seed: u64,
+}
+
+impl EnsembleJob {
+    /// Index of the snapshot closest to `t_s` (`times_s` are the run's sample times).
+    pub fn nearest_snapshot(&self, times_s: &[f64], t_s: f64) -> Option<usize> {
+        (0..self.snapshots.len()).min_by(|&a, &b| {
+            let da = (times_s[self.snapshots[a]] - t_s).abs();
+            let db = (times_s[self.snapshots[b]] - t_s).abs();
+            da.total_cmp(&db)
+        })
+    }
+
+    /// True while members remain to be computed.
+    pub fn pending(&self) -> bool {
+        self.error.is_none() && self.done < self.total
+    }
+}
+
+/// Most steps of a transect run for which the app computes a Monte Carlo
+/// ensemble (one member, ~20 ms natively and several times that in the browser).
+pub const TRANSECT_ENSEMBLE_MAX_STEPS: usize = 100_000;
+
+/// Vehicle-steps of Monte Carlo per frame: a few milliseconds of work at the
+/// measured speed (~86 M/s native, ~10 M/s in the browser), so the UI keeps its frame rate.
+#[cfg(target_arch = "wasm32")]
+const ENSEMBLE_STEPS_PER_FRAME: usize = 60_000;
+#[cfg(not(target_arch = "wasm32"))]
+const ENSEMBLE_STEPS_PER_FRAME: usize = 400_000;
+
+/// The scenario, its run and everything derived from them.
+pub struct Model {
+    scenario: Scenario,
+    prepared: Prepared,
+    run: Run,
+    source: Source,
+    source_scenario: Scenario,
+    revision: u64,
+    loads: u64,
+    /// The last refusal and notice.
+    pub(crate) messages: Messages,
+    pub(crate) clock: Clock,
+    pub(crate) uncertainty: Uncertainty,
+    bias_estimate: Option<BiasEstimate>,
+    track: Option<ImportedTrack>,
+    imported_fit: Option<ImportedFit>,
+    field_rms_m: Option<(f64, f64)>,
+    ensemble: Option<EnsembleJob>,
+    dirty: bool,
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Model {
+    /// The first built-in scenario, with the time cursor at mid-run.
+    pub fn new() -> Self {
+        let id = PresetId::ALL[0];
+        let scenario = id.scenario();
+        // The built-in scenarios are valid (tests/app.rs and the engine's tests check each).
+        let prepared = scenario
+            .prepare()
+            .unwrap_or_else(|e| unreachable!("built-in scenario {id} is refused: {e}"));
+        let run = clpt_engine::simulate::simulate_prepared(&prepared)
+            .unwrap_or_else(|e| unreachable!("built-in scenario {id} does not simulate: {e}"));
+        let mut model = Self {
+            source_scenario: scenario.clone(),
+            scenario,
+            prepared,
+            run,
+            source: Source::Preset(id),
+            revision: next_revision(),
+            loads: 0,
+            messages: Messages::default(),
+            clock: Clock {
+                time_s: 0.0,
+                playing: false,
+                rate_h_per_s: 2.0,
+            },
+            uncertainty: Uncertainty {
+                bias_std_m_s: 0.02,
+                show_ellipse: true,
+                ensemble_members: 0,
+            },
+            bias_estimate: None,
+            track: None,
+            imported_fit: None,
+            field_rms_m: None,
+            ensemble: None,
+            dirty: false,
+        };
+        model.derive();
+        model.clock.time_s = model.scenario.duration_s * 0.5;
+        model
+    }
+
+    /// The scenario being shown (always a valid one).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The scenario in the integrators' form.
+    pub fn prepared(&self) -> &Prepared {
+        &self.prepared
+    }
+
+    /// The scenario's simulation.
+    pub fn run(&self) -> &Run {
+        &self.run
+    }
+
+    /// Where the scenario came from.
+    pub fn source(&self) -> &Source {
+        &self.source
+    }
+
+    /// Changes with every accepted scenario change, and differs between
+    /// models (so a view or the hook can tell that the scenario changed).
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Counts scenarios loaded from a source (preset, link, file, reset,
+    /// restored state): views drop their edit buffers and refit when it changes.
+    pub fn loads(&self) -> u64 {
+        self.loads
+    }
+
+    /// The last refusal and notice.
+    pub fn messages(&self) -> &Messages {
+        &self.messages
+    }
+
+    /// The time cursor and the animation.
+    pub fn clock(&self) -> Clock {
+        self.clock
+    }
+
+    /// How the uncertainty of the bias is shown.
+    pub fn uncertainty(&self) -> Uncertainty {
+        self.uncertainty
+    }
+
+    /// The constant bias estimated from the fixes (sampled control).
+    pub fn bias_estimate(&self) -> Option<&BiasEstimate> {
+        self.bias_estimate.as_ref()
+    }
+
+    /// The imported glider track, if any.
+    pub fn track(&self) -> Option<&ImportedTrack> {
+        self.track.as_ref()
+    }
+
+    /// The harmonic fit of an imported flow-error series, if any.
+    pub fn imported_fit(&self) -> Option<&ImportedFit> {
+        self.imported_fit.as_ref()
+    }
+
+    /// The field case's RMS figures (constant mean bias, harmonic forecast), m,
+    /// while the field-case preset is shown unchanged.
+    pub fn field_rms_m(&self) -> Option<(f64, f64)> {
+        self.field_rms_m
+    }
+
+    /// The Monte Carlo ensemble being computed or done.
+    pub fn ensemble(&self) -> Option<&EnsembleJob> {
+        self.ensemble.as_ref()
+    }
+
+    /// Whether something worth saving changed since [`Model::mark_saved`].
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
+    /// Records that something worth saving changed.
+    pub(crate) fn mark_changed(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Records that the state was saved.
+    pub fn mark_saved(&mut self) {
+        self.dirty = false;
+    }
+
+    /// The sample index at or before the time cursor.
+    pub fn sample_now(&self) -> usize {
+        sample_index(&self.run.times_s, self.clock.time_s)
+    }
+
+    /// The RMS of linearized − observed error at the fixes after the first, m.
+    pub fn fix_rms_m(&self) -> Option<f64> {
+        let run = &self.run;
+        let (pred, obs): (Vec<_>, Vec<_>) = run
+            .fixes
+            .iter()
+            .filter(|f| f.t_s > 0.0)
+            .filter_map(|f| run.err_lin_m[f.index].map(|e| (e, f.observed_error(run))))
+            .unzip();
+        clpt_engine::estimate::rms_difference(&pred, &obs)
+    }
+
+    /// The mean of the scenario's bias, m/s (the record's average for a series).
+    pub fn bias_mean(&self) -> Vec2 {
+        bias_mean(&self.scenario)
+    }
+
+    /// The ensemble's member positions at the snapshot nearest the time cursor,
+    /// as CSV (`member,t_s,x_m,y_m`).
+    pub fn ensemble_csv(&self) -> Option<String> {
+        let job = self.ensemble.as_ref()?;
+        let j = job.nearest_snapshot(&self.run.times_s, self.clock.time_s)?;
+        let (xs, ys) = job.positions.get(j)?;
+        let t = self.run.times_s[job.snapshots[j]];
+        let mut out = String::from("member,t_s,x_m,y_m\n");
+        for (i, (x, y)) in xs.iter().zip(ys).enumerate() {
+            out += &format!("{i},{t},{x},{y}\n");
+        }
+        Some(out)
+    }
+
+    /// Replaces the scenario if it is valid and simulates; otherwise keeps the
+    /// last good one and records why. Returns whether it was accepted.
+    pub(crate) fn set_scenario(&mut self, candidate: Scenario) -> bool {
+        let computed = candidate
+            .prepare()
+            .map_err(clpt_engine::EngineError::from)
+            .and_then(|p| clpt_engine::simulate::simulate_prepared(&p).map(|run| (p, run)));
+        match computed {
+            Ok((prepared, run)) => {
+                self.scenario = candidate;
+                self.prepared = prepared;
+                self.run = run;
+                self.messages.error = None;
+                self.field_rms_m = None;
+                self.revision = next_revision();
+                self.dirty = true;
+                self.derive();
+                true
+            }
+            Err(e) => {
+                self.messages.error = Some(e.to_string());
+                false
+            }
+        }
+    }
+
+    /// Loads a scenario from a source: on success the source is remembered
+    /// for *Reset*, the cursor goes to mid-run and views refit.
+    pub(crate) fn load(&mut self, source: Source, scenario: Scenario) -> bool {
+        if !self.set_scenario(scenario) {
+            return false;
+        }
+        self.source_scenario = self.scenario.clone();
+        self.source = source;
+        self.loads += 1;
+        self.clock.time_s = self.scenario.duration_s * 0.5;
+        if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
+            self.field_rms_m = clpt_engine::field::field_case(FIELD_CASE_SEED)
+                .ok()
+                .and_then(|fc| Some((fc.rms_constant_m?, fc.rms_forecast_m?)));
+        }
+        true
+    }
+
+    /// Goes back to the scenario as its source gave it.
+    pub(crate) fn reset(&mut self) -> bool {
+        let scenario = match &self.source {
+            Source::Preset(id) => id.scenario(),
+            _ => self.source_scenario.clone(),
+        };
+        self.load(self.source.clone(), scenario)
+    }
+
+    /// Restores a session's source and time after its scenario was accepted.
+    pub(crate) fn restored(&mut self, source: Source, source_scenario: Scenario, time_s: f64) {
+        self.source = source;
+        self.source_scenario = source_scenario;
+        self.clock.time_s = time_s.clamp(0.0, self.scenario.duration_s);
+        self.dirty = false;
+    }
+
+    /// Imports a glider track's fixes and compares them with the run.
+    pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
+        let comparison = clpt_engine::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
+        self.track.insert(ImportedTrack { fixes, comparison })
+    }
+
+    /// Keeps a harmonic fit of an imported series.
+    pub(crate) fn set_imported_fit(&mut self, name: String, fit: HarmonicFit) {
+        self.imported_fit = Some(ImportedFit { name, fit });
+    }
+
+    /// What depends on the run: the bias estimate, the track comparison, the
+    /// time cursor's range and the ensemble.
+    fn derive(&mut self) {
+        self.bias_estimate =
+            clpt_engine::estimate::estimate_constant_bias(&self.run, &self.run.fixes, self.scenario.gps_noise_m);
+        if let Some(t) = &mut self.track {
+            t.comparison = clpt_engine::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
+        }
+        self.clock.time_s = self.clock.time_s.clamp(0.0, self.scenario.duration_s);
+        self.restart_ensemble();
+    }
+
+    /// Starts the Monte Carlo ensemble again for the current scenario (or drops it).
+    pub(crate) fn restart_ensemble(&mut self) {
+        if self.uncertainty.ensemble_members == 0 {
+            self.ensemble = None;
+            return;
+        }
+        let steps = self.run.len().saturating_sub(1).max(1);
+        // Transects run member by member through the scalar integrator: about
+        // 4.7 M vehicle-steps/s natively against the vectorised kernel's ~86 M/s.
+        let transect = self.scenario.transect_end.is_some();
+        let cost = if transect { 20 } else { 1 };
+        // A transect member is one uninterrupted run: keep it within a frame's budget.
+        let refused = (transect && steps > TRANSECT_ENSEMBLE_MAX_STEPS).then(|| {
+            format!(
+                "a transect ensemble runs each member within one frame, so it needs at most \
+                 {TRANSECT_ENSEMBLE_MAX_STEPS} steps (duration_s / dt_s); this run has {steps}: \
+                 raise dt_s or shorten duration_s"
+            )
+        });
+        let mut snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
+        // Short runs repeat indices; the ensemble reports each index once.
+        snapshots.dedup();
+        self.ensemble = Some(EnsembleJob {
+            total: self.uncertainty.ensemble_members,
+            done: 0,
+            positions: vec![(Vec::new(), Vec::new()); snapshots.len()],
+            snapshots,
+            error: refused,
+            batch: (ENSEMBLE_STEPS_PER_FRAME / steps / cost).clamp(1, 20_000),
+            seed: 1,
+        });
+    }
+
+    /// Computes one batch of the ensemble, if one is pending; returns whether
+    /// work remains (the caller then asks for another frame).
+    pub fn step_ensemble(&mut self) -> bool {
+        let Some(job) = self.ensemble.as_mut() else {
+            return false;
+        };
+        if !job.pending() {
+            return false;
+        }
+        let n = job.batch.min(job.total - job.done);
+        let std = self.uncertainty.bias_std_m_s;
+        let cov = Mat2::identity() * std * std;
+        let result = clpt_engine::uncertainty::monte_carlo(
+            &self.prepared,
+            &self.run,
+            n,
+            bias_mean(&self.scenario),
+            &cov,
+            job.seed + job.done as u64,
+            &job.snapshots,
+        );
+        match result {
+            Ok(mc) => {
+                for (dst, src) in job.positions.iter_mut().zip(mc.snapshot_positions_m) {
+                    dst.0.extend(src.0);
+                    dst.1.extend(src.1);
+                }
+                job.done += n;
+            }
+            Err(e) => job.error = Some(e.to_string()),
+        }
+        job.pending()
+    }
+}
+
+/// A revision number no model has used yet.
+fn next_revision() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Index of the sample at or before `t_s` in increasing `times_s`.
+pub fn sample_index(times_s: &[f64], t_s: f64) -> usize {
+    times_s.partition_point(|&t| t <= t_s).saturating_sub(1)
+}
+
+/// The mean of a scenario's bias, m/s (the record's average for a series).
+pub fn bias_mean(s: &Scenario) -> Vec2 {
+    match &s.bias {
+        Bias::Constant { velocity } => clpt_engine::geom::vec2(*velocity),
+        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => clpt_engine::geom::vec2(*mean),
+        Bias::Series { u, v, .. } => {
+            let n = u.len().max(1) as f64;
+            Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n)
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! What survives a reload: the scenario, where it came from, the time cursor
+//! and the theme, as versioned JSON. `platform` stores the text
+//! (`localStorage` on the web, a file on the desktop); this module only turns
+//! the model into text and back, so restoring can be tested with any text.
+
+use crate::model::{Model, Source};
+use clpt_engine::Scenario;
+use clpt_engine::presets::PresetId;
+
+/// Schema version of the stored state.
+pub const STATE_VERSION: u64 = 1;
+
+/// The stored form (schema [`STATE_VERSION`]).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredState {
+    version: u64,
+    scenario: Scenario,
+    /// The source: a preset's kebab-case name, or `link`, a file name, `restored`.
+    preset: String,
+    time_s: f64,
+    dark_mode: bool,
+}
+
+/// The state of `model` (and the theme) as stored text.
+pub fn to_text(model: &Model, dark_mode: bool) -> Option<String> {
+    serde_json::to_string(&StoredState {
+        version: STATE_VERSION,
+        scenario: model.scenario().clone(),
+        preset: model.source().stored_name(),
+        time_s: model.clock().time_s,
+        dark_mode,
+    })
+    .ok()
+}
+
+/// What restoring stored text did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Restore {
+    /// The stored scenario is shown; the stored theme is dark (`true`) or light.
+    Restored {
+        /// The stored theme.
+        dark_mode: bool,
+    },
+    /// The text was unreadable, of another schema, or its scenario was refused:
+    /// the model is unchanged and its notice says why.
+    Ignored,
+}
+
+impl Model {
+    /// Restores stored state from `text`. Unreadable text, another schema and a
+    /// refused scenario leave the model as it was, with a notice.
+    pub fn restore(&mut self, text: &str) -> Restore {
+        #[derive(serde::Deserialize)]
+        struct Versioned {
+            version: u64,
+        }
+        let version = serde_json::from_str::<Versioned>(text).map(|v| v.version);
+        let state = match version {
+            Ok(STATE_VERSION) => serde_json::from_str::<StoredState>(text).map_err(|_| None),
+            Ok(other) => Err(Some(other)),
+            Err(_) => Err(None),
+        };
+        let outcome = match state {
+            Ok(st) => {
+                let source = match PresetId::from_name(&st.preset) {
+                    Ok(id) => Source::Preset(id),
+                    Err(_) => Source::Restored,
+                };
+                let source_scenario = match &source {
+                    Source::Preset(id) => id.scenario(),
+                    _ => st.scenario.clone(),
+                };
+                if self.load(source.clone(), st.scenario) {
+                    self.restored(source, source_scenario, st.time_s);
+                    return Restore::Restored {
+                        dark_mode: st.dark_mode,
+                    };
+                }
+                self.messages.error = None;
+                "The saved scenario was refused; the defaults are shown.".to_string()
+            }
+            Err(Some(other)) => {
+                format!("Saved state of schema {other} ignored (this version uses {STATE_VERSION}).")
+            }
+            Err(None) => "The saved state could not be read; the defaults are shown.".to_string(),
+        };
+        self.messages.notice = Some(outcome);
+        self.mark_saved();
+        Restore::Ignored
+    }
+}

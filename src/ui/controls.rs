@@ -1,0 +1,253 @@
+//! The left panel: the preset picker and the messages, the scenario's
+//! numbers (the table of `form`), the compass, sampled control, the
+//! uncertainty of the bias, files, what the engine computed, and the
+//! teaching text. It reads the model and pushes actions.
+
+use super::compass::{CompassArrow, compass_ui};
+use super::fields::{FieldBuffers, FieldOutcome};
+use super::form::{self, Tides, bias_vector, flow_vector, rows_ui};
+use crate::action::{Action, Actions};
+use crate::model::{BIAS_STD_RANGE, MAX_ENSEMBLE_MEMBERS, Model};
+use clpt_engine::presets::{PAPER_BIAS_M_S, PresetId};
+use clpt_engine::validate::Range;
+use clpt_engine::{Bias, ModelFlow};
+
+/// What only the controls need to remember between frames.
+#[derive(Default)]
+pub struct ControlsView {
+    /// Text buffers of the numeric fields.
+    pub fields: FieldBuffers,
+    /// The compass arrow being dragged.
+    pub compass_drag: Option<CompassArrow>,
+    /// The desktop's "open a file" path field.
+    pub open_path: String,
+}
+
+/// Draws the control panel.
+pub fn controls_ui(ui: &mut egui::Ui, model: &Model, view: &mut ControlsView, actions: &mut Actions) {
+    let s = model.scenario();
+    ui.heading("Scenario");
+    ui.horizontal(|ui| {
+        let current = match model.source() {
+            crate::model::Source::Preset(id) => Some(*id),
+            _ => None,
+        };
+        egui::ComboBox::from_label("preset")
+            .selected_text(model.source().label())
+            .show_ui(ui, |ui| {
+                for id in PresetId::ALL {
+                    if ui.selectable_label(current == Some(id), id.title()).clicked() {
+                        actions.push(Action::LoadPreset(id));
+                    }
+                }
+            });
+        if ui
+            .button("Reset")
+            .on_hover_text("Go back to the scenario as it was loaded (the preset, link or file)")
+            .clicked()
+        {
+            actions.push(Action::Reset);
+        }
+    });
+    if let Some(d) = &s.description {
+        ui.label(egui::RichText::new(d).small());
+    }
+    let messages = model.messages();
+    if let Some(n) = &messages.notice {
+        ui.label(egui::RichText::new(n).small());
+    }
+    if let Some(err) = &messages.error {
+        ui.colored_label(
+            ui.visuals().error_fg_color,
+            format!("Refused: {err}. The last good scenario is kept."),
+        );
+    }
+    ui.separator();
+
+    ui.strong("Vehicle");
+    rows_ui(ui, &form::VEHICLE, s, &mut view.fields, actions);
+    let mut transect = s.transect_end.is_some();
+    if ui
+        .checkbox(&mut transect, "transect: shuttle between the goal and an end")
+        .on_hover_text("On arrival a vehicle switches its goal to the other end instead of holding station")
+        .changed()
+    {
+        let mut edited = s.clone();
+        // The start, or farther out along the goal-to-start line if the start is too close.
+        edited.transect_end = transect.then(|| {
+            let (g, st) = (edited.goal, edited.start);
+            let d = ((st[0] - g[0]).powi(2) + (st[1] - g[1]).powi(2)).sqrt();
+            let k = (3.0 * edited.arrival_radius_m / d.max(f64::MIN_POSITIVE)).max(1.0);
+            [g[0] + k * (st[0] - g[0]), g[1] + k * (st[1] - g[1])]
+        });
+        actions.push(Action::SetScenario(Box::new(edited)));
+    }
+    rows_ui(ui, &form::TRANSECT_AND_ARRIVAL, s, &mut view.fields, actions);
+
+    ui.separator();
+    let flow_kind = match &s.model_flow {
+        ModelFlow::Constant { .. } => "constant",
+        ModelFlow::Tidal { .. } => "tidal (mean shown)",
+        ModelFlow::Gridded(_) => "gridded",
+    };
+    ui.horizontal(|ui| {
+        ui.strong(format!("Model flow F_M: {flow_kind}"));
+        flow_kind_ui(ui, model, actions);
+    });
+    rows_ui(ui, &form::FLOW, s, &mut view.fields, actions);
+    form::constituents_ui(ui, s, Tides::Flow, "F_M", &mut view.fields, actions);
+    let bias_kind = match &s.bias {
+        Bias::Constant { .. } => "constant",
+        Bias::Harmonic { .. } => "harmonic (mean shown)",
+        Bias::GaussMarkov { .. } => "Gauss–Markov (mean shown)",
+        Bias::Series { .. } => "a series (field record)",
+    };
+    ui.horizontal(|ui| {
+        ui.strong(format!("Bias f: {bias_kind}"));
+        bias_kind_ui(ui, model, actions);
+    });
+    rows_ui(ui, &form::BIAS, s, &mut view.fields, actions);
+    form::constituents_ui(ui, s, Tides::Bias, "f", &mut view.fields, actions);
+    rows_ui(ui, &form::GAUSS_MARKOV, s, &mut view.fields, actions);
+    ui.label(egui::RichText::new("Drag the arrow tips: F_M blue, f orange").small());
+    compass_ui(ui, model, &mut view.compass_drag, actions);
+
+    ui.separator();
+    ui.strong("Time");
+    rows_ui(ui, &form::TIME, s, &mut view.fields, actions);
+
+    ui.separator();
+    sampling_ui(ui, model, &mut view.fields, actions);
+    ui.separator();
+    uncertainty_ui(ui, model, &mut view.fields, actions);
+
+    ui.separator();
+    super::files::files_ui(ui, model, &mut view.open_path, actions);
+    ui.separator();
+    super::summary::summary_ui(ui, model);
+    ui.separator();
+    super::teach::teach_ui(ui, model);
+}
+
+fn flow_kind_ui(ui: &mut egui::Ui, model: &Model, actions: &mut Actions) {
+    let s = model.scenario();
+    let mean = flow_vector(s).unwrap_or([0.15, 0.03]);
+    let constant = matches!(s.model_flow, ModelFlow::Constant { .. });
+    if constant
+        && ui
+            .small_button("make tidal")
+            .on_hover_text("Add M2 and K1 tidal ellipses around this mean")
+            .clicked()
+    {
+        if let ModelFlow::Tidal {
+            amplitude_gradient_per_m,
+            constituents,
+            ..
+        } = PresetId::Simulation2.scenario().model_flow
+        {
+            let mut edited = s.clone();
+            edited.model_flow = ModelFlow::Tidal {
+                mean,
+                amplitude_gradient_per_m,
+                constituents,
+            };
+            actions.push(Action::SetScenario(Box::new(edited)));
+        }
+    } else if !constant
+        && ui
+            .small_button("make constant")
+            .on_hover_text("Keep only the mean flow")
+            .clicked()
+    {
+        let mut edited = s.clone();
+        edited.model_flow = ModelFlow::Constant { velocity: mean };
+        actions.push(Action::SetScenario(Box::new(edited)));
+    }
+}
+
+fn bias_kind_ui(ui: &mut egui::Ui, model: &Model, actions: &mut Actions) {
+    let s = model.scenario();
+    let mean = bias_vector(s).unwrap_or(PAPER_BIAS_M_S);
+    let current = match s.bias {
+        Bias::Constant { .. } => 0,
+        Bias::GaussMarkov { .. } => 1,
+        _ => 2,
+    };
+    let mut chosen = current;
+    egui::ComboBox::from_label("bias kind")
+        .selected_text(["constant", "Gauss–Markov", "other"][current])
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut chosen, 0, "constant");
+            ui.selectable_value(&mut chosen, 1, "Gauss–Markov");
+        });
+    if chosen != current {
+        let mut edited = s.clone();
+        edited.bias = match chosen {
+            0 => Bias::Constant { velocity: mean },
+            _ => Bias::GaussMarkov {
+                mean,
+                std_m_s: 0.02,
+                tau_s: 6.0 * 3600.0,
+                seed: 1,
+            },
+        };
+        actions.push(Action::SetScenario(Box::new(edited)));
+    }
+}
+
+fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, actions: &mut Actions) {
+    let s = model.scenario();
+    ui.strong("Sampled control (GPS fixes)");
+    let mut sampled = s.surfacing_period_s.is_some();
+    if ui
+        .checkbox(&mut sampled, "surface every")
+        .on_hover_text("Fix, new heading, hold it underwater")
+        .changed()
+    {
+        let mut edited = s.clone();
+        let period = (3.0 * 3600.0 / edited.dt_s).round().max(1.0) * edited.dt_s;
+        edited.surfacing_period_s = sampled.then_some(period.min(edited.duration_s));
+        actions.push(Action::SetScenario(Box::new(edited)));
+    }
+    rows_ui(ui, &form::SAMPLING, s, fields, actions);
+    if let (Some(_), Some(est)) = (s.surfacing_period_s, model.bias_estimate()) {
+        let sd = |i: usize| est.covariance[(i, i)].max(0.0).sqrt();
+        ui.label(format!(
+            "bias from the fixes: ({:.4} ± {:.4}, {:.4} ± {:.4}) m/s",
+            est.bias_m_s.x,
+            sd(0),
+            est.bias_m_s.y,
+            sd(1)
+        ));
+    }
+}
+
+/// Ensemble member counts typed in the app.
+const MEMBERS: Range = Range::closed(0.0, MAX_ENSEMBLE_MEMBERS as f64, "");
+
+fn uncertainty_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, actions: &mut Actions) {
+    let u = model.uncertainty();
+    ui.strong("Uncertainty of the bias");
+    match fields.number_ui(ui, "bias_std", "f std (each axis)", u.bias_std_m_s, &BIAS_STD_RANGE) {
+        FieldOutcome::Value(v) => actions.push(Action::SetBiasStd(v)),
+        FieldOutcome::Refused(msg) => actions.push(Action::Refuse(msg)),
+        FieldOutcome::Idle => {}
+    }
+    let mut show = u.show_ellipse;
+    if ui.checkbox(&mut show, "2σ error ellipse (linear: M Σ_f M^T)").changed() {
+        actions.push(Action::SetShowEllipse(show));
+    }
+    match fields.number_ui(ui, "members", "ensemble members", u.ensemble_members as f64, &MEMBERS) {
+        FieldOutcome::Value(v) => actions.push(Action::SetEnsembleMembers(v as usize)),
+        FieldOutcome::Refused(msg) => actions.push(Action::Refuse(msg)),
+        FieldOutcome::Idle => {}
+    }
+    if let Some(job) = model.ensemble() {
+        if let Some(err) = &job.error {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("ensemble: {err}"));
+        } else {
+            let frac = job.done as f32 / job.total.max(1) as f32;
+            ui.add(egui::ProgressBar::new(frac).text(format!("Monte Carlo {} / {} members", job.done, job.total)));
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! The "Files" section: open a scenario, a glider track or a flow-error
+//! series (picker on the web, a path field on the desktop, or a drop on the
+//! window); save the scenario, the series, the ensemble and a PNG; and what
+//! an imported series or track says.
+
+use crate::action::{Action, Actions};
+use crate::model::Model;
+
+/// Draws the files section.
+pub fn files_ui(ui: &mut egui::Ui, model: &Model, open_path: &mut String, actions: &mut Actions) {
+    ui.strong("Files");
+    ui.label(
+        egui::RichText::new(
+            "Open a scenario (.json), a glider track or a flow-error series (.csv) — or drop one on the window.",
+        )
+        .small(),
+    );
+    if cfg!(target_arch = "wasm32") {
+        if ui.button("Open file…").clicked() {
+            actions.push(Action::PickFile);
+        }
+    } else {
+        ui.horizontal(|ui| {
+            let edit = ui.add(
+                egui::TextEdit::singleline(open_path)
+                    .hint_text("path to a file")
+                    .desired_width(150.0),
+            );
+            let go =
+                ui.button("Open").clicked() || (edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+            if go {
+                actions.push(Action::OpenPath(open_path.clone()));
+            }
+        });
+    }
+    ui.horizontal_wrapped(|ui| {
+        if ui.button("Save scenario").clicked() {
+            actions.push(Action::SaveScenario);
+        }
+        if ui.button("Save series CSV").clicked() {
+            actions.push(Action::SaveSeriesCsv);
+        }
+        if model.ensemble().is_some() && ui.button("Save ensemble CSV").clicked() {
+            actions.push(Action::SaveEnsembleCsv);
+        }
+        if ui
+            .button("Save PNG")
+            .on_hover_text("The whole window as an image")
+            .clicked()
+        {
+            actions.push(Action::SavePng);
+        }
+    });
+    if let Some(imported) = model.imported_fit() {
+        let fit = &imported.fit;
+        ui.label(format!(
+            "{}: mean ({:.4}, {:.4}) m/s, residual RMS {:.4} m/s",
+            imported.name, fit.mean[0], fit.mean[1], fit.residual_rms_m_s
+        ));
+        for c in &fit.constituents {
+            ui.label(format!(
+                "  {}: major {:.4}, minor {:.4} m/s, inclination {:.1}°, phase {:.1}°",
+                c.name, c.major, c.minor, c.inclination_deg, c.phase_deg
+            ));
+        }
+        if ui
+            .button("Use the fit as the bias")
+            .on_hover_text("Phases referred to the series' t_s = 0")
+            .clicked()
+        {
+            actions.push(Action::UseFitAsBias);
+        }
+    }
+    if let Some(b) = model.track().and_then(|t| t.comparison.bias) {
+        ui.label(format!(
+            "bias from the track: ({:.4}, {:.4}) m/s from {} fixes",
+            b.bias_m_s.x, b.bias_m_s.y, b.fixes_used
+        ));
+    }
+}

@@ -1,0 +1,364 @@
+//! The map: east/north in km with equal aspect, the model flow as arrows,
+//! both trajectories, the predicted real position with its 2σ ellipse and the
+//! Monte Carlo cloud, and the draggable goal, start and transect-end markers
+//! (dragging a marker does not pan the map).
+
+use super::theme::{self, radius, width};
+use super::units::{fmt_lat, fmt_lat_lon, fmt_lon, km, km_of};
+use crate::action::{Action, Actions};
+use crate::model::{Marker, Model};
+use clpt_engine::geom::Vec2;
+use clpt_engine::scenario::Prepared;
+use egui_plot::{Arrows, AxisHints, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
+
+/// Screen positions (points = CSS px) of the markers, as last drawn.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MarkerScreen {
+    /// The goal.
+    pub goal: Option<[f32; 2]>,
+    /// The start.
+    pub start: Option<[f32; 2]>,
+    /// The transect end (transects only).
+    pub transect_end: Option<[f32; 2]>,
+}
+
+/// What only the map needs to remember between frames.
+#[derive(Debug, Default)]
+pub struct MapView {
+    /// The marker being dragged, if any.
+    pub dragging: Option<Marker>,
+    /// A marker was under the pointer last frame (the map must not pan then).
+    hot: bool,
+    /// Fit the view to the data on the next frame.
+    pub refit: bool,
+    /// Where the markers were drawn (none while the map is hidden).
+    pub screen: MarkerScreen,
+}
+
+impl MapView {
+    /// Forgets what was drawn (the map is hidden this frame).
+    pub fn hide(&mut self) {
+        self.screen = MarkerScreen::default();
+        self.hot = false;
+    }
+}
+
+/// A scale bar in the lower left of the view: a round length near a fifth of its width.
+fn scale_bar(bounds: &egui_plot::PlotBounds) -> Option<([[f64; 2]; 2], String)> {
+    let (min, max) = (bounds.min(), bounds.max());
+    let w = max[0] - min[0];
+    if !(w.is_finite() && w > 0.0) {
+        return None;
+    }
+    let target = w / 5.0;
+    let p = 10f64.powf(target.log10().floor());
+    let len = [10.0, 5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|l| *l <= target)
+        .unwrap_or(p);
+    let x0 = min[0] + 0.05 * w;
+    let y0 = min[1] + 0.06 * (max[1] - min[1]);
+    let label = if len >= 1.0 {
+        format!("{len} km")
+    } else {
+        format!("{:.0} m", len * 1000.0)
+    };
+    Some(([[x0, y0], [x0 + len, y0]], label))
+}
+
+/// Arrow origins and tips (km) of the model flow on a grid over the view.
+struct FlowArrows {
+    origins: Vec<[f64; 2]>,
+    tips: Vec<[f64; 2]>,
+}
+
+fn flow_arrows(p: &Prepared, time_s: f64, bounds: &egui_plot::PlotBounds) -> Option<FlowArrows> {
+    let (min, max) = (bounds.min(), bounds.max());
+    let (w, h) = (max[0] - min[0], max[1] - min[1]);
+    if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+        return None;
+    }
+    let step = w.max(h) / theme::FLOW_ARROWS_ACROSS;
+    // Arrow length: 1 m/s spans 0.8 grid steps.
+    let scale = 0.8 * step;
+    let (mut origins, mut tips) = (Vec::new(), Vec::new());
+    let mut y = (min[1] / step).ceil() * step;
+    while y <= max[1] {
+        let mut x = (min[0] / step).ceil() * step;
+        while x <= max[0] {
+            let v = p.flow.velocity(Vec2::new(x * 1000.0, y * 1000.0), time_s);
+            origins.push([x, y]);
+            tips.push([x + v.x * scale, y + v.y * scale]);
+            x += step;
+        }
+        y += step;
+    }
+    Some(FlowArrows { origins, tips })
+}
+
+fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
+    let origin = model.scenario().origin;
+    let mut x_axes = vec![AxisHints::new_x().label("east (km)")];
+    let mut y_axes = vec![AxisHints::new_y().label("north (km)")];
+    if let Some(o) = origin {
+        // Latitude/longitude on the top and right axes (equirectangular about the origin).
+        x_axes.push(
+            AxisHints::new_x()
+                .label("longitude")
+                .placement(egui_plot::VPlacement::Top)
+                .formatter(move |mark, _| fmt_lon(o.lat_lon_from_local(Vec2::new(mark.value * 1000.0, 0.0)).1)),
+        );
+        y_axes.push(
+            AxisHints::new_y()
+                .label("latitude")
+                .placement(egui_plot::HPlacement::Right)
+                .formatter(move |mark, _| fmt_lat(o.lat_lon_from_local(Vec2::new(0.0, mark.value * 1000.0)).0)),
+        );
+    }
+    Plot::new("map")
+        .data_aspect(1.0)
+        .custom_x_axes(x_axes)
+        .custom_y_axes(y_axes)
+        .allow_drag(!lock_pan)
+        .allow_double_click_reset(false)
+        .legend(
+            Legend::default()
+                .position(egui_plot::Corner::RightTop)
+                .follow_insertion_order(true)
+                .text_style(if narrow {
+                    egui::TextStyle::Small
+                } else {
+                    egui::TextStyle::Body
+                }),
+        )
+        .label_formatter(move |pos| {
+            let (name, p) = super::plots::hover_parts(pos);
+            let mut text = format!("{name}east {:.2} km\nnorth {:.2} km", p.x, p.y);
+            if let Some(o) = origin {
+                let (lat, lon) = o.lat_lon_from_local(Vec2::new(p.x * 1000.0, p.y * 1000.0));
+                text += &format!("\n{}", fmt_lat_lon(lat, lon));
+            }
+            Some(text)
+        })
+}
+
+/// Draws the trajectories, the cursor's positions, the ellipse and the cloud.
+fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
+    let run = model.run();
+    let k = model.sample_now();
+    let drawn = || super::plots::line_samples(run.len());
+    let virt: Vec<[f64; 2]> = drawn().map(|k| km(run.virtual_m[k])).collect();
+    let real: Vec<[f64; 2]> = drawn().map(|k| km(run.real_m[k])).collect();
+    let pred: Vec<[f64; 2]> = drawn()
+        .filter_map(|k| run.err_lin_m[k].map(|e| km(run.virtual_m[k] + e)))
+        .collect();
+    plot_ui.line(
+        Line::new("virtual (in F_M)", PlotPoints::new(virt))
+            .color(theme::VIRTUAL)
+            .width(width::MAIN),
+    );
+    plot_ui.line(
+        Line::new("real (in F_M + f)", PlotPoints::new(real))
+            .color(theme::REAL)
+            .width(width::MAIN)
+            .style(LineStyle::dashed_dense()),
+    );
+    plot_ui.line(
+        Line::new("predicted real (virtual + linearized e)", PlotPoints::new(pred))
+            .color(theme::PREDICTED)
+            .width(width::THIN)
+            .style(LineStyle::dotted_dense()),
+    );
+    for (name, p, color) in [
+        ("virtual now", run.virtual_m[k], theme::VIRTUAL),
+        ("real now", run.real_m[k], theme::REAL),
+    ] {
+        plot_ui.points(
+            Points::new(name, vec![km(p)])
+                .color(color)
+                .radius(radius::NOW)
+                .shape(MarkerShape::Diamond),
+        );
+    }
+    if let Some(e) = run.err_lin_m[k] {
+        let centre = run.virtual_m[k] + e;
+        plot_ui.points(
+            Points::new("predicted now", vec![km(centre)])
+                .color(theme::PREDICTED)
+                .radius(radius::SMALL)
+                .shape(MarkerShape::Cross),
+        );
+        let u = model.uncertainty();
+        if let (true, Some(m)) = (u.show_ellipse && u.bias_std_m_s > 0.0, run.sensitivity_s[k]) {
+            let cov = m * m.transpose() * (u.bias_std_m_s * u.bias_std_m_s);
+            let ring = clpt_engine::uncertainty::CovEllipse::from_cov(&cov, 2.0).outline(centre, 72);
+            let pts: Vec<[f64; 2]> = ring.into_iter().map(km).collect();
+            plot_ui.line(
+                Line::new("2σ ellipse (linear)", PlotPoints::new(pts))
+                    .color(theme::PREDICTED)
+                    .width(width::THIN),
+            );
+        }
+    }
+    let cloud = model.ensemble().filter(|j| j.error.is_none() && j.done > 0);
+    if let Some(job) = cloud {
+        let nearest = job.nearest_snapshot(&run.times_s, model.clock().time_s);
+        if let Some((xs, ys)) = nearest.and_then(|j| job.positions.get(j)) {
+            let pts: Vec<[f64; 2]> = xs
+                .iter()
+                .zip(ys)
+                .take(theme::MAX_CLOUD_POINTS)
+                .map(|(x, y)| [x / 1000.0, y / 1000.0])
+                .collect();
+            plot_ui.points(
+                Points::new(format!("ensemble ({} members)", job.done), pts)
+                    .color(theme::REAL.gamma_multiply(theme::ENSEMBLE_ALPHA))
+                    .radius(radius::ENSEMBLE)
+                    .filled(true),
+            );
+        }
+    }
+    if let Some(track) = model.track() {
+        let pts: Vec<[f64; 2]> = track.comparison.fixes.iter().map(|f| km(f.position_m)).collect();
+        plot_ui.points(
+            Points::new("your glider's fixes", pts)
+                .color(theme::REAL)
+                .radius(radius::SMALL)
+                .shape(MarkerShape::Asterisk),
+        );
+    }
+}
+
+/// Draws the transect, the goal and the start; returns their screen positions.
+fn markers_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) -> MarkerScreen {
+    let s = model.scenario();
+    let (goal_km, start_km) = (km_of(s.goal), km_of(s.start));
+    let end_km = s.transect_end.map(km_of);
+    if let Some(end_km) = end_km {
+        plot_ui.line(
+            Line::new("transect", PlotPoints::new(vec![goal_km, end_km]))
+                .color(theme::GOAL.gamma_multiply(0.6))
+                .width(width::HAIRLINE)
+                .style(LineStyle::dashed_loose()),
+        );
+        plot_ui.points(
+            Points::new("transect end (drag me)", vec![end_km])
+                .color(theme::GOAL)
+                .radius(radius::START)
+                .shape(MarkerShape::Circle)
+                .filled(false),
+        );
+    }
+    plot_ui.points(
+        Points::new("goal (drag me)", vec![goal_km])
+            .color(theme::GOAL)
+            .radius(radius::GOAL)
+            .shape(MarkerShape::Circle)
+            .filled(true),
+    );
+    plot_ui.points(
+        Points::new("start (drag me)", vec![start_km])
+            .color(theme::START)
+            .radius(radius::START)
+            .shape(MarkerShape::Square)
+            .filled(true),
+    );
+    let screen = |p: [f64; 2]| {
+        let s = plot_ui.screen_from_plot(PlotPoint::new(p[0], p[1]));
+        [s.x, s.y]
+    };
+    MarkerScreen {
+        goal: Some(screen(goal_km)),
+        start: Some(screen(start_km)),
+        transect_end: end_km.map(screen),
+    }
+}
+
+/// The marker nearest `pos` within the grab radius (the goal wins a tie, then the start).
+fn marker_under(screen: &MarkerScreen, pos: egui::Pos2) -> Option<Marker> {
+    [
+        (Marker::Goal, screen.goal),
+        (Marker::Start, screen.start),
+        (Marker::TransectEnd, screen.transect_end),
+    ]
+    .into_iter()
+    .filter_map(|(m, p)| p.map(|p| (m, pos.distance(egui::pos2(p[0], p[1])))))
+    .filter(|&(_, d)| d <= theme::GRAB_RADIUS_PX)
+    .min_by(|a, b| a.1.total_cmp(&b.1))
+    .map(|(m, _)| m)
+}
+
+/// Draws the map; a marker drag pushes [`Action::MoveMarker`].
+pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mut Actions) {
+    let (pressed, down, pointer_pos) = ui.input(|i| {
+        (
+            i.pointer.primary_pressed(),
+            i.pointer.primary_down(),
+            i.pointer.interact_pos(),
+        )
+    });
+    let lock_pan = view.dragging.is_some() || view.hot;
+    let narrow = ui.ctx().content_rect().width() < theme::NARROW_WIDTH_PX;
+    let refit = std::mem::take(&mut view.refit);
+    let time_s = model.clock().time_s;
+    let mut grab: Option<(Marker, PlotPoint)> = None;
+    let mut hot = false;
+    let mut screen = MarkerScreen::default();
+    let dragging = view.dragging;
+    let response = map_plot(model, lock_pan, narrow).show(ui, |plot_ui| {
+        // The view fits the data only when asked (new scenario, double click), so
+        // a dragged marker stays under the pointer and the view never jumps.
+        plot_ui.set_auto_bounds(refit);
+        let bounds = plot_ui.plot_bounds();
+        if let Some((seg, label)) = scale_bar(&bounds) {
+            let mid = PlotPoint::new(0.5 * (seg[0][0] + seg[1][0]), seg[0][1]);
+            plot_ui.line(
+                Line::new("", PlotPoints::new(seg.to_vec()))
+                    .color(theme::SCALE_BAR)
+                    .width(width::SCALE_BAR)
+                    .allow_hover(false),
+            );
+            plot_ui.text(egui_plot::Text::new("", mid, label).anchor(egui::Align2::CENTER_BOTTOM));
+        }
+        if let Some(FlowArrows { origins, tips }) = flow_arrows(model.prepared(), time_s, &bounds) {
+            plot_ui.arrows(
+                Arrows::new("model flow F_M", origins, tips)
+                    .color(theme::FLOW_ARROWS)
+                    .tip_length(6.0),
+            );
+        }
+        run_ui(plot_ui, model);
+        screen = markers_ui(plot_ui, model);
+        if let Some(pos) = pointer_pos {
+            let inside = plot_ui.response().rect.contains(pos);
+            let under = marker_under(&screen, pos);
+            hot = inside && under.is_some();
+            if pressed && inside && dragging.is_none() {
+                if let Some(m) = under {
+                    grab = Some((m, plot_ui.plot_from_screen(pos)));
+                }
+            } else if let Some(m) = dragging.filter(|_| down) {
+                grab = Some((m, plot_ui.plot_from_screen(pos)));
+            }
+        }
+    });
+    if response.response.double_clicked() {
+        view.refit = true;
+    }
+    view.screen = screen;
+    view.hot = hot;
+    match grab {
+        Some((m, p)) => {
+            view.dragging = Some(m);
+            actions.push(Action::MoveMarker(m, [p.x * 1000.0, p.y * 1000.0]));
+        }
+        None if !down => view.dragging = None,
+        None => {}
+    }
+    if view.dragging.is_some() {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Grabbing);
+    } else if hot {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
+    }
+}

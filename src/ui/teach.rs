@@ -1,0 +1,88 @@
+//! "What you are seeing": the model in a few sentences, eq. 27 with the live
+//! values, and what changes when the user drags — written for a student,
+//! correct for a scientist.
+
+use super::units::fmt_value;
+use crate::model::Model;
+
+/// Draws the teaching panel (inside a collapsing header).
+pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
+    egui::CollapsingHeader::new("What you are seeing")
+        .default_open(false)
+        .show(ui, |ui| {
+            ui.label(
+                "A glider swims at a constant speed s through the water and steers toward the goal. \
+             It trusts an ocean model: it points its nose so that the model's cross-current F_M·N is cancelled, \
+             and uses the rest of its speed to go toward the goal.",
+            );
+            ui.label(
+                "The blue virtual glider lives in the model ocean F_M. The orange real glider uses the same rule, \
+             but the real ocean also has the bias f that the model misses. Their separation e = x − z is the \
+             prediction error: how wrong a plan made with the model would be.",
+            );
+            ui.label(
+                "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
+             virtual path. It is excellent while the bias is small and the glider is far from the goal; the gap to \
+             the orange curve is second order in f.",
+            );
+            ui.separator();
+            let run = model.run();
+            match run.closed_form {
+                Some(cf) => {
+                    ui.strong("Constant flow and bias: the closed form (eq. 27)");
+                    ui.monospace("α = F_M·N / √(s² − (F_M·N)²)");
+                    ui.monospace("β = F_M·T + √(s² − (F_M·N)²)");
+                    ui.monospace("A = (T F_M^T − α T F_M^T J + β I) P");
+                    ui.monospace("e(t) = [t (I − A/β) − (ρ ln(ρ/r₀) / β²) A] f,  ρ = r₀ − β t");
+                    ui.label(format!(
+                        "Now: α = {}, β = {} m/s (the virtual glider's speed toward the goal), r₀ = {:.2} km, \
+                     so the formula holds until r₀/β = {:.2} h.",
+                        fmt_value(cf.alpha),
+                        fmt_value(cf.beta_m_s),
+                        cf.r0_m / 1000.0,
+                        cf.horizon_s().map_or(f64::INFINITY, |h| h / 3600.0)
+                    ));
+                    ui.monospace(format!(
+                        "A = [[{}, {}], [{}, {}]] m/s",
+                        fmt_value(cf.a[(0, 0)]),
+                        fmt_value(cf.a[(0, 1)]),
+                        fmt_value(cf.a[(1, 0)]),
+                        fmt_value(cf.a[(1, 1)])
+                    ));
+                    ui.label(
+                        "Along the track nothing corrects the error, so e·T grows like t f_T. Across the track the \
+                     controller steers back: e·N = −(ρ ln(ρ/r₀)/β) f_N first grows, then returns to zero at the goal.",
+                    );
+                }
+                None => {
+                    ui.label(
+                    "The closed form needs a constant F_M and f, continuous control, and a cross flow the glider can \
+                     cancel (|F_M·N| < s). Here the linearized error is integrated numerically instead.",
+                );
+                }
+            }
+            ui.separator();
+            ui.label(
+            "Drag the goal or the start: the straight virtual path, β and the horizon change at once. Drag the tips \
+             in the compass to change F_M (blue) or f (orange). When the cross flow exceeds the speed the controller \
+             cannot cancel it and the glider is carried off course (flagged in the summary).",
+        );
+            if model.scenario().transect_end.is_some() {
+                ui.label(
+                    "Transect: on arrival each glider turns to the other end. The closed form covers the first leg \
+                 only. A glider that is behind the virtual one arrives later, so for a while the two head in opposite \
+                 directions. The linearized error accounts for that to first order by a jump at each virtual switch \
+                 (the dashed lines): e_after = S e_before with S = I + (V_new − V_old) n^T / (n·V_old), where \
+                 V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
+                 the arrival circle. Between the two switches the real glider has not turned yet, so the curves \
+                 disagree there by design; after both, the gap is again second order in f.",
+                );
+            }
+            if !run.fixes.is_empty() {
+                ui.label(
+                    "Sampled control: the glider surfaces for a GPS fix, gets a new heading and holds it underwater. \
+                 The dots are what a glider team actually observes.",
+                );
+            }
+        });
+}

@@ -1,0 +1,82 @@
+//! The look in one place: colours, marker radii, line widths, sizes and the
+//! narrow-layout breakpoint shared by every panel.
+
+use egui::Color32;
+
+/// The virtual vehicle (in `F_M`).
+pub const VIRTUAL: Color32 = Color32::from_rgb(66, 135, 245);
+/// The real vehicle (in `F_M + f`) and what is observed of it.
+pub const REAL: Color32 = Color32::from_rgb(245, 130, 48);
+/// The linearized prediction.
+pub const PREDICTED: Color32 = Color32::from_rgb(60, 180, 110);
+/// The closed form (eq. 27).
+pub const ANALYTIC: Color32 = Color32::from_rgb(200, 80, 200);
+/// The goal and the transect.
+pub const GOAL: Color32 = Color32::from_rgb(230, 60, 60);
+/// The start.
+pub const START: Color32 = Color32::from_rgb(150, 150, 150);
+/// The time cursor.
+pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
+/// The model-flow arrows on the map.
+pub const FLOW_ARROWS: Color32 = Color32::from_gray(140);
+/// The scale bar.
+pub const SCALE_BAR: Color32 = Color32::from_gray(120);
+/// How strongly the ensemble cloud's points are drawn (0–1).
+pub const ENSEMBLE_ALPHA: f32 = 0.35;
+
+/// Below this window width (points) the controls and the map share the screen by turns.
+pub const NARROW_WIDTH_PX: f32 = 760.0;
+/// Pointer distance (points) within which a map marker can be grabbed.
+pub const GRAB_RADIUS_PX: f32 = 14.0;
+/// Pointer distance (points) within which a compass arrow tip can be grabbed.
+pub const COMPASS_GRAB_PX: f32 = 16.0;
+
+/// Marker radii on the map, points.
+pub mod radius {
+    /// The goal.
+    pub const GOAL: f32 = 8.0;
+    /// The start and the transect end.
+    pub const START: f32 = 7.0;
+    /// The vehicles at the time cursor.
+    pub const NOW: f32 = 5.0;
+    /// The predicted real position at the cursor, and fixes.
+    pub const SMALL: f32 = 4.0;
+    /// One ensemble member.
+    pub const ENSEMBLE: f32 = 1.2;
+}
+
+/// Line widths, points.
+pub mod width {
+    /// Trajectories and the main error curves.
+    pub const MAIN: f32 = 2.0;
+    /// Secondary curves (predicted track, ellipse, N components).
+    pub const THIN: f32 = 1.5;
+    /// The transect line.
+    pub const HAIRLINE: f32 = 1.0;
+    /// The scale bar.
+    pub const SCALE_BAR: f32 = 3.0;
+    /// Compass arrows.
+    pub const COMPASS: f32 = 2.5;
+}
+
+/// Default width of the controls panel, points.
+pub const CONTROLS_WIDTH: f32 = 300.0;
+/// Share of the window height given to the error plots, and its bounds (points).
+pub const PLOT_HEIGHT_SHARE: f32 = 0.36;
+/// Smallest and largest default height of the error plots, points.
+pub const PLOT_HEIGHT: (f32, f32) = (140.0, 320.0);
+/// Above this width (points) the two error plots stand side by side.
+pub const PLOTS_SIDE_BY_SIDE_PX: f32 = 700.0;
+/// Width of a numeric field, points.
+pub const FIELD_WIDTH: f32 = 72.0;
+/// Slider width on a narrow window, points.
+pub const NARROW_SLIDER_WIDTH: f32 = 80.0;
+/// Largest side of the compass, points.
+pub const COMPASS_SIZE: f32 = 200.0;
+/// Flow arrows across the longer side of the map view.
+pub const FLOW_ARROWS_ACROSS: f64 = 14.0;
+/// Most points drawn per series: beyond about twice a plot's width in pixels
+/// more points add no detail, only layout and tessellation time.
+pub const MAX_LINE_POINTS: usize = 800;
+/// Most ensemble members drawn on the map.
+pub const MAX_CLOUD_POINTS: usize = 20_000;

@@ -1,0 +1,47 @@
+//! The browser build's exports for tests and scripting, reached through
+//! Trunk's loader as `window.wasmBindings.*`: the scenario as JSON, the
+//! markers' screen positions, play/pause, and the ensemble benchmark.
+
+use wasm_bindgen::prelude::*;
+
+/// The current scenario as JSON (test hook).
+#[wasm_bindgen]
+pub fn clpt_state() -> String {
+    clpt_lab::hook::state_json()
+}
+
+/// CSS-pixel position `[x, y]` of the map marker `"goal"` or `"start"` (test hook).
+#[wasm_bindgen]
+pub fn clpt_screen_pos(name: &str) -> Option<Vec<f32>> {
+    clpt_lab::hook::screen_pos(name).map(|p| p.to_vec())
+}
+
+/// Starts (`true`) or stops the time animation (test hook).
+#[wasm_bindgen]
+pub fn clpt_play(playing: bool) {
+    clpt_lab::hook::request_play(playing);
+}
+
+/// Runs the docs/benchmark.md ensemble workload in this browser on one thread
+/// and returns the figures as JSON (`vehicle_steps_per_s`, `wall_s`, …).
+#[wasm_bindgen]
+pub fn clpt_bench_ensemble(vehicles: usize) -> String {
+    use clpt_engine::ensemble::{self, benchmark};
+    let vehicles = vehicles.clamp(1, 1_000_000);
+    let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
+    let params = benchmark::params();
+    let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
+    let mut state = benchmark::initial_state(vehicles, 2026);
+    let t0 = now();
+    ensemble::integrate(&params, &table, &mut state);
+    let wall_s = (now() - t0) / 1000.0;
+    let p0 = benchmark::position(&state, 0).unwrap_or_default();
+    serde_json::json!({
+        "vehicles": vehicles,
+        "threads": 1,
+        "wall_s": wall_s,
+        "vehicle_steps_per_s": (vehicles * params.steps) as f64 / wall_s.max(1e-9),
+        "final_position_0": [p0.x, p0.y],
+    })
+    .to_string()
+}
