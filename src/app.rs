@@ -6,10 +6,10 @@ use crate::action::{Action, Actions, LinkOutcome};
 use crate::hook;
 use crate::model::Model;
 use crate::persist::{self, Restore};
-use crate::platform::{self, ScreenshotSlot};
+use crate::platform::{self, Platform};
 use crate::ui::controls::{ControlsView, controls_ui};
 use crate::ui::map::{MapView, map_ui};
-use crate::ui::{plots, theme, top_bar};
+use crate::ui::{Landmarks, plots, theme, top_bar};
 
 /// What only the UI remembers: edit buffers, drags, the narrow layout's choice.
 #[derive(Default)]
@@ -20,6 +20,8 @@ pub struct View {
     pub map: MapView,
     /// On a narrow window: show the controls (true) or the map (false).
     pub narrow_controls: bool,
+    /// Named places on screen this frame (for the test hook).
+    pub landmarks: crate::ui::Landmarks,
     /// The model's load count the view last adjusted to.
     seen_loads: Option<u64>,
 }
@@ -30,7 +32,8 @@ pub struct ClptApp {
     pub model: Model,
     /// What only the UI needs.
     pub view: View,
-    screenshot: ScreenshotSlot,
+    /// Carries out effects (the desktop's save directory is public for tests).
+    pub platform: Platform,
     /// Save the state between runs (the real app; not the tests).
     persist: bool,
     /// Time of the last save, s (egui's clock), and the theme saved then.
@@ -43,7 +46,7 @@ impl Default for ClptApp {
         Self {
             model: Model::new(),
             view: View::default(),
-            screenshot: ScreenshotSlot::default(),
+            platform: Platform::default(),
             persist: false,
             last_save_s: 0.0,
             saved_dark: None,
@@ -100,7 +103,7 @@ impl ClptApp {
             let effects = self.model.apply_all(std::mem::take(&mut pending));
             pending = effects
                 .into_iter()
-                .filter_map(|e| platform::execute(e, ctx, &self.screenshot))
+                .filter_map(|e| self.platform.execute(e, ctx))
                 .collect();
         }
     }
@@ -135,11 +138,11 @@ impl ClptApp {
                 Err(e) => Action::Refuse(format!("{name}: {e}")),
             });
             #[cfg(target_arch = "wasm32")]
-            wasm_bindgen_futures::spawn_local(async move {
-                if let Ok(bytes) = f.bytes_async().await {
-                    platform::push_picked_file(name, bytes.to_vec());
-                }
-            });
+            platform::queue_file(
+                name,
+                async move { f.bytes_async().await.ok().map(|b| b.to_vec()) },
+                ui.ctx().clone(),
+            );
         }
         for (name, bytes) in platform::take_picked_files() {
             actions.push(Action::Import { name, bytes });
@@ -166,9 +169,8 @@ impl ClptApp {
     pub fn shell_ui(&mut self, ui: &mut egui::Ui) {
         let mut actions = Actions::default();
         self.input_actions(ui, &mut actions);
-        if let Some(png) = platform::take_screenshot_png(&self.screenshot) {
-            let saved = png.and_then(|bytes| platform::save_file("clpt-lab.png", "image/png", &bytes));
-            actions.push(platform::report(saved));
+        if let Some(report) = self.platform.save_screenshot() {
+            actions.push(report);
         }
         if self.view.seen_loads != Some(self.model.loads()) {
             // A scenario came from a source: drop edit buffers and fit the map to it.
@@ -179,30 +181,42 @@ impl ClptApp {
 
         let model = &self.model;
         let view = &mut self.view;
+        view.landmarks.clear();
         let narrow = ui.available_width() < theme::NARROW_WIDTH_PX;
         egui::Panel::top("top_bar").show(ui, |ui| {
-            top_bar::top_bar_ui(ui, model, narrow.then_some(&mut view.narrow_controls), &mut actions);
+            top_bar::top_bar_ui(
+                ui,
+                model,
+                narrow.then_some(&mut view.narrow_controls),
+                &mut view.landmarks,
+                &mut actions,
+            );
         });
-        let scrolled_controls = |ui: &mut egui::Ui, controls: &mut ControlsView, actions: &mut Actions| {
-            egui::ScrollArea::vertical().show(ui, |ui| controls_ui(ui, model, controls, actions));
-        };
+        let scrolled_controls =
+            |ui: &mut egui::Ui, controls: &mut ControlsView, landmarks: &mut Landmarks, actions: &mut Actions| {
+                egui::ScrollArea::vertical().show(ui, |ui| controls_ui(ui, model, controls, landmarks, actions));
+            };
         if !narrow {
             egui::Panel::left("controls")
                 .resizable(true)
                 .default_size(theme::CONTROLS_WIDTH)
-                .show(ui, |ui| scrolled_controls(ui, &mut view.controls, &mut actions));
+                .show(ui, |ui| {
+                    scrolled_controls(ui, &mut view.controls, &mut view.landmarks, &mut actions)
+                });
         }
         let plot_h =
             (ui.available_height() * theme::PLOT_HEIGHT_SHARE).clamp(theme::PLOT_HEIGHT.0, theme::PLOT_HEIGHT.1);
         egui::Panel::bottom("error_plot")
             .resizable(true)
             .default_size(plot_h)
-            .show(ui, |ui| plots::error_plot_ui(ui, model, &mut actions));
+            .show(ui, |ui| {
+                plots::error_plot_ui(ui, model, &mut view.landmarks, &mut actions)
+            });
         egui::CentralPanel::default().show(ui, |ui| {
             if narrow && view.narrow_controls {
                 // The map is not drawn: its marker positions would be stale.
                 view.map.hide();
-                scrolled_controls(ui, &mut view.controls, &mut actions);
+                scrolled_controls(ui, &mut view.controls, &mut view.landmarks, &mut actions);
             } else {
                 map_ui(ui, model, &mut view.map, &mut actions);
             }
@@ -216,12 +230,7 @@ impl ClptApp {
         }
         self.save_if_due(ui);
         let model = &self.model;
-        hook::publish(
-            model.revision(),
-            || serde_json::to_string(model.scenario()).unwrap_or_default(),
-            self.view.map.screen,
-            model.messages().error.as_ref(),
-        );
+        hook::publish(ui.ctx(), model, &self.view);
     }
 }
 

@@ -1,9 +1,13 @@
 //! The test hook: what the app publishes for browser tests (and anyone
-//! scripting the page) — the current scenario as JSON and the screen
-//! positions (CSS pixels) of the map's markers. The web binary exports these
-//! as `window.wasmBindings.clpt_state()` and `clpt_screen_pos(name)`. The
-//! scenario is serialised only when it changes, not every frame.
+//! scripting the page). The web binary exports it as
+//! `window.wasmBindings.clpt_state()` (the scenario as JSON, with
+//! `last_error`), `clpt_view()` (the time cursor, play state, messages,
+//! source and a digest of the run) and `clpt_screen_pos(name)` (CSS-pixel
+//! positions of the map's markers and of named controls). The scenario is
+//! serialised only when it changes, not every frame.
 
+use crate::app::View;
+use crate::model::Model;
 use crate::ui::map::MarkerScreen;
 use std::cell::{Cell, RefCell};
 
@@ -13,17 +17,27 @@ struct Published {
     scenario_json: String,
     revision: Option<u64>,
     markers: MarkerScreen,
+    landmarks: crate::ui::Landmarks,
+    view: serde_json::Value,
     last_error: Option<String>,
 }
 
 thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
     static PLAY_REQUEST: Cell<Option<bool>> = const { Cell::new(None) };
+    /// The app's context, to wake it for a request (an idle app draws no frames).
+    static CONTEXT: RefCell<Option<egui::Context>> = const { RefCell::new(None) };
 }
 
-/// Asks the app to start (`true`) or stop the animation on its next frame.
+/// Asks the app to start (`true`) or stop the animation on its next frame,
+/// and asks for that frame.
 pub fn request_play(playing: bool) {
     PLAY_REQUEST.with(|c| c.set(Some(playing)));
+    CONTEXT.with(|c| {
+        if let Some(ctx) = c.borrow().as_ref() {
+            ctx.request_repaint();
+        }
+    });
 }
 
 /// The pending play request, if any (taken by the app).
@@ -31,23 +45,44 @@ pub fn take_play_request() -> Option<bool> {
     PLAY_REQUEST.with(Cell::take)
 }
 
-/// Publishes a frame: the markers and the message every frame, the scenario
-/// (from `scenario_json`, called only then) when `revision` changed.
-pub fn publish(
-    revision: u64,
-    scenario_json: impl FnOnce() -> String,
-    markers: MarkerScreen,
-    last_error: Option<&String>,
-) {
+/// A digest of the run: enough to tell runs apart and check what is shown.
+fn run_digest(model: &Model) -> serde_json::Value {
+    let run = model.run();
+    let last = run.len() - 1;
+    let pair = |v: clpt_engine::Vec2| [v.x, v.y];
+    serde_json::json!({
+        "samples": run.len(),
+        "duration_s": run.times_s[last],
+        "final_real_m": pair(run.real_m[last]),
+        "final_virtual_m": pair(run.virtual_m[last]),
+        "arrival_virtual_s": run.arrival_virtual_s,
+        "fixes": run.fixes.len(),
+    })
+}
+
+/// Publishes a frame: markers, named places, the clock and the messages every
+/// frame; the scenario and the run digest when the scenario changed.
+pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
+    CONTEXT.with(|c| c.borrow_mut().clone_from(&Some(ctx.clone())));
     PUBLISHED.with(|cell| {
         let mut p = cell.borrow_mut();
-        if p.revision != Some(revision) {
-            p.scenario_json = scenario_json();
-            p.revision = Some(revision);
+        if p.revision != Some(model.revision()) {
+            p.scenario_json = serde_json::to_string(model.scenario()).unwrap_or_default();
+            p.revision = Some(model.revision());
+            p.view["run"] = run_digest(model);
         }
-        p.markers = markers;
-        if p.last_error.as_ref() != last_error {
-            p.last_error = last_error.cloned();
+        p.markers = view.map.screen;
+        p.landmarks.clone_from(&view.landmarks);
+        let clock = model.clock();
+        let messages = model.messages();
+        p.view["time_s"] = clock.time_s.into();
+        p.view["playing"] = clock.playing.into();
+        p.view["notice"] = serde_json::json!(messages.notice);
+        p.view["last_error"] = serde_json::json!(messages.error);
+        p.view["source"] = model.source().stored_name().into();
+        p.view["revision"] = model.revision().into();
+        if p.last_error != messages.error {
+            p.last_error.clone_from(&messages.error);
         }
     });
 }
@@ -66,15 +101,25 @@ pub fn state_json() -> String {
     })
 }
 
-/// Screen position (CSS px) of marker `"goal"`, `"start"` or `"transect_end"`, once drawn.
+/// The time cursor (`time_s`), `playing`, `notice`, `last_error`, `source`,
+/// `revision` and the run's digest (`run`: samples, duration, final
+/// positions, virtual arrival, fixes) as JSON.
+pub fn view_json() -> String {
+    PUBLISHED.with(|cell| cell.borrow().view.to_string())
+}
+
+/// Screen position (CSS px) of a map marker (`"goal"`, `"start"`,
+/// `"transect_end"`) or of a named place (`"play"`, `"time_slider"`,
+/// `"copy_link"`, `"open_file"` — its centre —, `"plot_t0"`, `"plot_t_end"`:
+/// the time axis's ends on the |e| plot), once drawn.
 pub fn screen_pos(name: &str) -> Option<[f32; 2]> {
     PUBLISHED.with(|cell| {
-        let m = cell.borrow().markers;
+        let p = cell.borrow();
         match name {
-            "goal" => m.goal,
-            "start" => m.start,
-            "transect_end" => m.transect_end,
-            _ => None,
+            "goal" => p.markers.goal,
+            "start" => p.markers.start,
+            "transect_end" => p.markers.transect_end,
+            other => p.landmarks.get(other).map(|r| [r.center().x, r.center().y]),
         }
     })
 }

@@ -24,4 +24,4 @@ pub use action::{Action, Actions, Effect, LinkOutcome};
 pub use app::{ClptApp, View};
 pub use model::{Clock, EnsembleJob, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty};
 pub use persist::{Restore, STATE_VERSION};
-pub use platform::encode_png;
+pub use platform::{Platform, encode_png};

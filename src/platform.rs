@@ -111,14 +111,30 @@ pub fn save_state(text: &str) {
 mod picked {
     use std::cell::RefCell;
     thread_local! {
-        pub static INPUT: RefCell<Option<web_sys::HtmlInputElement>> = const { RefCell::new(None) };
         pub static FILES: RefCell<Vec<(String, Vec<u8>)>> = const { RefCell::new(Vec::new()) };
     }
 }
 
-/// Opens the browser's file picker (web); the file arrives through [`take_picked_files`].
-/// On the desktop the app uses a path field and drag and drop instead.
-pub fn pick_file() {
+/// Reads a browser file into the queue of [`take_picked_files`], then asks
+/// for a frame (nothing else would wake the app).
+#[cfg(target_arch = "wasm32")]
+pub fn queue_file(
+    name: String,
+    bytes: impl std::future::Future<Output = Option<Vec<u8>>> + 'static,
+    ctx: egui::Context,
+) {
+    wasm_bindgen_futures::spawn_local(async move {
+        if let Some(bytes) = bytes.await {
+            picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
+            ctx.request_repaint();
+        }
+    });
+}
+
+/// Opens the browser's file picker (web); the files arrive through
+/// [`take_picked_files`]. On the desktop the app uses a path field and drag
+/// and drop instead.
+fn pick_file(ctx: &egui::Context) {
     #[cfg(target_arch = "wasm32")]
     {
         use wasm_bindgen::JsCast as _;
@@ -133,48 +149,44 @@ pub fn pick_file() {
             return;
         };
         input.set_type("file");
+        input.set_multiple(true);
         input.set_accept(".json,.csv,application/json,text/csv");
+        let (chosen, ctx) = (input.clone(), ctx.clone());
+        let on_change = wasm_bindgen::closure::Closure::once_into_js(move || {
+            let Some(files) = chosen.files() else { return };
+            for file in (0..files.length()).filter_map(|i| files.get(i)) {
+                let name = file.name();
+                let read = async move {
+                    let buf = wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await.ok()?;
+                    Some(js_sys::Uint8Array::new(&buf).to_vec())
+                };
+                queue_file(name, read, ctx.clone());
+            }
+        });
+        input.set_onchange(Some(on_change.unchecked_ref()));
         input.click();
-        picked::INPUT.with(|c| *c.borrow_mut() = Some(input));
     }
+    #[cfg(not(target_arch = "wasm32"))]
+    let _ = ctx;
 }
 
-/// Queues a file read asynchronously (web) for the app's next frame.
-#[cfg(target_arch = "wasm32")]
-pub fn push_picked_file(name: String, bytes: Vec<u8>) {
-    picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
-}
-
-/// The files picked since the last call (web; always empty on the desktop).
+/// The files picked or dropped since the last call (web; always empty on the desktop).
 pub fn take_picked_files() -> Vec<(String, Vec<u8>)> {
     #[cfg(target_arch = "wasm32")]
     {
-        picked::INPUT.with(|c| {
-            let mut slot = c.borrow_mut();
-            let file = slot.as_ref().and_then(|i| i.files()).and_then(|f| f.get(0));
-            if let Some(file) = file {
-                *slot = None;
-                let name = file.name();
-                wasm_bindgen_futures::spawn_local(async move {
-                    if let Ok(buf) = wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await {
-                        let bytes = js_sys::Uint8Array::new(&buf).to_vec();
-                        picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
-                    }
-                });
-            }
-        });
         picked::FILES.with(|f| std::mem::take(&mut *f.borrow_mut()))
     }
     #[cfg(not(target_arch = "wasm32"))]
     Vec::new()
 }
 
-/// Saves `bytes` as `name`: a download on the web, a file in the current
-/// directory on the desktop. Returns where it went.
-pub fn save_file(name: &str, mime: &str, bytes: &[u8]) -> Result<String, String> {
+/// Saves `bytes` as `name`: a download on the web, a file in `dir` on the
+/// desktop. Returns where it went.
+pub fn save_file(dir: &std::path::Path, name: &str, mime: &str, bytes: &[u8]) -> Result<String, String> {
     #[cfg(target_arch = "wasm32")]
     {
         use wasm_bindgen::JsCast as _;
+        let _ = dir;
         let fail = |what: &str| format!("could not download {name}: {what}");
         let array = js_sys::Uint8Array::from(bytes);
         let parts = js_sys::Array::of1(&array);
@@ -199,7 +211,7 @@ pub fn save_file(name: &str, mime: &str, bytes: &[u8]) -> Result<String, String>
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = mime;
-        let path = std::env::current_dir().map_err(|e| e.to_string())?.join(name);
+        let path = dir.join(name);
         std::fs::write(&path, bytes).map_err(|e| format!("could not write {}: {e}", path.display()))?;
         Ok(format!("saved {}", path.display()))
     }
@@ -220,7 +232,7 @@ pub fn read_file(path: &str) -> Result<Vec<u8>, String> {
 }
 
 /// A screenshot delivered by the integration, waiting to be saved as PNG.
-pub type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
+type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 
 /// Encodes an RGBA image as PNG.
 pub fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
@@ -234,43 +246,65 @@ pub fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
     Ok(png)
 }
 
-/// Carries out an effect. Returns what comes back to the model, if anything:
-/// a notice or a failure to report, or the bytes of a file that was read.
-pub fn execute(effect: Effect, ctx: &egui::Context, screenshot: &ScreenshotSlot) -> Option<Action> {
-    match effect {
-        Effect::SetFragment(f) => {
-            set_fragment(&f);
-            None
-        }
-        Effect::Save { name, mime, bytes } => Some(report(save_file(name, mime, &bytes))),
-        Effect::PickFile => {
-            pick_file();
-            None
-        }
-        Effect::ReadFile(path) => Some(match read_file(&path) {
-            Ok(bytes) => Action::Import { name: path, bytes },
-            Err(e) => Action::Refuse(e),
-        }),
-        Effect::CopyLink(f) => {
-            ctx.copy_text(share_link(&f));
-            None
-        }
-        Effect::Screenshot => {
-            let slot = screenshot.clone();
-            let repaint = ctx.clone();
-            ctx.request_screenshot(move |image| {
-                if let Ok(mut s) = slot.lock() {
-                    *s = Some(image);
-                }
-                repaint.request_repaint();
-            });
-            None
+/// What carries out effects: where the desktop saves files, and the
+/// screenshot on its way.
+pub struct Platform {
+    /// Where the desktop writes saved files (the current directory by default;
+    /// the browser downloads instead).
+    pub save_dir: std::path::PathBuf,
+    screenshot: ScreenshotSlot,
+}
+
+impl Default for Platform {
+    fn default() -> Self {
+        Self {
+            save_dir: std::env::current_dir().unwrap_or_default(),
+            screenshot: ScreenshotSlot::default(),
         }
     }
 }
 
-/// The screenshot that arrived since the last call, as PNG bytes (or why it could not be encoded).
-pub fn take_screenshot_png(screenshot: &ScreenshotSlot) -> Option<Result<Vec<u8>, String>> {
-    let image = screenshot.lock().ok().and_then(|mut slot| slot.take())?;
-    Some(encode_png(&image))
+impl Platform {
+    /// Carries out an effect. Returns what comes back to the model, if
+    /// anything: a notice or a failure to report, or the bytes of a file that was read.
+    pub fn execute(&self, effect: Effect, ctx: &egui::Context) -> Option<Action> {
+        match effect {
+            Effect::SetFragment(f) => {
+                set_fragment(&f);
+                None
+            }
+            Effect::Save { name, mime, bytes } => Some(report(save_file(&self.save_dir, name, mime, &bytes))),
+            Effect::PickFile => {
+                pick_file(ctx);
+                None
+            }
+            Effect::ReadFile(path) => Some(match read_file(&path) {
+                Ok(bytes) => Action::Import { name: path, bytes },
+                Err(e) => Action::Refuse(e),
+            }),
+            Effect::CopyLink(f) => {
+                ctx.copy_text(share_link(&f));
+                None
+            }
+            Effect::Screenshot => {
+                let slot = self.screenshot.clone();
+                let repaint = ctx.clone();
+                ctx.request_screenshot(move |image| {
+                    if let Ok(mut s) = slot.lock() {
+                        *s = Some(image);
+                    }
+                    repaint.request_repaint();
+                });
+                None
+            }
+        }
+    }
+
+    /// Saves a screenshot that arrived since the last call as `clpt-lab.png`,
+    /// returning the report.
+    pub fn save_screenshot(&self) -> Option<Action> {
+        let image = self.screenshot.lock().ok().and_then(|mut slot| slot.take())?;
+        let saved = encode_png(&image).and_then(|png| save_file(&self.save_dir, "clpt-lab.png", "image/png", &png));
+        Some(report(saved))
+    }
 }

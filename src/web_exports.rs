@@ -10,7 +10,14 @@ pub fn clpt_state() -> String {
     clpt_lab::hook::state_json()
 }
 
-/// CSS-pixel position `[x, y]` of the map marker `"goal"` or `"start"` (test hook).
+/// The time cursor, play state, messages, source and a digest of the run, as JSON (test hook).
+#[wasm_bindgen]
+pub fn clpt_view() -> String {
+    clpt_lab::hook::view_json()
+}
+
+/// CSS-pixel position `[x, y]` of a map marker or a named control (test hook;
+/// see `clpt_lab::hook::screen_pos`).
 #[wasm_bindgen]
 pub fn clpt_screen_pos(name: &str) -> Option<Vec<f32>> {
     clpt_lab::hook::screen_pos(name).map(|p| p.to_vec())

@@ -285,11 +285,47 @@ fn links_round_trip_through_the_app() {
     h.run();
 }
 
+/// The renderer the snapshot images in tests/snapshots were made with.
+const SNAPSHOT_ADAPTER: &str = "llvmpipe";
+/// The driver version of that renderer (Debian 12's Mesa).
+const SNAPSHOT_DRIVER: &str = "Mesa 22.3.6";
+
+/// A wgpu renderer chosen as kittest chooses one, and what it is.
+fn renderer() -> (egui_kittest::wgpu::WgpuTestRenderer, String) {
+    let state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let info = state.adapter.get_info();
+    let described = format!("{} ({:?}, {})", info.name, info.backend, info.driver_info);
+    (
+        egui_kittest::wgpu::WgpuTestRenderer::from_render_state(state),
+        described,
+    )
+}
+
+/// Whether this machine renders like the one that made the snapshot images.
+/// Elsewhere the images are not compared, with a message saying so — except
+/// in CI (`CI` set), whose machine must render like this project's.
+fn renderer_matches(described: &str) -> bool {
+    let matches = described.contains(SNAPSHOT_ADAPTER) && described.contains(SNAPSHOT_DRIVER);
+    if !matches {
+        let msg = format!(
+            "the snapshot images were rendered by {SNAPSHOT_ADAPTER} ({SNAPSHOT_DRIVER}); this machine renders \
+             with {described}. Compare by eye and run `UPDATE_SNAPSHOTS=1 cargo test --test app` to adopt its images."
+        );
+        assert!(std::env::var_os("CI").is_none(), "{msg}");
+        eprintln!("snapshots not compared: {msg}");
+    }
+    matches
+}
+
 /// A harness at `size` in `theme`, settled (a few frames so layout and fonts are final).
 fn harness_sized(size: [f32; 2], theme: egui::Theme) -> Harness<'static, ClptApp> {
     let mut h = Harness::builder()
         .with_size(size)
         .with_theme(theme)
+        .renderer(renderer().0)
         .build_eframe(|cc| ClptApp::new(cc));
     h.run_steps(4);
     h
@@ -300,6 +336,9 @@ fn snapshots_of_the_main_views_in_both_themes() {
     // Rendered on the CPU (wgpu on Mesa llvmpipe) and compared with the
     // images in tests/snapshots; `UPDATE_SNAPSHOTS=1 cargo test --test app`
     // rewrites them after an intended change of the look.
+    if !renderer_matches(&renderer().1) {
+        return;
+    }
     let mut results = egui_kittest::SnapshotResults::new();
     for (theme, tag) in [(egui::Theme::Light, "light"), (egui::Theme::Dark, "dark")] {
         let mut h = harness_sized([1280.0, 720.0], theme);
@@ -462,4 +501,105 @@ fn transect_ensembles_run_in_frame_sized_members_or_say_why_not() {
     let err = job.error.clone().expect("refused");
     assert!(err.contains("dt_s") && err.contains("172800"), "{err}");
     assert_eq!(job.done, 0);
+}
+
+/// A fresh directory for files the app saves.
+fn save_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("clpt-lab-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Scrolls to the button labelled `label` and clicks it.
+fn click_button(h: &mut Harness<'static, ClptApp>, label: &str) {
+    h.get_by_role_and_label(Role::Button, label).scroll_to_me();
+    h.run_steps(10);
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run_steps(4);
+}
+
+#[test]
+fn every_save_button_writes_what_the_app_shows() {
+    let mut h = Harness::builder()
+        .with_size([1280.0, 720.0])
+        .renderer(renderer().0)
+        .build_eframe(|cc| ClptApp::new(cc));
+    h.run();
+    let dir = save_dir("exports");
+    h.state_mut().platform.save_dir = dir.clone();
+    act(&mut h, Action::LoadPreset(PresetId::FieldCase));
+    act(&mut h, Action::SetEnsembleMembers(40));
+    run_until_ensemble_done(&mut h, 200);
+
+    click_button(&mut h, "Save scenario");
+    let text = std::fs::read_to_string(dir.join("clpt-scenario.json")).expect("saved scenario");
+    assert_eq!(
+        &clpt_engine::Scenario::from_json(&text).unwrap(),
+        h.state().model.scenario()
+    );
+
+    click_button(&mut h, "Save series CSV");
+    let csv = std::fs::read_to_string(dir.join("clpt-series.csv")).expect("saved series");
+    assert_eq!(csv, clpt_engine::output::run_to_csv(h.state().model.run()));
+    assert!(
+        csv.lines().filter(|l| !l.ends_with(",,")).count() > 8,
+        "fix rows are filled"
+    );
+
+    click_button(&mut h, "Save ensemble CSV");
+    let csv = std::fs::read_to_string(dir.join("clpt-ensemble.csv")).expect("saved ensemble");
+    let model = &h.state().model;
+    let job = model.ensemble().unwrap();
+    let j = job
+        .nearest_snapshot(&model.run().times_s, model.clock().time_s)
+        .unwrap();
+    let t_s = model.run().times_s[job.snapshots[j]];
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(csv.lines().next(), Some("member,t_s,x_m,y_m"));
+    assert_eq!(rows.len(), 40);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[..2], [i as f64, t_s]);
+        assert_eq!([r[2], r[3]], [job.positions[j].0[i], job.positions[j].1[i]]);
+    }
+
+    click_button(&mut h, "Save PNG");
+    h.run_steps(4);
+    let png = std::fs::read(dir.join("clpt-lab.png")).expect("saved PNG");
+    let image = image::load_from_memory(&png).expect("a PNG");
+    assert_eq!((image.width(), image.height()), (1280, 720));
+    let notice = h.state().model.messages().notice.clone().unwrap_or_default();
+    assert!(notice.contains("clpt-lab.png"), "{notice}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn copy_link_puts_the_scenarios_link_on_the_clipboard() {
+    let mut h = harness();
+    h.get_by_role_and_label(Role::Button, "Copy link").click();
+    h.step();
+    let copied: Vec<String> = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .filter_map(|c| match c {
+            egui::OutputCommand::CopyText(t) => Some(t.clone()),
+            _ => None,
+        })
+        .collect();
+    let [link] = copied.as_slice() else {
+        panic!("one copy: {copied:?}")
+    };
+    let scenario = clpt_engine::share::scenario_from_fragment(link).unwrap();
+    assert_eq!(&scenario, h.state().model.scenario());
+    h.run();
+    assert_eq!(
+        h.state().model.messages().notice.as_deref(),
+        Some("Link copied to the clipboard.")
+    );
 }

@@ -24,7 +24,13 @@ pub struct ControlsView {
 }
 
 /// Draws the control panel.
-pub fn controls_ui(ui: &mut egui::Ui, model: &Model, view: &mut ControlsView, actions: &mut Actions) {
+pub fn controls_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    view: &mut ControlsView,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
     let s = model.scenario();
     ui.heading("Scenario");
     ui.horizontal(|ui| {
@@ -122,7 +128,7 @@ pub fn controls_ui(ui: &mut egui::Ui, model: &Model, view: &mut ControlsView, ac
     uncertainty_ui(ui, model, &mut view.fields, actions);
 
     ui.separator();
-    super::files::files_ui(ui, model, &mut view.open_path, actions);
+    super::files::files_ui(ui, model, &mut view.open_path, landmarks, actions);
     ui.separator();
     super::summary::summary_ui(ui, model);
     ui.separator();

@@ -7,7 +7,13 @@ use crate::action::{Action, Actions};
 use crate::model::Model;
 
 /// Draws the files section.
-pub fn files_ui(ui: &mut egui::Ui, model: &Model, open_path: &mut String, actions: &mut Actions) {
+pub fn files_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    open_path: &mut String,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
     ui.strong("Files");
     ui.label(
         egui::RichText::new(
@@ -16,7 +22,11 @@ pub fn files_ui(ui: &mut egui::Ui, model: &Model, open_path: &mut String, action
         .small(),
     );
     if cfg!(target_arch = "wasm32") {
-        if ui.button("Open file…").clicked() {
+        let open = ui.button("Open file…");
+        if ui.clip_rect().contains_rect(open.rect) {
+            landmarks.mark("open_file", open.rect);
+        }
+        if open.clicked() {
             actions.push(Action::PickFile);
         }
     } else {

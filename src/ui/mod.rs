@@ -2,6 +2,28 @@
 //! and pushes actions; none changes the model. `theme` holds the look and
 //! `units` the display units they share.
 
+/// Named places on screen (a button, a plot's axis ends) that the test hook
+/// publishes so browser tests can click what a person would click.
+#[derive(Debug, Clone, Default)]
+pub struct Landmarks(Vec<(&'static str, egui::Rect)>);
+
+impl Landmarks {
+    /// Records where `name` was drawn this frame.
+    pub fn mark(&mut self, name: &'static str, rect: egui::Rect) {
+        self.0.push((name, rect));
+    }
+
+    /// Forgets last frame's places.
+    pub fn clear(&mut self) {
+        self.0.clear();
+    }
+
+    /// Where `name` was drawn, if it was.
+    pub fn get(&self, name: &str) -> Option<egui::Rect> {
+        self.0.iter().rev().find(|(n, _)| *n == name).map(|(_, r)| *r)
+    }
+}
+
 pub mod compass;
 pub mod controls;
 pub mod fields;

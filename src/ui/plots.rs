@@ -28,7 +28,7 @@ pub fn hover_parts(pos: &HoverPosition<'_>) -> (String, PlotPoint) {
 }
 
 /// Draws both error plots.
-pub fn error_plot_ui(ui: &mut egui::Ui, model: &Model, actions: &mut Actions) {
+pub fn error_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::Landmarks, actions: &mut Actions) {
     if let Some(rms) = model.fix_rms_m() {
         let mut text = format!(
             "RMS of linearized − observed error at the {} fixes: {rms:.0} m",
@@ -44,11 +44,11 @@ pub fn error_plot_ui(ui: &mut egui::Ui, model: &Model, actions: &mut Actions) {
     let clicked_s = if ui.available_width() > theme::PLOTS_SIDE_BY_SIDE_PX {
         let mut clicked = None;
         ui.columns(2, |cols| {
-            clicked = norm_plot_ui(&mut cols[0], model).or(component_plot_ui(&mut cols[1], model));
+            clicked = norm_plot_ui(&mut cols[0], model, landmarks).or(component_plot_ui(&mut cols[1], model));
         });
         clicked
     } else {
-        norm_plot_ui(ui, model)
+        norm_plot_ui(ui, model, landmarks)
     };
     if let Some(t) = clicked_s {
         actions.push(Action::SetTime(t));
@@ -82,7 +82,7 @@ fn cursor_ui(plot_ui: &mut egui_plot::PlotUi<'_>, now_h: f64) -> Option<f64> {
     }
 }
 
-fn norm_plot_ui(ui: &mut egui::Ui, model: &Model) -> Option<f64> {
+fn norm_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::Landmarks) -> Option<f64> {
     let run = model.run();
     let t_h: Vec<f64> = run.times_s.iter().map(|&t| hours(t)).collect();
     let series = |f: &dyn Fn(usize) -> Option<f64>| -> Vec<[f64; 2]> {
@@ -158,6 +158,11 @@ fn norm_plot_ui(ui: &mut egui::Ui, model: &Model) -> Option<f64> {
             }
             // The cursor first, so it is drawn under the horizon and switch lines as before.
             clicked = cursor_ui(plot_ui, now_h);
+            // Where t = 0 and t = duration lie on the time axis (for tests that click to seek).
+            for (name, t_h) in [("plot_t0", 0.0), ("plot_t_end", hours(run.times_s[run.len() - 1]))] {
+                let p = plot_ui.screen_from_plot(PlotPoint::new(t_h, 0.0));
+                landmarks.mark(name, egui::Rect::from_center_size(p, egui::Vec2::ZERO));
+            }
             if let Some(h) = horizon_h {
                 plot_ui.vline(
                     VLine::new("horizon r₀/β", h)

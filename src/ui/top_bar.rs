@@ -7,7 +7,13 @@ use crate::action::{Action, Actions};
 use crate::model::{Model, PLAY_RATE_H_PER_S};
 
 /// Draws the top bar. `narrow_controls` is the phone layout's Map/Controls choice.
-pub fn top_bar_ui(ui: &mut egui::Ui, model: &Model, narrow_controls: Option<&mut bool>, actions: &mut Actions) {
+pub fn top_bar_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    narrow_controls: Option<&mut bool>,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
     let clock = model.clock();
     ui.horizontal_wrapped(|ui| {
         ui.heading("CLPT Lab");
@@ -25,7 +31,9 @@ pub fn top_bar_ui(ui: &mut egui::Ui, model: &Model, narrow_controls: Option<&mut
         }
         ui.separator();
         let play = if clock.playing { "Pause" } else { "Play" };
-        if ui.button(play).clicked() {
+        let play = ui.button(play);
+        landmarks.mark("play", play.rect);
+        if play.clicked() {
             actions.push(Action::SetPlaying(!clock.playing));
         }
         if ui.ctx().content_rect().width() < theme::NARROW_WIDTH_PX {
@@ -36,7 +44,9 @@ pub fn top_bar_ui(ui: &mut egui::Ui, model: &Model, narrow_controls: Option<&mut
         let slider = egui::Slider::new(&mut t_h, 0.0..=max_h)
             .text("time (h)")
             .fixed_decimals(2);
-        if ui.add(slider).changed() {
+        let slider = ui.add(slider);
+        landmarks.mark("time_slider", slider.rect);
+        if slider.changed() {
             actions.push(Action::SetTime(t_h * S_PER_H));
         }
         let mut rate = clock.rate_h_per_s;
@@ -51,11 +61,11 @@ pub fn top_bar_ui(ui: &mut egui::Ui, model: &Model, narrow_controls: Option<&mut
             actions.push(Action::SetPlayRate(rate));
         }
         ui.separator();
-        if ui
+        let copy = ui
             .button("Copy link")
-            .on_hover_text("Copy a link that carries this whole scenario")
-            .clicked()
-        {
+            .on_hover_text("Copy a link that carries this whole scenario");
+        landmarks.mark("copy_link", copy.rect);
+        if copy.clicked() {
             actions.push(Action::CopyLink);
         }
     });

@@ -29,6 +29,9 @@ import {
 } from './util.mjs';
 
 const READY_TIMEOUT_MS = 30_000;
+/** The first-frame budget (README), checked against the median of FIRST_FRAME_LOADS loads. */
+const FIRST_FRAME_BUDGET_MS = 2000;
+const FIRST_FRAME_LOADS = 5;
 const MIN_DISTINCT_COLOURS = 50;
 const MAX_DOMINANT_SHARE = 0.95;
 
@@ -48,8 +51,18 @@ test('web build boots, exposes the JS hook and draws', { timeout: 120_000 }, asy
 
     await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
     const { firstFrameMs, goal } = await waitForApp(page, { timeout: READY_TIMEOUT_MS });
-    console.log(`first_frame_ms=${firstFrameMs}`);
     console.log(`goal_screen_pos=${JSON.stringify(goal)}`);
+    // The first frame of a few more loads, each in a fresh context (nothing cached).
+    const loads = [firstFrameMs];
+    for (let i = 1; i < FIRST_FRAME_LOADS; i++) {
+      const fresh = await newAppPage(browser);
+      await fresh.page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
+      loads.push((await waitForApp(fresh.page, { timeout: READY_TIMEOUT_MS })).firstFrameMs);
+      await fresh.context.close();
+    }
+    const median = [...loads].sort((a, b) => a - b)[Math.floor(loads.length / 2)];
+    console.log(`first_frame_ms=${median} (median of ${loads.join(', ')} ms)`);
+    assert.ok(median <= FIRST_FRAME_BUDGET_MS, `first frame ${median} ms exceeds the budget of ${FIRST_FRAME_BUDGET_MS} ms`);
 
     // The test hook's state.
     const state = await readState(page);

@@ -1,7 +1,8 @@
 // Links, persistence and offline use in the browser build: a link with a
 // scenario fragment loads that scenario; a reload without the fragment keeps
 // it (localStorage); a damaged link shows the defaults and says why; after
-// the first visit the app starts with the server gone (service worker).
+// the first visit the app starts with the server gone (service worker), its
+// scenario read from localStorage (the address has no fragment then).
 
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -61,7 +62,9 @@ test('a link carries the scenario, which persists and works offline', { timeout:
     await server.close();
     server = null;
     errors.ignore(/ERR_CONNECTION_REFUSED|Failed to load resource/);
-    await page.reload({ waitUntil: 'load' });
+    // Without the fragment the app writes into the address, so the scenario
+    // can only come from localStorage.
+    await page.goto(`${base}/index.html`, { waitUntil: 'load' });
     await waitForApp(page);
     state = await readState(page);
     assert.deepEqual(state.goal, scenario.goal, 'offline start with the saved scenario');

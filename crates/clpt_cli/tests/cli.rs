@@ -64,6 +64,13 @@ fn run_prints_the_series_as_csv() {
     let dx: f64 = at[col("real_x_m")].parse::<f64>().unwrap() - at[col("virtual_x_m")].parse::<f64>().unwrap();
     let dy: f64 = at[col("real_y_m")].parse::<f64>().unwrap() - at[col("virtual_y_m")].parse::<f64>().unwrap();
     assert!((dx.hypot(dy) - obs).abs() < 1e-6);
+    // Every column is the engine's writer's (whose columns tests/output.rs checks one by one).
+    let s = clpt_engine::Scenario::from_json(MINIMAL).unwrap();
+    assert_eq!(
+        text,
+        clpt_engine::output::run_to_csv(&clpt_engine::simulate(&s).unwrap())
+    );
+    assert_eq!(header, clpt_engine::output::CSV_COLUMNS);
 }
 
 #[test]

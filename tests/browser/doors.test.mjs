@@ -1,0 +1,199 @@
+// The browser build's doors, driven as a person would: play and pause move
+// (or hold) the time cursor, a click on the error plot seeks, the file picker
+// and a drop on the canvas open files, Copy link fills the clipboard, and the
+// stored state is restored without a fragment — or, when it is unreadable, of
+// another schema or refused, the defaults are shown with a notice.
+
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { test } from 'node:test';
+
+import {
+  DIST_DIR,
+  REPO_ROOT,
+  collectErrors,
+  launchBrowser,
+  newAppPage,
+  readState,
+  screenPos,
+  startServer,
+  waitForApp,
+} from './util.mjs';
+
+const STATE_KEY = 'clpt-lab/state/v1';
+
+async function readView(page) {
+  return JSON.parse(await page.evaluate(() => window.wasmBindings.clpt_view()));
+}
+
+/** Waits until `pred(view, state)` holds (polling the hook), or fails with the last values. */
+async function waitFor(page, pred, what, timeout = 10_000) {
+  const end = Date.now() + timeout;
+  let view;
+  let state;
+  while (Date.now() < end) {
+    view = await readView(page);
+    state = await readState(page);
+    if (pred(view, state)) return { view, state };
+    await page.waitForTimeout(100);
+  }
+  throw new Error(`timed out waiting for ${what}: view ${JSON.stringify(view)}`);
+}
+
+async function withApp(fn, { hash = '#dev', contextOptions = {}, init } = {}) {
+  const server = await startServer(DIST_DIR);
+  let browser;
+  try {
+    browser = await launchBrowser();
+    const { context, page } = await newAppPage(browser, contextOptions);
+    if (init) await context.addInitScript(init.script, init.arg);
+    const errors = collectErrors(page);
+    await page.goto(`${server.url}/index.html${hash}`, { waitUntil: 'load' });
+    await waitForApp(page);
+    await fn({ page, context, server, errors });
+  } finally {
+    if (browser) await browser.close();
+    await server.close();
+  }
+}
+
+test('play advances the time cursor, pause holds it, a click on the plot seeks', { timeout: 120_000 }, async () => {
+  await withApp(async ({ page, errors }) => {
+    const v0 = await readView(page);
+    assert.equal(v0.playing, false);
+    await page.evaluate(() => window.wasmBindings.clpt_play(true));
+    const { view: v1 } = await waitFor(page, (v) => v.playing && v.time_s > v0.time_s + 1800, 'the cursor to advance');
+    await page.evaluate(() => window.wasmBindings.clpt_play(false));
+    const { view: v2 } = await waitFor(page, (v) => !v.playing, 'pause');
+    await page.waitForTimeout(600);
+    const v3 = await readView(page);
+    assert.equal(v3.time_s, v2.time_s, 'paused: the cursor holds');
+    assert.ok(v1.time_s > v0.time_s);
+
+    // The Play button toggles the same state.
+    const play = await screenPos(page, 'play');
+    await page.mouse.click(play[0], play[1]);
+    await waitFor(page, (v) => v.playing, 'Play to start the animation');
+    await page.mouse.click(play[0], play[1]);
+    await waitFor(page, (v) => !v.playing, 'Pause to stop it');
+
+    // A click on the |e| plot seeks to the time under the pointer.
+    const t0 = await screenPos(page, 'plot_t0');
+    const t1 = await screenPos(page, 'plot_t_end');
+    const duration = v0.run.duration_s;
+    const secondsPerPx = duration / (t1[0] - t0[0]);
+    for (const share of [0.25, 0.75]) {
+      await page.mouse.click(t0[0] + share * (t1[0] - t0[0]), t0[1] - 30);
+      const { view } = await waitFor(
+        page,
+        (v) => Math.abs(v.time_s - share * duration) <= 2 * secondsPerPx,
+        `a seek to ${share} of the run`,
+      );
+      assert.equal(view.playing, false);
+    }
+    assert.deepEqual(errors.list, [], errors.summary());
+  });
+});
+
+test('a picked file and a dropped file are opened', { timeout: 120_000 }, async () => {
+  await withApp(async ({ page, errors }) => {
+    // Scroll the controls until the Open button is on screen, as a person would.
+    for (let i = 0; i < 60 && !(await screenPos(page, 'open_file')); i++) {
+      await page.mouse.move(150, 400);
+      await page.mouse.wheel(0, 300);
+      await page.waitForTimeout(60);
+    }
+    // Let the scroll settle before clicking where the button is.
+    let open = await screenPos(page, 'open_file');
+    for (let last = null; open && JSON.stringify(open) !== JSON.stringify(last); ) {
+      last = open;
+      await page.waitForTimeout(200);
+      open = await screenPos(page, 'open_file');
+    }
+    assert.ok(open, 'the Open file… button is reachable');
+    await page.waitForTimeout(600);
+    const scenario = JSON.parse(fs.readFileSync(path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json'), 'utf8'));
+    scenario.duration_s = 43200;
+    scenario.goal = [321, -123];
+    // The glider track dropped below is in lat/lon: the scenario needs an origin.
+    scenario.origin = { lat_deg: 33.6, lon_deg: -78.7 };
+    const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.mouse.click(open[0], open[1])]);
+    await chooser.setFiles({ name: 'mine.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scenario)) });
+    const { view, state } = await waitFor(page, (_, s) => s.duration_s === 43200, 'the picked scenario to load');
+    assert.deepEqual(state.goal, [321, -123]);
+    assert.equal(view.source, 'mine.json');
+
+    // A glider track dropped on the canvas is compared with the run.
+    const track = fs.readFileSync(path.join(REPO_ROOT, 'assets', 'glider-track.csv'), 'utf8');
+    const transfer = await page.evaluateHandle((text) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([text], 'glider-track.csv', { type: 'text/csv' }));
+      return dt;
+    }, track);
+    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
+    const { view: dropped } = await waitFor(page, (v) => /glider-track\.csv: \d+ fixes/.test(v.notice || ''), 'the drop');
+    assert.equal(dropped.last_error, null);
+    assert.deepEqual(errors.list, [], errors.summary());
+  });
+});
+
+test('Copy link puts a link that carries the scenario on the clipboard', { timeout: 120_000 }, async () => {
+  const contextOptions = { permissions: ['clipboard-read', 'clipboard-write'] };
+  await withApp(
+    async ({ page, server, errors }) => {
+      const copy = await screenPos(page, 'copy_link');
+      await page.mouse.click(copy[0], copy[1]);
+      await waitFor(page, (v) => v.notice === 'Link copied to the clipboard.', 'the notice');
+      const link = await page.evaluate(() => navigator.clipboard.readText());
+      assert.ok(link.startsWith(`${server.url}/index.html#s1.`), link);
+      const scenario = JSON.parse(Buffer.from(link.split('#s1.')[1], 'base64url').toString('utf8'));
+      const { last_error: _, ...shown } = await readState(page);
+      assert.deepEqual(scenario, shown);
+      assert.deepEqual(errors.list, [], errors.summary());
+    },
+    { contextOptions },
+  );
+});
+
+/** An init script that puts `text` in the app's localStorage key before the app starts. */
+const seed = (text) => ({
+  script: ([key, value]) => localStorage.setItem(key, value),
+  arg: [STATE_KEY, text],
+});
+
+test('stored state is restored without a fragment, and bad state gives the defaults with a notice', { timeout: 180_000 }, async () => {
+  const scenario = JSON.parse(fs.readFileSync(path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json'), 'utf8'));
+  scenario.goal = [2500, 1500];
+  const stored = (version, s, preset = 'simulation-1') =>
+    JSON.stringify({ version, scenario: s, preset, time_s: 7200, dark_mode: false });
+  // Restored: the stored scenario, time and source.
+  await withApp(
+    async ({ page }) => {
+      const state = await readState(page);
+      const view = await readView(page);
+      assert.deepEqual(state.goal, [2500, 1500]);
+      assert.equal(view.time_s, 7200);
+      assert.equal(view.source, 'simulation-1');
+      assert.equal(view.notice, null);
+    },
+    { init: seed(stored(1, scenario)) },
+  );
+  const refused = { ...scenario, start: scenario.goal };
+  for (const [text, says] of [
+    ['{not json', /could not be read/],
+    [stored(99, scenario), /schema 99 ignored/],
+    [stored(1, refused), /refused/],
+  ]) {
+    await withApp(
+      async ({ page }) => {
+        const state = await readState(page);
+        const view = await readView(page);
+        assert.deepEqual(state.goal, [0, 0], 'the defaults');
+        assert.match(view.notice || '', says);
+        assert.equal(view.last_error, null);
+      },
+      { init: seed(text) },
+    );
+  }
+});
