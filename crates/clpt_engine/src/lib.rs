@@ -21,6 +21,7 @@ pub mod field;
 pub mod flow;
 pub mod geom;
 pub mod harmonics;
+pub mod land;
 pub mod output;
 pub mod presets;
 pub mod scenario;

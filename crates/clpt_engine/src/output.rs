@@ -9,7 +9,11 @@ use serde_json::{Value, json};
 /// The CSV header, in column order. The three `err_*_m` without suffix are
 /// norms; `_t_m`/`_n_m` are components along `T` (toward the goal) and `N`.
 /// Under sampled control, `fix_*` and `err_fix_m` (`|fix − z|`) are filled at surfacings only.
-pub const CSV_COLUMNS: [&str; 22] = [
+/// Flags are `0`/`1` (booleans in JSON): `infeasible_*` the cross flow cannot
+/// be canceled, `no_headway_*` it is canceled but `β = F_M·T + w ≤ 0` (the
+/// glider loses ground toward its goal), `stranded_*` the vehicle has reached
+/// the coast and stays there (scenarios with land).
+pub const CSV_COLUMNS: [&str; 26] = [
     "t_s",
     "real_x_m",
     "real_y_m",
@@ -32,6 +36,21 @@ pub const CSV_COLUMNS: [&str; 22] = [
     "fix_x_m",
     "fix_y_m",
     "err_fix_m",
+    "no_headway_virtual",
+    "no_headway_real",
+    "stranded_virtual",
+    "stranded_real",
+];
+
+/// The columns that hold flags.
+const FLAG_COLUMNS: [&str; 7] = [
+    "infeasible_virtual",
+    "infeasible_real",
+    "outside_domain",
+    "no_headway_virtual",
+    "no_headway_real",
+    "stranded_virtual",
+    "stranded_real",
 ];
 
 fn cell(v: Option<f64>) -> String {
@@ -39,7 +58,7 @@ fn cell(v: Option<f64>) -> String {
 }
 
 /// One sample's row, as strings in [`CSV_COLUMNS`] order (empty for "none").
-fn row(run: &Run, k: usize) -> [String; 22] {
+fn row(run: &Run, k: usize) -> [String; 26] {
     let obs = run.err_obs(k);
     let lin = run.err_lin_m[k];
     let ana = run.err_analytic_m[k];
@@ -75,6 +94,10 @@ fn row(run: &Run, k: usize) -> [String; 22] {
         cell(fix.map(|f| f.position_m.x)),
         cell(fix.map(|f| f.position_m.y)),
         cell(fix.map(|f| f.observed_error(run).norm())),
+        flag(run.no_headway_virtual[k]),
+        flag(run.no_headway_real[k]),
+        flag(run.is_stranded_virtual(k)),
+        flag(run.is_stranded_real(k)),
     ]
 }
 
@@ -101,6 +124,9 @@ pub fn run_summary(run: &Run) -> Value {
         })
     });
     let last = run.len().saturating_sub(1);
+    let strand = |s: Option<crate::simulate::Stranding>| {
+        s.map(|s| json!({"t_s": s.t_s, "position_m": [s.position_m.x, s.position_m.y]}))
+    };
     json!({
         "samples": run.len(),
         "arrival_virtual_s": run.arrival_virtual_s,
@@ -110,6 +136,10 @@ pub fn run_summary(run: &Run) -> Value {
         "final_err_obs_m": run.err_obs(last).norm(),
         "infeasible_samples_virtual": run.infeasible_virtual.iter().filter(|&&b| b).count(),
         "infeasible_samples_real": run.infeasible_real.iter().filter(|&&b| b).count(),
+        "no_headway_samples_virtual": run.no_headway_virtual.iter().filter(|&&b| b).count(),
+        "no_headway_samples_real": run.no_headway_real.iter().filter(|&&b| b).count(),
+        "stranded_virtual": strand(run.stranded_virtual),
+        "stranded_real": strand(run.stranded_real),
         "closed_form": cf,
         "fixes": run.fixes.len(),
     })
@@ -119,9 +149,10 @@ pub fn run_summary(run: &Run) -> Value {
 /// with `null` where a value does not exist.
 pub fn run_to_json(run: &Run) -> Value {
     let mut cols: Vec<Vec<Value>> = vec![Vec::with_capacity(run.len()); CSV_COLUMNS.len()];
+    let is_flag: Vec<bool> = CSV_COLUMNS.iter().map(|c| FLAG_COLUMNS.contains(c)).collect();
     for k in 0..run.len() {
         for (j, s) in row(run, k).into_iter().enumerate() {
-            let v = if (16..19).contains(&j) {
+            let v = if is_flag[j] {
                 Value::Bool(s == "1")
             } else {
                 s.parse::<f64>().ok().map_or(Value::Null, |x| json!(x))

@@ -7,8 +7,10 @@ use crate::controller::StationKeeping;
 use crate::error::ScenarioError;
 use crate::flow::{ModelFlow, ModelFlowField};
 use crate::geom::{GeoOrigin, Vec2};
+use crate::land::{Land, LocalLand};
 use crate::tide::check_finite_vec;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Default arrival radius, m: inside it a vehicle holds station at the goal.
 pub const DEFAULT_ARRIVAL_RADIUS_M: f64 = 100.0;
@@ -84,6 +86,22 @@ fn is_default_gps_seed(v: &u64) -> bool {
     *v == 1
 }
 
+/// Data a scenario can use beyond its own file, loaded once by the app or
+/// the CLI and shared: [`Scenario::prepare_with`] takes it.
+#[derive(Debug, Clone, Default)]
+pub struct Resources {
+    /// Land (a decoded coastline asset, docs/coast.md). Applied to scenarios
+    /// that have an `origin`: start, goal and transect end must be in the
+    /// water, and a vehicle that reaches the coast is stranded there.
+    pub land: Option<Arc<Land>>,
+}
+
+/// Half-size added around the start, goal and transect end to make the
+/// window where land is indexed: the distance the vehicle could cover at its
+/// speed plus 1 m/s over the run, within these bounds, m.
+const LAND_REACH_MIN_M: f64 = 20_000.0;
+const LAND_REACH_MAX_M: f64 = 300_000.0;
+
 /// A validated scenario in the form the integrators use.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prepared {
@@ -107,6 +125,8 @@ pub struct Prepared {
     pub gps_noise_m: f64,
     /// Seed of the GPS noise.
     pub gps_seed: u64,
+    /// Land near the origin (`None`: no land, or a scenario without `origin`).
+    pub land: Option<Arc<LocalLand>>,
 }
 
 impl Scenario {
@@ -129,8 +149,15 @@ impl Scenario {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 
-    /// Checks every field and builds the integrators' form.
+    /// Checks every field and builds the integrators' form, without land.
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
+        self.prepare_with(&Resources::default())
+    }
+
+    /// Checks every field and builds the integrators' form with `resources`:
+    /// with land (and an `origin`), the start, goal and transect end must be
+    /// in the water.
+    pub fn prepare_with(&self, resources: &Resources) -> Result<Prepared, ScenarioError> {
         let speed = self.speed;
         if !(speed.is_finite() && speed > 0.0 && speed <= 10.0) {
             return Err(ScenarioError::invalid(
@@ -240,6 +267,42 @@ impl Scenario {
         let n = steps as usize;
         let mut times_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
         times_s.push(d);
+        let land = match (&resources.land, self.origin) {
+            (Some(land), Some(origin)) => {
+                let mut pts = vec![("start", start), ("goal", goal)];
+                pts.extend(transect_end_m.map(|e| ("transect_end", e)));
+                let reach = (d * (speed + 1.0)).clamp(LAND_REACH_MIN_M, LAND_REACH_MAX_M);
+                let window = pts.iter().fold(
+                    [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+                    |w, (_, p)| {
+                        [
+                            w[0].min(p.x - reach),
+                            w[1].min(p.y - reach),
+                            w[2].max(p.x + reach),
+                            w[3].max(p.y + reach),
+                        ]
+                    },
+                );
+                let local = LocalLand::new(Arc::clone(land), origin, window);
+                for (field, p) in pts {
+                    if local.contains(p) {
+                        let (lat, lon) = origin.lat_lon_from_local(p);
+                        return Err(ScenarioError::invalid(
+                            field,
+                            format!(
+                                "[{:.0}, {:.0}] m = {} is on land (Natural Earth {} land); it must be in the water",
+                                p.x,
+                                p.y,
+                                format_lat_lon(lat, lon),
+                                land.scale_name()
+                            ),
+                        ));
+                    }
+                }
+                Some(Arc::new(local))
+            }
+            _ => None,
+        };
         Ok(Prepared {
             controller: StationKeeping::new(speed, goal),
             start_m: start,
@@ -251,8 +314,20 @@ impl Scenario {
             surfacing_every_steps,
             gps_noise_m: gps,
             gps_seed: self.gps_seed,
+            land,
         })
     }
+}
+
+/// `33.6720° N, 78.9150° W`: a latitude/longitude for messages.
+pub fn format_lat_lon(lat_deg: f64, lon_deg: f64) -> String {
+    format!(
+        "{:.4}° {}, {:.4}° {}",
+        lat_deg.abs(),
+        if lat_deg < 0.0 { 'S' } else { 'N' },
+        lon_deg.abs(),
+        if lon_deg < 0.0 { 'W' } else { 'E' }
+    )
 }
 
 fn check_coord(v: [f64; 2], field: &str) -> Result<Vec2, ScenarioError> {

@@ -30,6 +30,16 @@
 //! fix to fix) came within the arrival radius of the goal; the switch is a
 //! discrete decision and the linearization carries on with the virtual
 //! vehicle's goal.
+//!
+//! Land (a prepared scenario with land, docs/coast.md): a vehicle whose step
+//! meets the coast stops at the first crossing of the step's straight chord
+//! with the coast (time interpolated linearly within the step) and stays
+//! there, *stranded*, for the rest of the run. The linearized error and `M`
+//! end at the first stranding of either vehicle.
+//!
+//! Headway: the controller can cancel the cross flow and still lose ground
+//! when the along-track net speed `β = F_M·T + w` is ≤ 0 (MATH.md §2); those
+//! samples are flagged (`no_headway_*`), as the infeasible ones are.
 
 use crate::closed_form::ClosedForm;
 use crate::controller::StationKeeping;
@@ -37,7 +47,7 @@ use crate::error::EngineError;
 use crate::flow::ModelFlowField;
 use crate::flow::OutsidePolicy;
 use crate::geom::{Mat2, Vec2};
-use crate::scenario::{Prepared, Scenario};
+use crate::scenario::{Prepared, Resources, Scenario};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -77,6 +87,23 @@ pub struct Run {
     pub switches_virtual_s: Vec<f64>,
     /// Times at which the real vehicle switched to the other end of the transect, s.
     pub switches_real_s: Vec<f64>,
+    /// The virtual vehicle cancels the cross flow but its along-track net speed `β` is ≤ 0.
+    pub no_headway_virtual: Vec<bool>,
+    /// The real vehicle's controller cancels the modeled cross flow but `β` (under `F_M`) is ≤ 0.
+    pub no_headway_real: Vec<bool>,
+    /// Where and when the virtual vehicle reached the coast (scenarios with land).
+    pub stranded_virtual: Option<Stranding>,
+    /// Where and when the real vehicle reached the coast (scenarios with land).
+    pub stranded_real: Option<Stranding>,
+}
+
+/// A vehicle stopped by the coast.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stranding {
+    /// Time of the crossing, s.
+    pub t_s: f64,
+    /// Place of the crossing, m.
+    pub position_m: Vec2,
 }
 
 /// Most surfacings for which the noise gains of [`Fix::noise_gain`] are tracked.
@@ -134,6 +161,16 @@ impl Run {
         self.times_s.is_empty()
     }
 
+    /// Is the virtual vehicle stranded at sample `k`?
+    pub fn is_stranded_virtual(&self, k: usize) -> bool {
+        self.stranded_virtual.is_some_and(|s| self.times_s[k] >= s.t_s)
+    }
+
+    /// Is the real vehicle stranded at sample `k`?
+    pub fn is_stranded_real(&self, k: usize) -> bool {
+        self.stranded_real.is_some_and(|s| self.times_s[k] >= s.t_s)
+    }
+
     /// Components of a vector along `T` and `N` at sample `k`.
     pub fn along_tn(&self, k: usize, v: Vec2) -> (f64, f64) {
         let t = self.tangent[k];
@@ -141,10 +178,30 @@ impl Run {
     }
 }
 
-/// Parses nothing: simulates an already validated scenario.
+/// Parses nothing: simulates an already validated scenario (without land).
 pub fn simulate(scenario: &Scenario) -> Result<Run, EngineError> {
     let p = scenario.prepare()?;
     simulate_prepared(&p)
+}
+
+/// Simulates a scenario with `resources` (land).
+pub fn simulate_with_resources(scenario: &Scenario, resources: &Resources) -> Result<Run, EngineError> {
+    let p = scenario.prepare_with(resources)?;
+    simulate_prepared(&p)
+}
+
+/// The place and time where the chord `a → b` of a step from `t` over `h` first meets the coast.
+fn strand_on(p: &Prepared, a: Vec2, b: Vec2, t: f64, h: f64) -> Option<Stranding> {
+    let tau = p.land.as_ref()?.first_crossing(a, b)?;
+    Some(Stranding {
+        t_s: t + tau * h,
+        position_m: a + tau * (b - a),
+    })
+}
+
+/// `β`, the along-track net speed under the modeled flow, for a command at `p`.
+fn headway(ctrl: &StationKeeping, p: Vec2, through_water: Vec2, flow: Vec2) -> Option<f64> {
+    ctrl.frame(p).map(|f| (through_water + flow).dot(&f.t))
 }
 
 /// Derivatives of the augmented virtual state `(z, e, M)`.
@@ -291,18 +348,18 @@ fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
 
 /// Simulates a prepared scenario.
 pub fn simulate_prepared(p: &Prepared) -> Result<Run, EngineError> {
-    simulate_with(p, true)
+    integrate(p, true)
 }
 
 /// The real vehicle's positions at every sample, without the virtual vehicle,
 /// its linearization or `M` (a Monte Carlo member; about a quarter of the work).
 pub fn simulate_real_positions(p: &Prepared) -> Result<Vec<Vec2>, EngineError> {
-    Ok(simulate_with(p, false)?.real_m)
+    Ok(integrate(p, false)?.real_m)
 }
 
 /// The simulation; with `with_virtual` false the virtual vehicle stays at the
 /// start (its series are then meaningless) and only the real one is integrated.
-fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
+fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let n = p.times_s.len();
     let goal = p.controller.goal_m;
     let r_arr = p.arrival_radius_m;
@@ -349,6 +406,10 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         fixes: Vec::new(),
         switches_virtual_s: Vec::new(),
         switches_real_s: Vec::new(),
+        no_headway_virtual: Vec::with_capacity(n),
+        no_headway_real: Vec::with_capacity(n),
+        stranded_virtual: None,
+        stranded_real: None,
     };
 
     let (mut z, mut x) = (p.start_m, p.start_m);
@@ -372,19 +433,25 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 y_m: pos.y,
             });
         }
-        if !transect && run.arrival_virtual_s.is_none() && (goal - z).norm() <= r_arr {
+        if !transect && run.arrival_virtual_s.is_none() && run.stranded_virtual.is_none() && (goal - z).norm() <= r_arr
+        {
             run.arrival_virtual_s = Some(t);
         }
-        if !transect && run.arrival_real_s.is_none() && (goal - x).norm() <= r_arr {
+        if !transect && run.arrival_real_s.is_none() && run.stranded_real.is_none() && (goal - x).norm() <= r_arr {
             run.arrival_real_s = Some(t);
         }
-        if let (Some(f), None) = (ctrl_v.frame(z), run.arrival_virtual_s) {
+        let virtual_moving = run.arrival_virtual_s.is_none() && run.stranded_virtual.is_none();
+        let real_moving = run.arrival_real_s.is_none() && run.stranded_real.is_none();
+        if let (Some(f), true) = (ctrl_v.frame(z), virtual_moving) {
             tangent = f.t;
         }
-        let virtual_moving = run.arrival_virtual_s.is_none();
         run.real_m.push(x);
         run.virtual_m.push(z);
-        let lin_valid = virtual_moving || run.arrival_virtual_s == Some(t);
+        let lin_end_s = [run.stranded_virtual, run.stranded_real]
+            .iter()
+            .flatten()
+            .fold(f64::INFINITY, |a, s| a.min(s.t_s));
+        let lin_valid = run.arrival_virtual_s.is_none_or(|ta| ta == t) && t <= lin_end_s;
         run.err_lin_m.push(lin_valid.then_some(e));
         run.sensitivity_s.push(lin_valid.then_some(m));
         run.err_analytic_m.push(match (&run.closed_form, bias0) {
@@ -392,10 +459,16 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             _ => None,
         });
         run.tangent.push(tangent);
-        run.infeasible_virtual
-            .push(virtual_moving && !ctrl_v.command(z, sz.velocity).feasible);
-        run.infeasible_real
-            .push(run.arrival_real_s.is_none() && !ctrl_r.command(x, sx.velocity).feasible);
+        let (cmd_v, cmd_r) = (ctrl_v.command(z, sz.velocity), ctrl_r.command(x, sx.velocity));
+        run.infeasible_virtual.push(virtual_moving && !cmd_v.feasible);
+        run.infeasible_real.push(real_moving && !cmd_r.feasible);
+        let losing = |moving: bool, ctrl: &StationKeeping, at: Vec2, cmd: crate::controller::Command, flow: Vec2| {
+            moving && cmd.feasible && headway(ctrl, at, cmd.through_water, flow).is_some_and(|b| b <= 0.0)
+        };
+        run.no_headway_virtual
+            .push(losing(virtual_moving, &ctrl_v, z, cmd_v, sz.velocity));
+        run.no_headway_real
+            .push(losing(real_moving, &ctrl_r, x, cmd_r, sx.velocity));
         run.outside_domain.push(outside);
 
         if p.surfacing_every_steps.is_some_and(|every| k.is_multiple_of(every)) {
@@ -407,12 +480,12 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 noise_gain: if track_gains { gains.clone() } else { Vec::new() },
             });
             if transect && k > 0 {
-                if passed_goal(ctrl_v.goal_m, last_v, z, r_arr) {
+                if virtual_moving && passed_goal(ctrl_v.goal_m, last_v, z, r_arr) {
                     leg_v += 1;
                     ctrl_v = leg_controller(p, leg_v);
                     run.switches_virtual_s.push(t);
                 }
-                if passed_goal(ctrl_r.goal_m, last_r, fix, r_arr) {
+                if real_moving && passed_goal(ctrl_r.goal_m, last_r, fix, r_arr) {
                     leg_r += 1;
                     ctrl_r = leg_controller(p, leg_r);
                     run.switches_real_s.push(t);
@@ -449,9 +522,18 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         let locate_switch = transect && matches!(steer, Steering::Continuous);
         if virtual_moving && with_virtual {
             let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
-            let entry = locate_switch
+            let mut entry = locate_switch
                 .then(|| entry_fraction(z, z1, ctrl_v.goal_m, r_arr))
                 .flatten();
+            let mut strand = strand_on(p, z, z1, t, h);
+            if let (Some(tau), Some(st)) = (entry, strand) {
+                // The coast comes first: no switch. Otherwise the chord after the switch is checked below.
+                if st.t_s <= t + tau * h {
+                    entry = None;
+                } else {
+                    strand = None;
+                }
+            }
             if let Some(tau) = entry {
                 // Split the step where the arrival circle is entered and switch goals there.
                 let h1 = tau * h;
@@ -462,6 +544,11 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 ctrl_v = next;
                 run.switches_virtual_s.push(t + h1);
                 (z1, e1, m1, _) = step_virtual(p, &ctrl_v, steer, t + h1, h - h1, zs, jump * es, &(jump * ms));
+                strand = strand_on(p, zs, z1, t + h1, h - h1);
+            }
+            if let Some(st) = strand {
+                z1 = st.position_m;
+                run.stranded_virtual = Some(st);
             }
             if !gains.is_empty() {
                 let th = t + 0.5 * h;
@@ -477,11 +564,19 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             }
             (z, e, m) = (z1, e1, m1);
         }
-        if run.arrival_real_s.is_none() {
+        if real_moving {
             let mut x1 = step_real(p, &ctrl_r, steer, t, h, x);
-            let entry = locate_switch
+            let mut entry = locate_switch
                 .then(|| entry_fraction(x, x1, ctrl_r.goal_m, r_arr))
                 .flatten();
+            let mut strand = strand_on(p, x, x1, t, h);
+            if let (Some(tau), Some(st)) = (entry, strand) {
+                if st.t_s <= t + tau * h {
+                    entry = None;
+                } else {
+                    strand = None;
+                }
+            }
             if let Some(tau) = entry {
                 let h1 = tau * h;
                 let xs = step_real(p, &ctrl_r, steer, t, h1, x);
@@ -489,6 +584,11 @@ fn simulate_with(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 ctrl_r = leg_controller(p, leg_r);
                 run.switches_real_s.push(t + h1);
                 x1 = step_real(p, &ctrl_r, steer, t + h1, h - h1, xs);
+                strand = strand_on(p, xs, x1, t + h1, h - h1);
+            }
+            if let Some(st) = strand {
+                x1 = st.position_m;
+                run.stranded_real = Some(st);
             }
             x = x1;
         }

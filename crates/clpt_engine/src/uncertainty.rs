@@ -121,7 +121,8 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
 ///
 /// Scenarios the vectorised ensemble kernel handles run through it; transects
-/// (goal switching) run member by member through [`simulate_real_positions`].
+/// (goal switching) and scenarios with land (stranding) run member by member
+/// through [`simulate_real_positions`].
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -163,7 +164,7 @@ pub fn monte_carlo(
         out.cov_error_m2.push(cov_e);
         out.snapshot_positions_m.push((xs, ys));
     };
-    if p.transect_end_m.is_some() {
+    if p.transect_end_m.is_some() || p.land.is_some() {
         let last = p.times_s.len() - 1;
         let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
         at.dedup();
