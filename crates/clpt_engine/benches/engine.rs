@@ -86,3 +86,62 @@ fn transect_monte_carlo_100(b: divan::Bencher) {
         clpt_engine::uncertainty::monte_carlo(&p, &run, 100, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
     });
 }
+
+/// The 1:10m land asset (docs/coast.md), decoded once per bench.
+fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
+    let bytes = include_bytes!("../../../assets/coast/land-10m.bin");
+    std::sync::Arc::new(clpt_engine::land::Land::from_bytes(bytes).expect("asset decodes"))
+}
+
+/// Simulation I, 48 h at 30 s, with 1:10m land (a coast check every step of
+/// both vehicles); compare with `scenario_simulation_1_48h`.
+#[divan::bench]
+fn scenario_simulation_1_48h_with_land(b: divan::Bencher) {
+    let s = scenario_48h("simulation-1");
+    let res = clpt_engine::scenario::Resources { land: Some(land_10m()) };
+    let p = s.prepare_with(&res).expect("in the water");
+    b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
+}
+
+/// Simulation I, 48 h at 30 s, without land, from the same prepared form.
+#[divan::bench]
+fn scenario_simulation_1_48h_prepared(b: divan::Bencher) {
+    let p = scenario_48h("simulation-1").prepare().expect("valid");
+    b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
+}
+
+/// `prepare_with` land: projecting and indexing 1:10m land about the origin.
+#[divan::bench]
+fn prepare_simulation_1_with_land(b: divan::Bencher) {
+    let s = scenario_48h("simulation-1");
+    let res = clpt_engine::scenario::Resources { land: Some(land_10m()) };
+    b.bench(|| s.prepare_with(divan::black_box(&res)).map(|p| p.times_s.len()));
+}
+
+/// Decoding the 1:10m asset (794 kB, 382k points).
+#[divan::bench(sample_count = 20)]
+fn decode_land_10m(b: divan::Bencher) {
+    let bytes = include_bytes!("../../../assets/coast/land-10m.bin");
+    b.bench(|| clpt_engine::land::Land::from_bytes(divan::black_box(bytes)).map(|l| l.point_count()));
+}
+
+/// 1000 `contains` and 1000 `first_crossing` queries of 10 m steps near the Long Bay coast.
+#[divan::bench]
+fn land_queries_near_coast_1000(b: divan::Bencher) {
+    use clpt_engine::geom::Vec2;
+    let origin = clpt_engine::presets::LONG_BAY;
+    let local = clpt_engine::land::LocalLand::new(land_10m(), origin, [-150e3, -150e3, 150e3, 150e3]);
+    // Points on a line crossing the coast near Myrtle Beach.
+    let a = origin.local_from_lat_lon(33.5, -78.7);
+    let c = origin.local_from_lat_lon(33.8, -79.0);
+    let pts: Vec<Vec2> = (0..1000).map(|i| a + (c - a) * (i as f64 / 1000.0)).collect();
+    let step = Vec2::new(7.0, 7.0);
+    b.counter(ItemsCount::new(2000usize)).bench(|| {
+        let mut n = 0usize;
+        for &p in &pts {
+            n += usize::from(local.contains(divan::black_box(p)));
+            n += usize::from(local.first_crossing(p, p + step).is_some());
+        }
+        n
+    });
+}

@@ -696,6 +696,25 @@ impl LocalLand {
         out
     }
 
+    /// Distance from `p` to the nearest coast segment inside the window, m
+    /// (`None` if the window has none). Scans every segment: for checks, not
+    /// for the integrator.
+    pub fn distance_to_coast_m(&self, p: Vec2) -> Option<f64> {
+        self.segments
+            .iter()
+            .map(|s| {
+                let (a, b) = (Vec2::new(s[0], s[1]), Vec2::new(s[2], s[3]));
+                let u = b - a;
+                let t = if u.norm_squared() > 0.0 {
+                    ((p - a).dot(&u) / u.norm_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a + t * u - p).norm()
+            })
+            .min_by(f64::total_cmp)
+    }
+
     /// Is the local position `p` (m) on land?
     pub fn contains(&self, p: Vec2) -> bool {
         if !self.in_window(p) {

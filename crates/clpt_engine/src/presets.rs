@@ -1,5 +1,7 @@
 //! Built-in scenarios: the paper's simulations and teaching cases, placed at a
-//! geographic origin off Long Bay, SC, as in the paper's field deployment.
+//! geographic origin in Long Bay off South Carolina, as in the paper's field
+//! deployment, far enough offshore that every preset starts, ends and travels
+//! in the water (checked against the 1:10m land in `tests/presets_water.rs`).
 
 use crate::bias::Bias;
 use crate::flow::ModelFlow;
@@ -7,10 +9,13 @@ use crate::geom::GeoOrigin;
 use crate::scenario::{DEFAULT_ARRIVAL_RADIUS_M, Scenario};
 use crate::tide::Constituent;
 
-/// Geographic origin of the presets (off Long Bay, SC).
+/// Geographic origin of the presets: 33.4° N, 78.55° W, in Long Bay about
+/// 45 km south-east of Myrtle Beach, SC (44.6 km from the nearest 1:10m
+/// coast, so the 30 km disk around it is water). The presets' local geometry
+/// (metres from this origin) is the paper's.
 pub const LONG_BAY: GeoOrigin = GeoOrigin {
-    lat_deg: 33.6,
-    lon_deg: -78.7,
+    lat_deg: 33.4,
+    lon_deg: -78.55,
 };
 
 /// The paper's mean flow bias, m/s.
