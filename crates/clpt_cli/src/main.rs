@@ -79,6 +79,7 @@ enum Command {
 #[derive(Subcommand)]
 enum Harmonics {
     /// Least-squares fit of a mean and tidal constituents to `t_s,u,v` samples (m/s).
+    /// Phases are referred to t_s = 0 (no astronomical arguments or nodal factors: not Greenwich phases).
     Fit {
         /// CSV with the header `t_s,u,v` (`-` reads standard input).
         series: String,
@@ -209,6 +210,7 @@ fn field_report(seed: u64) -> Result<(), String> {
     let out = serde_json::json!({
         "history_h": fc.history.record_length_s() / 3600.0,
         "fit": fc.fit,
+        "phase_reference": harmonics::PHASE_REFERENCE,
         "fix_times_s": fc.fix_times_s,
         "observed_error_m": pts(&fc.observed_m),
         "predicted_constant_m": pts(&fc.predicted_constant_m),
@@ -273,6 +275,7 @@ fn harmonics_fit(path: &str, constituents: &str) -> Result<(), String> {
     let mut v = serde_json::to_value(&fit).map_err(|e| e.to_string())?;
     // Ready to paste into a scenario as its bias (phases referred to t_s = 0).
     v["bias"] = serde_json::to_value(fit.as_bias(0.0)).map_err(|e| e.to_string())?;
+    v["phase_reference"] = harmonics::PHASE_REFERENCE.into();
     emit(&format!(
         "{}\n",
         serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?

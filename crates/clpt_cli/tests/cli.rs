@@ -186,6 +186,12 @@ fn harmonics_fit_prints_ellipses_and_a_pasteable_bias() {
     assert_eq!(m2["name"], "M2");
     assert!((m2["major"].as_f64().unwrap() - 0.03).abs() < 1e-9 && (m2["minor"].as_f64().unwrap() - 0.01).abs() < 1e-9);
     assert!((m2["phase_deg"].as_f64().unwrap() - 0.5f64.to_degrees()).abs() < 1e-6);
+    // Phases say what they are referred to.
+    let reference = v["phase_reference"].as_str().unwrap();
+    assert!(
+        reference.contains("t = 0") && reference.contains("not Greenwich"),
+        "{reference}"
+    );
     // The bias pastes into a scenario as is.
     let mut scenario: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
     scenario["bias"] = v["bias"].clone();

@@ -12,6 +12,10 @@ use crate::tide::{
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+/// How the phases of a fit are referred, for every place that shows them.
+pub const PHASE_REFERENCE: &str = "phases are lags of cos(ωt − φ) referred to t = 0 of the series' clock \
+(for the bias: the run's t = 0); no astronomical arguments or nodal factors, so they are not Greenwich phases";
+
 /// Rayleigh constant `R`: two frequencies are resolved when `|Δω| T ≥ 2π R`.
 pub const RAYLEIGH_R: f64 = 1.0;
 
@@ -81,7 +85,8 @@ pub struct FittedConstituent {
     pub minor: f64,
     /// Inclination, degrees in [0, 180).
     pub inclination_deg: f64,
-    /// Phase, degrees in [0, 360), referred to `t_s = 0`.
+    /// Phase, degrees in [0, 360), referred to `t_s = 0` of the series' clock
+    /// ([`PHASE_REFERENCE`]: not a Greenwich phase).
     pub phase_deg: f64,
     /// Period, h.
     pub period_h: f64,

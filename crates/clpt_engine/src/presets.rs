@@ -21,6 +21,10 @@ pub const LONG_BAY: GeoOrigin = GeoOrigin {
 /// The paper's mean flow bias, m/s.
 pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 
+/// The transect preset's bias is the paper's divided by this (small enough
+/// for the linearization to hold across the goal switches; `tests/transect_gap.rs`).
+pub const TRANSECT_BIAS_DIVISOR: f64 = 16.0;
+
 /// Names of the built-in scenarios, in menu order.
 pub const PRESET_NAMES: [&str; 5] = [
     "simulation-1",
@@ -108,15 +112,21 @@ pub fn preset(name: &str) -> Option<Scenario> {
                 "The paper's second glider: it starts 1 km inside the shore end of an 11 km cross-shore transect \
                  and shuttles along it, switching its station-keeping goal to the other end each time it arrives. \
                  The closed form covers the first leg; at each switch the linearized error jumps by the saltation \
-                 matrix, because the real glider arrives earlier or later than the virtual one. The bias is a \
-                 quarter of the paper's, so the error stays small against the legs: with the full bias the real \
-                 glider arrives hours early and the linearization fails."
+                 matrix, because the real glider arrives earlier or later than the virtual one. The bias is 1/16 \
+                 of the paper's, so the linearized error stays close to the observed one: from an hour after both \
+                 gliders have switched until either switches again it is within 10 % of it (at most 9.2 %). In the \
+                 first hour after a switch, and while the real glider has already turned for the other end (it \
+                 arrives up to 0.9 h early), the two differ more. With a quarter of the paper's bias the gap \
+                 reaches 39 % and the real glider arrives 2.9 h early."
                     .into(),
             ),
             start: [-6_000.0, 8_000.0],
             transect_end: Some([-6_600.0, 8_800.0]),
             bias: Bias::Constant {
-                velocity: [PAPER_BIAS_M_S[0] / 4.0, PAPER_BIAS_M_S[1] / 4.0],
+                velocity: [
+                    PAPER_BIAS_M_S[0] / TRANSECT_BIAS_DIVISOR,
+                    PAPER_BIAS_M_S[1] / TRANSECT_BIAS_DIVISOR,
+                ],
             },
             duration_s: 48.0 * 3600.0,
             ..base

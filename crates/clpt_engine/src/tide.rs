@@ -3,7 +3,9 @@
 //! One constituent contributes `R(θ) [a cos(ωt − φ), b sin(ωt − φ)]`: `a` the
 //! semi-major axis (m/s), `b` the signed semi-minor axis (positive is
 //! counter-clockwise rotation), `θ` the inclination of the major axis, `φ` the
-//! phase, `ω` the angular speed. At run time the same term is kept as cosine and
+//! phase, `ω` the angular speed. The phase is a plain lag referred to the
+//! run's `t = 0`: there are no astronomical arguments or nodal factors, so
+//! phases here are not comparable with published (Greenwich) tidal phases. At run time the same term is kept as cosine and
 //! sine coefficient vectors, `C cos ωt + S sin ωt`, which is what a
 //! least-squares fit estimates; [`Ellipse::coefficients`] and
 //! [`Ellipse::from_coefficients`] convert between the two.
@@ -53,7 +55,8 @@ pub struct Constituent {
     pub minor: f64,
     /// Inclination of the major axis, degrees counter-clockwise from east.
     pub inclination_deg: f64,
-    /// Phase lag, degrees, referred to `t = 0`.
+    /// Phase lag, degrees, referred to the run's `t = 0` (no astronomical
+    /// argument or nodal factor: not a Greenwich phase).
     pub phase_deg: f64,
     /// Period in hours; overrides the standard speed of `name` when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -137,7 +140,7 @@ pub struct Ellipse {
     pub minor: f64,
     /// Inclination, degrees.
     pub inclination_deg: f64,
-    /// Phase, degrees.
+    /// Phase lag, degrees, referred to `t = 0` (not a Greenwich phase).
     pub phase_deg: f64,
 }
 
