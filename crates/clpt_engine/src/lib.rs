@@ -20,6 +20,7 @@ pub mod estimate;
 pub mod field;
 pub mod flow;
 pub mod geom;
+pub mod gis;
 pub mod harmonics;
 pub mod land;
 pub mod output;

@@ -68,6 +68,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
         surfacing_period_s: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
+        start_time: None,
     };
     let s = match name {
         "simulation-1" => Scenario {

@@ -72,6 +72,11 @@ pub struct Scenario {
     /// Seed of the GPS noise.
     #[serde(default = "default_gps_seed", skip_serializing_if = "is_default_gps_seed")]
     pub gps_seed: u64,
+    /// The date and time of the run's `t = 0`, ISO 8601 / RFC 3339 with a UTC
+    /// offset (`2026-06-01T12:00:00Z`; other offsets are converted to UTC).
+    /// Used by the GIS exports for absolute timestamps; absent: relative times only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<String>,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -147,6 +152,31 @@ impl Scenario {
     /// Pretty JSON of the scenario (the same form [`Scenario::from_json`] reads).
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// The run's `t = 0` as a UTC date-time (`None` without `start_time`).
+    pub fn start_time_utc(&self) -> Result<Option<time::OffsetDateTime>, ScenarioError> {
+        let Some(text) = &self.start_time else {
+            return Ok(None);
+        };
+        let t =
+            time::OffsetDateTime::parse(text.trim(), &time::format_description::well_known::Rfc3339).map_err(|e| {
+                ScenarioError::invalid(
+                    "start_time",
+                    format!(
+                        "{text:?} is not an ISO 8601 date-time with a UTC offset such as 2026-06-01T12:00:00Z ({e})"
+                    ),
+                )
+            })?;
+        let t = t.to_offset(time::UtcOffset::UTC);
+        let end = t.checked_add(time::Duration::seconds_f64(self.duration_s.clamp(0.0, MAX_DURATION_S)));
+        if t.year() < 1900 || end.is_none_or(|e| e.year() > 9999) {
+            return Err(ScenarioError::invalid(
+                "start_time",
+                format!("must be between the years 1900 and 9999, got {text:?}"),
+            ));
+        }
+        Ok(Some(t))
     }
 
     /// Checks every field and builds the integrators' form, without land.
@@ -262,6 +292,7 @@ impl Scenario {
                 format!("must be in [0, 10000] m, got {gps}"),
             ));
         }
+        self.start_time_utc()?;
         let flow = self.model_flow.field("model_flow", d)?;
         let bias = self.bias.field("bias", d, dt)?;
         let n = steps as usize;
