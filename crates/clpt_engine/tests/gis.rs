@@ -113,10 +113,13 @@ fn geojson_reads_back_with_the_runs_coordinates_and_times() {
     }
 }
 
-/// Elements of an XML document: `(path of element names, attributes, text)`.
-fn xml_elements(text: &str) -> Vec<(String, Vec<(String, String)>, String)> {
+/// One XML element: `(path of element names, attributes, text)`.
+type Element = (String, Vec<(String, String)>, String);
+
+/// The elements of an XML document, in document order.
+fn xml_elements(text: &str) -> Vec<Element> {
     let mut reader = quick_xml::Reader::from_str(text);
-    let (mut stack, mut out): (Vec<String>, Vec<(String, Vec<(String, String)>, String)>) = (Vec::new(), Vec::new());
+    let (mut stack, mut out): (Vec<String>, Vec<Element>) = (Vec::new(), Vec::new());
     let mut open: Vec<usize> = Vec::new();
     loop {
         match reader.read_event().expect("well-formed XML") {
@@ -242,9 +245,7 @@ fn gpx_reads_back_with_the_runs_coordinates_and_times() {
             .map(|e| e.2.as_str())
             .collect();
         assert_eq!(trk_names, ["virtual", "real", "predicted"]);
-        let attr = |e: &(String, Vec<(String, String)>, String), k: &str| -> f64 {
-            e.1.iter().find(|a| a.0 == k).unwrap().1.parse().unwrap()
-        };
+        let attr = |e: &Element, k: &str| -> f64 { e.1.iter().find(|a| a.0 == k).unwrap().1.parse().unwrap() };
         let trkpts: Vec<Vec2> = els
             .iter()
             .filter(|e| e.0 == "gpx/trk/trkseg/trkpt")
@@ -275,7 +276,7 @@ fn gpx_reads_back_with_the_runs_coordinates_and_times() {
             }
         }
         // Waypoints: goal, transect end, then the fixes.
-        let wpts: Vec<&(String, Vec<(String, String)>, String)> = els.iter().filter(|e| e.0 == "gpx/wpt").collect();
+        let wpts: Vec<&Element> = els.iter().filter(|e| e.0 == "gpx/wpt").collect();
         let fixes = series(&run, "fixes");
         assert_eq!(wpts.len(), 2 + fixes.len());
         assert!((local(&s, attr(wpts[0], "lat"), attr(wpts[0], "lon")) - Vec2::from(s.goal)).norm() < TOL_M);
