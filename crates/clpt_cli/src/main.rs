@@ -8,6 +8,8 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod export_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "clpt",
@@ -17,6 +19,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Coastline asset (e.g. assets/coast/land-10m.bin) for scenarios with an origin:
+    /// start, goal and transect end must be in the water; vehicles strand at the coast.
+    #[arg(long, global = true, value_name = "FILE")]
+    land: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -35,6 +41,8 @@ enum Command {
         #[arg(long, value_enum, default_value = "csv")]
         format: Format,
     },
+    /// Write a run as GIS files (GeoJSON, KML, GPX) or its goal/transect as a Slocum waypoint file.
+    Export(export_cmd::ExportArgs),
     /// Check a scenario file and print its summary (closed-form constants, arrival).
     Validate {
         /// Scenario JSON file (`-` reads standard input).
@@ -140,7 +148,13 @@ fn emit(text: &str) -> Result<(), String> {
 }
 
 fn run(cli: Cli) -> Result<(), String> {
+    let resources = export_cmd::load_resources(cli.land.as_deref())?;
+    let simulate = |s: &Scenario| simulate::simulate_with_resources(s, &resources);
     match cli.command {
+        Command::Export(args) => {
+            let s = load_scenario(&args.scenario)?;
+            emit(&export_cmd::export(&s, args.format, &resources).map_err(|e| format!("{}: {e}", args.scenario))?)
+        }
         Command::Run { scenario, format } => {
             let s = load_scenario(&scenario)?;
             let run = simulate(&s).map_err(|e| e.to_string())?;
