@@ -7,7 +7,7 @@ use clpt_engine::presets::PresetId;
 use clpt_lab::{Action, ClptApp, Source};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT as _, Queryable};
 
 /// Applies an action to the harness's app the way a frame does.
 fn act(h: &mut Harness<'static, ClptApp>, action: Action) {
@@ -602,4 +602,42 @@ fn copy_link_puts_the_scenarios_link_on_the_clipboard() {
         h.state().model.messages().notice.as_deref(),
         Some("Link copied to the clipboard.")
     );
+}
+
+#[test]
+fn the_teaching_text_states_the_along_track_terms_with_their_live_values() {
+    let mut h = harness();
+    h.get_by_label("What you are seeing").scroll_to_me();
+    h.run_steps(10);
+    h.get_by_label("What you are seeing").click();
+    h.run_steps(10);
+    let node = h.get_by_label_contains("Now, at t =");
+    let text = node
+        .accesskit_node()
+        .label()
+        .or_else(|| node.value())
+        .unwrap_or_default();
+    // The numbers, from the matrix form of eq. 27 (independent of the component formulas the panel uses).
+    let model = &h.state().model;
+    let cf = model.run().closed_form.expect("Simulation I has the closed form");
+    let f = model.prepared().bias.as_constant().unwrap();
+    let t_s = model.clock().time_s;
+    let e_t = cf.error(t_s, f).unwrap().dot(&cf.t);
+    let linear = t_s * f.dot(&cf.t);
+    let numbers: Vec<f64> = text
+        .split(|c: char| !(c.is_ascii_digit() || c == '-' || c == '.'))
+        .filter_map(|w| w.trim_end_matches('.').parse().ok())
+        .collect();
+    // t (h), t f_T (m), the cross-track term (m), its share (%), e·T (m).
+    assert_eq!(numbers.len(), 5, "{text}");
+    assert!((numbers[0] - t_s / 3600.0).abs() < 0.006, "{text}");
+    assert!((numbers[1] - linear).abs() <= 0.5, "{text}: t f_T = {linear}");
+    assert!((numbers[2] - (e_t - linear)).abs() <= 0.5, "{text}");
+    assert!(
+        (numbers[3] - 100.0 * ((e_t - linear) / linear).abs()).abs() <= 0.5,
+        "{text}"
+    );
+    assert!((numbers[4] - e_t).abs() <= 0.5, "{text}");
+    // The coupling term is not negligible (8 % of t f_T at 10 h in Simulation I): "e·T grows like t f_T" was not exact.
+    assert!(numbers[3] > 1.0, "{text}");
 }

@@ -69,7 +69,7 @@ pub fn files_ui(
         ));
         for c in &fit.constituents {
             ui.label(format!(
-                "  {}: major {:.4}, minor {:.4} m/s, inclination {:.1}°, phase {:.1}°",
+                "  {}: major {:.4}, minor {:.4} m/s, inclination {:.1}°, phase {:.1}° (from t_s = 0, not Greenwich)",
                 c.name, c.major, c.minor, c.inclination_deg, c.phase_deg
             ));
         }

@@ -408,7 +408,8 @@ pub fn constituents_ui(
             ui.label(
                 egui::RichText::new(
                     "Ellipses of velocity: semi-axes in m/s (minor > 0 turns counter-clockwise), \
-                     inclination from east and Greenwich phase in degrees.",
+                     inclination from east and phase in degrees. Phases are referred to t = 0 of the run, \
+                     with no astronomical arguments or nodal factors: they are not Greenwich phases.",
                 )
                 .small(),
             );

@@ -38,6 +38,31 @@ pub fn summary_ui(ui: &mut egui::Ui, model: &Model) {
             ),
         );
     }
+    let no_headway = run.no_headway_virtual.iter().filter(|&&b| b).count();
+    if no_headway > 0 {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!(
+                "the virtual glider loses ground for {:.1} h: it cancels the cross flow but β = F_M·T + w ≤ 0",
+                hours(no_headway as f64 * s.dt_s)
+            ),
+        );
+    }
+    for (who, stranding) in [("virtual", run.stranded_virtual), ("real", run.stranded_real)] {
+        if let Some(st) = stranding {
+            let place = s.origin.map_or(String::new(), |o| {
+                let (lat, lon) = o.lat_lon_from_local(st.position_m);
+                format!(" at {}", super::units::fmt_lat_lon(lat, lon))
+            });
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!(
+                    "the {who} glider stranded on the coast at t = {:.2} h{place}",
+                    hours(st.t_s)
+                ),
+            );
+        }
+    }
     match run.closed_form {
         Some(cf) => {
             ui.label(format!("α = {}", fmt_value(cf.alpha)));

@@ -50,9 +50,14 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                         fmt_value(cf.a[(1, 1)])
                     ));
                     ui.label(
-                        "Along the track nothing corrects the error, so e·T grows like t f_T. Across the track the \
-                     controller steers back: e·N = −(ρ ln(ρ/r₀)/β) f_N first grows, then returns to zero at the goal.",
+                        "Along the track, e·T = t f_T − (F_M·N + α F_M·T) f_N (t/β + ρ ln(ρ/r₀)/β²): the along-track \
+                     bias accumulates linearly, and the cross-track bias feeds in through the controller. Across the \
+                     track the controller steers back: e·N = −(ρ ln(ρ/r₀)/β) f_N first grows, then returns to zero at \
+                     the goal.",
                     );
+                    if let Some(text) = along_track_terms(model, &cf) {
+                        ui.label(text);
+                    }
                 }
                 None => {
                     ui.label(
@@ -85,4 +90,23 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                 );
             }
         });
+}
+
+/// The two terms of e·T at the time cursor, with their sizes, while the
+/// closed form applies.
+fn along_track_terms(model: &Model, cf: &clpt_engine::ClosedForm) -> Option<String> {
+    let f = model.prepared().bias.as_constant()?;
+    let t_s = model.clock().time_s;
+    let (e_t, _) = cf.error_components(t_s, f)?;
+    let linear = t_s * f.dot(&cf.t);
+    let coupling = e_t - linear;
+    let share = if linear != 0.0 {
+        format!(" ({:.0} % of |t f_T|)", 100.0 * coupling.abs() / linear.abs())
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "Now, at t = {:.2} h: t f_T = {linear:.0} m and the cross-track term = {coupling:.0} m{share}, so e·T = {e_t:.0} m.",
+        t_s / 3600.0
+    ))
 }

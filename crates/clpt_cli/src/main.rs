@@ -8,6 +8,8 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod export_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "clpt",
@@ -17,6 +19,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Coastline asset (e.g. assets/coast/land-10m.bin) for scenarios with an origin:
+    /// start, goal and transect end must be in the water; vehicles strand at the coast.
+    #[arg(long, global = true, value_name = "FILE")]
+    land: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -35,6 +41,8 @@ enum Command {
         #[arg(long, value_enum, default_value = "csv")]
         format: Format,
     },
+    /// Write a run as GIS files (GeoJSON, KML, GPX) or its goal/transect as a Slocum waypoint file.
+    Export(export_cmd::ExportArgs),
     /// Check a scenario file and print its summary (closed-form constants, arrival).
     Validate {
         /// Scenario JSON file (`-` reads standard input).
@@ -79,6 +87,7 @@ enum Command {
 #[derive(Subcommand)]
 enum Harmonics {
     /// Least-squares fit of a mean and tidal constituents to `t_s,u,v` samples (m/s).
+    /// Phases are referred to t_s = 0 (no astronomical arguments or nodal factors: not Greenwich phases).
     Fit {
         /// CSV with the header `t_s,u,v` (`-` reads standard input).
         series: String,
@@ -139,7 +148,13 @@ fn emit(text: &str) -> Result<(), String> {
 }
 
 fn run(cli: Cli) -> Result<(), String> {
+    let resources = export_cmd::load_resources(cli.land.as_deref())?;
+    let simulate = |s: &Scenario| simulate::simulate_with_resources(s, &resources);
     match cli.command {
+        Command::Export(args) => {
+            let s = load_scenario(&args.scenario)?;
+            emit(&export_cmd::export(&s, args.format, &resources).map_err(|e| format!("{}: {e}", args.scenario))?)
+        }
         Command::Run { scenario, format } => {
             let s = load_scenario(&scenario)?;
             let run = simulate(&s).map_err(|e| e.to_string())?;
@@ -206,6 +221,7 @@ fn field_report(seed: u64) -> Result<(), String> {
     let out = serde_json::json!({
         "history_h": fc.history.record_length_s() / 3600.0,
         "fit": fc.fit,
+        "phase_reference": harmonics::PHASE_REFERENCE,
         "fix_times_s": fc.fix_times_s,
         "observed_error_m": pts(&fc.observed_m),
         "predicted_constant_m": pts(&fc.predicted_constant_m),
@@ -270,6 +286,7 @@ fn harmonics_fit(path: &str, constituents: &str) -> Result<(), String> {
     let mut v = serde_json::to_value(&fit).map_err(|e| e.to_string())?;
     // Ready to paste into a scenario as its bias (phases referred to t_s = 0).
     v["bias"] = serde_json::to_value(fit.as_bias(0.0)).map_err(|e| e.to_string())?;
+    v["phase_reference"] = harmonics::PHASE_REFERENCE.into();
     emit(&format!(
         "{}\n",
         serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?

@@ -68,6 +68,10 @@ fn expected(run: &Run, k: usize, column: &str) -> Option<f64> {
         "infeasible_virtual" => flag(run.infeasible_virtual[k]),
         "infeasible_real" => flag(run.infeasible_real[k]),
         "outside_domain" => flag(run.outside_domain[k]),
+        "no_headway_virtual" => flag(run.no_headway_virtual[k]),
+        "no_headway_real" => flag(run.no_headway_real[k]),
+        "stranded_virtual" => flag(run.stranded_virtual.is_some_and(|s| run.times_s[k] >= s.t_s)),
+        "stranded_real" => flag(run.stranded_real.is_some_and(|s| run.times_s[k] >= s.t_s)),
         "fix_x_m" => fix.map(|f| f.position_m.x),
         "fix_y_m" => fix.map(|f| f.position_m.y),
         "err_fix_m" => fix.map(|f| (f.position_m - z).norm()),
@@ -76,7 +80,10 @@ fn expected(run: &Run, k: usize, column: &str) -> Option<f64> {
 }
 
 fn check(s: &Scenario) -> Run {
-    let run = simulate(s).unwrap();
+    check_run(simulate(s).unwrap())
+}
+
+fn check_run(run: Run) -> Run {
     let (header, rows) = parse(&run_to_csv(&run));
     assert_eq!(header, CSV_COLUMNS, "the header is the documented one");
     assert_eq!(rows.len(), run.len(), "one row per sample");
@@ -126,4 +133,26 @@ fn flags_are_written_where_they_hold() {
     let run = check(&s);
     assert!(run.outside_domain[0], "the start is west of the grid");
     assert!(run.outside_domain.iter().any(|&b| !b), "and the vehicles enter it");
+}
+
+#[test]
+fn stranding_is_flagged_from_the_sample_it_happens() {
+    // A bias of 0.49 m/s toward the coast (north-west), more than the glider's speed.
+    let mut s = PresetId::Simulation1.scenario();
+    s.bias = clpt_engine::Bias::Constant {
+        velocity: [-0.35, 0.35],
+    };
+    s.duration_s = 48.0 * 3600.0;
+    let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/coast/land-10m.bin")).unwrap();
+    let resources = clpt_engine::scenario::Resources {
+        land: Some(std::sync::Arc::new(
+            clpt_engine::land::Land::from_bytes(&bytes).unwrap(),
+        )),
+    };
+    let run = check_run(clpt_engine::simulate::simulate_with_resources(&s, &resources).unwrap());
+    let stranded = run.stranded_real.expect("the real glider strands");
+    let (_, rows) = parse(&run_to_csv(&run));
+    let first = rows.iter().position(|r| r["stranded_real"] == "1").unwrap();
+    assert!(run.times_s[first] >= stranded.t_s && (first == 0 || run.times_s[first - 1] < stranded.t_s));
+    assert!(rows.iter().all(|r| r["stranded_virtual"] == "0"));
 }
