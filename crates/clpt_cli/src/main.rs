@@ -8,6 +8,8 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod glider_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "clpt",
@@ -68,6 +70,11 @@ enum Command {
     Harmonics {
         #[command(subcommand)]
         which: Harmonics,
+    },
+    /// Real glider deployments: read NGDAC NetCDF, ERDDAP CSV and Slocum .dba files.
+    Glider {
+        #[command(subcommand)]
+        which: glider_cmd::GliderCommand,
     },
     /// Throughput benchmarks.
     Bench {
@@ -192,6 +199,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     format: FitFormat::Json,
                 },
         } => harmonics_fit(&series, &constituents),
+        Command::Glider { which } => emit(&glider_cmd::run(which)?),
         Command::Bench {
             which:
                 Bench::Ensemble {

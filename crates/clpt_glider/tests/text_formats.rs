@@ -192,3 +192,21 @@ fn binary_slocum_files_are_refused_with_the_way_out() {
 fn iso_times_of_the_csv_are_utc_seconds() {
     assert_eq!(unix_from_iso8601("2026-12-01T06:00:00Z"), Some(T0));
 }
+
+#[test]
+fn files_that_disagree_keep_the_first_and_say_so() {
+    let a = "time,latitude,longitude\n2026-12-01T06:00:00Z,33.45,-78.85\n2026-12-01T07:00:00Z,33.46,-78.84\n";
+    let b = "time,latitude,longitude\n2026-12-01T07:00:00Z,33.47,-78.84\n2026-12-01T08:00:00Z,33.48,-78.83\n";
+    let d = clpt_glider::read_files([("a.csv", a.as_bytes()), ("b.csv", b.as_bytes())]).unwrap();
+    let lats: Vec<f64> = d.positions.iter().map(|p| p.lat_deg).collect();
+    assert_eq!(lats, vec![33.45, 33.46, 33.48], "a.csv's position at 07:00 is kept");
+    let w: Vec<&String> = d.warnings.iter().filter(|w| w.contains("disagree")).collect();
+    // One line for the positions and one for the fixes (the same rows in a CSV).
+    assert_eq!(w.len(), 2, "{:?}", d.warnings);
+    assert!(
+        w[0].contains("a.csv and b.csv disagree on the position at 2026-12-01T07:00:00Z (1112 m apart)"),
+        "{}",
+        w[0]
+    );
+    assert!(!d.warnings.iter().any(|w| w.contains("duplicate")), "{:?}", d.warnings);
+}
