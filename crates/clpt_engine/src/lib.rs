@@ -14,6 +14,7 @@
 pub mod bias;
 pub mod closed_form;
 pub mod controller;
+pub mod dive;
 pub mod ensemble;
 pub mod error;
 pub mod estimate;
@@ -21,6 +22,7 @@ pub mod field;
 pub mod flow;
 pub mod geom;
 pub mod harmonics;
+pub mod kalman;
 pub mod output;
 pub mod presets;
 pub mod scenario;
