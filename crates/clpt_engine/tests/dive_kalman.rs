@@ -219,3 +219,40 @@ fn forecast_relaxes_to_the_mean_and_its_variance_grows() {
     assert!((later.covariance[(0, 0)] / want - 1.0).abs() < 1e-6);
     assert!(kf.predict_to(0.0).is_err(), "the filter does not run backwards");
 }
+
+#[test]
+fn kalman_covers_the_bias_when_gps_noise_dominates() {
+    // 200 m GPS noise, a slow and weak Gauss–Markov part: the dives' noise
+    // (≈ 0.022 m/s each, consecutive dives anti-correlated through their shared
+    // fix) dominates, so ignoring the shared fix would misstate the covariance.
+    let model = GaussMarkovModel {
+        mean_m_s: Vec2::zeros(),
+        mean_std_m_s: 0.2,
+        std_m_s: 0.005,
+        tau_s: 2.0 * 86_400.0,
+    };
+    let mut hits = [0usize; 2];
+    for seed in 0..SEEDS {
+        let mut s = scenario(
+            Bias::GaussMarkov {
+                mean: PAPER_BIAS_M_S,
+                std_m_s: model.std_m_s,
+                tau_s: model.tau_s,
+                seed: 9000 + seed,
+            },
+            seed,
+        );
+        s.gps_noise_m = 200.0;
+        let p = s.prepare().unwrap();
+        let run = simulate(&s).unwrap();
+        let dives = dive_by_dive(&p, &run).unwrap();
+        let last = *filter_dives(model, &dives, s.gps_noise_m).unwrap().last().unwrap();
+        let truth = p.bias.velocity(last.t_s);
+        for (h, c) in hits.iter_mut().zip(covered(last.bias_m_s, &last.covariance, truth)) {
+            *h += usize::from(c);
+        }
+    }
+    for h in hits {
+        assert!((h as f64 - EXPECTED).abs() <= TOLERANCE, "Kalman ±2σ covered f in {h} of {SEEDS}");
+    }
+}
