@@ -58,8 +58,9 @@ pub struct DiveEstimate {
 /// Newton iterations at most; the path is nearly linear in `f`, 3 suffice.
 const MAX_NEWTON: usize = 20;
 
-/// The end of the path `ẋ = v + F_M(x, t) + f` from `x0` over the dive, and `∂end/∂f`, `∂end/∂x0`.
-fn path_end(flow: &ModelFlowField, dive: &Dive, f: Vec2, steps: usize) -> (Vec2, Mat2, Mat2) {
+/// The end of the path `ẋ = v + F_M(x, t) + f` from the dive's first fix over
+/// the dive in `steps` RK4 steps, and `∂end/∂f` (= `∂end/∂v`) and `∂end/∂x₀`.
+pub fn path_end(flow: &ModelFlowField, dive: &Dive, f: Vec2, steps: usize) -> (Vec2, Mat2, Mat2) {
     let h = (dive.t1_s - dive.t0_s) / steps as f64;
     let v = dive.through_water_m_s;
     let rhs = |t: f64, x: Vec2, sf: &Mat2, sx: &Mat2| {
@@ -70,8 +71,18 @@ fn path_end(flow: &ModelFlowField, dive: &Dive, f: Vec2, steps: usize) -> (Vec2,
     for k in 0..steps {
         let t = dive.t0_s + k as f64 * h;
         let (a1, b1, c1) = rhs(t, x, &sf, &sx);
-        let (a2, b2, c2) = rhs(t + 0.5 * h, x + 0.5 * h * a1, &(sf + 0.5 * h * b1), &(sx + 0.5 * h * c1));
-        let (a3, b3, c3) = rhs(t + 0.5 * h, x + 0.5 * h * a2, &(sf + 0.5 * h * b2), &(sx + 0.5 * h * c2));
+        let (a2, b2, c2) = rhs(
+            t + 0.5 * h,
+            x + 0.5 * h * a1,
+            &(sf + 0.5 * h * b1),
+            &(sx + 0.5 * h * c1),
+        );
+        let (a3, b3, c3) = rhs(
+            t + 0.5 * h,
+            x + 0.5 * h * a2,
+            &(sf + 0.5 * h * b2),
+            &(sx + 0.5 * h * c2),
+        );
         let (a4, b4, c4) = rhs(t + h, x + h * a3, &(sf + h * b3), &(sx + h * c3));
         x += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         sf += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
@@ -83,7 +94,12 @@ fn path_end(flow: &ModelFlowField, dive: &Dive, f: Vec2, steps: usize) -> (Vec2,
 /// The dive's mean bias from its two fixes, integrating the path in steps of at
 /// most `step_s` (use the scenario's `dt_s`); `gps_noise_m` is the standard
 /// deviation of each fix component, m.
-pub fn dive_bias(flow: &ModelFlowField, dive: &Dive, gps_noise_m: f64, step_s: f64) -> Result<DiveEstimate, EngineError> {
+pub fn dive_bias(
+    flow: &ModelFlowField,
+    dive: &Dive,
+    gps_noise_m: f64,
+    step_s: f64,
+) -> Result<DiveEstimate, EngineError> {
     let dt = dive.t1_s - dive.t0_s;
     let input = |message: String| EngineError::Input {
         source_name: "dive".into(),
@@ -98,7 +114,9 @@ pub fn dive_bias(flow: &ModelFlowField, dive: &Dive, gps_noise_m: f64, step_s: f
     }
     let steps = (dt / step_s - 1e-9).ceil().max(1.0);
     if steps > 1.0e6 {
-        return Err(input(format!("{steps} integration steps for a {dt} s dive; at most 1e6")));
+        return Err(input(format!(
+            "{steps} integration steps for a {dt} s dive; at most 1e6"
+        )));
     }
     let steps = steps as usize;
     // Straight-line first guess: F_M at the first fix.

@@ -102,10 +102,34 @@ pub fn estimate_constant_bias(run: &Run, fixes: &[Fix], gps_noise_m: f64) -> Opt
 }
 
 /// Refines a constant-bias estimate by Gauss–Newton on the nonlinear
-/// simulation: each iteration re-predicts the fixes with `f̂` (no GPS noise)
-/// and corrects `f̂` by the least-squares fit of the residuals through `M`.
+/// simulation ([`crate::gauss_newton`]): the Jacobian of the fixes is
+/// recomputed at each `f̂` and the covariance is the linearization at the
+/// final `f̂` (GPS noise `scenario.gps_noise_m`, fed back as in the GLS).
 /// Removes the linearization's bias of [`estimate_constant_bias`].
 pub fn refine_constant_bias(
+    scenario: &Scenario,
+    run: &Run,
+    fixes: &[Fix],
+    start: &BiasEstimate,
+    iterations: usize,
+) -> Result<BiasEstimate, EngineError> {
+    crate::gauss_newton::gauss_newton_constant_bias(
+        scenario,
+        run,
+        fixes,
+        start.bias_m_s,
+        scenario.gps_noise_m,
+        iterations,
+    )
+    .map(|g| g.estimate)
+}
+
+/// A chord iteration (Newton with the Jacobian frozen at `f = 0`): each
+/// iteration re-predicts the fixes with `f̂` (no GPS noise) and corrects `f̂`
+/// by the least-squares fit of the residuals through the run's `M` (the
+/// sensitivity at `f = 0`). It converges linearly and leaves the covariance
+/// as it was; [`refine_constant_bias`] is the Gauss–Newton. Kept to compare.
+pub fn chord_refine_constant_bias(
     scenario: &Scenario,
     run: &Run,
     fixes: &[Fix],

@@ -163,7 +163,10 @@ impl GaussMarkovKalman {
     pub fn predict_to(&mut self, t_s: f64) -> Result<(), EngineError> {
         let delta = t_s - self.t_s;
         if !(delta.is_finite() && delta >= 0.0) {
-            return Err(input(format!("cannot move the filter back from {} s to {t_s} s", self.t_s)));
+            return Err(input(format!(
+                "cannot move the filter back from {} s to {t_s} s",
+                self.t_s
+            )));
         }
         let phi = (-delta / self.model.tau_s).exp();
         let (var_g, _, _) = self.model.interval_noise(delta);
@@ -210,7 +213,8 @@ impl GaussMarkovKalman {
         f.fixed_view_mut::<2, 2>(0, 0).copy_from(&i2);
         f.fixed_view_mut::<2, 2>(2, 2).copy_from(&(i2 * phi));
         f.fixed_view_mut::<2, 2>(6, 0).copy_from(&i2);
-        f.fixed_view_mut::<2, 2>(6, 2).copy_from(&(i2 * (self.model.tau_s * (1.0 - phi) / delta)));
+        f.fixed_view_mut::<2, 2>(6, 2)
+            .copy_from(&(i2 * (self.model.tau_s * (1.0 - phi) / delta)));
         g.fixed_view_mut::<2, 2>(2, 0).copy_from(&i2);
         g.fixed_view_mut::<2, 2>(6, 2).copy_from(&(i2 / delta));
         if new_fix {

@@ -20,6 +20,7 @@ pub mod error;
 pub mod estimate;
 pub mod field;
 pub mod flow;
+pub mod gauss_newton;
 pub mod geom;
 pub mod harmonics;
 pub mod kalman;

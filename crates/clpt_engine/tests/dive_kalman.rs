@@ -60,7 +60,12 @@ fn covered(est: Vec2, cov: &Mat2, truth: Vec2) -> [bool; 2] {
 
 #[test]
 fn noise_free_dives_recover_a_constant_bias_exactly() {
-    let mut s = scenario(Bias::Constant { velocity: PAPER_BIAS_M_S }, 1);
+    let mut s = scenario(
+        Bias::Constant {
+            velocity: PAPER_BIAS_M_S,
+        },
+        1,
+    );
     s.gps_noise_m = 0.0;
     let p = s.prepare().unwrap();
     let run = simulate(&s).unwrap();
@@ -114,7 +119,10 @@ fn dive_estimates_cover_the_dive_mean_in_95_percent_of_seeds() {
         err_sum += e.bias_m_s - truth;
     }
     for h in hits {
-        assert!((h as f64 - EXPECTED).abs() <= TOLERANCE, "±2σ covered the dive mean in {h} of {SEEDS}");
+        assert!(
+            (h as f64 - EXPECTED).abs() <= TOLERANCE,
+            "±2σ covered the dive mean in {h} of {SEEDS}"
+        );
     }
     let mean_err = err_sum / SEEDS as f64;
     // σ of one estimate ≈ √2 · 10 m / 12600 s = 1.1e-3 m/s; its mean over 400 seeds ≈ 5.6e-5.
@@ -152,10 +160,16 @@ fn kalman_covers_the_bias_at_the_last_fix_and_gls_does_not() {
         gls_sq += (gls.bias_m_s - window).norm_squared();
     }
     for h in kf_hits {
-        assert!((h as f64 - EXPECTED).abs() <= TOLERANCE, "Kalman ±2σ covered f in {h} of {SEEDS}");
+        assert!(
+            (h as f64 - EXPECTED).abs() <= TOLERANCE,
+            "Kalman ±2σ covered f in {h} of {SEEDS}"
+        );
     }
     for h in gls_hits {
-        assert!(h < 200, "GLS ±2σ covered the window mean in {h} of {SEEDS}: it should be over-confident");
+        assert!(
+            h < 200,
+            "GLS ±2σ covered the window mean in {h} of {SEEDS}: it should be over-confident"
+        );
     }
     eprintln!(
         "coverage: Kalman {kf_hits:?}, GLS {gls_hits:?} of {SEEDS}; RMS error: Kalman {:.4} m/s (f at the last fix), GLS {:.4} m/s (window mean)",
@@ -208,11 +222,15 @@ fn forecast_relaxes_to_the_mean_and_its_variance_grows() {
     };
     let mut kf = GaussMarkovKalman::new(model, 0.0, 0.0).unwrap();
     // A precise mean over the first hour, well above the prior mean.
-    kf.update_mean(3600.0, Vec2::new(0.16, 0.0), &(Mat2::identity() * 1e-8)).unwrap();
+    kf.update_mean(3600.0, Vec2::new(0.16, 0.0), &(Mat2::identity() * 1e-8))
+        .unwrap();
     let now = kf.estimate();
     assert!(now.bias_m_s.x > 0.13, "{}", now.bias_m_s);
     let later = kf.forecast(3600.0 + 20.0 * 3600.0);
-    assert!((later.bias_m_s.x - later.mean_m_s.x).abs() < 1e-8 * 0.1, "e^-20 of the anomaly is left");
+    assert!(
+        (later.bias_m_s.x - later.mean_m_s.x).abs() < 1e-8 * 0.1,
+        "e^-20 of the anomaly is left"
+    );
     assert!(later.covariance[(0, 0)] > now.covariance[(0, 0)]);
     // Far ahead: Var μ̂ + σ².
     let want = later.mean_covariance[(0, 0)] + 0.03 * 0.03;
@@ -253,6 +271,9 @@ fn kalman_covers_the_bias_when_gps_noise_dominates() {
         }
     }
     for h in hits {
-        assert!((h as f64 - EXPECTED).abs() <= TOLERANCE, "Kalman ±2σ covered f in {h} of {SEEDS}");
+        assert!(
+            (h as f64 - EXPECTED).abs() <= TOLERANCE,
+            "Kalman ±2σ covered f in {h} of {SEEDS}"
+        );
     }
 }
