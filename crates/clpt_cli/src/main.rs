@@ -8,6 +8,7 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod field_cmd;
 mod glider_cmd;
 
 #[derive(Parser)]
@@ -57,9 +58,12 @@ enum Command {
     /// The paper's field case on synthetic data: fit 7 days of flow error, simulate
     /// 28 h with sampled control, compare predictions at the fixes (RMS, m).
     Field {
-        /// Seed of the synthetic flow-error noise.
-        #[arg(long, default_value_t = clpt_engine::presets::FIELD_CASE_SEED)]
+        /// Seed of the synthetic truth and noise.
+        #[arg(long, default_value_t = clpt_engine::presets::FIELD_CASE_SEED, conflicts_with = "seeds")]
         seed: u64,
+        /// Run seeds 1..=N and print the RMS figures' median and quartiles.
+        #[arg(long)]
+        seeds: Option<u64>,
     },
     /// Estimate a constant bias from the fixes of a sampled-control scenario.
     Estimate {
@@ -189,7 +193,10 @@ fn run(cli: Cli) -> Result<(), String> {
             })?;
             emit(&format!("{}\n", s.to_json_pretty()))
         }
-        Command::Field { seed } => field_report(seed),
+        Command::Field { seed, seeds } => emit(&match seeds {
+            Some(n) => field_cmd::many_seeds(n)?,
+            None => field_cmd::one_seed(seed)?,
+        }),
         Command::Estimate { scenario } => estimate_report(&scenario),
         Command::Harmonics {
             which:
@@ -209,26 +216,6 @@ fn run(cli: Cli) -> Result<(), String> {
                 },
         } => bench_ensemble(vehicles, threads, seed),
     }
-}
-
-fn field_report(seed: u64) -> Result<(), String> {
-    let fc = clpt_engine::field::field_case(seed).map_err(|e| e.to_string())?;
-    let pts = |v: &[clpt_engine::Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
-    let out = serde_json::json!({
-        "history_h": fc.history.record_length_s() / 3600.0,
-        "fit": fc.fit,
-        "fix_times_s": fc.fix_times_s,
-        "observed_error_m": pts(&fc.observed_m),
-        "predicted_constant_m": pts(&fc.predicted_constant_m),
-        "predicted_forecast_m": pts(&fc.predicted_forecast_m),
-        "rms_constant_m": fc.rms_constant_m,
-        "rms_forecast_m": fc.rms_forecast_m,
-        "paper": {"rms_constant_m": 760.0, "rms_forecast_m": 1300.0},
-    });
-    emit(&format!(
-        "{}\n",
-        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-    ))
 }
 
 fn estimate_report(path: &str) -> Result<(), String> {

@@ -222,6 +222,7 @@ fn field_and_estimate_report_their_figures() {
     );
     assert!(a > 0.0 && b > 0.0);
     assert_eq!(v["fix_times_s"].as_array().unwrap().len(), 8);
+    assert!(v["rms_truth_m"].as_f64().unwrap() < a, "the true f(t) is the floor");
 
     let mut s: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
     s["surfacing_period_s"] = serde_json::json!(10800);
