@@ -15,7 +15,8 @@
 //!   steers toward a goal 46 km away on the other side of it, against the mean
 //!   model flow, surfacing every 3.5 h (GPS noise 10 m): in seeds 1–60 it stays
 //!   more than 13 km from its goal for the whole window (and within 23.2 km of
-//!   the origin), so the comparison measures the bias model, not the arrival.
+//!   the origin; the goal is 23.4 km from it), so the comparison measures
+//!   the bias model, not the arrival.
 //! - **Predictions** of the error at the 8 fixes after the start, each the
 //!   linearized error of a bias: (a) the constant mean of the window's
 //!   flow-error samples — the paper's hindcast "constant f"; (b) the harmonic
