@@ -22,6 +22,8 @@ pub mod ui;
 
 pub use action::{Action, Actions, Effect, LinkOutcome};
 pub use app::{ClptApp, View};
-pub use model::{Clock, EnsembleJob, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty};
+pub use model::{
+    Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty,
+};
 pub use persist::{Restore, STATE_VERSION};
 pub use platform::{Platform, encode_png};

@@ -98,6 +98,18 @@ pub const MAX_ENSEMBLE_MEMBERS: usize = 100_000;
 /// Allowed play rate, simulated hours per wall-clock second.
 pub const PLAY_RATE_H_PER_S: std::ops::RangeInclusive<f64> = 0.25..=12.0;
 
+/// The field case's RMS of predicted − observed error at the fixes (the
+/// preset's seed), m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldRms {
+    /// Predicted with the mean of the window's flow error (the paper's constant f).
+    pub window_mean_m: f64,
+    /// Predicted with the harmonic forecast of the 7 days before.
+    pub forecast_m: f64,
+    /// Predicted with the true f(t): the floor (linearization and GPS noise).
+    pub truth_m: f64,
+}
+
 /// A glider track the user imported and its comparison with the run.
 #[derive(Debug, Clone)]
 pub struct ImportedTrack {
@@ -176,7 +188,7 @@ pub struct Model {
     bias_estimate: Option<BiasEstimate>,
     track: Option<ImportedTrack>,
     imported_fit: Option<ImportedFit>,
-    field_rms_m: Option<(f64, f64)>,
+    field_rms_m: Option<FieldRms>,
     ensemble: Option<EnsembleJob>,
     dirty: bool,
 }
@@ -291,9 +303,8 @@ impl Model {
         self.imported_fit.as_ref()
     }
 
-    /// The field case's RMS figures (constant mean bias, harmonic forecast), m,
-    /// while the field-case preset is shown unchanged.
-    pub fn field_rms_m(&self) -> Option<(f64, f64)> {
+    /// The field case's RMS figures while the field-case preset is shown unchanged.
+    pub fn field_rms_m(&self) -> Option<FieldRms> {
         self.field_rms_m
     }
 
@@ -390,9 +401,13 @@ impl Model {
         self.loads += 1;
         self.clock.time_s = self.scenario.duration_s * 0.5;
         if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
-            self.field_rms_m = clpt_engine::field::field_case(FIELD_CASE_SEED)
-                .ok()
-                .and_then(|fc| Some((fc.rms_constant_m?, fc.rms_forecast_m?)));
+            self.field_rms_m = clpt_engine::field::field_case(FIELD_CASE_SEED).ok().and_then(|fc| {
+                Some(FieldRms {
+                    window_mean_m: fc.rms_constant_m?,
+                    forecast_m: fc.rms_forecast_m?,
+                    truth_m: fc.rms_truth_m?,
+                })
+            });
         }
         true
     }

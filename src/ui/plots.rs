@@ -34,9 +34,14 @@ pub fn error_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::La
             "RMS of linearized − observed error at the {} fixes: {rms:.0} m",
             model.run().fixes.len().saturating_sub(1)
         );
-        if let Some((a, b)) = model.field_rms_m() {
+        if let Some(f) = model.field_rms_m() {
             text += &format!(
-                "   ·   field case: constant mean bias {a:.0} m, harmonic forecast {b:.0} m (paper: 7.6·10² and 1.3·10³)"
+                "   ·   field case (seed {}): window-mean bias {:.0} m, harmonic forecast {:.0} m, true f(t) {:.0} m \
+                 (paper, real data: 7.6·10² and 1.3·10³)",
+                clpt_engine::presets::FIELD_CASE_SEED,
+                f.window_mean_m,
+                f.forecast_m,
+                f.truth_m
             );
         }
         ui.label(egui::RichText::new(text).small());

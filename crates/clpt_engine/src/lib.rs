@@ -14,14 +14,17 @@
 pub mod bias;
 pub mod closed_form;
 pub mod controller;
+pub mod dive;
 pub mod ensemble;
 pub mod error;
 pub mod estimate;
 pub mod field;
 pub mod flow;
+pub mod gauss_newton;
 pub mod geom;
 pub mod gis;
 pub mod harmonics;
+pub mod kalman;
 pub mod land;
 pub mod output;
 pub mod presets;
