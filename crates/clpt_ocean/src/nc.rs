@@ -1,0 +1,222 @@
+//! A guarded wrapper of `netcdf-reader`: opens from bytes in memory, and reads
+//! variables and hyperslabs only after checking their sizes against what the
+//! file can hold, so a hostile header cannot make it allocate without bound.
+//! Reader panics are caught where the platform unwinds (native); see
+//! docs/netcdf.md, "Hostile files".
+
+use crate::error::{OceanError, one_line};
+use netcdf_reader::{NcFile, NcFormat, NcOpenOptions, NcSliceInfo, NcSliceInfoElem, NcVariable};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// Largest decoded read of one call, bytes (values as f64), whatever the file.
+#[cfg(target_pointer_width = "64")]
+const HARD_READ_CAP_BYTES: u64 = 8 << 30;
+#[cfg(not(target_pointer_width = "64"))]
+const HARD_READ_CAP_BYTES: u64 = 1 << 30;
+/// Deflate's largest expansion is about 1032:1; a compressed NetCDF-4 file
+/// cannot hold more decoded bytes than this many times its length (plus
+/// chunks never written, which are bounded by the same budget here).
+const NC4_EXPANSION: u64 = 1100;
+
+/// An open NetCDF file and the budget of its reads.
+pub struct Nc {
+    file: NcFile,
+    byte_len: u64,
+    read_budget_bytes: u64,
+}
+
+/// Runs a reader call, turning a panic into an error (native only: the web
+/// build aborts on panic, so there the size checks are what protects).
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader::Error>) -> Result<T, String> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(one_line(&e.to_string())),
+        Err(_) => Err(format!("the NetCDF reader failed while {what} (a malformed file)")),
+    }
+}
+
+impl Nc {
+    /// Opens the bytes of a NetCDF-3 (CDF-1, CDF-2, CDF-5) or NetCDF-4/HDF5 file.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, OceanError> {
+        let byte_len = bytes.len() as u64;
+        if byte_len < 8 {
+            return Err(OceanError::Unreadable(format!(
+                "{byte_len} bytes is too short for a NetCDF header"
+            )));
+        }
+        let magic_ok = bytes.starts_with(b"CDF\x01")
+            || bytes.starts_with(b"CDF\x02")
+            || bytes.starts_with(b"CDF\x05")
+            || bytes.windows(8).step_by(512).any(|w| w == b"\x89HDF\r\n\x1a\n");
+        if !magic_ok {
+            return Err(OceanError::Unreadable(
+                "no NetCDF signature (CDF\\001, CDF\\002, CDF\\005 or the HDF5 signature)".into(),
+            ));
+        }
+        let is_nc4 = !bytes.starts_with(b"CDF");
+        let factor = if is_nc4 { NC4_EXPANSION } else { 8 };
+        let read_budget_bytes = byte_len.saturating_mul(factor).clamp(1 << 20, HARD_READ_CAP_BYTES);
+        let budget = usize::try_from(read_budget_bytes).unwrap_or(usize::MAX);
+        let options = NcOpenOptions {
+            max_read_bytes: budget,
+            max_chunk_bytes: budget.min(netcdf_reader::NcOpenOptions::default().max_chunk_bytes),
+            ..NcOpenOptions::default()
+        };
+        let file = guarded("opening the file", || NcFile::from_bytes_with_options(bytes, options))
+            .map_err(OceanError::Unreadable)?;
+        let nc = Self {
+            file,
+            byte_len,
+            read_budget_bytes,
+        };
+        nc.check_classic_sizes()?;
+        Ok(nc)
+    }
+
+    /// The file's format, in words.
+    pub fn format_name(&self) -> &'static str {
+        match self.file.format() {
+            NcFormat::Classic => "NetCDF-3 classic (CDF-1)",
+            NcFormat::Offset64 => "NetCDF-3 64-bit offset (CDF-2)",
+            NcFormat::Cdf5 => "NetCDF-3 64-bit data (CDF-5)",
+            NcFormat::Nc4 => "NetCDF-4 (HDF5)",
+            NcFormat::Nc4Classic => "NetCDF-4 classic model (HDF5)",
+        }
+    }
+
+    /// The variables of the root group (none for an unreadable group table).
+    pub fn variables(&self) -> &[NcVariable] {
+        self.file.variables().unwrap_or(&[])
+    }
+
+    /// A variable of the root group.
+    pub fn variable(&self, name: &str) -> Option<&NcVariable> {
+        self.variables().iter().find(|v| v.name == name)
+    }
+
+    /// In a classic file every variable's data lies uncompressed in the file:
+    /// refuse a header whose variables claim more bytes than there are.
+    fn check_classic_sizes(&self) -> Result<(), OceanError> {
+        if matches!(self.file.format(), NcFormat::Nc4 | NcFormat::Nc4Classic) {
+            return Ok(());
+        }
+        for v in self.variables() {
+            let elems = elements(v).ok_or_else(|| {
+                OceanError::Unreadable(format!("variable {}: its dimensions overflow a 64-bit count", v.name))
+            })?;
+            let size = v.dtype.size().unwrap_or(1) as u64;
+            let bytes = elems.saturating_mul(size);
+            if bytes > self.byte_len {
+                return Err(OceanError::Unreadable(format!(
+                    "variable {} claims {bytes} bytes of data but the file has {} bytes",
+                    v.name, self.byte_len
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads a hyperslab `[start, start + count)` per dimension as f64, with
+    /// `_FillValue`/`missing_value`/valid range → NaN, then
+    /// `scale_factor`/`add_offset` applied (the CF order); values in
+    /// row-major order of the selection.
+    pub fn read_slice(&self, name: &str, start: &[u64], count: &[u64]) -> Result<Vec<f64>, OceanError> {
+        let var = self
+            .variable(name)
+            .ok_or_else(|| OceanError::variable(name, "is not in the file"))?;
+        let shape = var.shape();
+        if start.len() != shape.len() || count.len() != shape.len() {
+            return Err(OceanError::variable(
+                name,
+                format!("has {} dimensions, {} were selected", shape.len(), start.len()),
+            ));
+        }
+        let mut n: u64 = 1;
+        for ((&s, &c), &d) in start.iter().zip(count).zip(&shape) {
+            if s.checked_add(c).is_none_or(|e| e > d) {
+                return Err(OceanError::variable(
+                    name,
+                    format!(
+                        "selection [{s}, {}) is outside its dimension of {d}",
+                        s.saturating_add(c)
+                    ),
+                ));
+            }
+            n = n.saturating_mul(c);
+        }
+        self.check_budget(name, n)?;
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let sel = NcSliceInfo {
+            selections: start
+                .iter()
+                .zip(count)
+                .map(|(&s, &c)| NcSliceInfoElem::Slice {
+                    start: s,
+                    end: s + c,
+                    step: 1,
+                })
+                .collect(),
+        };
+        let arr = guarded("reading a variable", || {
+            self.file.read_variable_slice_unpacked_masked(name, &sel)
+        })
+        .map_err(|e| OceanError::variable(name, e))?;
+        if arr.len() as u64 != n {
+            return Err(OceanError::variable(
+                name,
+                format!("the reader returned {} values for a selection of {n}", arr.len()),
+            ));
+        }
+        Ok(arr.iter().copied().collect())
+    }
+
+    /// Reads a whole variable (as [`Nc::read_slice`]).
+    pub fn read_all(&self, name: &str) -> Result<Vec<f64>, OceanError> {
+        let var = self
+            .variable(name)
+            .ok_or_else(|| OceanError::variable(name, "is not in the file"))?;
+        let shape = var.shape();
+        if shape.is_empty() {
+            // A scalar: the reader takes no selection for it.
+            let arr = guarded("reading a scalar", || self.file.read_variable_unpacked_masked(name))
+                .map_err(|e| OceanError::variable(name, e))?;
+            return Ok(arr.iter().copied().take(1).collect());
+        }
+        let start = vec![0; shape.len()];
+        self.read_slice(name, &start, &shape)
+    }
+
+    /// Refuses a read of `n` values beyond what this file can hold.
+    fn check_budget(&self, name: &str, n: u64) -> Result<(), OceanError> {
+        let bytes = n.saturating_mul(8);
+        if bytes > self.read_budget_bytes {
+            return Err(OceanError::variable(
+                name,
+                format!(
+                    "a read of {n} values ({bytes} bytes as f64) is more than this {}-byte file can hold",
+                    self.byte_len
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The number of values of a variable, `None` on overflow.
+pub fn elements(v: &NcVariable) -> Option<u64> {
+    v.dimensions.iter().try_fold(1u64, |a, d| a.checked_mul(d.size))
+}
+
+/// A text attribute of a variable.
+pub fn attr_str(v: &NcVariable, name: &str) -> Option<String> {
+    v.attribute(name)
+        .and_then(|a| a.value.as_string())
+        .map(|s| s.trim().to_string())
+}
+
+/// A numeric attribute of a variable (its first value).
+pub fn attr_f64(v: &NcVariable, name: &str) -> Option<f64> {
+    v.attribute(name).and_then(|a| a.value.as_f64())
+}
