@@ -5,10 +5,10 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OceanError {
     /// The bytes are not a NetCDF file this reader can open (magic, header, sizes).
-    #[error("not a readable NetCDF file: {0}")]
+    #[error("not a readable NetCDF file: {}", clean(.0))]
     Unreadable(String),
     /// A variable is missing, malformed or of an unsupported layout.
-    #[error("variable {name}: {message}")]
+    #[error("variable {}: {}", clean(.name), clean(.message))]
     Variable {
         /// Its name in the file.
         name: String,
@@ -16,10 +16,10 @@ pub enum OceanError {
         message: String,
     },
     /// The file as a whole does not have what is needed (no velocity, no grid).
-    #[error("{0}")]
+    #[error("{}", clean(.0))]
     Content(String),
     /// A user option (layer, variable names, region, time window) was refused.
-    #[error("{option}: {message}")]
+    #[error("{}: {}", clean(.option), clean(.message))]
     Option {
         /// The option, e.g. `layer` or `--u`.
         option: String,
@@ -49,4 +49,18 @@ impl OceanError {
 /// Joins the lines of a message (the reader's errors may span lines).
 pub(crate) fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The text with control characters (a newline in a corrupt variable name)
+/// shown as `\u{..}` escapes, so every message stays on one line.
+pub(crate) fn clean(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

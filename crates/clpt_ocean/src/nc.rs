@@ -54,6 +54,9 @@ impl Nc {
             ));
         }
         let is_nc4 = !bytes.starts_with(b"CDF");
+        if is_nc4 {
+            check_hdf5_eof(bytes)?;
+        }
         let factor = if is_nc4 { NC4_EXPANSION } else { 8 };
         let read_budget_bytes = byte_len.saturating_mul(factor).clamp(1 << 20, HARD_READ_CAP_BYTES);
         let budget = usize::try_from(read_budget_bytes).unwrap_or(usize::MAX);
@@ -100,15 +103,27 @@ impl Nc {
         if matches!(self.file.format(), NcFormat::Nc4 | NcFormat::Nc4Classic) {
             return Ok(());
         }
+        // Records: the record dimension's length (the header's record count).
+        let numrecs = self
+            .variables()
+            .iter()
+            .find(|v| v.is_record_var)
+            .and_then(|v| v.dimensions.first())
+            .map_or(0, |d| d.size);
         for v in self.variables() {
             let elems = elements(v).ok_or_else(|| {
                 OceanError::Unreadable(format!("variable {}: its dimensions overflow a 64-bit count", v.name))
             })?;
             let size = v.dtype.size().unwrap_or(1) as u64;
-            let bytes = elems.saturating_mul(size);
-            if bytes > self.byte_len {
+            let end = if v.is_record_var {
+                let last = numrecs.saturating_sub(1).saturating_mul(v.record_size);
+                v.data_offset.saturating_add(last).saturating_add(v.record_size)
+            } else {
+                v.data_offset.saturating_add(elems.saturating_mul(size))
+            };
+            if elems > 0 && end > self.byte_len {
                 return Err(OceanError::Unreadable(format!(
-                    "variable {} claims {bytes} bytes of data but the file has {} bytes",
+                    "variable {} claims data up to byte {end} but the file has {} bytes (truncated or corrupt)",
                     v.name, self.byte_len
                 )));
             }
@@ -201,6 +216,42 @@ impl Nc {
             ));
         }
         Ok(())
+    }
+}
+
+/// Refuses an HDF5 file shorter than the end-of-file address its superblock
+/// records (a truncated download), as the HDF5 library does.
+fn check_hdf5_eof(bytes: &[u8]) -> Result<(), OceanError> {
+    const SIG: &[u8; 8] = b"\x89HDF\r\n\x1a\n";
+    let Some(base) = (0..bytes.len()).step_by(512).find(|&o| bytes[o..].starts_with(SIG)) else {
+        return Ok(());
+    };
+    let sb = &bytes[base..];
+    let read = |at: usize, n: usize| -> Option<u64> {
+        let b = sb.get(at..at + n)?;
+        Some(b.iter().rev().fold(0u64, |a, &x| (a << 8) | u64::from(x)))
+    };
+    let version = sb.get(8).copied().unwrap_or(0);
+    // (offset of the size-of-offsets byte, offset of the end-of-file address within
+    // the address fields, in units of the offset size, and where those fields start).
+    let eof = match version {
+        0 | 1 => {
+            let os = usize::from(sb.get(13).copied().unwrap_or(8));
+            let start = if version == 0 { 24 } else { 28 };
+            (os == 4 || os == 8).then(|| read(start + 2 * os, os)).flatten()
+        }
+        2 | 3 => {
+            let os = usize::from(sb.get(9).copied().unwrap_or(8));
+            (os == 4 || os == 8).then(|| read(12 + 2 * os, os)).flatten()
+        }
+        _ => None,
+    };
+    match eof {
+        Some(e) if e != u64::MAX && e > (bytes.len() - base) as u64 => Err(OceanError::Unreadable(format!(
+            "the HDF5 superblock says the file is {e} bytes long but it has {} (truncated)",
+            bytes.len() - base
+        ))),
+        _ => Ok(()),
     }
 }
 

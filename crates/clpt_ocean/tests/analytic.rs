@@ -100,19 +100,24 @@ impl Product {
 
     /// True when any node of the cell holding (lat, lon) is land.
     fn cell_has_land(&self, lat: f64, lon: f64) -> bool {
-        let fi = ((lon - self.lon0) / self.h_deg).floor().clamp(0.0, (self.nx - 2) as f64);
-        let fj = ((lat - self.lat0) / self.h_deg).floor().clamp(0.0, (self.ny - 2) as f64);
-        [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].iter().any(|(di, dj)| {
-            is_land(
-                self.lat0 + (fj + dj) * self.h_deg,
-                self.lon0 + (fi + di) * self.h_deg,
-            )
-        })
+        let fi = ((lon - self.lon0) / self.h_deg)
+            .floor()
+            .clamp(0.0, (self.nx - 2) as f64);
+        let fj = ((lat - self.lat0) / self.h_deg)
+            .floor()
+            .clamp(0.0, (self.ny - 2) as f64);
+        [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+            .iter()
+            .any(|(di, dj)| is_land(self.lat0 + (fj + dj) * self.h_deg, self.lon0 + (fi + di) * self.h_deg))
     }
 
     fn query_lon(&self, lon: f64, rng: &mut impl Rng) -> f64 {
         // Query in either convention: the answer must not depend on it.
-        if self.lon_360 && rng.random_bool(0.5) { lon + 360.0 } else { lon }
+        if self.lon_360 && rng.random_bool(0.5) {
+            lon + 360.0
+        } else {
+            lon
+        }
     }
 }
 
@@ -200,7 +205,10 @@ fn hycom_surface_recovers_the_analytic_field_in_either_longitude_convention() {
 fn linear_in_time_between_the_file_times() {
     // Between two file times the value is the linear blend of the analytic
     // values at those times, to packing precision plus the spatial bound.
-    let field = OceanFile::from_bytes(CMEMS).unwrap().load(&LoadOptions::default()).unwrap();
+    let field = OceanFile::from_bytes(CMEMS)
+        .unwrap()
+        .load(&LoadOptions::default())
+        .unwrap();
     let p = &CMEMS_P;
     let (tu, tv) = p.tolerance(1.0, true);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
@@ -224,7 +232,10 @@ fn linear_in_time_between_the_file_times() {
 #[test]
 fn outside_times_and_grid_are_empty() {
     for p in [&CMEMS_P, &HYCOM_P] {
-        let field = OceanFile::from_bytes(p.bytes).unwrap().load(&LoadOptions::default()).unwrap();
+        let field = OceanFile::from_bytes(p.bytes)
+            .unwrap()
+            .load(&LoadOptions::default())
+            .unwrap();
         let t_last = T0_UNIX_S + p.step_s * (p.times - 1) as f64;
         let (lat, lon) = (33.1, -78.2);
         assert!(field.velocity(T0_UNIX_S, lat, lon).is_some());
@@ -242,7 +253,11 @@ fn outside_times_and_grid_are_empty() {
 fn times_grid_and_land_are_reported() {
     let i = OceanFile::from_bytes(CMEMS).unwrap().inspect().unwrap();
     assert_eq!(i.velocity.u, "uo");
-    assert!(i.velocity.found_by.starts_with("standard_name eastward_sea_water_velocity"));
+    assert!(
+        i.velocity
+            .found_by
+            .starts_with("standard_name eastward_sea_water_velocity")
+    );
     assert_eq!((i.times.count, i.times.step.as_deref()), (9, Some("PT6H")));
     assert_eq!(i.times.first.as_deref(), Some("2026-12-01T00:00:00Z"));
     assert_eq!(i.times.last.as_deref(), Some("2026-12-03T00:00:00Z"));
@@ -252,7 +267,11 @@ fn times_grid_and_land_are_reported() {
         .flat_map(|j| (0..31).map(move |k| (j, k)))
         .filter(|&(j, k)| is_land(33.0 + 0.05 * j as f64, -79.5 + 0.05 * k as f64))
         .count();
-    assert!((i.land.fraction - land_nodes as f64 / 651.0).abs() < 1e-12, "{}", i.land.fraction);
+    assert!(
+        (i.land.fraction - land_nodes as f64 / 651.0).abs() < 1e-12,
+        "{}",
+        i.land.fraction
+    );
 
     let h = OceanFile::from_bytes(HYCOM).unwrap().inspect().unwrap();
     assert_eq!(h.velocity.u, "water_u");

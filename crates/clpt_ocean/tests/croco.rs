@@ -55,9 +55,15 @@ fn cell_centres_locate_and_interpolate() {
         let f = |k: &str| e[k].as_f64().unwrap();
         // Field nodes are the interior rho points: file index minus one.
         let (fj, fi) = field.locate(f("lat_deg"), f("lon_deg")).expect("inside");
-        assert!((fj - (f("j") - 1.0)).abs() < 1e-6 && (fi - (f("i") - 1.0)).abs() < 1e-6, "{e}: ({fj}, {fi})");
+        assert!(
+            (fj - (f("j") - 1.0)).abs() < 1e-6 && (fi - (f("i") - 1.0)).abs() < 1e-6,
+            "{e}: ({fj}, {fi})"
+        );
         let (u, v) = field.velocity(f("t_unix_s"), f("lat_deg"), f("lon_deg")).unwrap();
-        assert!((u - f("u_east_m_s")).abs() < TOL_M_S && (v - f("v_north_m_s")).abs() < TOL_M_S, "{e}");
+        assert!(
+            (u - f("u_east_m_s")).abs() < TOL_M_S && (v - f("v_north_m_s")).abs() < TOL_M_S,
+            "{e}"
+        );
     }
 }
 
@@ -70,11 +76,19 @@ fn land_comes_from_mask_rho_and_times_from_1970() {
     assert_eq!(info.grid.ny as u64, shape[0].as_u64().unwrap());
     assert_eq!(info.grid.nx as u64, shape[1].as_u64().unwrap());
     let want = exp["interior_land_fraction"].as_f64().unwrap();
-    assert!((info.land.fraction - want).abs() < 1e-12, "{} vs {want}", info.land.fraction);
+    assert!(
+        (info.land.fraction - want).abs() < 1e-12,
+        "{} vs {want}",
+        info.land.fraction
+    );
     // "second" without a reference date: seconds from 1970, with a warning.
     assert_eq!(info.times.first.as_deref(), Some("1970-01-01T00:00:00Z"));
     assert_eq!(info.times.last.as_deref(), Some("1970-01-04T00:00:00Z"));
-    assert!(info.warnings.iter().any(|w| w.contains("no reference date")), "{:?}", info.warnings);
+    assert!(
+        info.warnings.iter().any(|w| w.contains("no reference date")),
+        "{:?}",
+        info.warnings
+    );
     assert!(info.notes.iter().any(|w| w.contains("angle")), "{:?}", info.notes);
     // A land rho point (mask 0) samples as land.
     let field = load(Layer::Surface);
