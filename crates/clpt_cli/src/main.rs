@@ -1,6 +1,8 @@
 //! `clpt` — the CLPT Lab command line. Every failure is one line on stderr and
 //! a non-zero exit code; nothing a user types can make it panic.
 
+mod flow_cmd;
+
 use clap::{Parser, Subcommand, ValueEnum};
 use clpt_engine::ensemble::{self, benchmark};
 use clpt_engine::{Scenario, harmonics, output, presets, simulate};
@@ -68,6 +70,11 @@ enum Command {
     Harmonics {
         #[command(subcommand)]
         which: Harmonics,
+    },
+    /// Ocean-model currents from NetCDF files: inspect a file, sample its velocity.
+    Flow {
+        #[command(subcommand)]
+        which: flow_cmd::Flow,
     },
     /// Throughput benchmarks.
     Bench {
@@ -192,6 +199,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     format: FitFormat::Json,
                 },
         } => harmonics_fit(&series, &constituents),
+        Command::Flow { which } => flow_cmd::run(which),
         Command::Bench {
             which:
                 Bench::Ensemble {

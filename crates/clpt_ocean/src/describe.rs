@@ -94,6 +94,18 @@ pub enum GridKind {
     Projected,
 }
 
+impl GridKind {
+    /// The kind in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Rectilinear => "rectilinear (1-D longitude/latitude)",
+            Self::Curvilinear => "curvilinear (2-D longitude/latitude)",
+            Self::CGrid => "ROMS/CROCO C-grid (2-D rho-point longitude/latitude)",
+            Self::Projected => "projected x/y with 2-D latitude/longitude",
+        }
+    }
+}
+
 /// The nodes the loaded field lives on, with their coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct NodeGrid {
