@@ -2,6 +2,8 @@
 //! velocity at given times and places (the contract is in docs/netcdf.md, "CLI").
 
 use clap::{Subcommand, ValueEnum};
+use clpt_engine::Scenario;
+use clpt_engine::simulate::{Run, simulate_prepared};
 use clpt_ocean::{Inspection, Layer, LoadOptions, LonLatBox, OceanError, OceanFile};
 
 /// The `flow` subcommands.
@@ -228,4 +230,22 @@ fn lon_span(lons: &[f64]) -> Option<(f64, f64)> {
     let west = l[at];
     let east = if at == 0 { l[n - 1] } else { l[at - 1] + 360.0 };
     Some((west, east))
+}
+
+/// Simulates a scenario, first loading the NetCDF files it references
+/// (paths relative to the scenario file; to the working directory for `-`).
+pub fn simulate_scenario(s: &Scenario, scenario_path: &str) -> Result<Run, String> {
+    let base = match std::path::Path::new(scenario_path).parent() {
+        Some(p) if scenario_path != "-" => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let resources = clpt_ocean::resolve(s, &mut |p: &str| {
+        let full = base.join(p);
+        std::fs::read(&full).map_err(|e| format!("{}: {e}", full.display()))
+    })
+    .map_err(|e| format!("{scenario_path}: {e}"))?;
+    let prepared = s
+        .prepare_with(&resources)
+        .map_err(|e| format!("{scenario_path}: {e}"))?;
+    simulate_prepared(&prepared).map_err(|e| e.to_string())
 }

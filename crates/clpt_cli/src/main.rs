@@ -149,7 +149,7 @@ fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Run { scenario, format } => {
             let s = load_scenario(&scenario)?;
-            let run = simulate(&s).map_err(|e| e.to_string())?;
+            let run = flow_cmd::simulate_scenario(&s, &scenario)?;
             match format {
                 Format::Csv => emit(&output::run_to_csv(&run)),
                 Format::Json => {
@@ -161,7 +161,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Validate { scenario } => {
             let s = load_scenario(&scenario)?;
-            let run = simulate(&s).map_err(|e| e.to_string())?;
+            let run = flow_cmd::simulate_scenario(&s, &scenario)?;
             let summary = output::run_summary(&run);
             emit(&format!(
                 "{}\n",

@@ -1,9 +1,14 @@
-//! Flow biases `f(t)`: the part of the real ocean the model misses. All kinds
-//! are spatially uniform, which is what the error sensitivity matrix
-//! (MATH.md §5) assumes.
+//! Flow biases `f(p, t)`: the part of the real ocean the model misses. All
+//! kinds but `netcdf` are spatially uniform, which is what the error
+//! sensitivity matrix (MATH.md §5) and the closed form assume. A `netcdf`
+//! bias is a second ocean-model file taken as the truth: `f = truth − F_M`
+//! where the vehicle is; the linearized error then uses `f` along the
+//! virtual path and the closed form does not apply.
 
 use crate::error::ScenarioError;
+use crate::flow::{GriddedFlow, ModelFlowField};
 use crate::geom::Vec2;
+use crate::resources::{NetcdfSource, Resources};
 use crate::tide::{Constituent, HarmonicSeries, check_finite_vec};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -48,6 +53,9 @@ pub enum Bias {
         /// North component, m/s.
         v: Vec<f64>,
     },
+    /// A second ocean-model file (or the same product's analysis) as the
+    /// real flow: the bias is truth − model flow where the vehicle is.
+    Netcdf(NetcdfSource),
 }
 
 fn default_seed() -> u64 {
@@ -80,12 +88,41 @@ pub enum BiasField {
         /// Values, m/s.
         values: Vec<Vec2>,
     },
+    /// Truth − model: the truth's gridded flow (edge values outside its grid,
+    /// zero at its land) minus the model flow, at the vehicle's position.
+    Truth {
+        /// The real flow, m/s.
+        truth: Box<GriddedFlow>,
+        /// The model flow `F_M`.
+        model: Box<ModelFlowField>,
+    },
 }
 
 impl Bias {
     /// Validates and realises the bias for a run of `duration_s` sampled at
-    /// `dt_s`; `field` is its JSON path.
+    /// `dt_s`; `field` is its JSON path. A NetCDF bias is refused: its file
+    /// must be loaded ([`Bias::field_with`]).
     pub fn field(&self, field: &str, duration_s: f64, dt_s: f64) -> Result<BiasField, ScenarioError> {
+        self.field_with(
+            field,
+            duration_s,
+            dt_s,
+            &ModelFlowField::Constant(Vec2::zeros()),
+            Some(&Resources::default()),
+        )
+    }
+
+    /// As [`Bias::field`], with the model flow (a NetCDF bias is truth minus
+    /// it) and the loaded grids. With `None`, a NetCDF source is only checked
+    /// for what needs no file and stands in as a zero bias.
+    pub fn field_with(
+        &self,
+        field: &str,
+        duration_s: f64,
+        dt_s: f64,
+        model: &ModelFlowField,
+        resources: Option<&Resources>,
+    ) -> Result<BiasField, ScenarioError> {
         match self {
             Self::Constant { velocity } => {
                 let v = check_finite_vec(*velocity, &format!("{field}.velocity"))?;
@@ -158,6 +195,22 @@ impl Bias {
                     values,
                 })
             }
+            Self::Netcdf(source) => {
+                // The truth is a flow: validated and land-zeroed as a model flow is.
+                let truth =
+                    match crate::flow::ModelFlow::Netcdf(source.clone()).field_with(field, duration_s, resources)? {
+                        ModelFlowField::Gridded(g) => g,
+                        _ => return Ok(BiasField::Constant(Vec2::zeros())),
+                    };
+                let truth = GriddedFlow {
+                    outside: crate::flow::OutsidePolicy::Clamp,
+                    ..truth
+                };
+                Ok(BiasField::Truth {
+                    truth: Box::new(truth),
+                    model: Box::new(model.clone()),
+                })
+            }
         }
     }
 }
@@ -190,8 +243,8 @@ pub fn gauss_markov_series(mean: Vec2, std_m_s: f64, tau_s: f64, step_s: f64, n:
 }
 
 impl BiasField {
-    /// `f(t)`, m/s.
-    pub fn velocity(&self, t_s: f64) -> Vec2 {
+    /// `f(p, t)`, m/s (independent of `p` except for a `netcdf` truth).
+    pub fn velocity(&self, p: Vec2, t_s: f64) -> Vec2 {
         match self {
             Self::Constant(v) => *v,
             Self::Harmonic { mean, series } => mean + series.value(t_s),
@@ -212,10 +265,12 @@ impl BiasField {
                     values[j - 1] * (1.0 - w) + values[j] * w
                 }
             }
+            Self::Truth { truth, model } => truth.sample(p, t_s).velocity - model.velocity(p, t_s),
         }
     }
 
-    /// True for a steady bias (the closed form's condition).
+    /// The bias when it is uniform and steady (the closed form's condition);
+    /// `None` for every other kind, a `netcdf` truth included.
     pub fn as_constant(&self) -> Option<Vec2> {
         match self {
             Self::Constant(v) => Some(*v),

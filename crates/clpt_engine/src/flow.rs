@@ -6,6 +6,7 @@
 
 use crate::error::ScenarioError;
 use crate::geom::{Mat2, Vec2};
+use crate::resources::{NetcdfSource, Resources};
 use crate::tide::{Constituent, HarmonicSeries, check_finite_vec};
 use serde::{Deserialize, Serialize};
 
@@ -30,10 +31,13 @@ pub enum ModelFlow {
     },
     /// Regular grid, bilinear in space and linear in time.
     Gridded(GriddedFlow),
+    /// An ocean-model NetCDF file, projected onto the local frame by whoever
+    /// loads it (see [`crate::resources`]) into a gridded flow with land.
+    Netcdf(NetcdfSource),
 }
 
 /// What a gridded flow does at positions outside its grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OutsidePolicy {
     /// The simulation stops with an error naming the time and position.
@@ -50,6 +54,11 @@ pub enum OutsidePolicy {
 /// JSON layout:
 /// `{"kind": "gridded", "x_m": [..], "y_m": [..], "t_s": [..], "u": [[[..]]], "v": [[[..]]], "outside": "error"}`.
 /// The time axis must cover the run; a single time slice means a steady flow.
+///
+/// An optional `"land": [[false, true, …], …]` (`[y][x]`) marks land nodes:
+/// their velocity is taken as zero (whatever the grid holds there), so the
+/// interpolant next to a coast stays finite and decays to no flow at the
+/// land node; [`GriddedFlow::is_land`] tells where land is.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GriddedFlow {
@@ -66,6 +75,9 @@ pub struct GriddedFlow {
     /// What happens outside the grid.
     #[serde(default)]
     pub outside: OutsidePolicy,
+    /// Land nodes `land[y][x]` (absent: no land).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub land: Option<Vec<Vec<bool>>>,
 }
 
 impl GriddedFlow {
@@ -119,6 +131,7 @@ impl GriddedFlow {
             u,
             v,
             outside: OutsidePolicy::Error,
+            land: None,
         })
     }
 
@@ -186,7 +199,52 @@ impl GriddedFlow {
                 }
             }
         }
+        if let Some(land) = &self.land {
+            if land.len() != ny {
+                return Err(ScenarioError::invalid(
+                    format!("{field}.land"),
+                    format!("needs {ny} rows (one per y_m), got {}", land.len()),
+                ));
+            }
+            if let Some(iy) = land.iter().position(|row| row.len() != nx) {
+                return Err(ScenarioError::invalid(
+                    format!("{field}.land[{iy}]"),
+                    format!("needs {nx} values (one per x_m), got {}", land[iy].len()),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// The grid with zero velocity at its land nodes (the documented meaning of land).
+    fn with_land_zeroed(&self) -> Self {
+        let mut g = self.clone();
+        if let Some(land) = &self.land {
+            for data in [&mut g.u, &mut g.v] {
+                for slice in data.iter_mut() {
+                    for (row, land_row) in slice.iter_mut().zip(land) {
+                        for (value, &is_land) in row.iter_mut().zip(land_row) {
+                            if is_land {
+                                *value = 0.0;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// True when the grid node nearest `p` (per axis, clamped to the grid) is
+    /// land: the coast lies halfway between a land node and a water node.
+    pub fn is_land(&self, p: Vec2) -> bool {
+        let Some(land) = &self.land else { return false };
+        let nearest = |axis: &[f64], x: f64| {
+            let (i, w, _) = locate(axis, x);
+            if w > 0.5 { i + 1 } else { i }
+        };
+        let (ix, iy) = (nearest(&self.x_m, p.x), nearest(&self.y_m, p.y));
+        land.get(iy).and_then(|row| row.get(ix)).copied().unwrap_or(false)
     }
 }
 
@@ -221,7 +279,21 @@ pub enum ModelFlowField {
 
 impl ModelFlow {
     /// Validates the flow for a run of `duration_s`; `field` is its JSON path.
+    /// A NetCDF flow is refused: its file must be loaded ([`ModelFlow::field_with`]).
     pub fn field(&self, field: &str, duration_s: f64) -> Result<ModelFlowField, ScenarioError> {
+        self.field_with(field, duration_s, Some(&Resources::default()))
+    }
+
+    /// As [`ModelFlow::field`], with the grids loaded for NetCDF sources. With
+    /// `None`, a NetCDF source is only checked for what needs no file and
+    /// stands in as a zero flow (for validating a scenario file before its
+    /// files are read).
+    pub fn field_with(
+        &self,
+        field: &str,
+        duration_s: f64,
+        resources: Option<&Resources>,
+    ) -> Result<ModelFlowField, ScenarioError> {
         match self {
             Self::Constant { velocity } => {
                 let v = check_finite_vec(*velocity, &format!("{field}.velocity"))?;
@@ -254,7 +326,16 @@ impl ModelFlow {
             }
             Self::Gridded(g) => {
                 g.validate(field, duration_s)?;
-                Ok(ModelFlowField::Gridded(g.clone()))
+                Ok(ModelFlowField::Gridded(g.with_land_zeroed()))
+            }
+            Self::Netcdf(source) => {
+                source.check(field)?;
+                let Some(resources) = resources else {
+                    return Ok(ModelFlowField::Constant(Vec2::zeros()));
+                };
+                let g = resources.flow(source, field)?;
+                g.validate(field, duration_s)?;
+                Ok(ModelFlowField::Gridded(g.with_land_zeroed()))
             }
         }
     }
@@ -314,6 +395,14 @@ impl ModelFlowField {
         match self {
             Self::Constant(v) => Some(*v),
             _ => None,
+        }
+    }
+
+    /// True where a gridded flow marks land ([`GriddedFlow::is_land`]); never for the analytic kinds.
+    pub fn is_land(&self, p: Vec2) -> bool {
+        match self {
+            Self::Gridded(g) => g.is_land(p),
+            _ => false,
         }
     }
 }

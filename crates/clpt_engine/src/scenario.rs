@@ -7,6 +7,7 @@ use crate::controller::StationKeeping;
 use crate::error::ScenarioError;
 use crate::flow::{ModelFlow, ModelFlowField};
 use crate::geom::{GeoOrigin, Vec2};
+use crate::resources::Resources;
 use crate::tide::check_finite_vec;
 use serde::{Deserialize, Serialize};
 
@@ -120,7 +121,8 @@ impl Scenario {
                 message: e.into_inner().to_string(),
             }
         })?;
-        s.prepare()?;
+        // Files (netcdf kinds) are read later: check everything that needs none.
+        s.prepare_inner(None)?;
         Ok(s)
     }
 
@@ -129,8 +131,20 @@ impl Scenario {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 
-    /// Checks every field and builds the integrators' form.
+    /// Checks every field and builds the integrators' form. A scenario that
+    /// references a NetCDF file is refused here: use [`Scenario::prepare_with`].
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
+        self.prepare_inner(Some(&Resources::default()))
+    }
+
+    /// As [`Scenario::prepare`], with the grids loaded for the scenario's
+    /// NetCDF references (by `clpt_ocean`, in the CLI or the app).
+    pub fn prepare_with(&self, resources: &Resources) -> Result<Prepared, ScenarioError> {
+        self.prepare_inner(Some(resources))
+    }
+
+    /// The validation; `None` checks NetCDF references without their files.
+    fn prepare_inner(&self, resources: Option<&Resources>) -> Result<Prepared, ScenarioError> {
         let speed = self.speed;
         if !(speed.is_finite() && speed > 0.0 && speed <= 10.0) {
             return Err(ScenarioError::invalid(
@@ -235,8 +249,8 @@ impl Scenario {
                 format!("must be in [0, 10000] m, got {gps}"),
             ));
         }
-        let flow = self.model_flow.field("model_flow", d)?;
-        let bias = self.bias.field("bias", d, dt)?;
+        let flow = self.model_flow.field_with("model_flow", d, resources)?;
+        let bias = self.bias.field_with("bias", d, dt, &flow, resources)?;
         let n = steps as usize;
         let mut times_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
         times_s.push(d);

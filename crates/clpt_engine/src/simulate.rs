@@ -158,7 +158,7 @@ fn virtual_rhs(
     m: &Mat2,
 ) -> (Vec2, Vec2, Mat2) {
     let s = p.flow.sample(z, t);
-    let f = p.bias.velocity(t);
+    let f = p.bias.velocity(z, t);
     match steer {
         Steering::Continuous => {
             let v = ctrl.net_velocity(z, s.velocity);
@@ -185,7 +185,7 @@ fn real_rhs(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, x: Vec
         Steering::Continuous => ctrl.command(x, fm).through_water,
         Steering::Held { real_v, .. } => real_v,
     };
-    v + fm + p.bias.velocity(t)
+    v + fm + p.bias.velocity(x, t)
 }
 
 /// `Dv`, the Jacobian of the through-water command alone, at `z`.

@@ -50,7 +50,7 @@ fn same_seed_same_bias_and_other_seed_differs() {
     let f2 = b(3).field("bias", 86_400.0, 60.0).unwrap();
     let f3 = b(4).field("bias", 86_400.0, 60.0).unwrap();
     assert_eq!(f1, f2);
-    assert!((f1.velocity(40_000.0) - f3.velocity(40_000.0)).norm() > 0.0);
+    assert!((f1.velocity(Vec2::zeros(), 40_000.0) - f3.velocity(Vec2::zeros(), 40_000.0)).norm() > 0.0);
 }
 
 #[test]
@@ -68,7 +68,7 @@ fn sampled_bias_interpolates_linearly_and_covers_the_run() {
     };
     assert_eq!(*step_s, 30.0);
     assert!(values.len() as f64 * step_s >= 3600.0 + 30.0);
-    let mid = f.velocity(45.0);
+    let mid = f.velocity(Vec2::zeros(), 45.0);
     assert!((mid - (values[1] + values[2]) * 0.5).norm() < 1e-15);
-    assert!(f.velocity(3600.0).iter().all(|x| x.is_finite()));
+    assert!(f.velocity(Vec2::zeros(), 3600.0).iter().all(|x| x.is_finite()));
 }

@@ -17,6 +17,7 @@ fn uniform_grid(u: f64, v: f64, half_m: f64) -> GriddedFlow {
         u: vec![slice(u)],
         v: vec![slice(v)],
         outside: OutsidePolicy::Error,
+        land: None,
     }
 }
 
@@ -59,6 +60,7 @@ fn bilinear_is_exact_for_bilinear_fields() {
         u,
         v,
         outside: OutsidePolicy::Error,
+        land: None,
     };
     for (x, y, t) in [
         (-9_000.0, -4_000.0, 0.0),
@@ -123,6 +125,7 @@ fn grid_over(x: [f64; 2], y: [f64; 2], outside: OutsidePolicy) -> GriddedFlow {
         u: vec![slice],
         v: vec![slice_v],
         outside,
+        land: None,
     }
 }
 

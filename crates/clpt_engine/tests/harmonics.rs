@@ -71,7 +71,10 @@ fn fit_pastes_back_as_a_bias_with_shifted_origin() {
     let bias = f.as_bias(t0).field("bias", 86_400.0, 60.0).unwrap();
     for h in [0.0, 3.3, 11.0, 27.9] {
         let t = h * 3600.0;
-        assert!((bias.velocity(t) - f.value(t0 + t)).norm() < 1e-12, "at {h} h");
+        assert!(
+            (bias.velocity(clpt_engine::Vec2::zeros(), t) - f.value(t0 + t)).norm() < 1e-12,
+            "at {h} h"
+        );
     }
 }
 

@@ -72,6 +72,7 @@ fn gridded_field() -> ModelFlowField {
         u: field(0),
         v: field(1),
         outside: OutsidePolicy::Clamp,
+        land: None,
     };
     ModelFlow::Gridded(g).field("model_flow", 86_400.0).unwrap()
 }

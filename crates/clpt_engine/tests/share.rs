@@ -83,7 +83,7 @@ proptest! {
         match &mut s.model_flow {
             ModelFlow::Constant { velocity } => *velocity = [fu, fv],
             ModelFlow::Tidal { mean, .. } => *mean = [fu, fv],
-            ModelFlow::Gridded(_) => {}
+            ModelFlow::Gridded(_) | ModelFlow::Netcdf(_) => {}
         }
         s.bias = if gm { Bias::GaussMarkov { mean: [bu, bv], std_m_s: 0.01, tau_s: 3600.0, seed: 9 } } else { Bias::Constant { velocity: [bu, bv] } };
         let back = scenario_from_fragment(&fragment_from_scenario(&s)).unwrap();

@@ -18,9 +18,11 @@ pub mod inspect;
 pub mod load;
 pub mod locate;
 mod nc;
+pub mod project;
 
 pub use describe::{GridKind, Layer, Pair, Relative};
 pub use error::OceanError;
 pub use field::{Horizontal, OceanField};
 pub use inspect::Inspection;
 pub use load::{LoadOptions, LonLatBox, OceanFile};
+pub use project::{resolve, to_gridded};

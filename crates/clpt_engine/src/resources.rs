@@ -1,0 +1,102 @@
+//! Files a scenario references and the data loaded from them. The engine
+//! reads no files (it runs in the browser too): a scenario names a NetCDF
+//! source, something outside the engine (the CLI, the app, through the
+//! `clpt_ocean` crate) reads it and projects it onto the scenario's local
+//! frame, and hands the grids over in a [`Resources`] value to
+//! [`crate::Scenario::prepare_with`].
+
+use crate::error::ScenarioError;
+use crate::flow::{GriddedFlow, OutsidePolicy};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+fn default_layer() -> String {
+    "surface".into()
+}
+
+/// A reference to an ocean-model NetCDF file, as written in a scenario
+/// (`{"kind": "netcdf", "path": "…", "layer": "surface", "u": "…", "v": "…", "start_time": "…"}`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetcdfSource {
+    /// The file, relative to the scenario file (or a name the app resolves).
+    pub path: String,
+    /// `surface`, `depth-average` or `depth:<m>`.
+    #[serde(default = "default_layer")]
+    pub layer: String,
+    /// The eastward (or grid x) velocity variable; absent: found in the file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u: Option<String>,
+    /// The northward (or grid y) velocity variable; absent: found in the file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v: Option<String>,
+    /// The file time that is t = 0 of the run, ISO 8601 (`2026-12-01T06:00:00Z`); absent: the file's first time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<String>,
+    /// What happens when a vehicle leaves the loaded grid.
+    #[serde(default, skip_serializing_if = "is_default_outside")]
+    pub outside: OutsidePolicy,
+}
+
+fn is_default_outside(o: &OutsidePolicy) -> bool {
+    *o == OutsidePolicy::default()
+}
+
+impl NetcdfSource {
+    /// The checks that need no file: a path, a layer of the allowed forms, u and v together.
+    pub fn check(&self, field: &str) -> Result<(), ScenarioError> {
+        if self.path.trim().is_empty() {
+            return Err(ScenarioError::invalid(
+                format!("{field}.path"),
+                "must name a NetCDF file",
+            ));
+        }
+        let layer_ok = match self.layer.as_str() {
+            "surface" | "depth-average" => true,
+            l => l
+                .strip_prefix("depth:")
+                .and_then(|d| d.trim().parse::<f64>().ok())
+                .is_some_and(|d| d.is_finite() && (0.0..=11_000.0).contains(&d)),
+        };
+        if !layer_ok {
+            return Err(ScenarioError::invalid(
+                format!("{field}.layer"),
+                format!(
+                    "must be surface, depth-average or depth:<m> with <m> in [0, 11000], got {:?}",
+                    self.layer
+                ),
+            ));
+        }
+        if self.u.is_some() != self.v.is_some() {
+            let missing = if self.u.is_none() { "u" } else { "v" };
+            return Err(ScenarioError::invalid(
+                format!("{field}.{missing}"),
+                "u and v name the velocity variables together: give both or neither",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Data loaded for a scenario's file references: the projected grid of
+/// each NetCDF source (keyed by the source as written in the scenario).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Resources {
+    /// Gridded flows in the scenario's local frame, by source.
+    pub flows: BTreeMap<NetcdfSource, GriddedFlow>,
+}
+
+impl Resources {
+    /// The grid of a source, or the refusal naming `field` when it was not loaded.
+    pub fn flow(&self, source: &NetcdfSource, field: &str) -> Result<&GriddedFlow, ScenarioError> {
+        self.flows.get(source).ok_or_else(|| {
+            ScenarioError::invalid(
+                field,
+                format!(
+                    "the NetCDF file {:?} must be loaded first (the CLI and the app read it and pass its grid to the engine)",
+                    source.path
+                ),
+            )
+        })
+    }
+}
