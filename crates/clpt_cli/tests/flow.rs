@@ -228,3 +228,74 @@ fn flow_errors_are_one_line() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A scenario in `dir/scenarios/` whose files are in `dir/data/` (paths relative to the scenario file).
+fn scenario_dir(tag: &str, bias: &str, origin: bool) -> (std::path::PathBuf, String) {
+    let dir = std::env::temp_dir().join(format!("clpt-flow-run-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("data")).unwrap();
+    std::fs::create_dir_all(dir.join("scenarios")).unwrap();
+    for f in ["cmems-like-uovo.nc", "hycom-like-water-uv.nc"] {
+        std::fs::copy(data(f), dir.join("data").join(f)).unwrap();
+    }
+    let origin = if origin {
+        r#""origin": {"lat_deg": 33.3, "lon_deg": -78.6},"#
+    } else {
+        ""
+    };
+    let text = format!(
+        r#"{{"speed": 0.3, "start": [-8000, -6000], "goal": [8000, 4000], {origin}
+        "model_flow": {{"kind": "netcdf", "path": "../data/cmems-like-uovo.nc", "layer": "surface", "start_time": "2026-12-01T06:00:00Z"}},
+        "bias": {bias}, "duration_s": 86400, "dt_s": 30}}"#
+    );
+    let path = dir.join("scenarios").join("s.json");
+    std::fs::write(&path, text).unwrap();
+    (dir, path.to_str().unwrap().to_string())
+}
+
+#[test]
+fn run_with_a_netcdf_flow_and_a_netcdf_truth() {
+    // Truth = the model's own file: truth − model is zero, so is every error.
+    let same = r#"{"kind": "netcdf", "path": "../data/cmems-like-uovo.nc", "start_time": "2026-12-01T06:00:00Z"}"#;
+    let (dir, path) = scenario_dir("same", same, true);
+    let out = clpt(&["validate", &path]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["final_err_obs_m"], 0.0);
+    assert!(v["closed_form"].is_null());
+    assert!(v["arrival_virtual_s"].as_f64().is_some());
+    std::fs::remove_dir_all(&dir).ok();
+
+    // Truth = the HYCOM-like file of the same analytic field at 0.1° and 3 h:
+    // a small, spatially varying bias; the closed form does not apply.
+    let other = r#"{"kind": "netcdf", "path": "../data/hycom-like-water-uv.nc", "start_time": "2026-12-01T06:00:00Z"}"#;
+    let (dir, path) = scenario_dir("other", other, true);
+    let out = clpt(&["run", &path, "--format", "json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let obs = v["series"]["err_obs_m"].as_array().unwrap();
+    let last = obs.last().unwrap().as_f64().unwrap();
+    assert!(last > 0.0 && last < 500.0, "{last}");
+    assert!(
+        v["series"]["err_analytic_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|x| x.is_null())
+    );
+    assert_eq!(v["scenario"]["bias"]["kind"], "netcdf");
+    let csv = clpt(&["run", &path]);
+    assert!(csv.status.success());
+    assert_eq!(String::from_utf8(csv.stdout).unwrap().lines().count(), 86_400 / 30 + 2);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn run_refusals_name_the_field() {
+    let missing = r#"{"kind": "netcdf", "path": "../data/nowhere.nc"}"#;
+    let (dir, path) = scenario_dir("missing", missing, true);
+    assert_one_line_error(&clpt(&["run", &path]), "bias.path");
+    std::fs::remove_dir_all(&dir).ok();
+    let (dir, path) = scenario_dir("origin", r#"{"kind": "constant", "velocity": [0.01, 0]}"#, false);
+    assert_one_line_error(&clpt(&["validate", &path]), "origin");
+    std::fs::remove_dir_all(&dir).ok();
+}
