@@ -19,7 +19,7 @@ step "clippy (native, all targets)"
 cargo clippy --workspace --all-targets -- -D warnings
 
 step "clippy (wasm32)"
-cargo clippy -p clpt_lab -p clpt_engine --target wasm32-unknown-unknown -- -D warnings
+cargo clippy -p clpt_lab -p clpt_engine -p clpt_ocean --target wasm32-unknown-unknown -- -D warnings
 
 step "cargo test (native: engine, CLI, UI)"
 cargo test --workspace
