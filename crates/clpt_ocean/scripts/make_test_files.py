@@ -13,6 +13,12 @@
 - zstd.nc: uo/vo compressed with the Zstandard filter (HDF5 id 32015), which
   the reader does not have.
 - empty_time.nc: uo/vo with an unlimited time dimension of 0 records.
+- cgrid_exact.nc, cgrid_rho_sized.nc: ROMS-like C-grids (rho grid rotated
+  0.3 rad from east, `angle`, `mask_rho`) with staggered lon_u/lat_u/lon_v/
+  lat_v all zero, grid-relative u at u-points and v at v-points of a field
+  linear in lon/lat; u one column and v one row short of the rho grid
+  (exact), or as large as the rho grid with dimensions named xi_u/eta_v
+  (rho-sized, the last column/row unused).
 """
 import os
 import sys
@@ -133,4 +139,62 @@ for fname, n_times, comp in [("zstd.nc", 2, dict(compression="zstd")), ("empty_t
             var[i] = np.full((4, 5), 0.1 * (i + 1), dtype="f4")
     for i in range(n_times):
         t[i] = 672_000.0 + i
+    d.close()
+
+# --- cgrid_exact.nc and cgrid_rho_sized.nc
+A = 0.3  # the grid's x axis, radians counter-clockwise from east
+NY, NX = 12, 14
+DX_M = 2000.0
+
+
+def node_lonlat(j, i):
+    east = (i * np.cos(A) - j * np.sin(A)) * DX_M
+    north = (i * np.sin(A) + j * np.cos(A)) * DX_M
+    return lon0 + np.degrees(east / (R * np.cos(np.radians(lat0)))), lat0 + np.degrees(north / R)
+
+
+def linear_field(lon, lat):
+    return 0.1 + 0.5 * (lon - lon0), -0.05 + 0.3 * (lat - lat0)
+
+
+for fname, rho_sized in [("cgrid_exact.nc", False), ("cgrid_rho_sized.nc", True)]:
+    d = netCDF4.Dataset(os.path.join(out, fname), "w", format="NETCDF3_64BIT_OFFSET")
+    nxu = NX if rho_sized else NX - 1
+    nyv = NY if rho_sized else NY - 1
+    d.createDimension("time", 1)
+    d.createDimension("eta_rho", NY)
+    d.createDimension("xi_rho", NX)
+    d.createDimension("xi_u", nxu)
+    d.createDimension("eta_v", nyv)
+    t = d.createVariable("ocean_time", "f8", ("time",))
+    t.units = "seconds since 2026-12-01 00:00:00"
+    t[0] = 0.0
+    J, I = np.mgrid[0:NY, 0:NX].astype(float)
+    lo, la = node_lonlat(J, I)
+    for name, data in [("lon_rho", lo), ("lat_rho", la)]:
+        v = d.createVariable(name, "f8", ("eta_rho", "xi_rho"))
+        v.units = "degree_east" if name.startswith("lon") else "degree_north"
+        v[:] = data
+    for name, dims in [("lon_u", ("eta_rho", "xi_u")), ("lat_u", ("eta_rho", "xi_u")),
+                       ("lon_v", ("eta_v", "xi_rho")), ("lat_v", ("eta_v", "xi_rho"))]:
+        d.createVariable(name, "f8", dims)[:] = 0.0  # all zero, as some subsetting tools leave them
+    ang = d.createVariable("angle", "f8", ("eta_rho", "xi_rho"))
+    ang.units = "radians"
+    ang[:] = A
+    m = d.createVariable("mask_rho", "f8", ("eta_rho", "xi_rho"))
+    m.option_0, m.option_1 = "land", "water"
+    mask = np.ones((NY, NX))
+    mask[NY - 3:, :3] = 0.0
+    m[:] = mask
+    # u at (j, i + 1/2), v at (j + 1/2, i): grid-relative components of the linear field.
+    Ju, Iu = np.mgrid[0:NY, 0:nxu].astype(float)
+    ue, vn = linear_field(*node_lonlat(Ju, Iu + 0.5))
+    Jv, Iv = np.mgrid[0:nyv, 0:NX].astype(float)
+    ve, vv = linear_field(*node_lonlat(Jv + 0.5, Iv))
+    u = d.createVariable("u", "f4", ("time", "eta_rho", "xi_u"))
+    u.standard_name = "sea_water_x_velocity_at_u_location"
+    u[0] = ue * np.cos(A) + vn * np.sin(A)
+    v = d.createVariable("v", "f4", ("time", "eta_v", "xi_rho"))
+    v.standard_name = "sea_water_y_velocity_at_v_location"
+    v[0] = -ve * np.sin(A) + vv * np.cos(A)
     d.close()

@@ -143,3 +143,39 @@ fn packed_fill_that_int16_cannot_hold_leaves_land_to_the_mask() {
     }
     assert!(water > 500 && land > 200);
 }
+
+#[test]
+fn c_grids_with_zero_or_rho_sized_staggered_coordinates() {
+    // u at (j, i + ½), v at (j + ½, i) of a field linear in lon/lat, grid-relative on
+    // a grid rotated 0.3 rad; lon_u/lat_u/lon_v/lat_v are all zero. Averaging to rho
+    // points is exact for a linear field, so every water node gives the field itself.
+    let (lat0, lon0) = (33.5, -78.75);
+    for bytes in [
+        &include_bytes!("data/cgrid_exact.nc")[..],
+        &include_bytes!("data/cgrid_rho_sized.nc")[..],
+    ] {
+        let file = OceanFile::from_bytes(bytes).unwrap();
+        let field = file.load(&LoadOptions::default()).unwrap();
+        assert_eq!(field.kind, GridKind::CGrid);
+        // Interior rho points of the 12 × 14 grid.
+        assert_eq!((field.ny, field.nx), (10, 12));
+        let mut checked = 0;
+        for j in 0..field.ny {
+            for i in 0..field.nx {
+                let (lon, lat) = field.node_lon_lat(j, i);
+                let Some((u, v)) = field.velocity(T0_UNIX_S, lat, lon) else {
+                    continue;
+                };
+                let (eu, ev) = (0.1 + 0.5 * (lon - lon0), -0.05 + 0.3 * (lat - lat0));
+                assert!(
+                    (u - eu).abs() < 1e-6 && (v - ev).abs() < 1e-6,
+                    "({j}, {i}): ({u}, {v}) vs ({eu}, {ev})"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 80, "{checked}");
+        // mask_rho rows 9–11, columns 0–2 are land: interior rows 8–9, columns 0–1.
+        assert!(field.land[9 * field.nx] && field.land[8 * field.nx + 1] && !field.land[7 * field.nx + 2]);
+    }
+}
