@@ -345,11 +345,6 @@ impl Model {
         clpt_engine::estimate::rms_difference(&pred, &obs)
     }
 
-    /// The mean of the scenario's bias, m/s (the record's average for a series).
-    pub fn bias_mean(&self) -> Vec2 {
-        bias_mean(&self.scenario)
-    }
-
     /// The ensemble's member positions at the snapshot nearest the time cursor,
     /// as CSV (`member,t_s,x_m,y_m`).
     pub fn ensemble_csv(&self) -> Option<String> {
@@ -497,11 +492,19 @@ impl Model {
         let n = job.batch.min(job.total - job.done);
         let std = self.uncertainty.bias_std_m_s;
         let cov = Mat2::identity() * std * std;
+        let Some(mean) = bias_mean(&self.scenario) else {
+            job.error = Some(
+                "the Monte Carlo draws constant biases around the scenario's mean bias; a truth − model \
+                 (netcdf) bias varies in space and has none"
+                    .into(),
+            );
+            return false;
+        };
         let result = clpt_engine::uncertainty::monte_carlo(
             &self.prepared,
             &self.run,
             n,
-            bias_mean(&self.scenario),
+            mean,
             &cov,
             job.seed + job.done as u64,
             &job.snapshots,
@@ -531,14 +534,16 @@ pub fn sample_index(times_s: &[f64], t_s: f64) -> usize {
     times_s.partition_point(|&t| t <= t_s).saturating_sub(1)
 }
 
-/// The mean of a scenario's bias, m/s (the record's average for a series).
-pub fn bias_mean(s: &Scenario) -> Vec2 {
+/// The mean of a scenario's bias, m/s (the record's average for a series);
+/// none for a truth − model (netcdf) bias, which varies in space.
+pub fn bias_mean(s: &Scenario) -> Option<Vec2> {
     match &s.bias {
-        Bias::Constant { velocity } => clpt_engine::geom::vec2(*velocity),
-        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => clpt_engine::geom::vec2(*mean),
+        Bias::Constant { velocity } => Some(clpt_engine::geom::vec2(*velocity)),
+        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(clpt_engine::geom::vec2(*mean)),
         Bias::Series { u, v, .. } => {
             let n = u.len().max(1) as f64;
-            Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n)
+            Some(Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n))
         }
+        Bias::Netcdf(_) => None,
     }
 }

@@ -95,6 +95,7 @@ pub fn controls_ui(
         ModelFlow::Constant { .. } => "constant",
         ModelFlow::Tidal { .. } => "tidal (mean shown)",
         ModelFlow::Gridded(_) => "gridded",
+        ModelFlow::Netcdf(_) => "an ocean-model file",
     };
     ui.horizontal(|ui| {
         ui.strong(format!("Model flow F_M: {flow_kind}"));
@@ -107,6 +108,7 @@ pub fn controls_ui(
         Bias::Harmonic { .. } => "harmonic (mean shown)",
         Bias::GaussMarkov { .. } => "Gauss–Markov (mean shown)",
         Bias::Series { .. } => "a series (field record)",
+        Bias::Netcdf(_) => "truth − model (a second model file)",
     };
     ui.horizontal(|ui| {
         ui.strong(format!("Bias f: {bias_kind}"));

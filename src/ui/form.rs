@@ -283,7 +283,7 @@ pub fn flow_vector(s: &Scenario) -> Option<[f64; 2]> {
     match &s.model_flow {
         ModelFlow::Constant { velocity } => Some(*velocity),
         ModelFlow::Tidal { mean, .. } => Some(*mean),
-        ModelFlow::Gridded(_) => None,
+        ModelFlow::Gridded(_) | ModelFlow::Netcdf(_) => None,
     }
 }
 
@@ -292,7 +292,7 @@ pub fn set_flow_vector(s: &mut Scenario, v: [f64; 2]) {
     match &mut s.model_flow {
         ModelFlow::Constant { velocity } => *velocity = v,
         ModelFlow::Tidal { mean, .. } => *mean = v,
-        ModelFlow::Gridded(_) => {}
+        ModelFlow::Gridded(_) | ModelFlow::Netcdf(_) => {}
     }
 }
 
@@ -301,7 +301,7 @@ pub fn bias_vector(s: &Scenario) -> Option<[f64; 2]> {
     match &s.bias {
         Bias::Constant { velocity } => Some(*velocity),
         Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(*mean),
-        Bias::Series { .. } => None,
+        Bias::Series { .. } | Bias::Netcdf(_) => None,
     }
 }
 
@@ -310,7 +310,7 @@ pub fn set_bias_vector(s: &mut Scenario, v: [f64; 2]) {
     match &mut s.bias {
         Bias::Constant { velocity } => *velocity = v,
         Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => *mean = v,
-        Bias::Series { .. } => {}
+        Bias::Series { .. } | Bias::Netcdf(_) => {}
     }
 }
 

@@ -38,12 +38,7 @@ pub fn load_resources(land: Option<&str>) -> Result<Resources, String> {
     };
     let bytes = std::fs::read(path).map_err(|e| format!("--land {path}: {e}"))?;
     let land = Land::from_bytes(&bytes).map_err(|e| format!("--land {path}: {e}"))?;
-    // The struct update keeps this unchanged when Resources gains fields (model grids).
-    #[allow(clippy::needless_update)]
-    Ok(Resources {
-        land: Some(Arc::new(land)),
-        ..Resources::default()
-    })
+    Ok(Resources::with_land(Arc::new(land)))
 }
 
 /// Runs the scenario (with the resources) and writes the export.

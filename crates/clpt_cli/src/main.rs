@@ -1,6 +1,8 @@
 //! `clpt` — the CLPT Lab command line. Every failure is one line on stderr and
 //! a non-zero exit code; nothing a user types can make it panic.
 
+mod flow_cmd;
+
 use clap::{Parser, Subcommand, ValueEnum};
 use clpt_engine::ensemble::{self, benchmark};
 use clpt_engine::{Scenario, harmonics, output, presets, simulate};
@@ -87,6 +89,11 @@ enum Command {
         #[command(subcommand)]
         which: glider_cmd::GliderCommand,
     },
+    /// Ocean-model currents from NetCDF files: inspect a file, sample its velocity.
+    Flow {
+        #[command(subcommand)]
+        which: flow_cmd::Flow,
+    },
     /// Throughput benchmarks.
     Bench {
         #[command(subcommand)]
@@ -158,16 +165,16 @@ fn emit(text: &str) -> Result<(), String> {
 }
 
 fn run(cli: Cli) -> Result<(), String> {
-    let resources = export_cmd::load_resources(cli.land.as_deref())?;
-    let simulate = |s: &Scenario| simulate::simulate_with_resources(s, &resources);
+    let land = export_cmd::load_resources(cli.land.as_deref())?;
     match cli.command {
         Command::Export(args) => {
             let s = load_scenario(&args.scenario)?;
+            let resources = flow_cmd::resources_for(&s, &args.scenario, &land)?;
             emit(&export_cmd::export(&s, args.format, &resources).map_err(|e| format!("{}: {e}", args.scenario))?)
         }
         Command::Run { scenario, format } => {
             let s = load_scenario(&scenario)?;
-            let run = simulate(&s).map_err(|e| e.to_string())?;
+            let run = flow_cmd::simulate_scenario(&s, &scenario, &land)?;
             match format {
                 Format::Csv => emit(&output::run_to_csv(&run)),
                 Format::Json => {
@@ -179,7 +186,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Validate { scenario } => {
             let s = load_scenario(&scenario)?;
-            let run = simulate(&s).map_err(|e| e.to_string())?;
+            let run = flow_cmd::simulate_scenario(&s, &scenario, &land)?;
             let summary = output::run_summary(&run);
             emit(&format!(
                 "{}\n",
@@ -218,6 +225,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 },
         } => harmonics_fit(&series, &constituents),
         Command::Glider { which } => emit(&glider_cmd::run(which)?),
+        Command::Flow { which } => flow_cmd::run(which),
         Command::Bench {
             which:
                 Bench::Ensemble {

@@ -98,7 +98,7 @@ fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
 #[divan::bench]
 fn scenario_simulation_1_48h_with_land(b: divan::Bencher) {
     let s = scenario_48h("simulation-1");
-    let res = clpt_engine::scenario::Resources { land: Some(land_10m()) };
+    let res = clpt_engine::scenario::Resources::with_land(land_10m());
     let p = s.prepare_with(&res).expect("in the water");
     b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
 }
@@ -114,7 +114,7 @@ fn scenario_simulation_1_48h_prepared(b: divan::Bencher) {
 #[divan::bench]
 fn prepare_simulation_1_with_land(b: divan::Bencher) {
     let s = scenario_48h("simulation-1");
-    let res = clpt_engine::scenario::Resources { land: Some(land_10m()) };
+    let res = clpt_engine::scenario::Resources::with_land(land_10m());
     b.bench(|| s.prepare_with(divan::black_box(&res)).map(|p| p.times_s.len()));
 }
 

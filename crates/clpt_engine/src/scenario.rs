@@ -7,7 +7,8 @@ use crate::controller::StationKeeping;
 use crate::error::ScenarioError;
 use crate::flow::{ModelFlow, ModelFlowField};
 use crate::geom::{GeoOrigin, Vec2};
-use crate::land::{Land, LocalLand};
+use crate::land::LocalLand;
+pub use crate::resources::Resources;
 use crate::validate::{self, check_coord};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -86,16 +87,6 @@ fn is_default_gps_seed(v: &u64) -> bool {
     *v == 1
 }
 
-/// Data a scenario can use beyond its own file, loaded once by the app or
-/// the CLI and shared: [`Scenario::prepare_with`] takes it.
-#[derive(Debug, Clone, Default)]
-pub struct Resources {
-    /// Land (a decoded coastline asset, docs/coast.md). Applied to scenarios
-    /// that have an `origin`: start, goal and transect end must be in the
-    /// water, and a vehicle that reaches the coast is stranded there.
-    pub land: Option<Arc<Land>>,
-}
-
 /// Half-size added around the start, goal and transect end to make the
 /// window where land is indexed: the distance the vehicle could cover at its
 /// speed plus 1 m/s over the run, within these bounds, m.
@@ -140,7 +131,8 @@ impl Scenario {
                 message: e.into_inner().to_string(),
             }
         })?;
-        s.prepare()?;
+        // Files (netcdf kinds) are read later: check everything that needs none.
+        s.prepare_inner(None)?;
         Ok(s)
     }
 
@@ -174,15 +166,23 @@ impl Scenario {
         Ok(Some(t))
     }
 
-    /// Checks every field and builds the integrators' form, without land.
+    /// Checks every field and builds the integrators' form, without land. A
+    /// scenario that references a NetCDF file is refused here: use
+    /// [`Scenario::prepare_with`].
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
-        self.prepare_with(&Resources::default())
+        self.prepare_inner(Some(&Resources::default()))
     }
 
     /// Checks every field and builds the integrators' form with `resources`:
-    /// with land (and an `origin`), the start, goal and transect end must be
-    /// in the water.
+    /// the grids loaded for the scenario's NetCDF references (by `clpt_ocean`,
+    /// in the CLI or the app), and land — with land (and an `origin`), the
+    /// start, goal and transect end must be in the water.
     pub fn prepare_with(&self, resources: &Resources) -> Result<Prepared, ScenarioError> {
+        self.prepare_inner(Some(resources))
+    }
+
+    /// The validation; `None` checks NetCDF references without their files (and no land).
+    fn prepare_inner(&self, resources: Option<&Resources>) -> Result<Prepared, ScenarioError> {
         let speed = validate::SPEED.check(self.speed, "speed")?;
         let goal = check_coord(self.goal, "goal")?;
         let start = check_coord(self.start, "start")?;
@@ -254,12 +254,26 @@ impl Scenario {
         };
         let gps = validate::GPS_NOISE.check(self.gps_noise_m, "gps_noise_m")?;
         self.start_time_utc()?;
-        let flow = self.model_flow.field("model_flow", d)?;
-        let bias = self.bias.field("bias", d, dt)?;
+        let flow = self.model_flow.field_with("model_flow", d, resources)?;
+        let points = [("start", start), ("goal", goal)]
+            .into_iter()
+            .chain(transect_end_m.map(|e| ("transect_end", e)));
+        for (field, p) in points {
+            if flow.is_land(p) {
+                return Err(ScenarioError::invalid(
+                    field,
+                    format!(
+                        "[{:.0}, {:.0}] m is on land in the model flow's land mask; it must be in the water",
+                        p.x, p.y
+                    ),
+                ));
+            }
+        }
+        let bias = self.bias.field_with("bias", d, dt, &flow, resources)?;
         let n = steps as usize;
         let mut times_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
         times_s.push(d);
-        let land = match (&resources.land, self.origin) {
+        let land = match (resources.and_then(|r| r.land.as_ref()), self.origin) {
             (Some(land), Some(origin)) => {
                 let mut pts = vec![("start", start), ("goal", goal)];
                 pts.extend(transect_end_m.map(|e| ("transect_end", e)));

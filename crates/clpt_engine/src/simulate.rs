@@ -38,7 +38,7 @@
 //! end at the first stranding of either vehicle.
 //!
 //! Headway: the controller can cancel the cross flow and still lose ground
-//! when the along-track net speed `β = F_M·T + w` is ≤ 0 (MATH.md §2); those
+//! when the along-track net speed `β = F_M·T + w` is ≤ 0 (docs/model.md §2); those
 //! samples are flagged (`no_headway_*`), as the infeasible ones are.
 
 use crate::closed_form::ClosedForm;
@@ -190,13 +190,41 @@ pub fn simulate_with_resources(scenario: &Scenario, resources: &Resources) -> Re
     simulate_prepared(&p)
 }
 
-/// The place and time where the chord `a → b` of a step from `t` over `h` first meets the coast.
+/// The place and time where the chord `a → b` of a step from `t` over `h`
+/// first meets land: the coastline, or a gridded model flow's land mask.
 fn strand_on(p: &Prepared, a: Vec2, b: Vec2, t: f64, h: f64) -> Option<Stranding> {
-    let tau = p.land.as_ref()?.first_crossing(a, b)?;
+    let coast = p.land.as_ref().and_then(|l| l.first_crossing(a, b));
+    let tau = [coast, mask_crossing(&p.flow, a, b)]
+        .into_iter()
+        .flatten()
+        .min_by(f64::total_cmp)?;
     Some(Stranding {
         t_s: t + tau * h,
         position_m: a + tau * (b - a),
     })
+}
+
+/// Where the chord `a → b` first enters a gridded flow's land mask, as a
+/// fraction of the chord. The mask's coast lies halfway between a land and a
+/// water node: the chord is sampled at a quarter of the finest grid spacing
+/// and the first land sample bisected to 1e-9 of the chord.
+fn mask_crossing(flow: &ModelFlowField, a: Vec2, b: Vec2) -> Option<f64> {
+    let ModelFlowField::Gridded(g) = flow else { return None };
+    g.land.as_ref()?;
+    if g.is_land(a) {
+        return Some(0.0);
+    }
+    let spacing = |axis: &[f64]| axis.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    let cell = spacing(&g.x_m).min(spacing(&g.y_m));
+    let n = ((b - a).norm() / (0.25 * cell)).ceil().clamp(1.0, 4096.0) as usize;
+    let at = |f: f64| a + f * (b - a);
+    let i = (1..=n).find(|&i| g.is_land(at(i as f64 / n as f64)))?;
+    let (mut lo, mut hi) = ((i - 1) as f64 / n as f64, i as f64 / n as f64);
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        if g.is_land(at(mid)) { hi = mid } else { lo = mid }
+    }
+    Some(hi)
 }
 
 /// `β`, the along-track net speed under the modeled flow, for a command at `p`.
@@ -215,7 +243,7 @@ fn virtual_rhs(
     m: &Mat2,
 ) -> (Vec2, Vec2, Mat2) {
     let s = p.flow.sample(z, t);
-    let f = p.bias.velocity(t);
+    let f = p.bias.velocity(z, t);
     match steer {
         Steering::Continuous => {
             let v = ctrl.net_velocity(z, s.velocity);
@@ -242,7 +270,7 @@ fn real_rhs(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, x: Vec
         Steering::Continuous => ctrl.command(x, fm).through_water,
         Steering::Held { real_v, .. } => real_v,
     };
-    v + fm + p.bias.velocity(t)
+    v + fm + p.bias.velocity(x, t)
 }
 
 /// `Dv`, the Jacobian of the through-water command alone, at `z`.

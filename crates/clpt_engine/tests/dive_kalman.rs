@@ -49,7 +49,7 @@ fn mean_bias(s: &Scenario, t0: f64, t1: f64) -> Vec2 {
     let mut acc = Vec2::zeros();
     for k in 0..=n {
         let w = if k == 0 || k == n { 0.5 } else { 1.0 };
-        acc += p.bias.velocity(t0 + k as f64 * h) * w;
+        acc += p.bias.velocity(clpt_engine::Vec2::zeros(), t0 + k as f64 * h) * w;
     }
     acc * h / (t1 - t0)
 }
@@ -146,7 +146,7 @@ fn kalman_covers_the_bias_at_the_last_fix_and_gls_does_not() {
         let dives = dive_by_dive(&p, &run).unwrap();
         let kf = filter_dives(model, &dives, s.gps_noise_m).unwrap();
         let last = kf.last().unwrap();
-        let truth = p.bias.velocity(last.t_s);
+        let truth = p.bias.velocity(clpt_engine::Vec2::zeros(), last.t_s);
         for (h, c) in kf_hits.iter_mut().zip(covered(last.bias_m_s, &last.covariance, truth)) {
             *h += usize::from(c);
         }
@@ -265,7 +265,7 @@ fn kalman_covers_the_bias_when_gps_noise_dominates() {
         let run = simulate(&s).unwrap();
         let dives = dive_by_dive(&p, &run).unwrap();
         let last = *filter_dives(model, &dives, s.gps_noise_m).unwrap().last().unwrap();
-        let truth = p.bias.velocity(last.t_s);
+        let truth = p.bias.velocity(clpt_engine::Vec2::zeros(), last.t_s);
         for (h, c) in hits.iter_mut().zip(covered(last.bias_m_s, &last.covariance, truth)) {
             *h += usize::from(c);
         }

@@ -46,7 +46,10 @@ fn flow_error_samples_are_dive_means_plus_noise() {
             let n = 2520;
             let h = (b - a) / n as f64;
             let mean = (0..=n)
-                .map(|i| p.bias.velocity(a + i as f64 * h) * if i == 0 || i == n { 0.5 } else { 1.0 })
+                .map(|i| {
+                    p.bias.velocity(clpt_engine::Vec2::zeros(), a + i as f64 * h)
+                        * if i == 0 || i == n { 0.5 } else { 1.0 }
+                })
                 .fold(Vec2::zeros(), |s, v| s + v)
                 * (h / (b - a));
             resid.push(fc.window_samples.u[k] - mean.x);

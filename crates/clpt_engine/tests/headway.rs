@@ -1,5 +1,5 @@
 //! The `no_headway_*` flags: the cross flow is canceled but `β = F_M·T + w ≤ 0`
-//! (MATH.md §2), so the glider loses ground; distinct from the infeasible flags.
+//! (docs/model.md §2), so the glider loses ground; distinct from the infeasible flags.
 
 use clpt_engine::output::{CSV_COLUMNS, run_summary, run_to_csv};
 use clpt_engine::{Scenario, presets, simulate};
@@ -17,7 +17,7 @@ fn head_on(flow: [f64; 2]) -> Scenario {
     .unwrap()
 }
 
-/// `β` at the start, from MATH.md §2 (T = +x, N = +y).
+/// `β` at the start, from docs/model.md §2 (T = +x, N = +y).
 fn beta(flow: [f64; 2]) -> f64 {
     flow[0] + (0.24f64 * 0.24 - flow[1] * flow[1]).sqrt()
 }

@@ -316,7 +316,7 @@ fn stranding_on_a_straight_coast_matches_the_constant_velocity_crossing() {
     let coast_x = edge_at_y0(exact[3], exact[0]);
     assert!((coast_x + 11_000.0).abs() < 2.0);
     let s = island_scenario(origin);
-    let res = Resources { land: Some(land) };
+    let res = Resources::with_land(land);
     let run = simulate_with_resources(&s, &res).expect("runs");
     // Straight along T = +x at constant speed: virtual 0.24 + 0.15, real + 0.05 more.
     let (v_virtual, v_real) = (0.39, 0.44);
@@ -403,7 +403,7 @@ fn without_land_or_origin_nothing_strands() {
         "sails past the island"
     );
     s.origin = None;
-    let res = Resources { land: Some(land) };
+    let res = Resources::with_land(land);
     assert!(
         s.prepare_with(&res).unwrap().land.is_none(),
         "no origin: no place on Earth, no land"
@@ -414,7 +414,7 @@ fn without_land_or_origin_nothing_strands() {
 
 #[test]
 fn start_goal_and_transect_end_on_land_are_refused_by_name_and_place() {
-    let res = Resources { land: Some(land_10m()) };
+    let res = Resources::with_land(land_10m());
     let origin = GeoOrigin {
         lat_deg: 33.4,
         lon_deg: -78.55,

@@ -144,11 +144,8 @@ fn stranding_is_flagged_from_the_sample_it_happens() {
     };
     s.duration_s = 48.0 * 3600.0;
     let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/coast/land-10m.bin")).unwrap();
-    let resources = clpt_engine::scenario::Resources {
-        land: Some(std::sync::Arc::new(
-            clpt_engine::land::Land::from_bytes(&bytes).unwrap(),
-        )),
-    };
+    let land = clpt_engine::land::Land::from_bytes(&bytes).unwrap();
+    let resources = clpt_engine::Resources::with_land(std::sync::Arc::new(land));
     let run = check_run(clpt_engine::simulate::simulate_with_resources(&s, &resources).unwrap());
     let stranded = run.stranded_real.expect("the real glider strands");
     let (_, rows) = parse(&run_to_csv(&run));

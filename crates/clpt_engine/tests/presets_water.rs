@@ -31,7 +31,7 @@ fn the_disk_of_30_km_about_the_origin_is_water() {
 
 #[test]
 fn every_preset_starts_ends_and_travels_in_the_water() {
-    let res = Resources { land: Some(land()) };
+    let res = Resources::with_land(land());
     for (name, s) in presets::all() {
         assert_eq!(s.origin, Some(LONG_BAY), "{name}");
         let p = s.prepare_with(&res).unwrap_or_else(|e| panic!("{name}: {e}"));
