@@ -66,6 +66,24 @@ pub enum Action {
     SavePng,
     /// Copy the link that carries the scenario.
     CopyLink,
+    /// The coastline asset arrived (decoded).
+    LandLoaded(LandAsset),
+}
+
+/// A decoded coastline asset, as an action carries it (compared by identity).
+#[derive(Clone)]
+pub struct LandAsset(pub std::sync::Arc<clpt_engine::land::Land>);
+
+impl PartialEq for LandAsset {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl std::fmt::Debug for LandAsset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "LandAsset({})", self.0.scale_name())
+    }
 }
 
 /// What the platform must do after an action.
@@ -215,6 +233,7 @@ impl Model {
                 None => self.messages.error = Some("no ensemble to save: set ensemble members above 0".into()),
             },
             Action::SavePng => effects.push(Effect::Screenshot),
+            Action::LandLoaded(LandAsset(land)) => self.set_land(land),
             Action::CopyLink => {
                 effects.push(Effect::CopyLink(self.fragment()));
                 self.messages.notice = Some("Link copied to the clipboard.".into());

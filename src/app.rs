@@ -56,8 +56,9 @@ impl Default for ClptApp {
 
 impl ClptApp {
     /// The app as eframe creates it: the defaults, or the scenario of the link it was opened with.
-    pub fn new(_cc: &eframe::CreationContext<'_>) -> Self {
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let mut app = Self::default();
+        app.platform.start_land_load(&cc.egui_ctx);
         if let Some(fragment) = platform::initial_fragment() {
             app.model.open_link(&fragment);
         }
@@ -72,6 +73,7 @@ impl ClptApp {
             persist: true,
             ..Self::default()
         };
+        app.platform.start_land_load(&cc.egui_ctx);
         let link = platform::initial_fragment().map_or(LinkOutcome::NotALink, |f| app.model.open_link(&f));
         // A link wins; a refused link keeps the defaults (and its message).
         if let (LinkOutcome::NotALink, Some(text)) = (link, platform::load_state()) {
@@ -147,13 +149,23 @@ impl ClptApp {
         for (name, bytes) in platform::take_picked_files() {
             actions.push(Action::Import { name, bytes });
         }
+        match self.platform.take_land() {
+            Some(Ok(land)) => actions.push(Action::LandLoaded(crate::action::LandAsset(land))),
+            Some(Err(e)) => actions.push(Action::Notify(format!(
+                "coastline not loaded ({e}): the map shows no land and vehicles do not strand"
+            ))),
+            None => {}
+        }
     }
 
-    /// Saves the state at most once a second, when it or the theme changed.
+    /// Saves the state at most once a second, when it or the theme changed
+    /// — never merely because the app started (a refused link or unreadable
+    /// stored state must not overwrite what was stored).
     fn save_if_due(&mut self, ui: &egui::Ui) {
         let now = ui.input(|i| i.time);
         let dark = ui.visuals().dark_mode;
-        let changed = self.model.is_dirty() || self.saved_dark != Some(dark);
+        let saved_dark = *self.saved_dark.get_or_insert(dark);
+        let changed = self.model.is_dirty() || saved_dark != dark;
         if !(self.persist && changed && now - self.last_save_s > 1.0) {
             return;
         }

@@ -81,6 +81,7 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
         p.view["last_error"] = serde_json::json!(messages.error);
         p.view["source"] = model.source().stored_name().into();
         p.view["revision"] = model.revision().into();
+        p.view["land"] = serde_json::json!(model.land().map(|l| l.scale_name()));
         if p.last_error != messages.error {
             p.last_error.clone_from(&messages.error);
         }
@@ -102,7 +103,8 @@ pub fn state_json() -> String {
 }
 
 /// The time cursor (`time_s`), `playing`, `notice`, `last_error`, `source`,
-/// `revision` and the run's digest (`run`: samples, duration, final
+/// `revision`, the coastline in use (`land`: its scale, or null before it
+/// has loaded) and the run's digest (`run`: samples, duration, final
 /// positions, virtual arrival, fixes) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())

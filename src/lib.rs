@@ -20,7 +20,7 @@ mod persist;
 mod platform;
 pub mod ui;
 
-pub use action::{Action, Actions, Effect, LinkOutcome};
+pub use action::{Action, Actions, Effect, LandAsset, LinkOutcome};
 pub use app::{ClptApp, View};
 pub use model::{
     Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty,

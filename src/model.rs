@@ -8,10 +8,12 @@
 
 use clpt_engine::estimate::BiasEstimate;
 use clpt_engine::harmonics::HarmonicFit;
+use clpt_engine::land::Land;
 use clpt_engine::presets::{FIELD_CASE_SEED, PresetId};
 use clpt_engine::scenario::Prepared;
 use clpt_engine::track::{TrackComparison, TrackFix};
-use clpt_engine::{Bias, Mat2, Run, Scenario, Vec2};
+use clpt_engine::{Bias, Mat2, Resources, Run, Scenario, Vec2};
+use std::sync::Arc;
 
 /// A draggable marker on the map.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -177,6 +179,8 @@ pub struct Model {
     scenario: Scenario,
     prepared: Prepared,
     run: Run,
+    /// What scenarios are prepared with: land (once the coastline is loaded) and model grids.
+    resources: Resources,
     source: Source,
     source_scenario: Scenario,
     revision: u64,
@@ -215,6 +219,7 @@ impl Model {
             scenario,
             prepared,
             run,
+            resources: Resources::default(),
             source: Source::Preset(id),
             revision: next_revision(),
             loads: 0,
@@ -254,6 +259,11 @@ impl Model {
     /// The scenario's simulation.
     pub fn run(&self) -> &Run {
         &self.run
+    }
+
+    /// The land scenarios are checked against and vehicles strand on (once loaded).
+    pub fn land(&self) -> Option<&Arc<Land>> {
+        self.resources.land.as_ref()
     }
 
     /// Where the scenario came from.
@@ -363,7 +373,7 @@ impl Model {
     /// last good one and records why. Returns whether it was accepted.
     pub(crate) fn set_scenario(&mut self, candidate: Scenario) -> bool {
         let computed = candidate
-            .prepare()
+            .prepare_with(&self.resources)
             .map_err(clpt_engine::EngineError::from)
             .and_then(|p| clpt_engine::simulate::simulate_prepared(&p).map(|run| (p, run)));
         match computed {
@@ -424,6 +434,27 @@ impl Model {
         self.dirty = false;
     }
 
+    /// Takes the coastline into use: the scenario is prepared again with it
+    /// (its start, goal and transect end must be in the water; vehicles
+    /// strand at the coast). If it is refused the scenario stays as it was,
+    /// without land, until an edit puts it in the water, and a notice says so.
+    pub(crate) fn set_land(&mut self, land: Arc<Land>) {
+        self.resources.land = Some(land);
+        let scale = self.resources.land.as_ref().map_or(String::new(), |l| l.scale_name());
+        // Land arriving is not a new input: an earlier refusal stays on screen,
+        // and the scenario (unchanged) need not be saved again.
+        let (earlier, was_dirty) = (self.messages.error.take(), self.dirty);
+        if self.set_scenario(self.scenario.clone()) {
+            self.messages.error = earlier;
+            self.dirty = was_dirty;
+            return;
+        }
+        let why = std::mem::replace(&mut self.messages.error, earlier).unwrap_or_default();
+        self.messages.notice = Some(format!(
+            "Natural Earth {scale} land loaded, but {why}; the scenario runs without land until it is in the water."
+        ));
+    }
+
     /// Imports a glider track's fixes and compares them with the run.
     pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
         let comparison = clpt_engine::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
@@ -454,14 +485,15 @@ impl Model {
             return;
         }
         let steps = self.run.len().saturating_sub(1).max(1);
-        // Transects run member by member through the scalar integrator: about
-        // 4.7 M vehicle-steps/s natively against the vectorised kernel's ~86 M/s.
-        let transect = self.scenario.transect_end.is_some();
-        let cost = if transect { 20 } else { 1 };
-        // A transect member is one uninterrupted run: keep it within a frame's budget.
-        let refused = (transect && steps > TRANSECT_ENSEMBLE_MAX_STEPS).then(|| {
+        // Transects and runs with land go member by member through the scalar
+        // integrator: about 4.7 M vehicle-steps/s natively against the
+        // vectorised kernel's ~86 M/s.
+        let one_by_one = self.scenario.transect_end.is_some() || self.prepared.land.is_some();
+        let cost = if one_by_one { 20 } else { 1 };
+        // Such a member is one uninterrupted run: keep it within a frame's budget.
+        let refused = (one_by_one && steps > TRANSECT_ENSEMBLE_MAX_STEPS).then(|| {
             format!(
-                "a transect ensemble runs each member within one frame, so it needs at most \
+                "a transect ensemble (or one with land) runs each member within one frame, so it needs at most \
                  {TRANSECT_ENSEMBLE_MAX_STEPS} steps (duration_s / dt_s); this run has {steps}: \
                  raise dt_s or shorten duration_s"
             )

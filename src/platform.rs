@@ -246,13 +246,21 @@ pub fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
     Ok(png)
 }
 
-/// What carries out effects: where the desktop saves files, and the
-/// screenshot on its way.
+/// The coastline asset the app draws and strands vehicles on: Natural Earth
+/// 1:10m land (`docs/coast.md`), a file beside the app, never inside the wasm.
+pub const LAND_ASSET: &str = "coast/land-10m.bin";
+
+/// The coastline on its way: decoded, or why not.
+type LandSlot = std::sync::Arc<std::sync::Mutex<Option<Result<std::sync::Arc<clpt_engine::land::Land>, String>>>>;
+
+/// What carries out effects: where the desktop saves files, the screenshot
+/// and the coastline on their way.
 pub struct Platform {
     /// Where the desktop writes saved files (the current directory by default;
     /// the browser downloads instead).
     pub save_dir: std::path::PathBuf,
     screenshot: ScreenshotSlot,
+    land: LandSlot,
 }
 
 impl Default for Platform {
@@ -260,11 +268,87 @@ impl Default for Platform {
         Self {
             save_dir: std::env::current_dir().unwrap_or_default(),
             screenshot: ScreenshotSlot::default(),
+            land: LandSlot::default(),
         }
     }
 }
 
+/// The directory of the app's assets on the desktop: `$CLPT_ASSETS`, else
+/// `assets/` in the current directory, beside the executable or two levels
+/// above it (`target/release`), else the source tree's.
+#[cfg(not(target_arch = "wasm32"))]
+fn asset_dir() -> Option<std::path::PathBuf> {
+    use std::path::PathBuf;
+    let exe_dir = std::env::current_exe().ok().and_then(|e| e.parent().map(PathBuf::from));
+    let candidates = [
+        std::env::var_os("CLPT_ASSETS").map(PathBuf::from),
+        std::env::current_dir().ok().map(|d| d.join("assets")),
+        exe_dir.as_ref().map(|d| d.join("assets")),
+        exe_dir.as_ref().map(|d| d.join("../../assets")),
+        Some(PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets"))),
+    ];
+    candidates.into_iter().flatten().find(|d| d.join(LAND_ASSET).is_file())
+}
+
+/// Decodes the coastline asset's bytes.
+fn decode_land(bytes: &[u8]) -> Result<std::sync::Arc<clpt_engine::land::Land>, String> {
+    clpt_engine::land::Land::from_bytes(bytes)
+        .map(std::sync::Arc::new)
+        .map_err(|e| format!("{LAND_ASSET}: {e}"))
+}
+
 impl Platform {
+    /// Starts loading the coastline: a fetch beside the page on the web (it
+    /// arrives a few frames later), a file read on the desktop.
+    pub fn start_land_load(&self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = ctx;
+            let result = asset_dir()
+                .ok_or_else(|| format!("{LAND_ASSET} not found (set CLPT_ASSETS to the assets directory)"))
+                .and_then(|d| std::fs::read(d.join(LAND_ASSET)).map_err(|e| format!("{LAND_ASSET}: {e}")))
+                .and_then(|b| decode_land(&b));
+            if let Ok(mut slot) = self.land.lock() {
+                *slot = Some(result);
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            use wasm_bindgen::JsCast as _;
+            let (slot, ctx) = (self.land.clone(), ctx.clone());
+            wasm_bindgen_futures::spawn_local(async move {
+                let fetched = async {
+                    let window = web_sys::window().ok_or("no window")?;
+                    let response = wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(LAND_ASSET))
+                        .await
+                        .map_err(|_| "the request failed")?
+                        .dyn_into::<web_sys::Response>()
+                        .map_err(|_| "not a response")?;
+                    if !response.ok() {
+                        return Err(format!("HTTP {}", response.status()));
+                    }
+                    let buf = wasm_bindgen_futures::JsFuture::from(response.array_buffer().map_err(|_| "no body")?)
+                        .await
+                        .map_err(|_| "the body could not be read")?;
+                    Ok::<_, String>(js_sys::Uint8Array::new(&buf).to_vec())
+                };
+                let result = fetched
+                    .await
+                    .map_err(|e| format!("{LAND_ASSET}: {e}"))
+                    .and_then(|b| decode_land(&b));
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(result);
+                }
+                ctx.request_repaint();
+            });
+        }
+    }
+
+    /// The coastline, once it has arrived (taken once).
+    pub fn take_land(&self) -> Option<Result<std::sync::Arc<clpt_engine::land::Land>, String>> {
+        self.land.lock().ok().and_then(|mut slot| slot.take())
+    }
+
     /// Carries out an effect. Returns what comes back to the model, if
     /// anything: a notice or a failure to report, or the bytes of a file that was read.
     pub fn execute(&self, effect: Effect, ctx: &egui::Context) -> Option<Action> {

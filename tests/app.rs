@@ -641,3 +641,34 @@ fn the_teaching_text_states_the_along_track_terms_with_their_live_values() {
     // The coupling term is not negligible (8 % of t f_T at 10 h in Simulation I): "e·T grows like t f_T" was not exact.
     assert!(numbers[3] > 1.0, "{text}");
 }
+
+#[test]
+fn the_coastline_is_loaded_drawn_and_strands_a_glider() {
+    let mut h = harness_sized([1280.0, 720.0], egui::Theme::Light);
+    assert!(
+        h.state().model.land().is_some(),
+        "the desktop app reads assets/coast/land-10m.bin"
+    );
+    // A bias of 0.49 m/s toward the coast: the real glider is carried ashore near Myrtle Beach.
+    let mut s = PresetId::Simulation1.scenario();
+    s.bias = clpt_engine::Bias::Constant {
+        velocity: [-0.35, 0.35],
+    };
+    s.duration_s = 48.0 * 3600.0;
+    let fragment = clpt_engine::share::fragment_from_scenario(&s);
+    assert_eq!(h.state_mut().model.open_link(&fragment), clpt_lab::LinkOutcome::Loaded);
+    h.run_steps(6);
+    assert!(h.state().model.run().stranded_real.is_some());
+    h.get_by_label_contains("the real glider stranded on the coast at t =");
+    if renderer_matches(&renderer().1) {
+        let mut results = egui_kittest::SnapshotResults::new();
+        h.snapshot("coast_light");
+        let mut dark = harness_sized([1280.0, 720.0], egui::Theme::Dark);
+        dark.state_mut().model.open_link(&fragment);
+        dark.run_steps(6);
+        dark.snapshot("coast_dark");
+        results.extend_harness(&mut h);
+        results.extend_harness(&mut dark);
+        results.unwrap();
+    }
+}

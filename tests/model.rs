@@ -301,3 +301,87 @@ fn opening_files_goes_through_the_platform() {
     assert!(m.apply(Action::OpenPath("   ".into())).is_empty());
     assert!(m.messages().error.as_deref().unwrap_or("").contains("path"));
 }
+
+fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
+    let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/coast/land-10m.bin")).unwrap();
+    std::sync::Arc::new(clpt_engine::land::Land::from_bytes(&bytes).unwrap())
+}
+
+#[test]
+fn with_land_a_start_ashore_is_refused_and_a_glider_driven_ashore_strands() {
+    let mut m = Model::new();
+    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    assert!(
+        m.land().is_some() && m.prepared().land.is_some(),
+        "the scenario is prepared with land"
+    );
+    let good = m.scenario().clone();
+    // Myrtle Beach, 31.3 km west and 32.1 km north of the presets' origin.
+    let _ = m.apply(Action::MoveMarker(Marker::Start, [-31_284.0, 32_135.0]));
+    assert_eq!(m.scenario(), &good);
+    let err = m.messages().error.clone().unwrap_or_default();
+    assert!(err.starts_with("start:") && err.contains("is on land"), "{err}");
+    // A bias of 0.49 m/s toward the coast, more than the glider's 0.24 m/s.
+    let mut s = good.clone();
+    s.bias = clpt_engine::Bias::Constant {
+        velocity: [-0.35, 0.35],
+    };
+    s.duration_s = 48.0 * 3600.0;
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    let st = m.run().stranded_real.expect("the real glider strands");
+    let last = m.run().len() - 1;
+    assert!(
+        (m.run().real_m[last] - st.position_m).norm() < 1e-9,
+        "and stays where it stranded"
+    );
+}
+
+#[test]
+fn land_arriving_under_a_scenario_ashore_keeps_it_with_a_notice() {
+    let mut m = Model::new();
+    let mut ashore = m.scenario().clone();
+    ashore.start = [-31_284.0, 32_135.0];
+    let _ = m.apply(Action::SetScenario(Box::new(ashore.clone())));
+    assert_eq!(m.scenario(), &ashore, "accepted while no land is loaded");
+    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    assert_eq!(m.scenario(), &ashore);
+    assert!(m.prepared().land.is_none());
+    let notice = m.messages().notice.clone().unwrap_or_default();
+    assert!(
+        notice.contains("on land") && notice.contains("without land"),
+        "{notice}"
+    );
+    assert_eq!(m.messages().error, None);
+}
+
+#[test]
+fn the_example_glider_track_is_in_the_water() {
+    let land = land_10m();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/glider-track.csv")).unwrap();
+    let fixes: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (c[1], c[2])
+        })
+        .collect();
+    assert_eq!(fixes.len(), 5);
+    for (lat, lon) in fixes {
+        assert!(!land.contains_lat_lon(lat, lon), "{lat}, {lon} is on land");
+    }
+}
+
+#[test]
+fn land_arriving_keeps_an_earlier_refusal_and_asks_for_no_save() {
+    let mut m = Model::new();
+    assert_eq!(m.open_link("#s1.broken"), LinkOutcome::Refused);
+    assert!(!m.is_dirty());
+    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    assert!(m.prepared().land.is_some());
+    assert!(
+        m.messages().error.as_deref().unwrap_or("").contains("link"),
+        "the refusal stays"
+    );
+    assert!(!m.is_dirty(), "a refused link must not overwrite the stored state");
+}

@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v1';
+const CACHE_VERSION = 'clpt-lab-v2';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -25,6 +25,8 @@ const APP_SHELL = [
   './icons/icon-192.png',
   './icons/icon-512.png',
   './icons/icon-maskable-512.png',
+  // The coastline the app fetches after it starts (docs/coast.md).
+  './coast/land-10m.bin',
 ];
 
 self.addEventListener('install', (event) => {

@@ -23,8 +23,10 @@ pub struct MarkerScreen {
 }
 
 /// What only the map needs to remember between frames.
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct MapView {
+    /// The land near the scenario's origin, triangulated (rebuilt when the origin or the land changes).
+    land: Option<std::sync::Arc<super::land::LandMesh>>,
     /// The marker being dragged, if any.
     pub dragging: Option<Marker>,
     /// A marker was under the pointer last frame (the map must not pan then).
@@ -67,6 +69,18 @@ fn scale_bar(bounds: &egui_plot::PlotBounds) -> Option<([[f64; 2]; 2], String)> 
     Some(([[x0, y0], [x0 + len, y0]], label))
 }
 
+/// The land mesh for the model's land and origin, built once per pair.
+fn land_mesh(
+    model: &Model,
+    cache: &mut Option<std::sync::Arc<super::land::LandMesh>>,
+) -> Option<std::sync::Arc<super::land::LandMesh>> {
+    let (land, origin) = (model.land()?, model.scenario().origin?);
+    if !cache.as_ref().is_some_and(|m| m.is_for(land, origin)) {
+        *cache = Some(std::sync::Arc::new(super::land::LandMesh::new(land.clone(), origin)));
+    }
+    cache.clone()
+}
+
 /// Arrow origins and tips (km) of the model flow on a grid over the view.
 struct FlowArrows {
     origins: Vec<[f64; 2]>,
@@ -74,6 +88,7 @@ struct FlowArrows {
 }
 
 fn flow_arrows(p: &Prepared, time_s: f64, bounds: &egui_plot::PlotBounds) -> Option<FlowArrows> {
+    let on_land = |q: Vec2| p.land.as_ref().is_some_and(|l| l.contains(q)) || p.flow.is_land(q);
     let (min, max) = (bounds.min(), bounds.max());
     let (w, h) = (max[0] - min[0], max[1] - min[1]);
     if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
@@ -87,9 +102,12 @@ fn flow_arrows(p: &Prepared, time_s: f64, bounds: &egui_plot::PlotBounds) -> Opt
     while y <= max[1] {
         let mut x = (min[0] / step).ceil() * step;
         while x <= max[0] {
-            let v = p.flow.velocity(Vec2::new(x * 1000.0, y * 1000.0), time_s);
-            origins.push([x, y]);
-            tips.push([x + v.x * scale, y + v.y * scale]);
+            let q = Vec2::new(x * 1000.0, y * 1000.0);
+            if !on_land(q) {
+                let v = p.flow.velocity(q, time_s);
+                origins.push([x, y]);
+                tips.push([x + v.x * scale, y + v.y * scale]);
+            }
             x += step;
         }
         y += step;
@@ -306,11 +324,21 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     let mut hot = false;
     let mut screen = MarkerScreen::default();
     let dragging = view.dragging;
+    let land = land_mesh(model, &mut view.land);
+    let dark = ui.visuals().dark_mode;
     let response = map_plot(model, lock_pan, narrow).show(ui, |plot_ui| {
         // The view fits the data only when asked (new scenario, double click), so
         // a dragged marker stays under the pointer and the view never jumps.
         plot_ui.set_auto_bounds(refit);
         let bounds = plot_ui.plot_bounds();
+        if let Some(mesh) = land {
+            let stroke = egui::Stroke::new(width::HAIRLINE, theme::themed(theme::COAST, dark));
+            plot_ui.add(super::land::LandItem::new(
+                mesh,
+                theme::themed(theme::LAND, dark),
+                stroke,
+            ));
+        }
         if let Some((seg, label)) = scale_bar(&bounds) {
             let mid = PlotPoint::new(0.5 * (seg[0][0] + seg[1][0]), seg[0][1]);
             plot_ui.line(

@@ -29,6 +29,7 @@ pub mod controls;
 pub mod fields;
 pub mod files;
 pub mod form;
+pub mod land;
 pub mod map;
 pub mod plots;
 pub mod summary;

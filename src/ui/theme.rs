@@ -21,6 +21,16 @@ pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
 pub const FLOW_ARROWS: Color32 = Color32::from_gray(140);
 /// The scale bar.
 pub const SCALE_BAR: Color32 = Color32::from_gray(120);
+/// Land on the map: light and dark themes.
+pub const LAND: [Color32; 2] = [Color32::from_rgb(226, 220, 202), Color32::from_rgb(64, 61, 54)];
+/// The coastline: light and dark themes.
+pub const COAST: [Color32; 2] = [Color32::from_rgb(128, 116, 92), Color32::from_rgb(150, 140, 118)];
+
+/// A colour pair `[light, dark]` for the current theme.
+pub fn themed(pair: [Color32; 2], dark_mode: bool) -> Color32 {
+    pair[usize::from(dark_mode)]
+}
+
 /// How strongly the ensemble cloud's points are drawn (0–1).
 pub const ENSEMBLE_ALPHA: f32 = 0.35;
 

@@ -58,6 +58,18 @@ async function withApp(fn, { hash = '#dev', contextOptions = {}, init } = {}) {
   }
 }
 
+test('the coastline arrives as its own file and is used', { timeout: 120_000 }, async () => {
+  await withApp(async ({ page, server, errors }) => {
+    const { view } = await waitFor(page, (v) => v.land === '1:10m', 'the 1:10m coastline');
+    assert.equal(view.notice, null);
+    assert.ok(server.log.some((e) => e.url.endsWith('/coast/land-10m.bin') && e.status === 200), 'fetched beside the wasm');
+    const wasm = fs.statSync(path.join(DIST_DIR, 'clpt_lab_bg.wasm')).size;
+    const coast = fs.statSync(path.join(DIST_DIR, 'coast', 'land-10m.bin')).size;
+    assert.ok(coast > 500_000 && wasm > 0, `the coastline (${coast} bytes) is a separate file`);
+    assert.deepEqual(errors.list, [], errors.summary());
+  });
+});
+
 test('play advances the time cursor, pause holds it, a click on the plot seeks', { timeout: 120_000 }, async () => {
   await withApp(async ({ page, errors }) => {
     const v0 = await readView(page);
@@ -117,7 +129,7 @@ test('a picked file and a dropped file are opened', { timeout: 120_000 }, async 
     scenario.duration_s = 43200;
     scenario.goal = [321, -123];
     // The glider track dropped below is in lat/lon: the scenario needs an origin.
-    scenario.origin = { lat_deg: 33.6, lon_deg: -78.7 };
+    scenario.origin = { lat_deg: 33.4, lon_deg: -78.55 }; // the presets' origin, in Long Bay
     const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.mouse.click(open[0], open[1])]);
     await chooser.setFiles({ name: 'mine.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scenario)) });
     const { view, state } = await waitFor(page, (_, s) => s.duration_s === 43200, 'the picked scenario to load');
