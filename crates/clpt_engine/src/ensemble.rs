@@ -1,25 +1,28 @@
 //! Many real vehicles at once: the throughput path (BENCHMARK.md).
 //!
 //! The single-vehicle integrator in [`crate::simulate`] is written for
-//! clarity with nalgebra types. This module is written for speed and is
-//! checked against it to 1e-6 m: positions and biases are kept as a structure
-//! of arrays, every time-only term of the model flow is evaluated once per RK4
-//! stage time for all vehicles (not once per vehicle), the step is branch-free
-//! so the compiler vectorises it, and nothing allocates inside the loop.
+//! clarity with nalgebra types. This module's entry points run the vectorised
+//! kernel of [`crate::kernel`] and are checked against it to 1e-6 m: positions
+//! and biases are kept as a structure of arrays, every time-only term of the
+//! model flow is evaluated once per RK4 stage time for all vehicles (not once
+//! per vehicle), and nothing allocates inside the loop.
 //!
 //! It handles the flows of the form `F_M(p, t) = mean + (1 + g·p) h(t)`:
 //! constant flows (`h = 0`) and every tidal flow, with one constant bias per
 //! vehicle. Arrival follows the benchmark's rule: a vehicle within the arrival
-//! radius at the start of a step does not move in that step.
+//! radius at the start of a step does not move in that step. Scenario-level
+//! ensembles (transects, gridded flows, sampled control) go through
+//! [`crate::fleet`].
 
 use crate::flow::ModelFlowField;
 use crate::geom::Vec2;
+use crate::kernel::{self, Analytic, Buf, Consts, Flow, Mode, StepInfo, run_chunk};
+use crate::lanes::Scalar;
 use crate::tide::{Constituent, HarmonicSeries};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// Vehicles per chunk: a chunk's arrays (4 × 8 B × 256) stay in L1 while all steps run.
-pub const CHUNK: usize = 256;
+pub use crate::kernel::{CHUNK, Simd, active_kernel};
 
 /// Parameters shared by every vehicle of an ensemble.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,214 +96,69 @@ pub fn flow_parts(flow: &ModelFlowField) -> Option<([f64; 2], [f64; 2], Harmonic
     }
 }
 
-#[derive(Clone, Copy)]
-struct Consts {
-    gx0: f64,
-    gy0: f64,
-    mx: f64,
-    my: f64,
-    grx: f64,
-    gry: f64,
-    s2: f64,
-    lim: f64,
-    r2_arr: f64,
+fn consts(p: &EnsembleParams) -> Consts {
+    Consts::new(p.goal, None, p.speed_m_s, p.max_cross_fraction, p.arrival_radius_m)
 }
 
-impl Consts {
-    fn new(p: &EnsembleParams) -> Self {
-        Self {
-            gx0: p.goal[0],
-            gy0: p.goal[1],
-            mx: p.mean[0],
-            my: p.mean[1],
-            grx: p.gradient_per_m[0],
-            gry: p.gradient_per_m[1],
-            s2: p.speed_m_s * p.speed_m_s,
-            lim: p.max_cross_fraction * p.speed_m_s,
-            r2_arr: p.arrival_radius_m * p.arrival_radius_m,
-        }
-    }
-
-    /// Net velocity of a real vehicle (MATH.md §2) with bias `(bx, by)`.
-    #[inline(always)]
-    fn velocity(&self, x: f64, y: f64, bx: f64, by: f64, hx: f64, hy: f64) -> (f64, f64) {
-        let scale = 1.0 + self.grx * x + self.gry * y;
-        let fx = self.mx + scale * hx;
-        let fy = self.my + scale * hy;
-        let dx = self.gx0 - x;
-        let dy = self.gy0 - y;
-        let r2 = dx * dx + dy * dy;
-        let r2 = if r2 > 1e-12 { r2 } else { 1e-12 };
-        let inv_r = 1.0 / r2.sqrt();
-        let tx = dx * inv_r;
-        let ty = dy * inv_r;
-        // c = F·N with N = (−T_y, T_x), clipped to ±lim without a branch.
-        let c = fy * tx - fx * ty;
-        let c = if c > self.lim { self.lim } else { c };
-        let c = if c < -self.lim { -self.lim } else { c };
-        let w = (self.s2 - c * c).sqrt();
-        // V = −c N + w T + F + b
-        (c * ty + w * tx + fx + bx, -c * tx + w * ty + fy + by)
-    }
-
-    /// Net velocity with a held through-water command `(vx, vy)` (sampled control).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn velocity_held(&self, x: f64, y: f64, bx: f64, by: f64, vx: f64, vy: f64, hx: f64, hy: f64) -> (f64, f64) {
-        let scale = 1.0 + self.grx * x + self.gry * y;
-        (vx + self.mx + scale * hx + bx, vy + self.my + scale * hy + by)
-    }
-
-    /// The controller's through-water command at `(x, y)` for the model flow with `h(t) = (hx, hy)`.
-    fn command(&self, x: f64, y: f64, hx: f64, hy: f64) -> (f64, f64) {
-        let (vx, vy) = self.velocity(x, y, 0.0, 0.0, hx, hy);
-        let scale = 1.0 + self.grx * x + self.gry * y;
-        (vx - (self.mx + scale * hx), vy - (self.my + scale * hy))
+fn analytic(p: &EnsembleParams) -> Analytic<'static> {
+    Analytic {
+        mean: p.mean,
+        gradient_per_m: p.gradient_per_m,
+        series: None,
     }
 }
 
-/// Slices of one chunk: positions, biases and (sampled control) held commands.
-struct Chunk<'a> {
-    x: &'a mut [f64],
-    y: &'a mut [f64],
-    bx: &'a [f64],
-    by: &'a [f64],
-    vx: &'a [f64],
-    vy: &'a [f64],
+/// The kernel's steps for a stage table (step `k` starts at `k dt`).
+fn steps_of(table: &[[f64; 6]], dt_s: f64) -> Vec<StepInfo<[f64; 2]>> {
+    table
+        .iter()
+        .enumerate()
+        .map(|(k, r)| StepInfo {
+            t_s: k as f64 * dt_s,
+            h_s: dt_s,
+            stages: [[r[0], r[1]], [r[2], r[3]], [r[4], r[5]]],
+        })
+        .collect()
 }
 
-impl<'a> Chunk<'a> {
-    /// A chunk under continuous control (no held commands).
-    fn continuous(x: &'a mut [f64], y: &'a mut [f64], bx: &'a [f64], by: &'a [f64]) -> Self {
-        Self {
-            x,
-            y,
-            bx,
-            by,
-            vx: &[],
-            vy: &[],
-        }
-    }
-}
-
-/// Integrates one chunk of vehicles through all steps of `table`; with
-/// `HELD`, each vehicle keeps its through-water command `(vx, vy)`.
-#[inline(always)]
-fn chunk_generic<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
-    let mut n = c.x.len().min(c.y.len()).min(c.bx.len()).min(c.by.len());
-    if HELD {
-        n = n.min(c.vx.len()).min(c.vy.len());
-    }
-    let (x, y, bx, by) = (&mut c.x[..n], &mut c.y[..n], &c.bx[..n], &c.by[..n]);
-    let (vx, vy) = if HELD {
-        (&c.vx[..n], &c.vy[..n])
-    } else {
-        (&c.vx[..0], &c.vy[..0])
+/// Runs the chunks of `x, y, bx, by` (and held commands `vx, vy` when given)
+/// through `steps` on the calling thread.
+#[allow(clippy::too_many_arguments)]
+fn run_serial(
+    simd: Simd,
+    held: Option<(&[f64], &[f64])>,
+    k: &Consts,
+    flow: &Analytic<'_>,
+    steps: &[StepInfo<[f64; 2]>],
+    x: &mut [f64],
+    y: &mut [f64],
+    bx: &[f64],
+    by: &[f64],
+) {
+    let mut buf = Buf::new();
+    let n = x.len().min(y.len()).min(bx.len()).min(by.len());
+    let mode = Mode {
+        held: held.is_some(),
+        freeze: true,
+        switch: false,
     };
-    let h2 = 0.5 * dt;
-    let h6 = dt / 6.0;
-    for row in table {
-        let [h0x, h0y, h1x, h1y, h2x, h2y] = *row;
-        for i in 0..n {
-            let (px, py, bxi, byi) = (x[i], y[i], bx[i], by[i]);
-            let dx = k.gx0 - px;
-            let dy = k.gy0 - py;
-            let active = if dx * dx + dy * dy > k.r2_arr { h6 } else { 0.0 };
-            let vel = |qx: f64, qy: f64, hx: f64, hy: f64| {
-                if HELD {
-                    k.velocity_held(qx, qy, bxi, byi, vx[i], vy[i], hx, hy)
-                } else {
-                    k.velocity(qx, qy, bxi, byi, hx, hy)
-                }
-            };
-            let (k1x, k1y) = vel(px, py, h0x, h0y);
-            let (k2x, k2y) = vel(px + h2 * k1x, py + h2 * k1y, h1x, h1y);
-            let (k3x, k3y) = vel(px + h2 * k2x, py + h2 * k2y, h1x, h1y);
-            let (k4x, k4y) = vel(px + dt * k3x, py + dt * k3y, h2x, h2y);
-            x[i] = px + active * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-            y[i] = py + active * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
-        }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn chunk_avx2<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
-    chunk_generic::<HELD>(k, table, dt, c)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2")]
-fn chunk_avx512<const HELD: bool>(k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
-    chunk_generic::<HELD>(k, table, dt, c)
-}
-
-/// The vector instruction set the ensemble kernel runs with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Simd {
-    /// The build's baseline (SSE2 on x86-64, scalar or simd128 on wasm32).
-    Baseline,
-    /// AVX2, 4 lanes of f64.
-    Avx2,
-    /// AVX-512F, 8 lanes of f64.
-    Avx512,
-}
-
-impl Simd {
-    /// The widest set this CPU has, unless `CLPT_SIMD=baseline|avx2` asks for less
-    /// (for comparisons; an unknown or unsupported value is ignored).
-    pub fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let want = std::env::var("CLPT_SIMD").unwrap_or_default();
-            let avx512 = std::arch::is_x86_feature_detected!("avx512f");
-            let avx2 = std::arch::is_x86_feature_detected!("avx2");
-            match want.as_str() {
-                "baseline" => Self::Baseline,
-                "avx2" if avx2 => Self::Avx2,
-                _ if avx512 => Self::Avx512,
-                _ if avx2 => Self::Avx2,
-                _ => Self::Baseline,
+    for start in (0..n).step_by(CHUNK) {
+        let m = CHUNK.min(n - start);
+        let r = start..start + m;
+        buf.n = m;
+        buf.x[..m].copy_from_slice(&x[r.clone()]);
+        buf.y[..m].copy_from_slice(&y[r.clone()]);
+        buf.bx[..m].copy_from_slice(&bx[r.clone()]);
+        buf.by[..m].copy_from_slice(&by[r.clone()]);
+        if let Some((vx, vy)) = held {
+            for i in 0..m {
+                buf.vx[i] = vx.get(start + i).copied().unwrap_or(0.0);
+                buf.vy[i] = vy.get(start + i).copied().unwrap_or(0.0);
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        Self::Baseline
-    }
-
-    /// True when this CPU can run `self`.
-    pub fn is_supported(self) -> bool {
-        match self {
-            Self::Baseline => true,
-            #[cfg(target_arch = "x86_64")]
-            Self::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
-            #[cfg(target_arch = "x86_64")]
-            Self::Avx512 => {
-                std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => false,
-        }
-    }
-
-    /// A short name for reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Baseline => "baseline",
-            Self::Avx2 => "avx2",
-            Self::Avx512 => "avx512",
-        }
-    }
-}
-
-/// Runs one chunk with the instruction set `simd` (which [`Simd::detect`] checked).
-fn run_chunk<const HELD: bool>(simd: Simd, k: &Consts, table: &[[f64; 6]], dt: f64, c: Chunk<'_>) {
-    match simd {
-        // SAFETY: `Simd::detect` / `is_supported` returned these only when the CPU supports them.
-        #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { chunk_avx512::<HELD>(k, table, dt, c) },
-        #[cfg(target_arch = "x86_64")]
-        Simd::Avx2 => unsafe { chunk_avx2::<HELD>(k, table, dt, c) },
-        _ => chunk_generic::<HELD>(k, table, dt, c),
+        run_chunk(simd, mode, k, flow, steps, &mut buf);
+        x[r.clone()].copy_from_slice(&buf.x[..m]);
+        y[r].copy_from_slice(&buf.y[..m]);
     }
 }
 
@@ -311,47 +169,50 @@ pub fn integrate(params: &EnsembleParams, table: &[[f64; 6]], state: &mut Ensemb
 
 /// [`integrate`] with a chosen instruction set; one the CPU lacks falls back to the baseline.
 pub fn integrate_with(simd: Simd, params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState) {
-    let simd = if simd.is_supported() { simd } else { Simd::Baseline };
-    let k = Consts::new(params);
-    let table = &table[..params.steps.min(table.len())];
+    let steps = steps_of(&table[..params.steps.min(table.len())], params.dt_s);
     let EnsembleState { x, y, bias_x, bias_y } = state;
-    for (((x, y), bx), by) in x
-        .chunks_mut(CHUNK)
-        .zip(y.chunks_mut(CHUNK))
-        .zip(bias_x.chunks(CHUNK))
-        .zip(bias_y.chunks(CHUNK))
-    {
-        run_chunk::<false>(simd, &k, table, params.dt_s, Chunk::continuous(x, y, bx, by));
-    }
+    run_serial(
+        simd,
+        None,
+        &consts(params),
+        &analytic(params),
+        &steps,
+        x,
+        y,
+        bias_x,
+        bias_y,
+    );
 }
 
 /// Integrates with held through-water commands `(vx, vy)` per vehicle (one
 /// underwater leg of sampled control).
 pub fn integrate_held(params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState, vx: &[f64], vy: &[f64]) {
-    let simd = Simd::detect();
-    let k = Consts::new(params);
-    let table = &table[..params.steps.min(table.len())];
+    let steps = steps_of(&table[..params.steps.min(table.len())], params.dt_s);
     let EnsembleState { x, y, bias_x, bias_y } = state;
-    for (((((x, y), bx), by), vx), vy) in x
-        .chunks_mut(CHUNK)
-        .zip(y.chunks_mut(CHUNK))
-        .zip(bias_x.chunks(CHUNK))
-        .zip(bias_y.chunks(CHUNK))
-        .zip(vx.chunks(CHUNK))
-        .zip(vy.chunks(CHUNK))
-    {
-        run_chunk::<true>(simd, &k, table, params.dt_s, Chunk { x, y, bx, by, vx, vy });
-    }
+    run_serial(
+        Simd::detect(),
+        Some((vx, vy)),
+        &consts(params),
+        &analytic(params),
+        &steps,
+        x,
+        y,
+        bias_x,
+        bias_y,
+    );
 }
 
 /// The controller's through-water commands for every vehicle at one instant
 /// (`h` is the flow's time-only term then), written into `vx`, `vy`.
 pub fn commands(params: &EnsembleParams, h: [f64; 2], state: &EnsembleState, vx: &mut Vec<f64>, vy: &mut Vec<f64>) {
-    let k = Consts::new(params);
+    let k = consts(params);
+    let flow = analytic(params);
     vx.clear();
     vy.clear();
     for i in 0..state.len() {
-        let (a, b) = k.command(state.x[i], state.y[i], h[0], h[1]);
+        let (px, py) = (state.x[i], state.y[i]);
+        let f = flow.eval(&h, Scalar(px), Scalar(py));
+        let (a, b) = kernel::command(&k, params.goal, (f.0.0, f.1.0), px, py);
         vx.push(a);
         vy.push(b);
     }
@@ -361,17 +222,16 @@ pub fn commands(params: &EnsembleParams, h: [f64; 2], state: &EnsembleState, vx:
 #[cfg(feature = "parallel")]
 pub fn integrate_parallel(params: &EnsembleParams, table: &[[f64; 6]], state: &mut EnsembleState) {
     use rayon::prelude::*;
-    let k = Consts::new(params);
+    let k = consts(params);
+    let flow = analytic(params);
     let simd = Simd::detect();
-    let table = &table[..params.steps.min(table.len())];
+    let steps = steps_of(&table[..params.steps.min(table.len())], params.dt_s);
     let EnsembleState { x, y, bias_x, bias_y } = state;
     x.par_chunks_mut(CHUNK)
         .zip(y.par_chunks_mut(CHUNK))
         .zip(bias_x.par_chunks(CHUNK))
         .zip(bias_y.par_chunks(CHUNK))
-        .for_each(|(((x, y), bx), by)| {
-            run_chunk::<false>(simd, &k, table, params.dt_s, Chunk::continuous(x, y, bx, by))
-        });
+        .for_each(|(((x, y), bx), by)| run_serial(simd, None, &k, &flow, &steps, x, y, bx, by));
 }
 
 /// The benchmark workload of BENCHMARK.md.

@@ -21,6 +21,8 @@ pub mod field;
 pub mod flow;
 pub mod geom;
 pub mod harmonics;
+mod kernel;
+mod lanes;
 pub mod output;
 pub mod presets;
 pub mod scenario;

@@ -235,7 +235,7 @@ fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f6
 /// Fraction of the step `a → b` (straight line) at which the path enters the
 /// circle of radius `r` about `goal`, if it does within the step — also when a
 /// long step crosses the circle and ends outside it again.
-fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> Option<f64> {
+pub(crate) fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> Option<f64> {
     let (d, u) = (a - goal, b - a);
     if d.norm_squared() <= r * r {
         return Some(0.0);

@@ -42,7 +42,7 @@ fn ensemble_matches_single_vehicle_integrator() {
             )
         })
         .collect();
-    for simd in [Simd::Baseline, Simd::Avx2, Simd::Avx512] {
+    for simd in [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512] {
         if !simd.is_supported() {
             continue;
         }
@@ -101,4 +101,13 @@ fn ensemble_handles_constant_flow_scenarios() {
     let run = clpt_engine::simulate(&short).unwrap();
     let want = run.real_m.last().unwrap();
     assert!((Vec2::new(st.x[0], st.y[0]) - want).norm() < 1e-6);
+}
+
+#[test]
+fn active_kernel_names_the_detected_set() {
+    let simd = Simd::detect();
+    assert!(simd.is_supported());
+    let text = ensemble::active_kernel();
+    assert!(text.starts_with(simd.name()), "{text} does not start with {}", simd.name());
+    assert!(text.contains("lanes") || text.contains("scalar"), "{text}");
 }

@@ -1,0 +1,577 @@
+//! The vectorised RK4 kernel behind every ensemble: many real vehicles at
+//! once, a structure of arrays in chunks of [`CHUNK`] that stay in L1 cache
+//! while all steps run, written once over [`Lanes`] and instantiated for each
+//! instruction set (chosen at run time on x86-64; `simd128` in the browser).
+//!
+//! What it integrates is the real vehicle of [`crate::simulate`]: the
+//! flow-canceling controller (cross-flow term clipped to `±k s`) or a held
+//! through-water command (sampled control), in the model flow plus a constant
+//! bias per vehicle. The flow is a [`Flow`]: analytic (`mean + (1 + g·p) h(t)`,
+//! `h` evaluated once per RK4 stage time for all vehicles) or gridded
+//! (bilinear gathers, linear in time; see [`crate::grid_kernel`]).
+//!
+//! Per vehicle it keeps, besides position and bias, a *moving* factor (1 or 0:
+//! a stopped vehicle, e.g. stranded on land, never moves again) and, on
+//! transects, its current goal. Arrival follows the single-vehicle rule: a
+//! station-keeping vehicle within the arrival radius at the start of a step
+//! does not move in that step. On a continuous-control transect a step that
+//! enters the arrival circle of the current goal (the straight line from its
+//! start to its end, as in `simulate`) is redone in two parts, split where it
+//! enters, the second toward the other end; a cheap vector test finds the few
+//! candidate vehicles, and those steps are redone in scalar code.
+//!
+//! The controller's `1/r` and `w = √(s² − c²)` are computed as `1/√(r²)` and
+//! `√(s² r² − (F×d)²) / r` (with the clipped value where `|c| > k s`), so the
+//! two roots are independent and run side by side.
+
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::Pair;
+use crate::lanes::{Lanes, Scalar};
+use crate::tide::HarmonicSeries;
+
+/// Vehicles per chunk: a chunk's arrays (9 × 8 B × 256) stay in L1 while all steps run.
+pub const CHUNK: usize = 256;
+
+/// The vector instruction set the ensemble kernel runs with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// Plain f64, one vehicle at a time (any target; for comparisons).
+    Scalar,
+    /// The build's baseline vector set: SSE2 on x86-64 (2 lanes), `simd128`
+    /// on wasm32 built with it (2 lanes), plain f64 elsewhere.
+    Baseline,
+    /// AVX2 with FMA, 4 lanes of f64.
+    Avx2,
+    /// AVX-512F, 8 lanes of f64.
+    Avx512,
+}
+
+impl Simd {
+    /// The widest set this CPU has, unless `CLPT_SIMD=scalar|baseline|avx2`
+    /// asks for less (for comparisons; an unknown or unsupported value is ignored).
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let want = std::env::var("CLPT_SIMD").unwrap_or_default();
+            let avx512 = Self::Avx512.is_supported();
+            let avx2 = Self::Avx2.is_supported();
+            match want.as_str() {
+                "scalar" => Self::Scalar,
+                "baseline" => Self::Baseline,
+                "avx2" if avx2 => Self::Avx2,
+                _ if avx512 => Self::Avx512,
+                _ if avx2 => Self::Avx2,
+                _ => Self::Baseline,
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        Self::Baseline
+    }
+
+    /// True when this CPU can run `self`.
+    pub fn is_supported(self) -> bool {
+        match self {
+            Self::Scalar | Self::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"),
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// A short name for reports (`scalar`, `sse2`, `simd128`, `avx2`, `avx512`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Scalar => "scalar",
+            #[cfg(target_arch = "x86_64")]
+            Self::Baseline => "sse2",
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            Self::Baseline => "simd128",
+            #[cfg(not(any(target_arch = "x86_64", all(target_arch = "wasm32", target_feature = "simd128"))))]
+            Self::Baseline => "scalar",
+            Self::Avx2 => "avx2",
+            Self::Avx512 => "avx512",
+        }
+    }
+
+    /// What the kernel runs with, in words (for an "about" box): the
+    /// instruction set, its lanes, and how many vectors run side by side.
+    pub fn describe(self) -> String {
+        // (instruction set, lanes per vector, vectors interleaved per iteration)
+        let (what, lanes, vectors) = match self {
+            Self::Scalar => (Scalar::NAME, 1, 1),
+            #[cfg(target_arch = "x86_64")]
+            Self::Baseline => (crate::lanes::Sse2::NAME, 2, 2),
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            Self::Baseline => (crate::lanes::Simd128::NAME, 2, 1),
+            #[cfg(not(any(target_arch = "x86_64", all(target_arch = "wasm32", target_feature = "simd128"))))]
+            Self::Baseline => (Scalar::NAME, 1, 1),
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => (crate::lanes::Avx2::NAME, 4, 2),
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => (crate::lanes::Avx512::NAME, 8, 2),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => ("unavailable on this target", 1, 1),
+        };
+        if vectors == 1 {
+            format!("{} ({what})", self.name())
+        } else {
+            format!(
+                "{} ({what}, {vectors} vectors interleaved: {} vehicles per iteration)",
+                self.name(),
+                vectors * lanes
+            )
+        }
+    }
+}
+
+/// The kernel the ensembles of this build and CPU run with, in words (see [`Simd::describe`]).
+pub fn active_kernel() -> String {
+    Simd::detect().describe()
+}
+
+/// Controller and arrival constants shared by every vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Consts {
+    /// Station-keeping goal (transects: the end of even legs), m.
+    pub goal: [f64; 2],
+    /// The other end of a transect (odd legs), m; the goal when there is none.
+    pub other_end: [f64; 2],
+    /// `s²`, m²/s².
+    pub s2: f64,
+    /// Cross-flow clip `k s`, m/s.
+    pub lim: f64,
+    /// `max(s² − (k s)², 0)`: `w²` when the cross flow is clipped.
+    pub s2_clipped: f64,
+    /// Arrival radius, m.
+    pub r_arr: f64,
+}
+
+impl Consts {
+    /// The constants of a controller of speed `speed_m_s`, clip fraction `k`, arrival radius `r_arr_m`.
+    pub fn new(goal: [f64; 2], other_end: Option<[f64; 2]>, speed_m_s: f64, k: f64, r_arr_m: f64) -> Self {
+        let s2 = speed_m_s * speed_m_s;
+        let lim = k * speed_m_s;
+        Self {
+            goal,
+            other_end: other_end.unwrap_or(goal),
+            s2,
+            lim,
+            s2_clipped: (s2 - lim * lim).max(0.0),
+            r_arr: r_arr_m,
+        }
+    }
+
+    /// The goal of leg `leg` (legs alternate between the goal and the other end).
+    pub fn leg_goal(&self, leg: u32) -> [f64; 2] {
+        if leg % 2 == 1 { self.other_end } else { self.goal }
+    }
+}
+
+/// A model flow the kernel can evaluate for many vehicles at one RK4 stage time.
+pub(crate) trait Flow: Sync {
+    /// What one stage time needs, computed once for all vehicles.
+    type Stage: Copy + Send + Sync;
+    /// `F_M` at the lanes' positions for stage `s`.
+    fn eval<V: Lanes>(&self, s: &Self::Stage, x: V, y: V) -> (V, V);
+    /// `F_M` at one position and any time (the split steps of goal switches).
+    fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64);
+}
+
+/// One step: its start time, length, and the three RK4 stage times' data
+/// (`t`, `t + h/2`, `t + h`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StepInfo<S> {
+    /// Start of the step, s.
+    pub t_s: f64,
+    /// Length of the step, s.
+    pub h_s: f64,
+    /// Stage data at `t`, `t + h/2`, `t + h`.
+    pub stages: [S; 3],
+}
+
+/// `mean + (1 + g·p) h(t)`: constant flows (`h = 0`) and every tidal flow.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Analytic<'a> {
+    /// Mean flow, m/s.
+    pub mean: [f64; 2],
+    /// Relative amplitude gradient `g`, 1/m.
+    pub gradient_per_m: [f64; 2],
+    /// The time-only term, for times off the stage table (transect switches).
+    pub series: Option<&'a HarmonicSeries>,
+}
+
+impl Flow for Analytic<'_> {
+    type Stage = [f64; 2];
+    #[inline(always)]
+    fn eval<V: Lanes>(&self, h: &[f64; 2], x: V, y: V) -> (V, V) {
+        let one = V::splat(1.0);
+        let scale = V::splat(self.gradient_per_m[0]).mul_add(x, V::splat(self.gradient_per_m[1]).mul_add(y, one));
+        (
+            scale.mul_add(V::splat(h[0]), V::splat(self.mean[0])),
+            scale.mul_add(V::splat(h[1]), V::splat(self.mean[1])),
+        )
+    }
+    fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64) {
+        let h = self.series.map_or([0.0, 0.0], |s| {
+            let v = s.value(t_s);
+            [v.x, v.y]
+        });
+        let (fx, fy) = self.eval(&h, Scalar(x), Scalar(y));
+        (fx.0, fy.0)
+    }
+}
+
+/// Net velocity of a real vehicle (MATH.md §2): controller toward `(gx, gy)`
+/// trusting the model flow `(fx, fy)`, plus the model flow and the bias.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn velocity<V: Lanes>(k: &Consts, fx: V, fy: V, x: V, y: V, gx: V, gy: V, bx: V, by: V) -> (V, V) {
+    let dx = gx.sub(x);
+    let dy = gy.sub(y);
+    let r2 = dx.mul_add(dx, dy.mul(dy)).max(V::splat(1e-12));
+    // cross = (F·N) r with N = (−T_y, T_x); w² r² = s² r² − cross², or its clipped value.
+    let cross = fy.mul(dx).sub(fx.mul(dy));
+    let wr2 = cross
+        .neg_mul_add(cross, V::splat(k.s2).mul(r2))
+        .max(V::splat(k.s2_clipped).mul(r2));
+    let (inv_r, wr) = V::inv_sqrt_and_sqrt(r2, wr2);
+    let tx = dx.mul(inv_r);
+    let ty = dy.mul(inv_r);
+    let c = cross.mul(inv_r).min(V::splat(k.lim)).max(V::splat(-k.lim));
+    let w = wr.mul(inv_r);
+    // V = −c N + w T + F + b
+    (
+        c.mul_add(ty, w.mul_add(tx, fx.add(bx))),
+        c.neg_mul_add(tx, w.mul_add(ty, fy.add(by))),
+    )
+}
+
+/// The controller's through-water command at one position (sampled control:
+/// the heading a vehicle holds until its next surfacing).
+pub(crate) fn command(k: &Consts, goal: [f64; 2], flow: (f64, f64), x: f64, y: f64) -> (f64, f64) {
+    let s = Scalar;
+    let (vx, vy) = velocity(
+        k,
+        s(flow.0),
+        s(flow.1),
+        s(x),
+        s(y),
+        s(goal[0]),
+        s(goal[1]),
+        s(0.0),
+        s(0.0),
+    );
+    (vx.0 - flow.0, vy.0 - flow.1)
+}
+
+/// One chunk of vehicles, padded to whole vectors (the padding repeats the
+/// last vehicle and is thrown away).
+pub(crate) struct Buf {
+    /// Vehicles in use.
+    pub n: usize,
+    pub x: [f64; CHUNK],
+    pub y: [f64; CHUNK],
+    pub bx: [f64; CHUNK],
+    pub by: [f64; CHUNK],
+    /// Held through-water commands (sampled control).
+    pub vx: [f64; CHUNK],
+    pub vy: [f64; CHUNK],
+    /// Current goals (continuous-control transects).
+    pub gx: [f64; CHUNK],
+    pub gy: [f64; CHUNK],
+    /// 1 for a vehicle that moves, 0 for a stopped one.
+    pub moving: [f64; CHUNK],
+    /// Transect leg of each vehicle.
+    pub leg: [u32; CHUNK],
+}
+
+impl Buf {
+    /// An empty chunk.
+    pub fn new() -> Box<Self> {
+        Box::new(Self {
+            n: 0,
+            x: [0.0; CHUNK],
+            y: [0.0; CHUNK],
+            bx: [0.0; CHUNK],
+            by: [0.0; CHUNK],
+            vx: [0.0; CHUNK],
+            vy: [0.0; CHUNK],
+            gx: [0.0; CHUNK],
+            gy: [0.0; CHUNK],
+            moving: [1.0; CHUNK],
+            leg: [0; CHUNK],
+        })
+    }
+
+    /// Repeats the last vehicle into the padding up to `CHUNK`.
+    pub fn pad(&mut self) {
+        let Some(last) = self.n.checked_sub(1) else { return };
+        for i in self.n..CHUNK {
+            self.x[i] = self.x[last];
+            self.y[i] = self.y[last];
+            self.bx[i] = self.bx[last];
+            self.by[i] = self.by[last];
+            self.vx[i] = self.vx[last];
+            self.vy[i] = self.vy[last];
+            self.gx[i] = self.gx[last];
+            self.gy[i] = self.gy[last];
+            self.moving[i] = self.moving[last];
+            self.leg[i] = self.leg[last];
+        }
+    }
+}
+
+/// How the vehicles of a kernel call steer and stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Mode {
+    /// Hold the through-water commands `vx, vy` (sampled control).
+    pub held: bool,
+    /// Station keeping: a vehicle within the arrival radius does not move.
+    pub freeze: bool,
+    /// Continuous-control transect: per-vehicle goals, switched inside the step.
+    pub switch: bool,
+}
+
+/// What the velocity of a vector of vehicles needs besides its position.
+#[derive(Clone, Copy)]
+struct LaneData<V> {
+    gx: V,
+    gy: V,
+    bx: V,
+    by: V,
+    hvx: V,
+    hvy: V,
+}
+
+/// The velocity at one RK4 stage (a function, not a closure: closures do not
+/// take the `#[target_feature]` of the function they are inlined into).
+#[inline(always)]
+fn stage_velocity<V: Lanes, F: Flow, const HELD: bool>(
+    k: &Consts,
+    flow: &F,
+    s: &F::Stage,
+    qx: V,
+    qy: V,
+    l: &LaneData<V>,
+) -> (V, V) {
+    let (fx, fy) = flow.eval(s, qx, qy);
+    if HELD {
+        (l.hvx.add(fx).add(l.bx), l.hvy.add(fy).add(l.by))
+    } else {
+        velocity(k, fx, fy, qx, qy, l.gx, l.gy, l.bx, l.by)
+    }
+}
+
+/// Integrates one chunk through `steps`.
+#[inline(always)]
+fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+    k: &Consts,
+    flow: &F,
+    steps: &[StepInfo<F::Stage>],
+    b: &mut Buf,
+) {
+    let n = b.n.div_ceil(V::N) * V::N;
+    let zero = V::splat(0.0);
+    let two = V::splat(2.0);
+    let r2_arr = V::splat(k.r_arr * k.r_arr);
+    for st in steps {
+        let h = V::splat(st.h_s);
+        let h2 = V::splat(0.5 * st.h_s);
+        let h6 = V::splat(st.h_s / 6.0);
+        let [s0, s1, s2] = &st.stages;
+        let mut i = 0;
+        while i < n {
+            let px = V::load(&b.x[i..]);
+            let py = V::load(&b.y[i..]);
+            let bx = V::load(&b.bx[i..]);
+            let by = V::load(&b.by[i..]);
+            let (gx, gy) = if SWITCH {
+                (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
+            } else {
+                (V::splat(k.goal[0]), V::splat(k.goal[1]))
+            };
+            let mut act = h6.mul(V::load(&b.moving[i..]));
+            if FREEZE {
+                let dx = gx.sub(px);
+                let dy = gy.sub(py);
+                act = dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, zero);
+            }
+            let (hvx, hvy) = if HELD {
+                (V::load(&b.vx[i..]), V::load(&b.vy[i..]))
+            } else {
+                (zero, zero)
+            };
+            let lane = LaneData {
+                gx,
+                gy,
+                bx,
+                by,
+                hvx,
+                hvy,
+            };
+            // The RK4 sum k1 + 2 k2 + 2 k3 + k4 accumulates as the stages go (fewer live registers).
+            let (k1x, k1y) = stage_velocity::<V, F, HELD>(k, flow, s0, px, py, &lane);
+            let (k2x, k2y) = stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k1x, px), h2.mul_add(k1y, py), &lane);
+            let (sx, sy) = (k2x.mul_add(two, k1x), k2y.mul_add(two, k1y));
+            let (k3x, k3y) = stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k2x, px), h2.mul_add(k2y, py), &lane);
+            let (sx, sy) = (k3x.mul_add(two, sx), k3y.mul_add(two, sy));
+            let (k4x, k4y) = stage_velocity::<V, F, HELD>(k, flow, s2, h.mul_add(k3x, px), h.mul_add(k3y, py), &lane);
+            let (sx, sy) = (sx.add(k4x), sy.add(k4y));
+            let nx = act.mul_add(sx, px);
+            let ny = act.mul_add(sy, py);
+            nx.store(&mut b.x[i..]);
+            ny.store(&mut b.y[i..]);
+            if SWITCH {
+                // A step can enter the circle of radius r about the goal only if
+                // |a − g| ≤ r + |b − a|: with e = |a−g|² − r² − |b−a|², only if
+                // e ≤ 0 or e² ≤ 4 r² |b−a|² (no square root).
+                let (ux, uy) = (nx.sub(px), ny.sub(py));
+                let (dx, dy) = (px.sub(gx), py.sub(gy));
+                let uu = ux.mul_add(ux, uy.mul(uy));
+                let e = dx.mul_add(dx, dy.mul(dy)).sub(r2_arr).sub(uu);
+                let test = e.min(e.mul(e).sub(V::splat(4.0).mul(r2_arr).mul(uu)));
+                let bits = test.le_bits(zero);
+                if bits != 0 {
+                    let mut ax = [0.0; 16];
+                    let mut ay = [0.0; 16];
+                    px.store(&mut ax);
+                    py.store(&mut ay);
+                    for lane in 0..V::N {
+                        if bits & (1 << lane) != 0 && i + lane < b.n {
+                            split_at_switch(k, flow, st, b, i + lane, ax[lane], ay[lane]);
+                        }
+                    }
+                }
+            }
+            i += V::N;
+        }
+    }
+}
+
+/// One RK4 step of one vehicle toward `goal` (the scalar form of [`chunk`]'s step).
+#[allow(clippy::too_many_arguments)]
+fn rk4_one<F: Flow>(k: &Consts, flow: &F, goal: [f64; 2], b: (f64, f64), t: f64, h: f64, x: f64, y: f64) -> (f64, f64) {
+    let s = Scalar;
+    let vel = |t: f64, x: f64, y: f64| {
+        let (fx, fy) = flow.at(t, x, y);
+        let (vx, vy) = velocity(k, s(fx), s(fy), s(x), s(y), s(goal[0]), s(goal[1]), s(b.0), s(b.1));
+        (vx.0, vy.0)
+    };
+    let th = t + 0.5 * h;
+    let k1 = vel(t, x, y);
+    let k2 = vel(th, x + 0.5 * h * k1.0, y + 0.5 * h * k1.1);
+    let k3 = vel(th, x + 0.5 * h * k2.0, y + 0.5 * h * k2.1);
+    let k4 = vel(t + h, x + h * k3.0, y + h * k3.1);
+    (
+        x + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+        y + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+    )
+}
+
+/// Redoes vehicle `i`'s step from `(ax, ay)` when it enters its goal's arrival
+/// circle: to the entry point toward the old goal, the rest toward the new one
+/// (as `simulate` does).
+#[cold]
+fn split_at_switch<F: Flow>(k: &Consts, flow: &F, st: &StepInfo<F::Stage>, b: &mut Buf, i: usize, ax: f64, ay: f64) {
+    let goal = [b.gx[i], b.gy[i]];
+    let Some(tau) = crate::simulate::entry_fraction(
+        crate::Vec2::new(ax, ay),
+        crate::Vec2::new(b.x[i], b.y[i]),
+        crate::Vec2::from(goal),
+        k.r_arr,
+    ) else {
+        return;
+    };
+    let bias = (b.bx[i], b.by[i]);
+    let h1 = tau * st.h_s;
+    let (sx, sy) = rk4_one(k, flow, goal, bias, st.t_s, h1, ax, ay);
+    b.leg[i] += 1;
+    let next = k.leg_goal(b.leg[i]);
+    (b.gx[i], b.gy[i]) = (next[0], next[1]);
+    (b.x[i], b.y[i]) = rk4_one(k, flow, next, bias, st.t_s + h1, st.h_s - h1, sx, sy);
+}
+
+// Never inlined: in the browser a kernel function that is called once per
+// chunk is moved by V8 from its baseline compiler to its optimising one after
+// the first chunks; inlined into a caller that runs once, it would stay in
+// the baseline tier (half the speed) for the whole ensemble. (wasm-opt
+// inlines functions with one caller whatever their size, so the wasm kernel
+// is also called through a function pointer: see `dispatch`.)
+macro_rules! instantiate {
+    ($name:ident, $lanes:ty, $($feature:literal)?) => {
+        #[inline(never)]
+        $(#[target_feature(enable = $feature)])?
+        fn $name<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+            k: &Consts,
+            flow: &F,
+            steps: &[StepInfo<F::Stage>],
+            b: &mut Buf,
+        ) {
+            chunk::<$lanes, F, HELD, FREEZE, SWITCH>(k, flow, steps, b)
+        }
+    };
+}
+
+instantiate!(chunk_scalar, Scalar,);
+#[cfg(target_arch = "x86_64")]
+instantiate!(chunk_sse2, Pair<crate::lanes::Sse2>,);
+#[cfg(target_arch = "x86_64")]
+instantiate!(chunk_avx2, Pair<crate::lanes::Avx2>, "avx2,fma");
+#[cfg(target_arch = "x86_64")]
+instantiate!(chunk_avx512, Pair<crate::lanes::Avx512>, "avx512f");
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+instantiate!(chunk_simd128, crate::lanes::Simd128,);
+
+/// A kernel instantiation.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+type ChunkFn<F> = fn(&Consts, &F, &[StepInfo<<F as Flow>::Stage>], &mut Buf);
+
+/// Runs one chunk with `simd` (which must be supported: see [`Simd::is_supported`]).
+fn dispatch<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+    simd: Simd,
+    k: &Consts,
+    flow: &F,
+    steps: &[StepInfo<F::Stage>],
+    b: &mut Buf,
+) {
+    match simd {
+        // SAFETY: `run_chunk` passes only sets that `Simd::is_supported` confirmed on this CPU.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { chunk_avx512::<F, HELD, FREEZE, SWITCH>(k, flow, steps, b) },
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2 => unsafe { chunk_avx2::<F, HELD, FREEZE, SWITCH>(k, flow, steps, b) },
+        #[cfg(target_arch = "x86_64")]
+        Simd::Baseline => chunk_sse2::<F, HELD, FREEZE, SWITCH>(k, flow, steps, b),
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        Simd::Baseline => {
+            // Through an opaque function pointer, which neither LLVM nor wasm-opt inlines.
+            let kernel: ChunkFn<F> = chunk_simd128::<F, HELD, FREEZE, SWITCH>;
+            std::hint::black_box(kernel)(k, flow, steps, b)
+        }
+        _ => chunk_scalar::<F, HELD, FREEZE, SWITCH>(k, flow, steps, b),
+    }
+}
+
+/// Integrates one chunk `b` through `steps` in `mode` with `simd` (an
+/// unsupported set falls back to the baseline).
+pub(crate) fn run_chunk<F: Flow>(
+    simd: Simd,
+    mode: Mode,
+    k: &Consts,
+    flow: &F,
+    steps: &[StepInfo<F::Stage>],
+    b: &mut Buf,
+) {
+    let simd = if simd.is_supported() { simd } else { Simd::Baseline };
+    b.pad();
+    match (mode.held, mode.freeze, mode.switch) {
+        (false, true, _) => dispatch::<F, false, true, false>(simd, k, flow, steps, b),
+        (false, false, true) => dispatch::<F, false, false, true>(simd, k, flow, steps, b),
+        (false, false, false) => dispatch::<F, false, false, false>(simd, k, flow, steps, b),
+        (true, true, _) => dispatch::<F, true, true, false>(simd, k, flow, steps, b),
+        (true, false, _) => dispatch::<F, true, false, false>(simd, k, flow, steps, b),
+    }
+}
