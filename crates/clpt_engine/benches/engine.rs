@@ -72,8 +72,8 @@ fn field_case_ensemble_10k(b: divan::Bencher) {
     });
 }
 
-/// Monte Carlo of the transect preset (48 h at 30 s, goal switching): 100
-/// members run one by one through the scalar real-vehicle integrator.
+/// Monte Carlo of the transect preset (48 h at 30 s, goal switching), 100
+/// members (on the vectorised kernel; before, member by member through the scalar integrator).
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn transect_monte_carlo_100(b: divan::Bencher) {
     use clpt_engine::geom::{Mat2, Vec2};
@@ -84,5 +84,20 @@ fn transect_monte_carlo_100(b: divan::Bencher) {
     let cov = Mat2::identity() * 0.01 * 0.01;
     b.counter(ItemsCount::new(100 * last)).bench(|| {
         clpt_engine::uncertainty::monte_carlo(&p, &run, 100, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
+    });
+}
+
+/// Monte Carlo of the transect preset (48 h at 30 s, goal switching) with
+/// 10,000 members on the vectorised kernel, one thread; divan reports vehicle-steps per second.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn transect_monte_carlo_10k(b: divan::Bencher) {
+    use clpt_engine::geom::{Mat2, Vec2};
+    let s = preset("transect").expect("preset");
+    let p = s.prepare().expect("valid");
+    let run = simulate(&s).expect("runs");
+    let last = run.len() - 1;
+    let cov = Mat2::identity() * 0.01 * 0.01;
+    b.counter(ItemsCount::new(10_000 * last)).bench(|| {
+        clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
     });
 }

@@ -18,6 +18,7 @@ pub mod ensemble;
 pub mod error;
 pub mod estimate;
 pub mod field;
+pub mod fleet;
 pub mod flow;
 pub mod geom;
 pub mod harmonics;

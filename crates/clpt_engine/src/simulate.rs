@@ -285,7 +285,7 @@ fn leg_controller(p: &Prepared, leg: usize) -> StationKeeping {
 /// Sampled-control switching rule: at a surfacing, switch when the dive from
 /// the previous surfacing position `q_prev` to this one `q` (as a straight
 /// line, all a glider knows of it) came within the arrival radius of the goal.
-fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
+pub(crate) fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
     entry_fraction(q_prev, q, goal, r).is_some() || (goal - q).norm() <= r
 }
 

@@ -7,6 +7,7 @@
 use crate::bias::BiasField;
 use crate::ensemble::{self, EnsembleParams, EnsembleState};
 use crate::error::EngineError;
+use crate::fleet::{Fleet, FleetPlan};
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::Prepared;
 use crate::simulate::{Run, simulate_real_positions};
@@ -120,8 +121,9 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
 ///
-/// Scenarios the vectorised ensemble kernel handles run through it; transects
-/// (goal switching) run member by member through [`simulate_real_positions`].
+/// Constant and tidal flows run through the vectorised kernel ([`crate::fleet`]),
+/// transects included; gridded transects run member by member through
+/// [`simulate_real_positions`].
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -163,58 +165,44 @@ pub fn monte_carlo(
         out.cov_error_m2.push(cov_e);
         out.snapshot_positions_m.push((xs, ys));
     };
-    if p.transect_end_m.is_some() {
-        let last = p.times_s.len() - 1;
-        let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
-        at.dedup();
-        let mut kept = vec![(Vec::with_capacity(members), Vec::with_capacity(members)); at.len()];
-        let mut member = Prepared {
-            gps_noise_m: 0.0,
-            ..p.clone()
-        };
-        for i in 0..members {
-            member.bias = BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i]));
-            let path = simulate_real_positions(&member)?;
-            for (k, (xs, ys)) in at.iter().zip(kept.iter_mut()) {
-                xs.push(path[*k].x);
-                ys.push(path[*k].y);
-            }
-            (st.x[i], st.y[i]) = (path[last].x, path[last].y);
-        }
-        for (k, (xs, ys)) in at.into_iter().zip(kept) {
-            record(&mut out, k, xs, ys);
-        }
+    let last = p.times_s.len() - 1;
+    let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
+    at.sort_unstable();
+    at.dedup();
+    if let Ok(plan) = FleetPlan::new(p) {
+        let starts = vec![p.start_m; members];
+        let biases: Vec<Vec2> = (0..members).map(|i| Vec2::new(st.bias_x[i], st.bias_y[i])).collect();
+        let mut fleet = Fleet::new(&starts, &biases);
+        plan.run(&mut fleet, &at, |j, f| record(&mut out, j, f.x.clone(), f.y.clone()));
+        st.x = fleet.x;
+        st.y = fleet.y;
         out.last_positions_m = st;
         return Ok(out);
     }
-    let (mut params, table) = ensemble_params(p)?;
-    let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= params.steps).collect();
-    if let Some(every) = p.surfacing_every_steps {
-        stops.extend((0..=params.steps).step_by(every));
+    if p.transect_end_m.is_none() {
+        return Err(EngineError::Input {
+            source_name: "Monte Carlo".into(),
+            line: 0,
+            message: "gridded model flows are not supported by the ensemble".into(),
+        });
     }
-    stops.push(params.steps);
-    stops.sort_unstable();
-    stops.dedup();
-    let (mut vx, mut vy) = (Vec::new(), Vec::new());
-    let mut at = 0usize;
-    for &stop in &stops {
-        if stop > at {
-            params.steps = stop - at;
-            let rows = &table[at..stop];
-            if p.surfacing_every_steps.is_some() {
-                ensemble::integrate_held(&params, rows, &mut st, &vx, &vy);
-            } else {
-                ensemble::integrate(&params, rows, &mut st);
-            }
-            at = stop;
+    // Gridded transects: member by member through the scalar integrator.
+    let mut kept = vec![(Vec::with_capacity(members), Vec::with_capacity(members)); at.len()];
+    let mut member = Prepared {
+        gps_noise_m: 0.0,
+        ..p.clone()
+    };
+    for i in 0..members {
+        member.bias = BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i]));
+        let path = simulate_real_positions(&member)?;
+        for (k, (xs, ys)) in at.iter().zip(kept.iter_mut()) {
+            xs.push(path[*k].x);
+            ys.push(path[*k].y);
         }
-        if p.surfacing_every_steps.is_some_and(|every| at.is_multiple_of(every)) && at < table.len() {
-            let h = [table[at][0], table[at][1]];
-            ensemble::commands(&params, h, &st, &mut vx, &mut vy);
-        }
-        if snapshots.binary_search(&at).is_ok() {
-            record(&mut out, at, st.x.clone(), st.y.clone());
-        }
+        (st.x[i], st.y[i]) = (path[last].x, path[last].y);
+    }
+    for (k, (xs, ys)) in at.into_iter().zip(kept) {
+        record(&mut out, k, xs, ys);
     }
     out.last_positions_m = st;
     Ok(out)

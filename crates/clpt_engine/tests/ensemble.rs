@@ -108,6 +108,10 @@ fn active_kernel_names_the_detected_set() {
     let simd = Simd::detect();
     assert!(simd.is_supported());
     let text = ensemble::active_kernel();
-    assert!(text.starts_with(simd.name()), "{text} does not start with {}", simd.name());
+    assert!(
+        text.starts_with(simd.name()),
+        "{text} does not start with {}",
+        simd.name()
+    );
     assert!(text.contains("lanes") || text.contains("scalar"), "{text}");
 }

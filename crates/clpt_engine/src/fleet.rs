@@ -1,0 +1,258 @@
+//! Scenario-level ensembles on the vectorised kernel: many real vehicles of
+//! one prepared scenario (each with its own start and constant bias), under
+//! its flow and its control — continuous or sampled (without GPS noise),
+//! station keeping or a transect — with the semantics of
+//! [`crate::simulate::simulate_real_positions`], which the tests check member
+//! by member to 1e-6 m.
+//!
+//! Continuous-control transects switch goals inside the kernel (the step is
+//! split where it enters the arrival circle). Under sampled control the
+//! vehicles surface at the scenario's surfacing samples: a vehicle switches
+//! when its dive from the previous surfacing came within the arrival radius
+//! of its goal, and takes a new heading from the controller at its position.
+
+use crate::error::EngineError;
+use crate::flow::ModelFlowField;
+use crate::geom::Vec2;
+use crate::kernel::{Analytic, Buf, CHUNK, Consts, Flow, Mode, Simd, StepInfo, command, run_chunk};
+use crate::scenario::Prepared;
+use crate::simulate::passed_goal;
+
+/// The vehicles of a fleet (structure of arrays, one entry per vehicle).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Fleet {
+    /// East positions, m.
+    pub x: Vec<f64>,
+    /// North positions, m.
+    pub y: Vec<f64>,
+    /// East bias of each vehicle, m/s.
+    pub bias_x: Vec<f64>,
+    /// North bias of each vehicle, m/s.
+    pub bias_y: Vec<f64>,
+    /// Transect leg (0: toward the goal, 1: toward the transect end, …).
+    pub leg: Vec<u32>,
+    /// 1 while a vehicle can move, 0 once it has stopped for good.
+    pub moving: Vec<f64>,
+    /// Held through-water commands (sampled control), m/s.
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    /// Positions at the last surfacing (sampled transects), m.
+    last_x: Vec<f64>,
+    last_y: Vec<f64>,
+}
+
+impl Fleet {
+    /// Vehicles at `starts` with biases `biases` (the shorter list sets the size).
+    pub fn new(starts: &[Vec2], biases: &[Vec2]) -> Self {
+        let n = starts.len().min(biases.len());
+        let mut f = Self::default();
+        for i in 0..n {
+            f.x.push(starts[i].x);
+            f.y.push(starts[i].y);
+            f.bias_x.push(biases[i].x);
+            f.bias_y.push(biases[i].y);
+        }
+        f.leg = vec![0; n];
+        f.moving = vec![1.0; n];
+        f.vx = vec![0.0; n];
+        f.vy = vec![0.0; n];
+        f.last_x = f.x.clone();
+        f.last_y = f.y.clone();
+        f
+    }
+
+    /// Number of vehicles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no vehicles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Position of vehicle `i`, m.
+    pub fn position(&self, i: usize) -> Option<Vec2> {
+        Some(Vec2::new(*self.x.get(i)?, *self.y.get(i)?))
+    }
+}
+
+/// The model flow in the kernel's form.
+enum KernelFlow<'a> {
+    Analytic(Analytic<'a>),
+}
+
+/// A scenario ready to run fleets: the kernel's constants and steps.
+pub struct FleetPlan<'a> {
+    p: &'a Prepared,
+    k: Consts,
+    flow: KernelFlow<'a>,
+    steps: Vec<StepInfo<[f64; 2]>>,
+    simd: Simd,
+}
+
+impl<'a> FleetPlan<'a> {
+    /// The plan of a prepared scenario, or why the kernel cannot run it.
+    pub fn new(p: &'a Prepared) -> Result<Self, EngineError> {
+        let c = &p.controller;
+        let k = Consts::new(
+            [c.goal_m.x, c.goal_m.y],
+            p.transect_end_m.map(|e| [e.x, e.y]),
+            c.speed_m_s,
+            c.max_cross_fraction,
+            p.arrival_radius_m,
+        );
+        let (flow, series) = match &p.flow {
+            ModelFlowField::Constant(v) => (
+                Analytic {
+                    mean: [v.x, v.y],
+                    gradient_per_m: [0.0, 0.0],
+                    series: None,
+                },
+                None,
+            ),
+            ModelFlowField::Tidal {
+                mean,
+                gradient_per_m,
+                series,
+            } => (
+                Analytic {
+                    mean: [mean.x, mean.y],
+                    gradient_per_m: [gradient_per_m.x, gradient_per_m.y],
+                    series: Some(series),
+                },
+                Some(series),
+            ),
+            ModelFlowField::Gridded(_) => {
+                return Err(EngineError::Input {
+                    source_name: "ensemble".into(),
+                    line: 0,
+                    message: "gridded model flows are not supported by the ensemble kernel".into(),
+                });
+            }
+        };
+        let h_at = |t: f64| {
+            series.map_or([0.0, 0.0], |s| {
+                let v = s.value(t);
+                [v.x, v.y]
+            })
+        };
+        let steps = p
+            .times_s
+            .windows(2)
+            .map(|w| {
+                let (t, h) = (w[0], w[1] - w[0]);
+                StepInfo {
+                    t_s: t,
+                    h_s: h,
+                    stages: [h_at(t), h_at(t + 0.5 * h), h_at(t + h)],
+                }
+            })
+            .collect();
+        Ok(Self {
+            p,
+            k,
+            flow: KernelFlow::Analytic(flow),
+            steps,
+            simd: Simd::detect(),
+        })
+    }
+
+    /// The same plan with another instruction set (for comparisons and tests).
+    pub fn with_simd(mut self, simd: Simd) -> Self {
+        self.simd = simd;
+        self
+    }
+
+    /// Number of samples of the scenario (steps + 1).
+    pub fn samples(&self) -> usize {
+        self.p.times_s.len()
+    }
+
+    fn flow_at(&self, t: f64, x: f64, y: f64) -> (f64, f64) {
+        match &self.flow {
+            KernelFlow::Analytic(a) => a.at(t, x, y),
+        }
+    }
+
+    /// Runs `fleet` from sample 0 to the last one, calling `record(j, fleet)`
+    /// at each sample index `j` of `snapshots` (sorted; others are ignored).
+    pub fn run(&self, fleet: &mut Fleet, snapshots: &[usize], mut record: impl FnMut(usize, &Fleet)) {
+        let last = self.samples() - 1;
+        let every = self.p.surfacing_every_steps;
+        let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&j| j <= last).collect();
+        if let Some(e) = every {
+            stops.extend((0..=last).step_by(e));
+        }
+        stops.push(last);
+        stops.sort_unstable();
+        stops.dedup();
+        let mut at = 0usize;
+        for &stop in &stops {
+            if stop > at {
+                self.advance(fleet, at, stop);
+                at = stop;
+            }
+            if every.is_some_and(|e| at.is_multiple_of(e)) && at < last {
+                self.surface(fleet, at);
+            }
+            if snapshots.binary_search(&at).is_ok() {
+                record(at, fleet);
+            }
+        }
+    }
+
+    /// A surfacing at sample `j`: transect switches, then new held headings.
+    fn surface(&self, f: &mut Fleet, j: usize) {
+        let t = self.p.times_s[j];
+        let transect = self.p.transect_end_m.is_some();
+        for i in 0..f.len() {
+            let (x, y) = (f.x[i], f.y[i]);
+            if transect && j > 0 {
+                let goal = Vec2::from(self.k.leg_goal(f.leg[i]));
+                if passed_goal(goal, Vec2::new(f.last_x[i], f.last_y[i]), Vec2::new(x, y), self.k.r_arr) {
+                    f.leg[i] += 1;
+                }
+            }
+            (f.last_x[i], f.last_y[i]) = (x, y);
+            let goal = self.k.leg_goal(f.leg[i]);
+            (f.vx[i], f.vy[i]) = command(&self.k, goal, self.flow_at(t, x, y), x, y);
+        }
+    }
+
+    /// Integrates every vehicle from sample `from` to sample `to`.
+    fn advance(&self, f: &mut Fleet, from: usize, to: usize) {
+        let steps = &self.steps[from..to];
+        let transect = self.p.transect_end_m.is_some();
+        let held = self.p.surfacing_every_steps.is_some();
+        let mode = Mode {
+            held,
+            freeze: !transect,
+            switch: transect && !held,
+        };
+        let mut buf = Buf::new();
+        for start in (0..f.len()).step_by(CHUNK) {
+            let m = CHUNK.min(f.len() - start);
+            let r = start..start + m;
+            buf.n = m;
+            buf.x[..m].copy_from_slice(&f.x[r.clone()]);
+            buf.y[..m].copy_from_slice(&f.y[r.clone()]);
+            buf.bx[..m].copy_from_slice(&f.bias_x[r.clone()]);
+            buf.by[..m].copy_from_slice(&f.bias_y[r.clone()]);
+            buf.vx[..m].copy_from_slice(&f.vx[r.clone()]);
+            buf.vy[..m].copy_from_slice(&f.vy[r.clone()]);
+            buf.moving[..m].copy_from_slice(&f.moving[r.clone()]);
+            buf.leg[..m].copy_from_slice(&f.leg[r.clone()]);
+            for i in 0..m {
+                [buf.gx[i], buf.gy[i]] = self.k.leg_goal(buf.leg[i]);
+            }
+            match &self.flow {
+                KernelFlow::Analytic(a) => run_chunk(self.simd, mode, &self.k, a, steps, &mut buf),
+            }
+            f.x[r.clone()].copy_from_slice(&buf.x[..m]);
+            f.y[r.clone()].copy_from_slice(&buf.y[..m]);
+            f.leg[r.clone()].copy_from_slice(&buf.leg[..m]);
+            f.moving[r].copy_from_slice(&buf.moving[..m]);
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! Scenario ensembles on the vectorised kernel against the single-vehicle
+//! integrator (`simulate_real_positions`, an independent nalgebra RK4 with the
+//! same switching rules): every member's position at many samples, to 1e-6 m,
+//! for every instruction set this CPU has.
+
+use clpt_engine::Scenario;
+use clpt_engine::bias::BiasField;
+use clpt_engine::ensemble::Simd;
+use clpt_engine::fleet::{Fleet, FleetPlan};
+use clpt_engine::flow::tidal;
+use clpt_engine::geom::Vec2;
+use clpt_engine::presets::preset;
+use clpt_engine::simulate::simulate_real_positions;
+use clpt_engine::tide::Constituent;
+
+/// Biases around `mean` (a deterministic spread, so some members switch earlier than others).
+fn biases(n: usize, mean: [f64; 2], spread: f64) -> Vec<Vec2> {
+    (0..n)
+        .map(|i| {
+            let a = 2.399_963 * i as f64; // golden angle: evenly spread directions
+            let r = spread * ((i as f64 + 0.5) / n as f64).sqrt();
+            Vec2::new(mean[0] + r * a.cos(), mean[1] + r * a.sin())
+        })
+        .collect()
+}
+
+/// Runs `n` members through the kernel and each alone through the reference; returns the largest gap, m.
+fn check(s: &Scenario, n: usize, spread: f64) -> (f64, usize) {
+    let p = s.prepare().expect("valid scenario");
+    let mean = match p.bias {
+        BiasField::Constant(b) => [b.x, b.y],
+        _ => [0.0, 0.0],
+    };
+    let bs = biases(n, mean, spread);
+    let last = p.times_s.len() - 1;
+    let snapshots: Vec<usize> = (0..=20).map(|i| i * last / 20).collect();
+    let reference: Vec<Vec<Vec2>> = bs
+        .iter()
+        .map(|b| {
+            let mut m = p.clone();
+            m.bias = BiasField::Constant(*b);
+            m.gps_noise_m = 0.0;
+            simulate_real_positions(&m).expect("runs")
+        })
+        .collect();
+    let mut worst = 0.0f64;
+    let mut checked = 0;
+    for simd in [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512] {
+        if !simd.is_supported() {
+            continue;
+        }
+        let plan = FleetPlan::new(&p).expect("kernel runs it").with_simd(simd);
+        let mut fleet = Fleet::new(&vec![p.start_m; n], &bs);
+        plan.run(&mut fleet, &snapshots, |j, f| {
+            for (i, path) in reference.iter().enumerate() {
+                let gap = (f.position(i).unwrap() - path[j]).norm();
+                assert!(
+                    gap < 1e-6,
+                    "{simd:?} member {i} at sample {j}: {gap:e} m from the reference"
+                );
+                worst = worst.max(gap);
+                checked += 1;
+            }
+        });
+    }
+    (worst, checked)
+}
+
+fn transect() -> Scenario {
+    preset("transect").expect("preset")
+}
+
+#[test]
+fn continuous_transect_members_match_the_reference() {
+    // 40 members (not a multiple of any vector width: the padding runs too).
+    let (worst, checked) = check(&transect(), 37, 0.01);
+    assert!(checked > 0);
+    eprintln!("continuous transect: largest gap {worst:e} m");
+}
+
+#[test]
+fn long_steps_that_cross_the_circle_switch_too() {
+    // dt 1800 s: one step (~470 m) is longer than the 200 m circle.
+    let mut s = transect();
+    s.dt_s = 1800.0;
+    check(&s, 19, 0.01);
+}
+
+#[test]
+fn sampled_transect_members_match_the_reference() {
+    let mut s = transect();
+    s.surfacing_period_s = Some(3.0 * 3600.0);
+    check(&s, 21, 0.01);
+}
+
+#[test]
+fn tidal_transect_with_a_partial_last_step_matches_the_reference() {
+    let mut s = transect();
+    s.model_flow = tidal(
+        [0.12, 0.02],
+        [1.0e-5, 0.0],
+        vec![Constituent {
+            name: "M2".into(),
+            major: 0.08,
+            minor: 0.01,
+            inclination_deg: 30.0,
+            phase_deg: 40.0,
+            period_h: None,
+        }],
+    );
+    s.duration_s = 30.0 * 3600.0 + 17.0; // the last step is 17 s long
+    check(&s, 23, 0.01);
+}
+
+#[test]
+fn station_keeping_continuous_and_sampled_match_the_reference() {
+    let s = preset("simulation-2").expect("preset");
+    check(&s, 17, 0.02);
+    let mut sampled = s;
+    sampled.surfacing_period_s = Some(4.0 * 3600.0);
+    check(&sampled, 17, 0.02);
+}
+
+#[test]
+fn members_switch_at_different_times() {
+    // The check above is only meaningful if the spread makes members switch at different samples.
+    let s = transect();
+    let p = s.prepare().unwrap();
+    let bs = biases(37, [-0.0191, -0.0021], 0.01);
+    let plan = FleetPlan::new(&p).unwrap();
+    let mut fleet = Fleet::new(&vec![p.start_m; bs.len()], &bs);
+    let all: Vec<usize> = (0..p.times_s.len()).collect();
+    let mut first_switch = vec![usize::MAX; bs.len()];
+    plan.run(&mut fleet, &all, |j, f| {
+        for (i, leg) in f.leg.iter().enumerate() {
+            if *leg >= 1 && first_switch[i] == usize::MAX {
+                first_switch[i] = j;
+            }
+        }
+    });
+    assert!(first_switch.iter().all(|&j| j < usize::MAX), "every member switches");
+    let mut distinct = first_switch.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert!(distinct.len() > 5, "first switches at samples {distinct:?}");
+}
