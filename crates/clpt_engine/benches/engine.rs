@@ -101,3 +101,57 @@ fn transect_monte_carlo_10k(b: divan::Bencher) {
         clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
     });
 }
+
+/// The ensemble workload with its tidal flow sampled on a 1 km / 30 min grid
+/// (61 × 61 nodes, 49 slices; bilinear × linear), 10,000 vehicles, one thread.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn gridded_ensemble_10k(b: divan::Bencher) {
+    use clpt_engine::bias::BiasField;
+    use clpt_engine::fleet::{Fleet, FleetPlan};
+    use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
+    use clpt_engine::geom::Vec2;
+    use clpt_engine::scenario::Prepared;
+    let tidal = benchmark::model_flow().field("model_flow", 86_400.0).expect("valid");
+    let axis: Vec<f64> = (-30..=30).map(|i| 1000.0 * f64::from(i)).collect();
+    let ts: Vec<f64> = (0..=48).map(|k| 1800.0 * f64::from(k)).collect();
+    let field = |c: usize| -> Vec<Vec<Vec<f64>>> {
+        ts.iter()
+            .map(|&t| {
+                axis.iter()
+                    .map(|&y| axis.iter().map(|&x| tidal.velocity(Vec2::new(x, y), t)[c]).collect())
+                    .collect()
+            })
+            .collect()
+    };
+    let grid = ModelFlow::Gridded(GriddedFlow {
+        x_m: axis.clone(),
+        y_m: axis.clone(),
+        t_s: ts.clone(),
+        u: field(0),
+        v: field(1),
+        outside: OutsidePolicy::Clamp,
+    });
+    let mut controller = clpt_engine::StationKeeping::new(0.24, Vec2::zeros());
+    controller.max_cross_fraction = 0.999;
+    let p = Prepared {
+        controller,
+        start_m: Vec2::new(20_000.0, 0.0),
+        transect_end_m: None,
+        flow: grid.field("model_flow", 86_400.0).expect("valid grid"),
+        bias: BiasField::Constant(Vec2::zeros()),
+        times_s: (0..=benchmark::STEPS).map(|k| k as f64 * benchmark::DT_S).collect(),
+        arrival_radius_m: 200.0,
+        surfacing_every_steps: None,
+        gps_noise_m: 0.0,
+        gps_seed: 1,
+    };
+    let init = benchmark::initial_state(10_000, 2026);
+    let starts: Vec<Vec2> = (0..init.len()).map(|i| Vec2::new(init.x[i], init.y[i])).collect();
+    let biases: Vec<Vec2> = (0..init.len())
+        .map(|i| Vec2::new(init.bias_x[i], init.bias_y[i]))
+        .collect();
+    let plan = FleetPlan::new(&p).expect("runs");
+    b.counter(ItemsCount::new(10_000 * benchmark::STEPS))
+        .with_inputs(|| Fleet::new(&starts, &biases))
+        .bench_local_refs(|fleet| plan.run(fleet, &[], |_, _| {}));
+}

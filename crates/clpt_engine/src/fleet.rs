@@ -14,9 +14,11 @@
 use crate::error::EngineError;
 use crate::flow::ModelFlowField;
 use crate::geom::Vec2;
+use crate::grid_kernel::{GridFlow, GridStage};
 use crate::kernel::{Analytic, Buf, CHUNK, Consts, Flow, Mode, Simd, StepInfo, command, run_chunk};
 use crate::scenario::Prepared;
 use crate::simulate::passed_goal;
+use crate::tide::HarmonicSeries;
 
 /// The vehicles of a fleet (structure of arrays, one entry per vehicle).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -77,22 +79,37 @@ impl Fleet {
     }
 }
 
-/// The model flow in the kernel's form.
-enum KernelFlow<'a> {
-    Analytic(Analytic<'a>),
+/// The kernel's steps between the sample times `times_s`, with `stage(t, is_step_start)` at each stage time.
+fn steps_of<S>(times_s: &[f64], stage: impl Fn(f64, bool) -> S) -> Vec<StepInfo<S>> {
+    times_s
+        .windows(2)
+        .map(|w| {
+            let (t, h) = (w[0], w[1] - w[0]);
+            StepInfo {
+                t_s: t,
+                h_s: h,
+                stages: [stage(t, true), stage(t + 0.5 * h, false), stage(t + h, false)],
+            }
+        })
+        .collect()
 }
 
-/// A scenario ready to run fleets: the kernel's constants and steps.
+/// The model flow in the kernel's form, with the kernel's steps.
+enum KernelFlow<'a> {
+    Analytic(Analytic<'a>, Vec<StepInfo<[f64; 2]>>),
+    Gridded(Box<GridFlow>, Vec<StepInfo<GridStage>>),
+}
+
+/// A scenario ready to run fleets: the kernel's constants, flow and steps.
 pub struct FleetPlan<'a> {
     p: &'a Prepared,
     k: Consts,
     flow: KernelFlow<'a>,
-    steps: Vec<StepInfo<[f64; 2]>>,
     simd: Simd,
 }
 
 impl<'a> FleetPlan<'a> {
-    /// The plan of a prepared scenario, or why the kernel cannot run it.
+    /// The plan of a prepared scenario (every flow kind runs on the kernel).
     pub fn new(p: &'a Prepared) -> Result<Self, EngineError> {
         let c = &p.controller;
         let k = Consts::new(
@@ -102,58 +119,40 @@ impl<'a> FleetPlan<'a> {
             c.max_cross_fraction,
             p.arrival_radius_m,
         );
-        let (flow, series) = match &p.flow {
-            ModelFlowField::Constant(v) => (
+        let steps = |stage: &dyn Fn(f64, bool) -> [f64; 2]| steps_of(&p.times_s, stage);
+        let analytic = |mean: Vec2, g: [f64; 2], series: Option<&'a HarmonicSeries>| {
+            let h_at = |t: f64, _: bool| {
+                series.map_or([0.0, 0.0], |s| {
+                    let v = s.value(t);
+                    [v.x, v.y]
+                })
+            };
+            KernelFlow::Analytic(
                 Analytic {
-                    mean: [v.x, v.y],
-                    gradient_per_m: [0.0, 0.0],
-                    series: None,
+                    mean: [mean.x, mean.y],
+                    gradient_per_m: g,
+                    series,
                 },
-                None,
-            ),
+                steps(&h_at),
+            )
+        };
+        let flow = match &p.flow {
+            ModelFlowField::Constant(v) => analytic(*v, [0.0, 0.0], None),
             ModelFlowField::Tidal {
                 mean,
                 gradient_per_m,
                 series,
-            } => (
-                Analytic {
-                    mean: [mean.x, mean.y],
-                    gradient_per_m: [gradient_per_m.x, gradient_per_m.y],
-                    series: Some(series),
-                },
-                Some(series),
-            ),
-            ModelFlowField::Gridded(_) => {
-                return Err(EngineError::Input {
-                    source_name: "ensemble".into(),
-                    line: 0,
-                    message: "gridded model flows are not supported by the ensemble kernel".into(),
-                });
+            } => analytic(*mean, [gradient_per_m.x, gradient_per_m.y], Some(series)),
+            ModelFlowField::Gridded(g) => {
+                let grid = Box::new(GridFlow::new(g));
+                let st = steps_of(&p.times_s, |t, check| grid.stage(t, check));
+                KernelFlow::Gridded(grid, st)
             }
         };
-        let h_at = |t: f64| {
-            series.map_or([0.0, 0.0], |s| {
-                let v = s.value(t);
-                [v.x, v.y]
-            })
-        };
-        let steps = p
-            .times_s
-            .windows(2)
-            .map(|w| {
-                let (t, h) = (w[0], w[1] - w[0]);
-                StepInfo {
-                    t_s: t,
-                    h_s: h,
-                    stages: [h_at(t), h_at(t + 0.5 * h), h_at(t + h)],
-                }
-            })
-            .collect();
         Ok(Self {
             p,
             k,
-            flow: KernelFlow::Analytic(flow),
-            steps,
+            flow,
             simd: Simd::detect(),
         })
     }
@@ -171,13 +170,21 @@ impl<'a> FleetPlan<'a> {
 
     fn flow_at(&self, t: f64, x: f64, y: f64) -> (f64, f64) {
         match &self.flow {
-            KernelFlow::Analytic(a) => a.at(t, x, y),
+            KernelFlow::Analytic(a, _) => a.at(t, x, y),
+            KernelFlow::Gridded(g, _) => g.at(t, x, y),
         }
     }
 
     /// Runs `fleet` from sample 0 to the last one, calling `record(j, fleet)`
     /// at each sample index `j` of `snapshots` (sorted; others are ignored).
-    pub fn run(&self, fleet: &mut Fleet, snapshots: &[usize], mut record: impl FnMut(usize, &Fleet)) {
+    /// Fails when a vehicle leaves a gridded flow whose policy is `error`
+    /// (at a sample, as `simulate` checks), naming the first time and place.
+    pub fn run(
+        &self,
+        fleet: &mut Fleet,
+        snapshots: &[usize],
+        mut record: impl FnMut(usize, &Fleet),
+    ) -> Result<(), EngineError> {
         let last = self.samples() - 1;
         let every = self.p.surfacing_every_steps;
         let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&j| j <= last).collect();
@@ -200,6 +207,24 @@ impl<'a> FleetPlan<'a> {
                 record(at, fleet);
             }
         }
+        if let KernelFlow::Gridded(g, _) = &self.flow {
+            let t_end = self.p.times_s[last];
+            for i in 0..fleet.len() {
+                let (x, y) = (fleet.x[i], fleet.y[i]);
+                if g.is_outside(x, y) {
+                    g.note_outside(t_end, x, y);
+                }
+            }
+            if let Some((t_s, x_m, y_m)) = g.outside_error() {
+                return Err(EngineError::OutsideDomain {
+                    vehicle: "real",
+                    t_s,
+                    x_m,
+                    y_m,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// A surfacing at sample `j`: transect switches, then new held headings.
@@ -222,7 +247,6 @@ impl<'a> FleetPlan<'a> {
 
     /// Integrates every vehicle from sample `from` to sample `to`.
     fn advance(&self, f: &mut Fleet, from: usize, to: usize) {
-        let steps = &self.steps[from..to];
         let transect = self.p.transect_end_m.is_some();
         let held = self.p.surfacing_every_steps.is_some();
         let mode = Mode {
@@ -247,7 +271,8 @@ impl<'a> FleetPlan<'a> {
                 [buf.gx[i], buf.gy[i]] = self.k.leg_goal(buf.leg[i]);
             }
             match &self.flow {
-                KernelFlow::Analytic(a) => run_chunk(self.simd, mode, &self.k, a, steps, &mut buf),
+                KernelFlow::Analytic(a, steps) => run_chunk(self.simd, mode, &self.k, a, &steps[from..to], &mut buf),
+                KernelFlow::Gridded(g, steps) => run_chunk(self.simd, mode, &self.k, &**g, &steps[from..to], &mut buf),
             }
             f.x[r.clone()].copy_from_slice(&buf.x[..m]);
             f.y[r.clone()].copy_from_slice(&buf.y[..m]);

@@ -178,6 +178,15 @@ pub(crate) trait Flow: Sync {
     fn eval<V: Lanes>(&self, s: &Self::Stage, x: V, y: V) -> (V, V);
     /// `F_M` at one position and any time (the split steps of goal switches).
     fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64);
+    /// True when the flow can stop vehicles (a land mask): the kernel then
+    /// calls [`Flow::keep_moving`] at the start of every step.
+    const STOPS: bool = false;
+    /// The vehicles' moving factors after a step starts at `(x, y)`: `moving`
+    /// where they may go on, 0 where they must stop for good (on land).
+    #[inline(always)]
+    fn keep_moving<V: Lanes>(&self, _x: V, _y: V, moving: V) -> V {
+        moving
+    }
 }
 
 /// One step: its start time, length, and the three RK4 stage times' data
@@ -393,7 +402,12 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
             } else {
                 (V::splat(k.goal[0]), V::splat(k.goal[1]))
             };
-            let mut act = h6.mul(V::load(&b.moving[i..]));
+            let mut moving = V::load(&b.moving[i..]);
+            if F::STOPS {
+                moving = flow.keep_moving(px, py, moving);
+                moving.store(&mut b.moving[i..]);
+            }
+            let mut act = h6.mul(moving);
             if FREEZE {
                 let dx = gx.sub(px);
                 let dy = gy.sub(py);

@@ -21,6 +21,7 @@ pub mod field;
 pub mod fleet;
 pub mod flow;
 pub mod geom;
+mod grid_kernel;
 pub mod harmonics;
 mod kernel;
 mod lanes;

@@ -4,13 +4,12 @@
 //! covariance of the augmented state `[e; f]` by the Lyapunov equation; and a
 //! seeded Monte Carlo ensemble of real vehicles to check both.
 
-use crate::bias::BiasField;
 use crate::ensemble::{self, EnsembleParams, EnsembleState};
 use crate::error::EngineError;
 use crate::fleet::{Fleet, FleetPlan};
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::Prepared;
-use crate::simulate::{Run, simulate_real_positions};
+use crate::simulate::Run;
 use nalgebra::{Matrix4, Vector4};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -121,9 +120,9 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
 ///
-/// Constant and tidal flows run through the vectorised kernel ([`crate::fleet`]),
-/// transects included; gridded transects run member by member through
-/// [`simulate_real_positions`].
+/// Every flow kind and control runs on the vectorised kernel ([`crate::fleet`]),
+/// transects included; its members equal [`crate::simulate::simulate_real_positions`]'s
+/// to 1e-6 m (tests/fleet.rs).
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -169,41 +168,13 @@ pub fn monte_carlo(
     let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
     at.sort_unstable();
     at.dedup();
-    if let Ok(plan) = FleetPlan::new(p) {
-        let starts = vec![p.start_m; members];
-        let biases: Vec<Vec2> = (0..members).map(|i| Vec2::new(st.bias_x[i], st.bias_y[i])).collect();
-        let mut fleet = Fleet::new(&starts, &biases);
-        plan.run(&mut fleet, &at, |j, f| record(&mut out, j, f.x.clone(), f.y.clone()));
-        st.x = fleet.x;
-        st.y = fleet.y;
-        out.last_positions_m = st;
-        return Ok(out);
-    }
-    if p.transect_end_m.is_none() {
-        return Err(EngineError::Input {
-            source_name: "Monte Carlo".into(),
-            line: 0,
-            message: "gridded model flows are not supported by the ensemble".into(),
-        });
-    }
-    // Gridded transects: member by member through the scalar integrator.
-    let mut kept = vec![(Vec::with_capacity(members), Vec::with_capacity(members)); at.len()];
-    let mut member = Prepared {
-        gps_noise_m: 0.0,
-        ..p.clone()
-    };
-    for i in 0..members {
-        member.bias = BiasField::Constant(Vec2::new(st.bias_x[i], st.bias_y[i]));
-        let path = simulate_real_positions(&member)?;
-        for (k, (xs, ys)) in at.iter().zip(kept.iter_mut()) {
-            xs.push(path[*k].x);
-            ys.push(path[*k].y);
-        }
-        (st.x[i], st.y[i]) = (path[last].x, path[last].y);
-    }
-    for (k, (xs, ys)) in at.into_iter().zip(kept) {
-        record(&mut out, k, xs, ys);
-    }
+    let plan = FleetPlan::new(p)?;
+    let starts = vec![p.start_m; members];
+    let biases: Vec<Vec2> = (0..members).map(|i| Vec2::new(st.bias_x[i], st.bias_y[i])).collect();
+    let mut fleet = Fleet::new(&starts, &biases);
+    plan.run(&mut fleet, &at, |j, f| record(&mut out, j, f.x.clone(), f.y.clone()))?;
+    st.x = fleet.x;
+    st.y = fleet.y;
     out.last_positions_m = st;
     Ok(out)
 }

@@ -61,7 +61,8 @@ fn check(s: &Scenario, n: usize, spread: f64) -> (f64, usize) {
                 worst = worst.max(gap);
                 checked += 1;
             }
-        });
+        })
+        .expect("runs");
     }
     (worst, checked)
 }
@@ -137,10 +138,83 @@ fn members_switch_at_different_times() {
                 first_switch[i] = j;
             }
         }
-    });
+    })
+    .expect("runs");
     assert!(first_switch.iter().all(|&j| j < usize::MAX), "every member switches");
     let mut distinct = first_switch.clone();
     distinct.sort_unstable();
     distinct.dedup();
     assert!(distinct.len() > 5, "first switches at samples {distinct:?}");
+}
+
+/// The tidal flow of `simulation-2` sampled on a 2 km grid every 30 min (48 h):
+/// a gridded flow whose interpolant differs from the analytic one, so the
+/// kernel's gathers and weights are what is checked.
+fn gridded_from_tidal(s: &Scenario, policy: clpt_engine::flow::OutsidePolicy, half_m: f64) -> Scenario {
+    use clpt_engine::flow::{GriddedFlow, ModelFlow};
+    let p = s.prepare().unwrap();
+    let xs: Vec<f64> = (0..=((2.0 * half_m / 2000.0) as usize))
+        .map(|i| -half_m + 2000.0 * i as f64)
+        .collect();
+    let ys = xs.clone();
+    let ts: Vec<f64> = (0..=96).map(|k| 1800.0 * k as f64).collect();
+    let field = |c: usize| -> Vec<Vec<Vec<f64>>> {
+        ts.iter()
+            .map(|&t| {
+                ys.iter()
+                    .map(|&y| {
+                        xs.iter()
+                            .map(|&x| {
+                                // A cross term makes the field non-bilinear in space.
+                                let v = p.flow.velocity(Vec2::new(x, y), t);
+                                let bump = 0.02 * (x / 9000.0).sin() * (y / 7000.0).cos();
+                                if c == 0 { v.x + bump } else { v.y - bump }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let mut g = s.clone();
+    g.model_flow = ModelFlow::Gridded(GriddedFlow {
+        x_m: xs.clone(),
+        y_m: ys.clone(),
+        t_s: ts.clone(),
+        u: field(0),
+        v: field(1),
+        outside: policy,
+    });
+    g
+}
+
+#[test]
+fn gridded_station_keeping_and_transect_match_the_reference() {
+    use clpt_engine::flow::OutsidePolicy;
+    let s = preset("simulation-2").expect("preset");
+    check(&gridded_from_tidal(&s, OutsidePolicy::Error, 30_000.0), 13, 0.02);
+    let mut t = transect();
+    t.model_flow = s.model_flow.clone();
+    check(&gridded_from_tidal(&t, OutsidePolicy::Error, 30_000.0), 13, 0.01);
+    let mut sampled = t;
+    sampled.surfacing_period_s = Some(3.0 * 3600.0);
+    check(&gridded_from_tidal(&sampled, OutsidePolicy::Error, 30_000.0), 13, 0.01);
+}
+
+#[test]
+fn gridded_edges_clamp_or_fail_as_the_reference_does() {
+    use clpt_engine::EngineError;
+    use clpt_engine::flow::OutsidePolicy;
+    // A 12 km grid: the start (-20 km, 8 km) is outside it.
+    let s = preset("simulation-2").expect("preset");
+    check(&gridded_from_tidal(&s, OutsidePolicy::Clamp, 12_000.0), 9, 0.02);
+    let failing = gridded_from_tidal(&s, OutsidePolicy::Error, 12_000.0);
+    let p = failing.prepare().unwrap();
+    let plan = FleetPlan::new(&p).unwrap();
+    let mut fleet = Fleet::new(&[p.start_m; 3], &[Vec2::zeros(); 3]);
+    let got = plan.run(&mut fleet, &[], |_, _| {});
+    assert!(
+        matches!(got, Err(EngineError::OutsideDomain { t_s, .. }) if t_s == 0.0),
+        "{got:?}"
+    );
 }
