@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The ensemble workload of the project's benchmark (docs/kernel.md), as a tuned
+"""The ensemble workload of `clpt bench ensemble` (see docs/kernel.md), as a tuned
 numba loop on one thread: the time-only cosine is evaluated once per RK4 stage
 time for all vehicles, arrived vehicles are skipped, the rest run a scalar RK4.
 
