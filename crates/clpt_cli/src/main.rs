@@ -8,6 +8,8 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod map_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "clpt",
@@ -69,11 +71,52 @@ enum Command {
         #[command(subcommand)]
         which: Harmonics,
     },
+    /// A predictability map: the error or its uncertainty for every start (or goal) on a grid of cells.
+    Map {
+        /// Scenario JSON file (`-` reads standard input).
+        scenario: String,
+        /// Cells east-west x south-north, e.g. 128x128.
+        #[arg(long, default_value = "64x64")]
+        cells: String,
+        /// Region X_MIN,X_MAX,Y_MIN,Y_MAX in local metres (cell centres lie inside).
+        #[arg(long, allow_hyphen_values = true)]
+        extent: String,
+        /// error-at-arrival, error-at:HOURS, linear-2sigma[:HOURS] (at arrival without HOURS) or mc-p95:HOURS.
+        #[arg(long, default_value = "error-at-arrival")]
+        metric: String,
+        /// The cells are goals for the scenario's start (default: starts for its goal).
+        #[arg(long)]
+        vary_goal: bool,
+        /// Standard deviation of each bias component for linear-2sigma and mc-p95, m/s.
+        #[arg(long, default_value_t = 0.02)]
+        bias_std_m_s: f64,
+        /// Monte Carlo members per cell (mc-p95).
+        #[arg(long, default_value_t = 200)]
+        members: usize,
+        /// Seed of the Monte Carlo bias draws.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: MapFormat,
+        /// Output file (needed for png; csv goes to standard output without it).
+        #[arg(long)]
+        output: Option<String>,
+    },
     /// Throughput benchmarks.
     Bench {
         #[command(subcommand)]
         which: Bench,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MapFormat {
+    Csv,
+    Png,
 }
 
 #[derive(Subcommand)]
@@ -183,6 +226,47 @@ fn run(cli: Cli) -> Result<(), String> {
             emit(&format!("{}\n", s.to_json_pretty()))
         }
         Command::Field { seed } => field_report(seed),
+        Command::Map {
+            scenario,
+            cells,
+            extent,
+            metric,
+            vary_goal,
+            bias_std_m_s,
+            members,
+            seed,
+            threads,
+            format,
+            output,
+        } => {
+            let s = load_scenario(&scenario)?;
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            if !(1..=1024).contains(&threads) {
+                return Err(format!("--threads must be in [1, 1024], got {threads}"));
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| e.to_string())?;
+            let args = map_cmd::MapArgs {
+                cells,
+                extent,
+                metric,
+                vary_goal,
+                bias_std_m_s,
+                members,
+                seed,
+                png: format == MapFormat::Png,
+                output: output.clone(),
+            };
+            let (csv, summary) = pool.install(|| map_cmd::run_map(&s, &args))?;
+            eprintln!("clpt map: {summary}");
+            match (csv, output) {
+                (Some(text), Some(path)) => std::fs::write(&path, text).map_err(|e| format!("{path}: {e}")),
+                (Some(text), None) => emit(&text),
+                (None, _) => Ok(()),
+            }
+        }
         Command::Estimate { scenario } => estimate_report(&scenario),
         Command::Harmonics {
             which:

@@ -243,3 +243,60 @@ fn link_prints_a_fragment_that_decodes_to_the_scenario() {
     let s = clpt_engine::share::scenario_from_fragment(frag.trim()).unwrap();
     assert_eq!(s, clpt_engine::Scenario::from_json(MINIMAL).unwrap());
 }
+
+#[test]
+fn map_prints_one_row_per_cell_and_a_png_with_a_colour_bar() {
+    let scenario = String::from_utf8(clpt(&["preset", "simulation-1"], None).stdout).unwrap();
+    let args = [
+        "map",
+        "-",
+        "--cells",
+        "4x3",
+        "--extent=-30000,-10000,-5000,15000",
+        "--metric",
+        "error-at:10",
+        "--threads",
+        "2",
+    ];
+    let out = clpt(&args, Some(&scenario));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("# |x - z| at t = 10.00 h (m)"), "{}", lines[0]);
+    assert_eq!(lines[1], "start_x_m,start_y_m,value_m");
+    assert_eq!(lines.len(), 2 + 12);
+    // The first cell's centre, and a positive error there.
+    let first: Vec<f64> = lines[2].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(&first[..2], &[-27_500.0, -5000.0 + 20_000.0 / 6.0]);
+    assert!(first[2] > 0.0);
+    let dir = std::env::temp_dir().join(format!("clpt-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("map.png");
+    let png_s = png.to_str().unwrap();
+    let mut png_args = args.to_vec();
+    png_args.extend(["--format", "png", "--output", png_s]);
+    let out = clpt(&png_args, Some(&scenario));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    // 4 cells of 128 px, an 8 px gap and a 24 px colour bar.
+    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    assert_eq!(width, 4 * 128 + 8 + 24);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn map_refuses_bad_arguments_in_one_line() {
+    let scenario = String::from_utf8(clpt(&["preset", "simulation-1"], None).stdout).unwrap();
+    for (extra, needle) in [
+        (vec!["--cells", "0x3", "--extent=0,1,0,1"], "cells"),
+        (vec!["--extent=0,1,0"], "--extent"),
+        (vec!["--extent=0,1,0,1", "--metric", "mc-p95"], "--metric mc-p95"),
+        (vec!["--extent=0,1,0,1", "--metric", "speed"], "--metric"),
+        (vec!["--extent=0,1,0,1", "--format", "png"], "--output"),
+    ] {
+        let mut args = vec!["map", "-"];
+        args.extend(extra);
+        assert_one_line_error(&clpt(&args, Some(&scenario)), needle);
+    }
+}

@@ -26,6 +26,7 @@ pub mod harmonics;
 mod kernel;
 mod lanes;
 pub mod output;
+pub mod predictability;
 pub mod presets;
 pub mod scenario;
 pub mod share;

@@ -1,0 +1,348 @@
+//! Predictability maps: for one scenario, a grid of cells over a region of
+//! the local frame; each cell is a start position (or, switched, a goal
+//! position for the scenario's start) and its value is one named metric of
+//! that cell's run, in metres:
+//!
+//! - `error-at-arrival`: |x − z| when the virtual glider arrives (no value
+//!   where it does not arrive within the run);
+//! - `error-at` a time: |x − z| then;
+//! - `linear-2sigma` at a time or at arrival: the semi-major axis of the 2σ
+//!   ellipse of `M Σ Mᵀ` for a bias of covariance `Σ = σ² I`;
+//! - `mc-p95` at a time: the 95th percentile over a seeded Monte Carlo
+//!   ensemble (biases `N(f, σ² I)` about the scenario's constant bias `f`) of
+//!   the distance from each member to the predicted real position `z + M f`.
+//!
+//! A cell whose scenario is invalid there (e.g. the start inside the arrival
+//! radius) or whose run fails has no value. [`Map::compute`] works a slice of
+//! cells per call (for the app: progress, cancel by dropping, restart with a
+//! new map); [`compute_parallel`] runs all cells on the rayon pool (the CLI).
+
+use crate::error::{EngineError, ScenarioError};
+use crate::geom::{Mat2, Vec2};
+use crate::scenario::Scenario;
+use crate::simulate::{Run, simulate_prepared};
+use crate::uncertainty::{CovEllipse, monte_carlo};
+
+/// Largest number of cells of a map (side lengths up to 2048 × 2048 fit).
+pub const MAX_CELLS: usize = 4_194_304;
+
+/// What each cell varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Vary {
+    /// The cell is the start; the goal stays.
+    Start,
+    /// The cell is the goal; the start stays.
+    Goal,
+}
+
+/// The value of a cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Metric {
+    /// |x − z| when the virtual glider arrives, m.
+    ErrorAtArrival,
+    /// |x − z| at `t_s` (the nearest sample), m.
+    ErrorAt {
+        /// Time, s.
+        t_s: f64,
+    },
+    /// Semi-major axis of the 2σ ellipse of `M Σ Mᵀ`, `Σ = σ² I`, at `t_s` or
+    /// (`None`) at the virtual glider's arrival, m.
+    Linear2Sigma {
+        /// Time, s, or `None` for the arrival.
+        t_s: Option<f64>,
+        /// σ of each bias component, m/s.
+        bias_std_m_s: f64,
+    },
+    /// 95th percentile of |x_i − (z + M f)| over a Monte Carlo ensemble at `t_s`, m.
+    MonteCarloP95 {
+        /// Time, s.
+        t_s: f64,
+        /// σ of each bias component, m/s.
+        bias_std_m_s: f64,
+        /// Members per cell.
+        members: usize,
+        /// Seed of the bias draws (the same draws in every cell).
+        seed: u64,
+    },
+}
+
+impl Metric {
+    /// The metric's name and unit, for legends and CSV headers.
+    pub fn label(&self) -> String {
+        match self {
+            Self::ErrorAtArrival => "|x - z| at the virtual glider's arrival (m)".into(),
+            Self::ErrorAt { t_s } => format!("|x - z| at t = {:.2} h (m)", t_s / 3600.0),
+            Self::Linear2Sigma { t_s, bias_std_m_s } => match t_s {
+                Some(t) => format!(
+                    "linear 2-sigma radius at t = {:.2} h, bias std {bias_std_m_s} m/s (m)",
+                    t / 3600.0
+                ),
+                None => format!("linear 2-sigma radius at arrival, bias std {bias_std_m_s} m/s (m)"),
+            },
+            Self::MonteCarloP95 {
+                t_s,
+                bias_std_m_s,
+                members,
+                ..
+            } => format!(
+                "Monte Carlo 95th percentile of |x - (z + M f)| at t = {:.2} h, {members} members, bias std {bias_std_m_s} m/s (m)",
+                t_s / 3600.0
+            ),
+        }
+    }
+}
+
+/// The region and resolution of a map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapSpec {
+    /// Cells east–west.
+    pub nx: usize,
+    /// Cells south–north.
+    pub ny: usize,
+    /// `[x_min, x_max, y_min, y_max]`, m (cell centres are inside).
+    pub extent_m: [f64; 4],
+    /// What each cell varies.
+    pub vary: Vary,
+    /// The value of each cell.
+    pub metric: Metric,
+}
+
+impl MapSpec {
+    /// Checks the spec; the errors name the field (`cells`, `extent`, `metric`).
+    pub fn validate(&self, duration_s: f64) -> Result<(), ScenarioError> {
+        if self.nx == 0 || self.ny == 0 || self.nx.saturating_mul(self.ny) > MAX_CELLS {
+            return Err(ScenarioError::invalid(
+                "cells",
+                format!(
+                    "needs 1 to {MAX_CELLS} cells (e.g. 128x128), got {}x{}",
+                    self.nx, self.ny
+                ),
+            ));
+        }
+        let [x0, x1, y0, y1] = self.extent_m;
+        let lim = crate::scenario::MAX_COORD_M;
+        if !(self.extent_m.iter().all(|v| v.is_finite() && v.abs() <= lim) && x0 < x1 && y0 < y1) {
+            return Err(ScenarioError::invalid(
+                "extent",
+                format!(
+                    "must be x_min < x_max, y_min < y_max within ±{lim} m, got {:?}",
+                    self.extent_m
+                ),
+            ));
+        }
+        let check_t = |t: f64| {
+            if t.is_finite() && (0.0..=duration_s).contains(&t) {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    "metric",
+                    format!(
+                        "the time must be in [0, {:.2}] h (the run), got {:.2} h",
+                        duration_s / 3600.0,
+                        t / 3600.0
+                    ),
+                ))
+            }
+        };
+        let check_std = |s: f64| {
+            if s.is_finite() && s > 0.0 && s <= 1.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    "metric",
+                    format!("the bias std must be in (0, 1] m/s, got {s}"),
+                ))
+            }
+        };
+        match self.metric {
+            Metric::ErrorAtArrival => Ok(()),
+            Metric::ErrorAt { t_s } => check_t(t_s),
+            Metric::Linear2Sigma { t_s, bias_std_m_s } => {
+                t_s.map_or(Ok(()), check_t)?;
+                check_std(bias_std_m_s)
+            }
+            Metric::MonteCarloP95 {
+                t_s,
+                bias_std_m_s,
+                members,
+                ..
+            } => {
+                check_t(t_s)?;
+                check_std(bias_std_m_s)?;
+                if !(2..=100_000).contains(&members) {
+                    return Err(ScenarioError::invalid(
+                        "metric",
+                        format!("Monte Carlo members must be in [2, 100000], got {members}"),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Centre of cell `(ix, iy)`, m.
+    pub fn centre(&self, ix: usize, iy: usize) -> Vec2 {
+        let [x0, x1, y0, y1] = self.extent_m;
+        Vec2::new(
+            x0 + (ix as f64 + 0.5) * (x1 - x0) / self.nx as f64,
+            y0 + (iy as f64 + 0.5) * (y1 - y0) / self.ny as f64,
+        )
+    }
+}
+
+/// The value of one cell: its scenario, run and metric (`None`: no value there).
+pub fn cell_value(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize) -> Option<f64> {
+    let c = spec.centre(ix, iy);
+    let mut s = base.clone();
+    match spec.vary {
+        Vary::Start => s.start = [c.x, c.y],
+        Vary::Goal => s.goal = [c.x, c.y],
+    }
+    let p = s.prepare().ok()?;
+    let run = simulate_prepared(&p).ok()?;
+    let nearest = |t: f64| {
+        let k = run.times_s.partition_point(|&tk| tk < t).min(run.len() - 1);
+        if k > 0 && (run.times_s[k] - t) > (t - run.times_s[k - 1]) {
+            k - 1
+        } else {
+            k
+        }
+    };
+    let arrival = || run.arrival_virtual_s.map(nearest);
+    match spec.metric {
+        Metric::ErrorAtArrival => arrival().map(|k| run.err_obs(k).norm()),
+        Metric::ErrorAt { t_s } => Some(run.err_obs(nearest(t_s)).norm()),
+        Metric::Linear2Sigma { t_s, bias_std_m_s } => {
+            let k = t_s.map(nearest).or_else(arrival)?;
+            let m = run.sensitivity_s[k]?;
+            Some(two_sigma(&m, bias_std_m_s))
+        }
+        Metric::MonteCarloP95 {
+            t_s,
+            bias_std_m_s,
+            members,
+            seed,
+        } => mc_p95(&p, &run, nearest(t_s), bias_std_m_s, members, seed).ok()?,
+    }
+}
+
+/// The semi-major axis of the 2σ ellipse of `M (σ² I) Mᵀ`, m.
+pub fn two_sigma(m: &Mat2, bias_std_m_s: f64) -> f64 {
+    let cov = m * m.transpose() * (bias_std_m_s * bias_std_m_s);
+    CovEllipse::from_cov(&cov, 2.0).semi_major_m
+}
+
+fn mc_p95(
+    p: &crate::scenario::Prepared,
+    run: &Run,
+    k: usize,
+    std: f64,
+    members: usize,
+    seed: u64,
+) -> Result<Option<f64>, EngineError> {
+    let mean = p.bias.as_constant().unwrap_or_else(|| p.bias.velocity(0.0));
+    let Some(m) = run.sensitivity_s[k] else {
+        return Ok(None);
+    };
+    let predicted = run.virtual_m[k] + m * mean;
+    let cov = Mat2::identity() * std * std;
+    let mc = monte_carlo(p, run, members, mean, &cov, seed, &[k])?;
+    let Some((xs, ys)) = mc.snapshot_positions_m.first() else {
+        return Ok(None);
+    };
+    let mut d: Vec<f64> = xs
+        .iter()
+        .zip(ys)
+        .map(|(x, y)| (Vec2::new(*x, *y) - predicted).norm())
+        .collect();
+    d.sort_by(f64::total_cmp);
+    // The nearest-rank 95th percentile.
+    let rank = ((0.95 * d.len() as f64).ceil() as usize).clamp(1, d.len());
+    Ok(Some(d[rank - 1]))
+}
+
+/// A map being computed: cells in row order (south to north, west to east).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    /// The scenario the cells vary.
+    pub scenario: Scenario,
+    /// Region, resolution, metric.
+    pub spec: MapSpec,
+    /// Values of the cells computed so far, index `iy · nx + ix`.
+    pub values: Vec<Option<f64>>,
+}
+
+impl Map {
+    /// An empty map of `scenario` (validated) over `spec` (validated).
+    pub fn new(scenario: &Scenario, spec: MapSpec) -> Result<Self, EngineError> {
+        scenario.prepare()?;
+        spec.validate(scenario.duration_s)?;
+        Ok(Self {
+            scenario: scenario.clone(),
+            spec,
+            values: Vec::with_capacity(spec.nx * spec.ny),
+        })
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.spec.nx * self.spec.ny
+    }
+
+    /// Fraction of the cells computed, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        self.values.len() as f64 / self.cells() as f64
+    }
+
+    /// True when every cell is computed.
+    pub fn is_done(&self) -> bool {
+        self.values.len() >= self.cells()
+    }
+
+    /// Computes up to `max_cells` more cells; returns the progress.
+    pub fn compute(&mut self, max_cells: usize) -> f64 {
+        let end = (self.values.len() + max_cells).min(self.cells());
+        for i in self.values.len()..end {
+            let (ix, iy) = (i % self.spec.nx, i / self.spec.nx);
+            self.values.push(cell_value(&self.scenario, &self.spec, ix, iy));
+        }
+        self.progress()
+    }
+
+    /// Smallest and largest value, if any cell has one.
+    pub fn range(&self) -> Option<(f64, f64)> {
+        let mut it = self.values.iter().flatten().copied();
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), v| (lo.min(v), hi.max(v))))
+    }
+
+    /// CSV `x_m,y_m,value` (empty value where a cell has none), with the metric in a comment line.
+    pub fn to_csv(&self) -> String {
+        let mut out = format!("# {}\n", self.spec.metric.label());
+        let what = match self.spec.vary {
+            Vary::Start => "start",
+            Vary::Goal => "goal",
+        };
+        out += &format!("{what}_x_m,{what}_y_m,value_m\n");
+        for (i, v) in self.values.iter().enumerate() {
+            let c = self.spec.centre(i % self.spec.nx, i / self.spec.nx);
+            match v {
+                Some(v) => out += &format!("{},{},{v}\n", c.x, c.y),
+                None => out += &format!("{},{},\n", c.x, c.y),
+            }
+        }
+        out
+    }
+}
+
+/// Every cell of a map on the current rayon pool.
+#[cfg(feature = "parallel")]
+pub fn compute_parallel(scenario: &Scenario, spec: MapSpec) -> Result<Map, EngineError> {
+    use rayon::prelude::*;
+    let mut map = Map::new(scenario, spec)?;
+    map.values = (0..map.cells())
+        .into_par_iter()
+        .map(|i| cell_value(scenario, &spec, i % spec.nx, i / spec.nx))
+        .collect();
+    Ok(map)
+}

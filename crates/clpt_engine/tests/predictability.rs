@@ -1,0 +1,197 @@
+//! Predictability maps: a cell equals the single run from that start (or to
+//! that goal), the linear metric equals the closed form where it applies, the
+//! Monte Carlo percentile lies where the Gaussian bounds put it, and the
+//! progressive and the parallel computations agree.
+
+use clpt_engine::closed_form::ClosedForm;
+use clpt_engine::geom::Vec2;
+use clpt_engine::predictability::{Map, MapSpec, Metric, Vary, two_sigma};
+use clpt_engine::presets::preset;
+use clpt_engine::{Scenario, simulate};
+
+fn spec(metric: Metric, vary: Vary) -> MapSpec {
+    MapSpec {
+        nx: 5,
+        ny: 4,
+        extent_m: [-30_000.0, -10_000.0, -5_000.0, 15_000.0],
+        vary,
+        metric,
+    }
+}
+
+fn run_at(s: &Scenario, spec: &MapSpec, ix: usize, iy: usize) -> clpt_engine::Run {
+    let c = spec.centre(ix, iy);
+    let mut s = s.clone();
+    match spec.vary {
+        Vary::Start => s.start = [c.x, c.y],
+        Vary::Goal => s.goal = [c.x, c.y],
+    }
+    simulate(&s).expect("runs")
+}
+
+#[test]
+fn a_cell_equals_the_single_run_from_that_start() {
+    let s = preset("simulation-1").unwrap();
+    let t_s = 10.0 * 3600.0;
+    let sp = spec(Metric::ErrorAt { t_s }, Vary::Start);
+    let mut map = Map::new(&s, sp).unwrap();
+    map.compute(usize::MAX);
+    for (ix, iy) in [(0, 0), (4, 3), (2, 1)] {
+        let run = run_at(&s, &sp, ix, iy);
+        let k = run.times_s.iter().position(|&t| t == t_s).unwrap();
+        assert_eq!(map.values[iy * sp.nx + ix], Some(run.err_obs(k).norm()));
+    }
+}
+
+#[test]
+fn goal_maps_and_arrival_metric_equal_the_single_run() {
+    let s = preset("simulation-1").unwrap();
+    let sp = spec(Metric::ErrorAtArrival, Vary::Goal);
+    let mut map = Map::new(&s, sp).unwrap();
+    map.compute(usize::MAX);
+    let mut with_value = 0;
+    for iy in 0..sp.ny {
+        for ix in 0..sp.nx {
+            let run = run_at(&s, &sp, ix, iy);
+            let want = run
+                .arrival_virtual_s
+                .map(|t| run.err_obs(run.times_s.iter().position(|&tk| tk == t).unwrap()).norm());
+            assert_eq!(map.values[iy * sp.nx + ix], want, "cell ({ix}, {iy})");
+            with_value += usize::from(want.is_some());
+        }
+    }
+    assert!(with_value > 0, "some goals are reached within the run");
+}
+
+#[test]
+fn linear_two_sigma_equals_the_closed_form() {
+    let s = preset("simulation-1").unwrap();
+    let (t_s, std) = (5.0 * 3600.0, 0.02);
+    let sp = spec(
+        Metric::Linear2Sigma {
+            t_s: Some(t_s),
+            bias_std_m_s: std,
+        },
+        Vary::Start,
+    );
+    let mut map = Map::new(&s, sp).unwrap();
+    map.compute(usize::MAX);
+    let flow = Vec2::new(0.15, 0.03);
+    for iy in 0..sp.ny {
+        for ix in 0..sp.nx {
+            let cf = ClosedForm::new(s.speed, flow, Vec2::from(s.goal), sp.centre(ix, iy)).unwrap();
+            let m = cf.sensitivity(t_s).expect("before the horizon");
+            // The same 2-sigma radius, from the eigenvalues of M Mᵀ σ² written out.
+            let c = m * m.transpose() * (std * std);
+            let (a, b, d) = (c[(0, 0)], c[(0, 1)], c[(1, 1)]);
+            let lmax = 0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt();
+            let want = 2.0 * lmax.sqrt();
+            assert!((two_sigma(&m, std) - want).abs() < 1e-9 * want);
+            let got = map.values[iy * sp.nx + ix].unwrap();
+            assert!(
+                (got - want).abs() < 1e-4 * want,
+                "cell ({ix}, {iy}): {got} m vs closed form {want} m"
+            );
+        }
+    }
+}
+
+#[test]
+fn monte_carlo_percentile_lies_within_the_gaussian_bounds() {
+    // Small spread: the ensemble is Gaussian to first order, with covariance
+    // M Σ Mᵀ. For a 2-D Gaussian of largest variance λ, the 95th percentile of
+    // the distance lies in [1.96 √λ, 2.448 √λ]: [0.98, 1.224] × the 2σ radius.
+    let s = preset("simulation-1").unwrap();
+    let (t_s, std) = (6.0 * 3600.0, 0.004);
+    let base = spec(
+        Metric::Linear2Sigma {
+            t_s: Some(t_s),
+            bias_std_m_s: std,
+        },
+        Vary::Start,
+    );
+    let mc = MapSpec {
+        metric: Metric::MonteCarloP95 {
+            t_s,
+            bias_std_m_s: std,
+            members: 2000,
+            seed: 7,
+        },
+        nx: 2,
+        ny: 2,
+        ..base
+    };
+    let lin = MapSpec { nx: 2, ny: 2, ..base };
+    let (mut a, mut b) = (Map::new(&s, mc).unwrap(), Map::new(&s, lin).unwrap());
+    a.compute(usize::MAX);
+    b.compute(usize::MAX);
+    for (p95, r2) in a.values.iter().zip(&b.values) {
+        let ratio = p95.unwrap() / r2.unwrap();
+        assert!((0.95..1.26).contains(&ratio), "p95 / 2-sigma radius = {ratio}");
+    }
+}
+
+#[test]
+fn progressive_slices_equal_one_pass_and_report_progress() {
+    let s = preset("simulation-2").unwrap();
+    let sp = spec(Metric::ErrorAt { t_s: 3600.0 * 12.0 }, Vary::Start);
+    let mut sliced = Map::new(&s, sp).unwrap();
+    let mut last = 0.0;
+    while !sliced.is_done() {
+        let p = sliced.compute(3);
+        assert!(p > last && p <= 1.0);
+        last = p;
+    }
+    let mut whole = Map::new(&s, sp).unwrap();
+    whole.compute(usize::MAX);
+    assert_eq!(sliced.values, whole.values);
+    #[cfg(feature = "parallel")]
+    assert_eq!(
+        clpt_engine::predictability::compute_parallel(&s, sp).unwrap().values,
+        whole.values
+    );
+}
+
+#[test]
+fn bad_specs_are_refused_naming_the_field() {
+    let s = preset("simulation-1").unwrap();
+    let ok = spec(Metric::ErrorAtArrival, Vary::Start);
+    let bad = [
+        (MapSpec { nx: 0, ..ok }, "cells"),
+        (
+            MapSpec {
+                extent_m: [1.0, 0.0, 0.0, 1.0],
+                ..ok
+            },
+            "extent",
+        ),
+        (
+            MapSpec {
+                extent_m: [f64::NAN, 0.0, 0.0, 1.0],
+                ..ok
+            },
+            "extent",
+        ),
+        (
+            MapSpec {
+                metric: Metric::ErrorAt { t_s: 1e9 },
+                ..ok
+            },
+            "metric",
+        ),
+        (
+            MapSpec {
+                metric: Metric::Linear2Sigma {
+                    t_s: None,
+                    bias_std_m_s: -1.0,
+                },
+                ..ok
+            },
+            "metric",
+        ),
+    ];
+    for (sp, field) in bad {
+        let e = Map::new(&s, sp).unwrap_err().to_string();
+        assert!(e.starts_with(field), "{e}");
+    }
+}
