@@ -166,22 +166,26 @@ impl GridFlow {
     fn value(&self, s: &GridStage, x: f64, y: f64) -> (f64, f64, bool) {
         let (ix, wx, ox) = self.x.locate(x);
         let (iy, wy, oy) = self.y.locate(y);
-        let (mut fu, mut fv) = (0.0, 0.0);
         let row = iy * self.nx + ix;
         let (c00, c10, c01, c11) = ((1.0 - wx) * (1.0 - wy), wx * (1.0 - wy), (1.0 - wx) * wy, wx * wy);
-        for j in 0..2 {
-            if s.w[j] == 0.0 && j == 1 {
-                break;
-            }
-            let base = s.k[j] + row;
-            let (Some(a), Some(b)) = (
-                self.uv.get(base..base + 2),
-                self.uv.get(base + self.nx..base + self.nx + 2),
-            ) else {
-                continue;
+        let nx = self.nx;
+        // One bounds check per slice: the cell's corners are [0], [1], [nx], [nx + 1].
+        let corner = |k: usize| -> (f64, f64) {
+            let Some(c) = self.uv.get(k + row..k + row + nx + 2) else {
+                return (0.0, 0.0);
             };
-            fu += s.w[j] * (a[0][0] * c00 + a[1][0] * c10 + b[0][0] * c01 + b[1][0] * c11);
-            fv += s.w[j] * (a[0][1] * c00 + a[1][1] * c10 + b[0][1] * c01 + b[1][1] * c11);
+            let (a, b, d, e) = (c[0], c[1], c[nx], c[nx + 1]);
+            (
+                a[0] * c00 + b[0] * c10 + d[0] * c01 + e[0] * c11,
+                a[1] * c00 + b[1] * c10 + d[1] * c01 + e[1] * c11,
+            )
+        };
+        let (u0, v0) = corner(s.k[0]);
+        let (mut fu, mut fv) = (s.w[0] * u0, s.w[0] * v0);
+        if s.w[1] != 0.0 {
+            let (u1, v1) = corner(s.k[1]);
+            fu += s.w[1] * u1;
+            fv += s.w[1] * v1;
         }
         (fu, fv, ox || oy)
     }
