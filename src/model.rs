@@ -163,9 +163,10 @@ impl EnsembleJob {
     }
 }
 
-/// Most steps of a transect run for which the app computes a Monte Carlo
-/// ensemble (one member, ~20 ms natively and several times that in the browser).
-pub const TRANSECT_ENSEMBLE_MAX_STEPS: usize = 100_000;
+/// Most steps of a run with land for which the app computes a Monte Carlo
+/// ensemble (members go one by one: one member, ~20 ms natively and several
+/// times that in the browser).
+pub const MEMBER_BY_MEMBER_MAX_STEPS: usize = 100_000;
 
 /// Vehicle-steps of Monte Carlo per frame: a few milliseconds of work at the
 /// measured speed (~86 M/s native, ~10 M/s in the browser), so the UI keeps its frame rate.
@@ -485,16 +486,18 @@ impl Model {
             return;
         }
         let steps = self.run.len().saturating_sub(1).max(1);
-        // Transects and runs with land go member by member through the scalar
-        // integrator: about 4.7 M vehicle-steps/s natively against the
-        // vectorised kernel's ~86 M/s.
-        let one_by_one = self.scenario.transect_end.is_some() || self.prepared.land.is_some();
+        // With land (the coastline or a model's land mask) members go one by
+        // one through the scalar integrator, which strands them (about 4.7 M
+        // vehicle-steps/s natively, against the vectorised kernel's ~90 M/s,
+        // which does not strand vehicles).
+        let mask = matches!(&self.prepared.flow, clpt_engine::ModelFlowField::Gridded(g) if g.land.is_some());
+        let one_by_one = self.prepared.land.is_some() || mask;
         let cost = if one_by_one { 20 } else { 1 };
         // Such a member is one uninterrupted run: keep it within a frame's budget.
-        let refused = (one_by_one && steps > TRANSECT_ENSEMBLE_MAX_STEPS).then(|| {
+        let refused = (one_by_one && steps > MEMBER_BY_MEMBER_MAX_STEPS).then(|| {
             format!(
-                "a transect ensemble (or one with land) runs each member within one frame, so it needs at most \
-                 {TRANSECT_ENSEMBLE_MAX_STEPS} steps (duration_s / dt_s); this run has {steps}: \
+                "with land each Monte Carlo member runs within one frame, so it needs at most \
+                 {MEMBER_BY_MEMBER_MAX_STEPS} steps (duration_s / dt_s); this run has {steps}: \
                  raise dt_s or shorten duration_s"
             )
         });

@@ -484,9 +484,10 @@ fn tidal_constituents_are_editable_and_checked() {
 }
 
 #[test]
-fn transect_ensembles_run_in_frame_sized_members_or_say_why_not() {
+fn ensembles_with_land_run_in_frame_sized_members_or_say_why_not() {
     let mut h = harness();
     act(&mut h, Action::LoadPreset(PresetId::Transect));
+    assert!(h.state().model.prepared().land.is_some(), "members strand, one by one");
     act(&mut h, Action::SetEnsembleMembers(12));
     run_until_ensemble_done(&mut h, 100);
     let job = h.state().model.ensemble().expect("started");

@@ -320,7 +320,7 @@ fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f6
 /// Fraction of the step `a → b` (straight line) at which the path enters the
 /// circle of radius `r` about `goal`, if it does within the step — also when a
 /// long step crosses the circle and ends outside it again.
-fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> Option<f64> {
+pub(crate) fn entry_fraction(a: Vec2, b: Vec2, goal: Vec2, r: f64) -> Option<f64> {
     let (d, u) = (a - goal, b - a);
     if d.norm_squared() <= r * r {
         return Some(0.0);
@@ -370,7 +370,7 @@ fn leg_controller(p: &Prepared, leg: usize) -> StationKeeping {
 /// Sampled-control switching rule: at a surfacing, switch when the dive from
 /// the previous surfacing position `q_prev` to this one `q` (as a straight
 /// line, all a glider knows of it) came within the arrival radius of the goal.
-fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
+pub(crate) fn passed_goal(goal: Vec2, q_prev: Vec2, q: Vec2, r: f64) -> bool {
     entry_fraction(q_prev, q, goal, r).is_some() || (goal - q).norm() <= r
 }
 

@@ -7,6 +7,7 @@
 use crate::bias::BiasField;
 use crate::ensemble::{self, EnsembleParams, EnsembleState};
 use crate::error::EngineError;
+use crate::fleet::{Fleet, FleetPlan};
 use crate::geom::{Mat2, Vec2};
 use crate::scenario::Prepared;
 use crate::simulate::{Run, simulate_real_positions};
@@ -120,9 +121,11 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
 ///
-/// Scenarios the vectorised ensemble kernel handles run through it; transects
-/// (goal switching) and scenarios with land (stranding) run member by member
-/// through [`simulate_real_positions`].
+/// Every flow kind and control runs on the vectorised kernel ([`crate::fleet`]),
+/// transects included; its members equal [`crate::simulate::simulate_real_positions`]'s
+/// to 1e-6 m (tests/fleet.rs). Scenarios with land — the coastline or a
+/// gridded flow's land mask — run member by member through
+/// [`simulate_real_positions`], because the kernel does not strand vehicles.
 pub fn monte_carlo(
     p: &Prepared,
     virtual_run: &Run,
@@ -164,7 +167,8 @@ pub fn monte_carlo(
         out.cov_error_m2.push(cov_e);
         out.snapshot_positions_m.push((xs, ys));
     };
-    if p.transect_end_m.is_some() || p.land.is_some() {
+    let mask = matches!(&p.flow, crate::flow::ModelFlowField::Gridded(g) if g.land.is_some());
+    if p.land.is_some() || mask {
         let last = p.times_s.len() - 1;
         let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
         at.dedup();
@@ -188,35 +192,17 @@ pub fn monte_carlo(
         out.last_positions_m = st;
         return Ok(out);
     }
-    let (mut params, table) = ensemble_params(p)?;
-    let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= params.steps).collect();
-    if let Some(every) = p.surfacing_every_steps {
-        stops.extend((0..=params.steps).step_by(every));
-    }
-    stops.push(params.steps);
-    stops.sort_unstable();
-    stops.dedup();
-    let (mut vx, mut vy) = (Vec::new(), Vec::new());
-    let mut at = 0usize;
-    for &stop in &stops {
-        if stop > at {
-            params.steps = stop - at;
-            let rows = &table[at..stop];
-            if p.surfacing_every_steps.is_some() {
-                ensemble::integrate_held(&params, rows, &mut st, &vx, &vy);
-            } else {
-                ensemble::integrate(&params, rows, &mut st);
-            }
-            at = stop;
-        }
-        if p.surfacing_every_steps.is_some_and(|every| at.is_multiple_of(every)) && at < table.len() {
-            let h = [table[at][0], table[at][1]];
-            ensemble::commands(&params, h, &st, &mut vx, &mut vy);
-        }
-        if snapshots.binary_search(&at).is_ok() {
-            record(&mut out, at, st.x.clone(), st.y.clone());
-        }
-    }
+    let last = p.times_s.len() - 1;
+    let mut at: Vec<usize> = snapshots.iter().copied().filter(|&i| i <= last).collect();
+    at.sort_unstable();
+    at.dedup();
+    let plan = FleetPlan::new(p)?;
+    let starts = vec![p.start_m; members];
+    let biases: Vec<Vec2> = (0..members).map(|i| Vec2::new(st.bias_x[i], st.bias_y[i])).collect();
+    let mut fleet = Fleet::new(&starts, &biases);
+    plan.run(&mut fleet, &at, |j, f| record(&mut out, j, f.x.clone(), f.y.clone()))?;
+    st.x = fleet.x;
+    st.y = fleet.y;
     out.last_positions_m = st;
     Ok(out)
 }
