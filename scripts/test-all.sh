@@ -22,7 +22,12 @@ step "clippy (wasm32)"
 cargo clippy -p clpt_lab -p clpt_engine -p clpt_ocean -p clpt_glider --target wasm32-unknown-unknown -- -D warnings
 
 step "cargo test (native: engine, CLI, UI)"
+# The kernels this kind of machine has (x86_64 with AVX2): a missing one fails the ensemble tests.
+if [ "$(uname -m)" = x86_64 ]; then export CLPT_EXPECT_SIMD="${CLPT_EXPECT_SIMD-avx2}"; fi
 cargo test --workspace
+
+step "fuzz every parser (bounded: 10 s per target)"
+scripts/fuzz.sh 10
 
 step "web build (trunk, release)"
 trunk build --release

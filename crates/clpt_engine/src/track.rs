@@ -37,8 +37,17 @@ pub fn read_track(text: &str, source_name: &str, origin: Option<GeoOrigin>) -> R
             "t_s,lat_deg,lon_deg or t_s,x_m,y_m",
         )?
         .into_iter()
-        .map(|(line, v)| (line, v[0], o.local_from_lat_lon(v[1], v[2])))
-        .collect::<Vec<_>>()
+        .map(|(line, v)| {
+            // Out-of-range degrees would project to huge or infinite metres.
+            if !(-90.0..=90.0).contains(&v[1]) {
+                return Err(err(line, format!("lat_deg must be in [-90, 90], got {:?}", v[1])));
+            }
+            if !(-180.0..=360.0).contains(&v[2]) {
+                return Err(err(line, format!("lon_deg must be in [-180, 360], got {:?}", v[2])));
+            }
+            Ok((line, v[0], o.local_from_lat_lon(v[1], v[2])))
+        })
+        .collect::<Result<Vec<_>, _>>()?
     } else {
         crate::table::read_numeric(
             text,

@@ -28,9 +28,41 @@ fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
     *simulate_prepared(&prepared).unwrap().real_m.last().unwrap()
 }
 
+/// The instruction sets this machine must have (`CLPT_EXPECT_SIMD`, a comma
+/// list such as `avx2`; `scripts/test-all.sh` expects AVX2 on x86_64): a path
+/// missing where it is expected fails instead of being skipped.
+fn expected_simd() -> Vec<String> {
+    std::env::var("CLPT_EXPECT_SIMD")
+        .unwrap_or_default()
+        .split(',')
+        .map(|s| s.trim().to_ascii_lowercase())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+#[test]
+fn expected_instruction_sets_are_present() {
+    for name in expected_simd() {
+        let simd = [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512]
+            .into_iter()
+            .find(|s| s.name() == name)
+            .unwrap_or_else(|| panic!("CLPT_EXPECT_SIMD names {name:?}, not one of scalar, baseline, avx2, avx512"));
+        assert!(
+            simd.is_supported(),
+            "the {name} kernel is expected on this machine but not supported"
+        );
+    }
+}
+
 #[test]
 fn ensemble_matches_single_vehicle_integrator() {
-    let n = 64;
+    // 64 vehicles fill whole vectors; 261 is one chunk (256) plus 5, a multiple of no lane width.
+    for n in [64, 261] {
+        check_against_reference(n);
+    }
+}
+
+fn check_against_reference(n: usize) {
     let params = benchmark::params();
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
     let init = benchmark::initial_state(n, 2026);
@@ -45,6 +77,7 @@ fn ensemble_matches_single_vehicle_integrator() {
         .collect();
     for simd in [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512] {
         if !simd.is_supported() {
+            eprintln!("{} kernel not supported here: not compared", simd.name());
             continue;
         }
         let mut state = init.clone();

@@ -40,6 +40,17 @@ fn malformed_tracks_are_reported_by_line() {
         ("t_s,x_m,y_m\n0,1,2\n0,1,2\n", 3, "times must increase"),
         ("t_s,x_m,y_m\n0,1\n", 2, "missing value"),
         ("t_s,x_m,y_m\n", 2, "no fixes"),
+        // Found by fuzzing (fuzz/regressions/track_csv): degrees out of range projected to infinite metres.
+        (
+            "t_s,lat_deg,lon_deg\n0,33.6,-78.7\n\n3600,00,\"1e308\"\n",
+            4,
+            "lon_deg must be in [-180, 360], got 1e308",
+        ),
+        (
+            "t_s,lat_deg,lon_deg\n0,91,-78.7\n",
+            2,
+            "lat_deg must be in [-90, 90], got 91.0",
+        ),
     ];
     for (text, line, what) in cases {
         match read_track(text, "track.csv", o) {
