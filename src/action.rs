@@ -37,6 +37,23 @@ pub enum Action {
     },
     /// Move a marker to a position (east/north m).
     MoveMarker(Marker, [f64; 2]),
+    /// Open the lesson with this id.
+    OpenLesson(String),
+    /// Open the next (+1) or previous (−1) lesson.
+    StepLesson(isize),
+    /// Close the lesson (its scenario stays).
+    CloseLesson,
+    /// Start the "find the bias" challenge on the current scenario.
+    StartChallenge {
+        /// The seed (the same seed gives the same challenge everywhere).
+        seed: u64,
+        /// The largest |f| of the hidden bias, m/s.
+        max_bias_m_s: f64,
+    },
+    /// Show the challenge's hidden bias.
+    RevealChallenge,
+    /// End the challenge.
+    EndChallenge,
     /// Put the time cursor at `t_s` (clamped to the run).
     SetTime(f64),
     /// Start or stop the animation.
@@ -68,6 +85,39 @@ pub enum Action {
     CopyLink,
     /// The coastline asset arrived (decoded).
     LandLoaded(LandAsset),
+    /// Make the open ocean-model file the model flow (its layer, and the file
+    /// time that is the run's t = 0; `None`: the file's first time).
+    UseOceanModel {
+        /// `surface`, `depth-average` or `depth:<m>`.
+        layer: String,
+        /// ISO 8601 date-time.
+        start_time: Option<String>,
+        /// The velocity variables `(u, v)` chosen instead of the discovered pair.
+        velocity: Option<(String, String)>,
+    },
+    /// Forget the glider files opened so far.
+    ClearGlider,
+    /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
+    ExportGis(GisFormat),
+    /// Compute a predictability map (a slice of cells per frame).
+    StartMap(clpt_engine::predictability::MapSpec),
+    /// Drop the predictability map.
+    CancelMap,
+    /// Download/save the map as CSV.
+    SaveMapCsv,
+}
+
+/// The GIS formats the app exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GisFormat {
+    /// GeoJSON (RFC 7946).
+    GeoJson,
+    /// KML 2.2.
+    Kml,
+    /// GPX 1.1.
+    Gpx,
+    /// A Slocum goto waypoint file.
+    Slocum,
 }
 
 /// A decoded coastline asset, as an action carries it (compared by identity).
@@ -128,6 +178,26 @@ impl Actions {
     /// True when nothing is queued.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
+    }
+}
+
+/// Files from this size on are opened after a frame that says so (parsing
+/// them can take longer than a frame).
+pub const SLOW_FILE_BYTES: usize = 4_000_000;
+
+impl Action {
+    /// What a slow action is doing, for the notice drawn before it runs (it
+    /// blocks the frame: the browser has no threads here); `None` for the quick ones.
+    pub fn busy_label(&self) -> Option<String> {
+        match self {
+            Action::UseOceanModel { layer, .. } => Some(format!(
+                "Reading the {layer} layer of the model file and projecting it onto the map…"
+            )),
+            Action::Import { name, bytes } if bytes.len() >= SLOW_FILE_BYTES => {
+                Some(format!("Opening {name} ({:.1} MB)…", bytes.len() as f64 / 1e6))
+            }
+            _ => None,
+        }
     }
 }
 
@@ -234,11 +304,54 @@ impl Model {
             },
             Action::SavePng => effects.push(Effect::Screenshot),
             Action::LandLoaded(LandAsset(land)) => self.set_land(land),
+            Action::UseOceanModel {
+                layer,
+                start_time,
+                velocity,
+            } => {
+                self.use_ocean_model(&layer, start_time, velocity);
+            }
+            Action::ClearGlider => {
+                self.glider_files.clear();
+                self.glider = None;
+                self.clear_track();
+            }
+            Action::StartMap(spec) => self.start_map(spec),
+            Action::CancelMap => self.cancel_map(),
+            Action::SaveMapCsv => match self.map() {
+                Some(map) => effects.push(Effect::Save {
+                    name: "clpt-map.csv",
+                    mime: "text/csv",
+                    bytes: map.to_csv().into_bytes(),
+                }),
+                None => self.messages.error = Some("no map to save: compute one first".into()),
+            },
+            Action::ExportGis(format) => match self.gis_export(format) {
+                Ok((name, mime, text)) => effects.push(Effect::Save {
+                    name,
+                    mime,
+                    bytes: text.into_bytes(),
+                }),
+                Err(e) => self.messages.error = Some(e),
+            },
             Action::CopyLink => {
                 effects.push(Effect::CopyLink(self.fragment()));
                 self.messages.notice = Some("Link copied to the clipboard.".into());
             }
+            Action::OpenLesson(id) => {
+                self.open_lesson(&id);
+            }
+            Action::StepLesson(delta) => {
+                self.step_lesson(delta);
+            }
+            Action::CloseLesson => self.close_lesson(),
+            Action::StartChallenge { seed, max_bias_m_s } => {
+                self.start_challenge(seed, max_bias_m_s);
+            }
+            Action::RevealChallenge => self.reveal_challenge(),
+            Action::EndChallenge => self.end_challenge(),
         }
+        self.check_lesson();
         if self.revision() != before {
             effects.push(Effect::SetFragment(self.fragment()));
         }
@@ -250,8 +363,12 @@ impl Model {
         actions.into_iter().flat_map(|a| self.apply(a)).collect()
     }
 
-    /// The link fragment (`s1.…`) of the current scenario.
+    /// The link fragment of the current scenario: `s1.…`, or `lesson/<id>`
+    /// while a lesson's scenario is shown as the lesson gave it.
     pub fn fragment(&self) -> String {
+        if let (Source::Lesson { id }, true) = (self.source(), self.is_as_loaded()) {
+            return format!("lesson/{id}");
+        }
         clpt_engine::share::fragment_from_scenario(self.scenario())
     }
 
@@ -259,9 +376,16 @@ impl Model {
     /// scenario and says why. Fragments that are not scenario links (`dev`) are ignored.
     pub fn open_link(&mut self, fragment: &str) -> LinkOutcome {
         use clpt_engine::share::{ShareError, scenario_from_fragment};
+        if let Some(id) = fragment.trim_start_matches('#').strip_prefix("lesson/") {
+            return if self.open_lesson(id) {
+                LinkOutcome::Loaded
+            } else {
+                LinkOutcome::Refused
+            };
+        }
         match scenario_from_fragment(fragment) {
             Ok(s) => {
-                if self.load(Source::Link, s) {
+                if self.load_or_wait(Source::Link, s) {
                     LinkOutcome::Loaded
                 } else {
                     LinkOutcome::Refused
@@ -273,6 +397,24 @@ impl Model {
                 LinkOutcome::Refused
             }
         }
+    }
+
+    /// The export of the run in a GIS format: file name, MIME type, text.
+    fn gis_export(&self, format: GisFormat) -> Result<(&'static str, &'static str, String), String> {
+        use clpt_engine::gis;
+        let (s, run) = (self.scenario(), self.run());
+        let out = match format {
+            GisFormat::GeoJson => ("clpt-tracks.geojson", "application/geo+json", gis::to_geojson(s, run)),
+            GisFormat::Kml => (
+                "clpt-tracks.kml",
+                "application/vnd.google-earth.kml+xml",
+                gis::to_kml(s, run),
+            ),
+            GisFormat::Gpx => ("clpt-tracks.gpx", "application/gpx+xml", gis::to_gpx(s, run)),
+            GisFormat::Slocum => ("goto_l10.ma", "text/plain", gis::to_slocum_goto(s)),
+        };
+        let (name, mime, text) = out;
+        text.map(|t| (name, mime, t)).map_err(|e| format!("{name}: {e}"))
     }
 
     fn tick(&mut self, wall_s: f64) {

@@ -20,6 +20,10 @@ pub struct View {
     pub map: MapView,
     /// On a narrow window: show the controls (true) or the map (false).
     pub narrow_controls: bool,
+    /// Presentation mode: no controls panel, the app zoomed for a projector.
+    pub presentation: bool,
+    /// The zoom factor presentation mode last set (None: it never did).
+    presented_zoom: Option<bool>,
     /// Named places on screen this frame (for the test hook).
     pub landmarks: crate::ui::Landmarks,
     /// The model's load count the view last adjusted to.
@@ -39,6 +43,10 @@ pub struct ClptApp {
     /// Time of the last save, s (egui's clock), and the theme saved then.
     last_save_s: f64,
     saved_dark: Option<bool>,
+    /// Slow actions (and those queued after them) held until a frame has shown what they do.
+    held: Vec<Action>,
+    /// Whether a frame has drawn the notice of the held actions.
+    held_shown: bool,
 }
 
 impl Default for ClptApp {
@@ -50,6 +58,8 @@ impl Default for ClptApp {
             persist: false,
             last_save_s: 0.0,
             saved_dark: None,
+            held: Vec::new(),
+            held_shown: false,
         }
     }
 }
@@ -76,8 +86,12 @@ impl ClptApp {
         app.platform.start_land_load(&cc.egui_ctx);
         let link = platform::initial_fragment().map_or(LinkOutcome::NotALink, |f| app.model.open_link(&f));
         // A link wins; a refused link keeps the defaults (and its message).
-        if let (LinkOutcome::NotALink, Some(text)) = (link, platform::load_state()) {
-            app.restore(&cc.egui_ctx, &text);
+        match (link, platform::load_state()) {
+            (LinkOutcome::NotALink, Some(text)) => {
+                app.restore(&cc.egui_ctx, &text);
+            }
+            (_, Some(text)) => app.model.merge_lesson_progress(&text),
+            (_, None) => {}
         }
         app
     }
@@ -179,6 +193,12 @@ impl ClptApp {
 
     /// One frame of the whole app in `ui` (what eframe calls; benches call it directly).
     pub fn shell_ui(&mut self, ui: &mut egui::Ui) {
+        if self.held_shown {
+            // Their notice is on screen: run the slow actions now.
+            self.held_shown = false;
+            let held = std::mem::take(&mut self.held);
+            self.apply(ui.ctx(), held);
+        }
         let mut actions = Actions::default();
         self.input_actions(ui, &mut actions);
         if let Some(report) = self.platform.save_screenshot() {
@@ -191,15 +211,32 @@ impl ClptApp {
             self.view.map.refit = true;
         }
 
+        let typing = ui.ctx().egui_wants_keyboard_input();
+        if !typing && ui.input(|i| i.key_pressed(egui::Key::P)) {
+            self.view.presentation = !self.view.presentation;
+        }
+        if self.view.presented_zoom != Some(self.view.presentation) {
+            if self.view.presented_zoom.is_some() || self.view.presentation {
+                let zoom = if self.view.presentation {
+                    theme::PRESENTATION_ZOOM
+                } else {
+                    1.0
+                };
+                ui.ctx().set_zoom_factor(zoom);
+            }
+            self.view.presented_zoom = Some(self.view.presentation);
+        }
         let model = &self.model;
         let view = &mut self.view;
         view.landmarks.clear();
+        view.controls.map_extent_km = view.map.bounds_km;
         let narrow = ui.available_width() < theme::NARROW_WIDTH_PX;
         egui::Panel::top("top_bar").show(ui, |ui| {
             top_bar::top_bar_ui(
                 ui,
                 model,
                 narrow.then_some(&mut view.narrow_controls),
+                &mut view.presentation,
                 &mut view.landmarks,
                 &mut actions,
             );
@@ -208,7 +245,7 @@ impl ClptApp {
             |ui: &mut egui::Ui, controls: &mut ControlsView, landmarks: &mut Landmarks, actions: &mut Actions| {
                 egui::ScrollArea::vertical().show(ui, |ui| controls_ui(ui, model, controls, landmarks, actions));
             };
-        if !narrow {
+        if !narrow && !view.presentation {
             egui::Panel::left("controls")
                 .resizable(true)
                 .default_size(theme::CONTROLS_WIDTH)
@@ -233,17 +270,55 @@ impl ClptApp {
                 map_ui(ui, model, &mut view.map, &mut actions);
             }
         });
+        if view.presentation && model.current_lesson().is_some() {
+            egui::Window::new("Lesson")
+                .id(egui::Id::unique("presented_lesson"))
+                .anchor(egui::Align2::LEFT_TOP, egui::vec2(8.0, 8.0))
+                .collapsible(true)
+                .resizable(false)
+                .default_width(theme::CONTROLS_WIDTH)
+                .show(ui.ctx(), |ui| {
+                    crate::ui::lessons::lesson_card_ui(ui, model, &mut view.landmarks, &mut actions)
+                });
+        }
 
-        let changed = !actions.is_empty();
-        self.apply(ui.ctx(), actions.take());
-        let pending = self.model.step_ensemble();
-        if changed || pending || self.model.clock().playing {
+        let mut queued = actions.take();
+        let changed = !queued.is_empty();
+        // A slow action waits for one frame that says what it is doing; what follows it waits with it.
+        if let Some(first_slow) = queued.iter().position(|a| a.busy_label().is_some()) {
+            self.held.extend(queued.drain(first_slow..));
+        }
+        self.apply(ui.ctx(), queued);
+        if !self.held.is_empty() {
+            busy_ui(ui.ctx(), &self.held);
+            self.held_shown = true;
+        }
+        let pending = self.model.step_ensemble() | self.model.step_map();
+        if changed || pending || self.held_shown || self.model.clock().playing {
             ui.ctx().request_repaint();
         }
         self.save_if_due(ui);
         let model = &self.model;
         hook::publish(ui.ctx(), model, &self.view);
     }
+}
+
+/// The notice of held slow actions: a spinner and what they do, over the window.
+fn busy_ui(ctx: &egui::Context, held: &[Action]) {
+    let labels: Vec<String> = held.iter().filter_map(Action::busy_label).collect();
+    egui::Area::new(egui::Id::unique("busy"))
+        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+        .order(egui::Order::Foreground)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                for label in &labels {
+                    ui.horizontal(|ui| {
+                        ui.spinner();
+                        ui.label(label);
+                    });
+                }
+            });
+        });
 }
 
 impl eframe::App for ClptApp {

@@ -82,6 +82,7 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
         p.view["source"] = model.source().stored_name().into();
         p.view["revision"] = model.revision().into();
         p.view["land"] = serde_json::json!(model.land().map(|l| l.scale_name()));
+        p.view["ocean_file"] = serde_json::json!(model.ocean_file().map(|f| f.name.as_str()));
         if p.last_error != messages.error {
             p.last_error.clone_from(&messages.error);
         }
@@ -104,7 +105,7 @@ pub fn state_json() -> String {
 
 /// The time cursor (`time_s`), `playing`, `notice`, `last_error`, `source`,
 /// `revision`, the coastline in use (`land`: its scale, or null before it
-/// has loaded) and the run's digest (`run`: samples, duration, final
+/// has loaded), the open ocean-model file (`ocean_file`: its name, or null) and the run's digest (`run`: samples, duration, final
 /// positions, virtual arrival, fixes) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())

@@ -1,6 +1,8 @@
-//! Files in: a scenario JSON, a glider track CSV or a flow-error CSV, told
-//! apart by name and header. A refused file names the problem (its line or
-//! field) and keeps the current scenario.
+//! Files in: a scenario JSON, a glider track CSV, a flow-error CSV, an
+//! ocean-model NetCDF file, or glider files (NGDAC NetCDF, ERDDAP CSV, Slocum
+//! `.dba`), told apart by their first bytes, name and header. A refused file
+//! names the problem (its line, field or variable) and keeps the current
+//! scenario.
 
 use crate::model::{Model, Source};
 use clpt_engine::Scenario;
@@ -13,6 +15,13 @@ enum Kind {
     Scenario,
     FlowError,
     Track,
+    /// ERDDAP-style CSV or Slocum `.dba` text of a glider deployment.
+    GliderText,
+}
+
+/// A JSON object with a `lessons` key is a lessons file, not a scenario.
+fn is_lessons_file(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Map<String, serde_json::Value>>(text).is_ok_and(|m| m.contains_key("lessons"))
 }
 
 fn kind_of(name: &str, text: &str) -> Option<Kind> {
@@ -22,6 +31,9 @@ fn kind_of(name: &str, text: &str) -> Option<Kind> {
     }
     let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').map(str::trim).collect();
     let has = |c: &str| header.contains(&c);
+    if lower.ends_with(".dba") || (has("time") && has("latitude") && has("longitude")) {
+        return Some(Kind::GliderText);
+    }
     if has("t_s") && has("u") && has("v") && !has("x_m") {
         Some(Kind::FlowError)
     } else if has("t_s") && ((has("x_m") && has("y_m")) || (has("lat_deg") && has("lon_deg"))) {
@@ -34,14 +46,26 @@ fn kind_of(name: &str, text: &str) -> Option<Kind> {
 impl Model {
     /// Imports a file by its name and contents. Returns whether it was used.
     pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
+        if crate::ocean::looks_like_netcdf(bytes) {
+            return self.import_netcdf(name, bytes);
+        }
         let Ok(text) = std::str::from_utf8(bytes) else {
             self.messages.error = Some(format!("{name}: not a text file (UTF-8)"));
             return false;
         };
         let result = match kind_of(name, text) {
+            Some(Kind::Scenario) if is_lessons_file(text) => crate::lessons::LessonBook::from_json(text)
+                .map_err(|e| format!("{name}: {e}"))
+                .map(|book| {
+                    let n = book.lessons.len();
+                    let opened = self.set_lessons(book);
+                    self.messages.notice = Some(format!("{name}: {n} lessons"));
+                    opened
+                }),
             Some(Kind::Scenario) => Scenario::from_json(text)
                 .map_err(|e| format!("{name}: {e}"))
-                .map(|s| self.load(Source::File { name: name.to_string() }, s)),
+                .map(|s| self.load_or_wait(Source::File { name: name.to_string() }, s)),
+            Some(Kind::GliderText) => self.add_glider_file(name, bytes).map(|()| true),
             Some(Kind::FlowError) => Series::from_csv(text, name)
                 .map_err(|e| e.to_string())
                 .and_then(|series| {
@@ -76,6 +100,38 @@ impl Model {
         result.unwrap_or_else(|e| {
             self.messages.error = Some(e);
             false
+        })
+    }
+}
+
+impl Model {
+    /// A NetCDF file: a glider's (NGDAC profile files) or an ocean model's.
+    fn import_netcdf(&mut self, name: &str, bytes: &[u8]) -> bool {
+        let as_glider = self.add_glider_file(name, bytes);
+        let result = match as_glider {
+            Ok(()) => Ok(()),
+            Err(glider) => self
+                .import_ocean(name, bytes)
+                .map_err(|ocean| format!("{ocean} (read as glider files: {glider})")),
+        };
+        result.map_or_else(
+            |e| {
+                self.messages.error = Some(e);
+                false
+            },
+            |()| true,
+        )
+    }
+
+    /// Adds a glider file to those opened so far and reads them together;
+    /// a file the reader refuses is dropped again.
+    fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
+        clpt_glider::read_file(name, bytes).map_err(|e| e.to_string())?;
+        self.glider_files.retain(|(n, _)| n != name);
+        self.glider_files.push((name.to_string(), bytes.to_vec()));
+        let files = self.glider_files.clone();
+        self.import_glider(&files).inspect_err(|_| {
+            self.glider_files.retain(|(n, _)| n != name);
         })
     }
 }

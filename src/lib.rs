@@ -15,15 +15,17 @@ mod action;
 mod app;
 pub mod hook;
 mod import;
+pub mod lessons;
 mod model;
+pub mod ocean;
 mod persist;
 mod platform;
 pub mod ui;
 
-pub use action::{Action, Actions, Effect, LandAsset, LinkOutcome};
+pub use action::{Action, Actions, Effect, GisFormat, LandAsset, LinkOutcome};
 pub use app::{ClptApp, View};
 pub use model::{
     Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty,
 };
-pub use persist::{Restore, STATE_VERSION};
+pub use persist::{Restore, STATE_VERSION, to_text as stored_state_text};
 pub use platform::{Platform, encode_png};

@@ -40,6 +40,11 @@ pub enum Source {
     },
     /// The state kept from the last session, whose source was not a preset.
     Restored,
+    /// A lesson (its id).
+    Lesson {
+        /// The lesson's id.
+        id: String,
+    },
 }
 
 impl Source {
@@ -50,6 +55,7 @@ impl Source {
             Self::Link => "link".into(),
             Self::File { name } => name.clone(),
             Self::Restored => "restored".into(),
+            Self::Lesson { id } => format!("lesson/{id}"),
         }
     }
 
@@ -181,7 +187,7 @@ pub struct Model {
     prepared: Prepared,
     run: Run,
     /// What scenarios are prepared with: land (once the coastline is loaded) and model grids.
-    resources: Resources,
+    pub(crate) resources: Resources,
     source: Source,
     source_scenario: Scenario,
     revision: u64,
@@ -196,7 +202,36 @@ pub struct Model {
     field_rms_m: Option<FieldRms>,
     ensemble: Option<EnsembleJob>,
     dirty: bool,
+    /// Ocean-model files the user opened, by name (scenarios refer to them by it).
+    pub(crate) files: std::collections::BTreeMap<String, Arc<Vec<u8>>>,
+    /// What the resolved model grids were resolved for.
+    pub(crate) flows_key: Option<crate::ocean::FlowsKey>,
+    /// The last ocean-model file opened, for its panel.
+    pub(crate) ocean: Option<crate::ocean::OceanModelFile>,
+    /// A scenario waiting for model files the user has not opened yet.
+    pub(crate) pending: Option<(Source, Scenario)>,
+    /// The glider files opened so far (read together as one deployment).
+    pub(crate) glider_files: Vec<(String, Vec<u8>)>,
+    /// The glider deployment read from them.
+    pub(crate) glider: Option<crate::ocean::GliderDeployment>,
+    /// The predictability map being computed (a slice of cells per frame) or done.
+    map: Option<clpt_engine::predictability::Map>,
+    /// Why the last map request was refused.
+    map_error: Option<String>,
+    /// The lessons (built in or opened).
+    pub(crate) lessons: Arc<crate::lessons::LessonBook>,
+    /// The open lesson and those solved.
+    pub(crate) progress: crate::lessons::LessonProgress,
+    /// The "find the bias" challenge being played.
+    pub(crate) challenge: Option<crate::lessons::Challenge>,
 }
+
+/// Vehicle-steps of map cells per frame (each cell is one run of the
+/// scenario): a few milliseconds of work at the measured single-run speed.
+#[cfg(target_arch = "wasm32")]
+const MAP_STEPS_PER_FRAME: usize = 4_000;
+#[cfg(not(target_arch = "wasm32"))]
+const MAP_STEPS_PER_FRAME: usize = 12_000;
 
 impl Default for Model {
     fn default() -> Self {
@@ -241,6 +276,17 @@ impl Model {
             field_rms_m: None,
             ensemble: None,
             dirty: false,
+            files: Default::default(),
+            flows_key: None,
+            ocean: None,
+            pending: None,
+            glider_files: Vec::new(),
+            glider: None,
+            map: None,
+            map_error: None,
+            lessons: Arc::new(crate::lessons::LessonBook::built_in()),
+            progress: Default::default(),
+            challenge: None,
         };
         model.derive();
         model.clock.time_s = model.scenario.duration_s * 0.5;
@@ -324,6 +370,68 @@ impl Model {
         self.ensemble.as_ref()
     }
 
+    /// The last ocean-model file opened, and what it holds.
+    pub fn ocean_file(&self) -> Option<&crate::ocean::OceanModelFile> {
+        self.ocean.as_ref()
+    }
+
+    /// The glider deployment opened, if any.
+    pub fn glider(&self) -> Option<&crate::ocean::GliderDeployment> {
+        self.glider.as_ref()
+    }
+
+    /// The predictability map being computed or done.
+    pub fn map(&self) -> Option<&clpt_engine::predictability::Map> {
+        self.map.as_ref()
+    }
+
+    /// Why the last map request was refused, if it was.
+    pub fn map_error(&self) -> Option<&str> {
+        self.map_error.as_deref()
+    }
+
+    /// Starts a predictability map of the current scenario over `spec`
+    /// (replacing one being computed); a refused spec is named.
+    pub(crate) fn start_map(&mut self, spec: clpt_engine::predictability::MapSpec) {
+        match clpt_engine::predictability::Map::with_resources(&self.scenario, spec, self.resources.clone()) {
+            Ok(map) => {
+                self.map = Some(map);
+                self.map_error = None;
+            }
+            Err(e) => {
+                self.map = None;
+                self.map_error = Some(e.to_string());
+            }
+        }
+    }
+
+    /// Drops the map.
+    pub(crate) fn cancel_map(&mut self) {
+        self.map = None;
+        self.map_error = None;
+    }
+
+    /// Computes a frame's slice of the map; returns whether cells remain.
+    pub fn step_map(&mut self) -> bool {
+        let steps = self.run.len().max(1);
+        let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
+            return false;
+        };
+        map.compute((MAP_STEPS_PER_FRAME / steps).max(1));
+        !map.is_done()
+    }
+
+    /// The names of the model files a waiting scenario needs, if one waits.
+    pub fn waiting_for(&self) -> Vec<String> {
+        self.pending.as_ref().map_or(Vec::new(), |(_, s)| {
+            crate::ocean::netcdf_sources(s)
+                .into_iter()
+                .map(|src| src.path)
+                .filter(|p| !self.files.contains_key(p))
+                .collect()
+        })
+    }
+
     /// Whether something worth saving changed since [`Model::mark_saved`].
     pub fn is_dirty(&self) -> bool {
         self.dirty
@@ -373,6 +481,10 @@ impl Model {
     /// Replaces the scenario if it is valid and simulates; otherwise keeps the
     /// last good one and records why. Returns whether it was accepted.
     pub(crate) fn set_scenario(&mut self, candidate: Scenario) -> bool {
+        if let Err(e) = self.resolve_flows(&candidate) {
+            self.messages.error = Some(e);
+            return false;
+        }
         let computed = candidate
             .prepare_with(&self.resources)
             .map_err(clpt_engine::EngineError::from)
@@ -418,13 +530,18 @@ impl Model {
         true
     }
 
+    /// Whether the scenario is the one its source gave (not edited since).
+    pub fn is_as_loaded(&self) -> bool {
+        self.scenario == self.source_scenario
+    }
+
     /// Goes back to the scenario as its source gave it.
     pub(crate) fn reset(&mut self) -> bool {
         let scenario = match &self.source {
             Source::Preset(id) => id.scenario(),
             _ => self.source_scenario.clone(),
         };
-        self.load(self.source.clone(), scenario)
+        self.load_or_wait(self.source.clone(), scenario)
     }
 
     /// Restores a session's source and time after its scenario was accepted.
@@ -456,6 +573,11 @@ impl Model {
         ));
     }
 
+    /// Forgets the imported track.
+    pub(crate) fn clear_track(&mut self) {
+        self.track = None;
+    }
+
     /// Imports a glider track's fixes and compares them with the run.
     pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
         let comparison = clpt_engine::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
@@ -477,6 +599,10 @@ impl Model {
         }
         self.clock.time_s = self.clock.time_s.clamp(0.0, self.scenario.duration_s);
         self.restart_ensemble();
+        // A map of the old scenario would be stale: start it again for this one.
+        if let Some(spec) = self.map.as_ref().map(|m| m.spec) {
+            self.start_map(spec);
+        }
     }
 
     /// Starts the Monte Carlo ensemble again for the current scenario (or drops it).

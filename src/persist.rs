@@ -19,6 +19,9 @@ struct StoredState {
     preset: String,
     time_s: f64,
     dark_mode: bool,
+    /// The lesson open and those solved (absent in states saved before lessons existed).
+    #[serde(default)]
+    lessons: crate::lessons::LessonProgress,
 }
 
 /// The state of `model` (and the theme) as stored text.
@@ -29,6 +32,7 @@ pub fn to_text(model: &Model, dark_mode: bool) -> Option<String> {
         preset: model.source().stored_name(),
         time_s: model.clock().time_s,
         dark_mode,
+        lessons: model.lesson_progress().clone(),
     })
     .ok()
 }
@@ -47,6 +51,34 @@ pub enum Restore {
 }
 
 impl Model {
+    /// Takes the lesson progress of stored `text` after a link was opened
+    /// (a link wins over the stored scenario, not over what a student
+    /// solved): the solved lessons always, the open lesson when the stored
+    /// state was showing it with the scenario now shown. Unreadable text is ignored.
+    pub fn merge_lesson_progress(&mut self, text: &str) {
+        #[derive(serde::Deserialize)]
+        struct Partial {
+            #[serde(default)]
+            lessons: crate::lessons::LessonProgress,
+            scenario: Option<serde_json::Value>,
+        }
+        let Ok(stored) = serde_json::from_str::<Partial>(text) else {
+            return;
+        };
+        for id in stored.lessons.solved {
+            if self.lessons.position(&id).is_some() && !self.progress.solved.contains(&id) {
+                self.progress.solved.push(id);
+            }
+        }
+        let same_scenario = stored
+            .scenario
+            .and_then(|v| serde_json::from_value::<Scenario>(v).ok())
+            .is_some_and(|s| &s == self.scenario());
+        if self.progress.current.is_none() && same_scenario {
+            self.progress.current = stored.lessons.current.filter(|id| self.lessons.position(id).is_some());
+        }
+    }
+
     /// Restores stored state from `text`. Unreadable text, another schema and a
     /// refused scenario leave the model as it was, with a notice.
     pub fn restore(&mut self, text: &str) -> Restore {
@@ -62,16 +94,27 @@ impl Model {
         };
         let outcome = match state {
             Ok(st) => {
-                let source = match PresetId::from_name(&st.preset) {
-                    Ok(id) => Source::Preset(id),
-                    Err(_) => Source::Restored,
+                let lesson = st
+                    .preset
+                    .strip_prefix("lesson/")
+                    .and_then(|id| self.lessons.position(id).map(|i| self.lessons.lessons[i].clone()));
+                let source = match (PresetId::from_name(&st.preset), &lesson) {
+                    (Ok(id), _) => Source::Preset(id),
+                    (_, Some(l)) => Source::Lesson { id: l.id.clone() },
+                    _ => Source::Restored,
                 };
-                let source_scenario = match &source {
-                    Source::Preset(id) => id.scenario(),
+                let source_scenario = match (&source, lesson) {
+                    (Source::Preset(id), _) => id.scenario(),
+                    (_, Some(l)) => l.scenario,
                     _ => st.scenario.clone(),
                 };
-                if self.load(source.clone(), st.scenario) {
+                // Lessons no longer in the book are forgotten.
+                let mut progress = st.lessons;
+                progress.solved.retain(|id| self.lessons.position(id).is_some());
+                progress.current = progress.current.filter(|id| self.lessons.position(id).is_some());
+                if self.load_or_wait(source.clone(), st.scenario) {
                     self.restored(source, source_scenario, st.time_s);
+                    self.progress = progress;
                     return Restore::Restored {
                         dark_mode: st.dark_mode,
                     };

@@ -150,7 +150,7 @@ fn pick_file(ctx: &egui::Context) {
         };
         input.set_type("file");
         input.set_multiple(true);
-        input.set_accept(".json,.csv,application/json,text/csv");
+        input.set_accept(".json,.csv,.nc,.nc4,.dba,application/json,text/csv,application/x-netcdf");
         let (chosen, ctx) = (input.clone(), ctx.clone());
         let on_change = wasm_bindgen::closure::Closure::once_into_js(move || {
             let Some(files) = chosen.files() else { return };

@@ -432,8 +432,12 @@ fn dragging_the_transect_end_changes_the_switches() {
 
 /// Replaces the text of the field labelled `label` and commits it with Enter.
 fn set_field(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, label).scroll_to_me();
+    h.run();
     h.get_by_role_and_label(Role::TextInput, label).focus();
     h.run();
+    // The cursor may be anywhere in the old text: go to its end, then delete it.
+    h.key_press(egui::Key::End);
     for _ in 0..12 {
         h.key_press(egui::Key::Backspace);
     }
@@ -672,4 +676,170 @@ fn the_coastline_is_loaded_drawn_and_strands_a_glider() {
         results.extend_harness(&mut dark);
         results.unwrap();
     }
+}
+
+fn lesson_id(h: &Harness<'static, ClptApp>) -> Option<String> {
+    h.state().model.current_lesson().map(|(_, l)| l.id.clone())
+}
+
+#[test]
+fn lessons_are_opened_and_their_tasks_checked_through_the_ui() {
+    let mut h = harness();
+    h.get_by_label_contains("Lessons (0 of").click();
+    h.run();
+    h.get_by_label_contains("1. No bias, no error").click();
+    h.run();
+    assert_eq!(lesson_id(&h).as_deref(), Some("no-bias"));
+    h.get_by_label_contains("not yet: now 0 m at 10.0 h");
+    // A bias too small leaves the task open; a larger one solves it.
+    set_field(&mut h, "f east", "0.01");
+    h.get_by_label_contains("not yet:");
+    set_field(&mut h, "f east", "-0.08");
+    h.get_by_label_contains("Solved (");
+    assert!(
+        h.state()
+            .model
+            .lesson_progress()
+            .solved
+            .contains(&"no-bias".to_string())
+    );
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("along-track"));
+    set_field(&mut h, "f north", "0.05");
+    h.get_by_label_contains("not yet: real arrives");
+    set_field(&mut h, "f north", "0");
+    set_field(&mut h, "f east", "0.05");
+    h.get_by_label_contains("Solved (");
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("cross-track"));
+    set_field(&mut h, "f north", "0");
+    assert_eq!(
+        h.state().model.scenario().bias,
+        clpt_engine::Bias::Constant { velocity: [0.0, 0.0] },
+        "{:?}",
+        h.state().model.messages()
+    );
+    h.get_by_label_contains("not yet:");
+    set_field(&mut h, "f east", "0.05");
+    assert_eq!(
+        h.state().model.scenario().bias,
+        clpt_engine::Bias::Constant { velocity: [0.05, 0.0] },
+        "{:?}",
+        h.state().model.lesson_status()
+    );
+    h.get_by_label_contains("Solved (");
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("horizon"));
+    set_field(&mut h, "goal east", "-10");
+    h.get_by_label_contains("not yet: now r₀/β");
+    set_field(&mut h, "goal east", "30");
+    set_field(&mut h, "goal north", "-12");
+    h.get_by_label_contains("Solved (");
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("tidal"));
+    h.get_by_label_contains("not yet: the cursor is at 0.0 h");
+    click_button(&mut h, "Play");
+    for _ in 0..2000 {
+        h.step();
+        if h.state().model.clock().time_s >= 43_200.0 {
+            break;
+        }
+    }
+    click_button(&mut h, "Pause");
+    h.get_by_label_contains("Solved (");
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("sampled"));
+    set_field(&mut h, "surfacing period", "3");
+    h.get_by_label_contains("not yet:");
+    set_field(&mut h, "surfacing period", "1");
+    h.get_by_label_contains("Solved (");
+    assert_eq!(h.state().model.lesson_progress().solved.len(), 6);
+}
+
+#[test]
+fn the_challenge_runs_from_its_seed_through_the_ui() {
+    let mut h = harness();
+    h.get_by_label("Find the bias (challenge)").click();
+    h.run();
+    set_text(&mut h, "|f| up to (m/s)", "0.9");
+    click_button(&mut h, "Start the challenge");
+    h.get_by_label_contains("|f| up to: 0.9 is out of range; allowed");
+    assert!(h.state().model.challenge().is_none(), "a refused range starts nothing");
+    set_text(&mut h, "|f| up to (m/s)", "0.1");
+    set_text(&mut h, "seed", "42");
+    click_button(&mut h, "Start the challenge");
+    let truth = h.state().model.challenge().expect("started").truth_m_s;
+    let mut model = clpt_lab::Model::new();
+    let _ = model.apply(Action::StartChallenge {
+        seed: 42,
+        max_bias_m_s: 0.1,
+    });
+    assert_eq!(
+        model.challenge().unwrap().truth_m_s,
+        truth,
+        "the seed fixes the hidden bias"
+    );
+    h.get_by_label_contains("Score: RMS distance to the fixes");
+    click_button(&mut h, "Reveal");
+    h.get_by_label_contains(&format!("The hidden f: ({:.3}, {:.3}) m/s", truth.x, truth.y));
+}
+
+/// Types `text` into the text field next to the label `label` (a plain field, committed as typed).
+fn set_text(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
+    let node = h.get_by_role_and_label(Role::TextInput, label);
+    node.focus();
+    h.run();
+    h.key_press(egui::Key::End);
+    for _ in 0..12 {
+        h.key_press(egui::Key::Backspace);
+    }
+    h.get_by_role_and_label(Role::TextInput, label).type_text(text);
+    h.run();
+}
+
+#[test]
+fn presentation_mode_hides_the_controls_zooms_and_keeps_dragging() {
+    let mut h = harness_sized([1280.0, 720.0], egui::Theme::Light);
+    act(&mut h, Action::OpenLesson("cross-track".into()));
+    h.run_steps(4);
+    let (goal_before, _) = marker_px(h.state()).expect("markers");
+    h.key_press(egui::Key::P);
+    h.run_steps(6);
+    assert!(h.state().view.presentation);
+    assert_eq!(h.ctx.zoom_factor(), clpt_lab::ui::theme::PRESENTATION_ZOOM);
+    assert!(
+        h.query_by_role_and_label(Role::TextInput, "speed").is_none(),
+        "the controls are hidden"
+    );
+    h.get_by_label_contains("Lesson 3 of");
+    // Dragging still works: the goal follows the pointer.
+    let (goal, _) = marker_px(h.state()).expect("markers drawn in presentation mode");
+    let before = h.state().model.scenario().goal;
+    let to = egui::pos2(goal[0] - 60.0, goal[1] + 40.0);
+    drag(&mut h, egui::pos2(goal[0], goal[1]), to);
+    assert_ne!(h.state().model.scenario().goal, before, "the goal moved");
+    let _ = goal_before;
+    if renderer_matches(&renderer().1) {
+        let mut results = egui_kittest::SnapshotResults::new();
+        h.snapshot("present_light");
+        let mut dark = harness_sized([1280.0, 720.0], egui::Theme::Dark);
+        act(&mut dark, Action::OpenLesson("cross-track".into()));
+        dark.run_steps(4);
+        dark.get_by_label("Present").click();
+        dark.run_steps(6);
+        dark.snapshot("present_dark");
+        results.extend_harness(&mut h);
+        results.extend_harness(&mut dark);
+        results.unwrap();
+    }
+    // And back: the zoom returns to 1 and the controls return.
+    h.key_press(egui::Key::P);
+    h.run_steps(6);
+    assert_eq!(h.ctx.zoom_factor(), 1.0);
+    h.get_by_role_and_label(Role::TextInput, "speed");
 }

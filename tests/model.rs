@@ -385,3 +385,661 @@ fn land_arriving_keeps_an_earlier_refusal_and_asks_for_no_save() {
     );
     assert!(!m.is_dirty(), "a refused link must not overwrite the stored state");
 }
+
+fn test_file(rel: &str) -> Vec<u8> {
+    std::fs::read(format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+const CMEMS: &str = "crates/clpt_ocean/tests/data/cmems-like-uovo.nc";
+
+#[test]
+fn an_ocean_model_file_becomes_the_model_flow_with_its_land() {
+    let mut m = Model::new();
+    let _ = m.apply(Action::Import {
+        name: "cmems-like-uovo.nc".into(),
+        bytes: test_file(CMEMS),
+    });
+    assert_eq!(m.messages().error, None);
+    let file = m.ocean_file().expect("inspected");
+    assert_eq!(file.inspection.velocity.u, "uo");
+    let (lon0, lon1) = (file.inspection.grid.lon_min_deg, file.inspection.grid.lon_max_deg);
+    let _ = m.apply(Action::UseOceanModel {
+        layer: "surface".into(),
+        start_time: None,
+        velocity: None,
+    });
+    assert_eq!(m.messages().error, None);
+    let s = m.scenario();
+    assert!(matches!(&s.model_flow, clpt_engine::ModelFlow::Netcdf(src) if src.path == "cmems-like-uovo.nc"));
+    let o = s.origin.expect("an origin on the file's grid");
+    assert!(o.lon_deg > lon0 && o.lon_deg < lon1, "{o:?}");
+    let clpt_engine::ModelFlowField::Gridded(g) = &m.prepared().flow else {
+        panic!("the file is projected onto a grid")
+    };
+    assert!(
+        g.land.as_ref().is_some_and(|l| l.iter().flatten().any(|&b| b)),
+        "with the file's land"
+    );
+    for p in [s.start, s.goal] {
+        assert!(!g.is_land(clpt_engine::Vec2::new(p[0], p[1])), "{p:?} is in the water");
+    }
+    assert!(m.run().len() > 1);
+    // The bias is added to the file's flow: the real glider differs from the virtual one.
+    let last = m.run().len() - 1;
+    assert!(m.run().err_obs(last).norm() > 1.0);
+}
+
+#[test]
+fn the_velocity_pair_chosen_is_the_one_used() {
+    // two_pairs.nc: uo/vo = (0.10, 0) m/s (found by standard name) and water_u/water_v = (0, 0.20) m/s.
+    let flow_at_start = |velocity: Option<(String, String)>| {
+        let mut m = Model::new();
+        let _ = m.apply(Action::Import {
+            name: "two_pairs.nc".into(),
+            bytes: test_file("crates/clpt_ocean/tests/data/two_pairs.nc"),
+        });
+        let ins = m.ocean_file().expect("inspected").inspection.clone();
+        let _ = m.apply(Action::UseOceanModel {
+            layer: "surface".into(),
+            start_time: None,
+            velocity: velocity.clone(),
+        });
+        assert_eq!(m.messages().error, None, "{velocity:?}");
+        let clpt_engine::ModelFlow::Netcdf(src) = &m.scenario().model_flow else {
+            panic!("a netcdf model flow")
+        };
+        let used = (src.u.clone(), src.v.clone());
+        let s = m.scenario();
+        let v = m
+            .prepared()
+            .flow
+            .velocity(clpt_engine::Vec2::new(s.start[0], s.start[1]), 0.0);
+        (ins, used, v)
+    };
+    let (ins, used, discovered) = flow_at_start(None);
+    assert_eq!((ins.velocity.u.as_str(), ins.velocity.v.as_str()), ("uo", "vo"));
+    assert_eq!(ins.candidates.len(), 2);
+    assert_eq!(used, (None, None), "the discovered pair needs no override");
+    assert!(
+        (discovered - clpt_engine::Vec2::new(0.10, 0.0)).norm() < 1e-6,
+        "{discovered}"
+    );
+    let (_, used, chosen) = flow_at_start(Some(("water_u".into(), "water_v".into())));
+    assert_eq!(
+        used,
+        (Some("water_u".into()), Some("water_v".into())),
+        "the scenario names the pair chosen"
+    );
+    assert!((chosen - clpt_engine::Vec2::new(0.0, 0.20)).norm() < 1e-6, "{chosen}");
+}
+
+#[test]
+fn a_link_to_a_model_scenario_waits_for_its_file() {
+    let mut m = Model::new();
+    let _ = m.apply(Action::Import {
+        name: "cmems-like-uovo.nc".into(),
+        bytes: test_file(CMEMS),
+    });
+    let _ = m.apply(Action::UseOceanModel {
+        layer: "surface".into(),
+        start_time: None,
+        velocity: None,
+    });
+    let linked = m.scenario().clone();
+    let fragment = clpt_engine::share::fragment_from_scenario(&linked);
+    // Another session: the link arrives before the file.
+    let mut other = Model::new();
+    let before = other.scenario().clone();
+    assert_eq!(other.open_link(&fragment), LinkOutcome::Refused);
+    assert_eq!(other.scenario(), &before);
+    assert_eq!(other.waiting_for(), vec!["cmems-like-uovo.nc".to_string()]);
+    assert!(
+        other
+            .messages()
+            .notice
+            .as_deref()
+            .unwrap_or("")
+            .contains("cmems-like-uovo.nc")
+    );
+    let _ = other.apply(Action::Import {
+        name: "cmems-like-uovo.nc".into(),
+        bytes: test_file(CMEMS),
+    });
+    assert_eq!(
+        other.scenario(),
+        &linked,
+        "the waiting scenario loads once its file is open"
+    );
+    assert_eq!(other.source(), &Source::Link);
+    assert!(other.waiting_for().is_empty());
+}
+
+#[test]
+fn glider_files_are_read_together_and_compared_with_the_run() {
+    let mut m = Model::new();
+    let dir = format!("{}/crates/clpt_glider/tests/data/ngdac", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".nc"))
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 6);
+    for name in &names {
+        let _ = m.apply(Action::Import {
+            name: name.clone(),
+            bytes: std::fs::read(format!("{dir}/{name}")).unwrap(),
+        });
+        assert_eq!(m.messages().error, None, "{name}");
+    }
+    let g = m.glider().expect("a deployment");
+    assert_eq!(g.names.len(), 6);
+    // One depth-averaged current per profile file, each inside the data README's analytic field's range.
+    assert_eq!(g.currents.len(), 6);
+    assert!(g.currents.iter().all(|c| c.2.norm() < 0.5));
+    let track = m.track().expect("the fixes are compared as a track");
+    assert!(!track.fixes.is_empty());
+    let _ = m.apply(Action::ClearGlider);
+    assert!(m.glider().is_none() && m.track().is_none());
+}
+
+#[test]
+fn gis_exports_carry_the_run() {
+    let mut m = Model::new();
+    match m.apply(Action::ExportGis(clpt_lab::GisFormat::GeoJson)).as_slice() {
+        [Effect::Save { name, bytes, .. }] => {
+            assert_eq!(*name, "clpt-tracks.geojson");
+            let v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+            assert_eq!(v["type"], "FeatureCollection");
+            assert!(v["features"].as_array().is_some_and(|f| !f.is_empty()));
+        }
+        other => panic!("{other:?}"),
+    }
+    match m.apply(Action::ExportGis(clpt_lab::GisFormat::Slocum)).as_slice() {
+        [Effect::Save { name, bytes, .. }] => {
+            assert_eq!(*name, "goto_l10.ma");
+            assert!(String::from_utf8_lossy(bytes).contains("b_arg"));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_predictability_map_fills_in_and_restarts_with_the_scenario() {
+    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    let mut m = Model::new();
+    let spec = MapSpec {
+        nx: 3,
+        ny: 2,
+        extent_m: [-24_000.0, -12_000.0, 2_000.0, 10_000.0],
+        vary: Vary::Start,
+        metric: Metric::ErrorAtArrival,
+    };
+    let _ = m.apply(Action::StartMap(spec));
+    let mut frames = 0;
+    while m.step_map() {
+        frames += 1;
+        assert!(frames < 1000);
+    }
+    let map = m.map().expect("a map");
+    assert!(map.is_done() && map.values.len() == 6);
+    // A cell is the run from its centre: |x − z| when the virtual glider arrives.
+    for (i, v) in map.values.iter().enumerate() {
+        let c = spec.centre(i % 3, i / 3);
+        let mut s = m.scenario().clone();
+        s.start = [c.x, c.y];
+        let run = clpt_engine::simulate(&s).unwrap();
+        let k = run
+            .times_s
+            .iter()
+            .position(|&t| Some(t) == run.arrival_virtual_s)
+            .unwrap();
+        assert!((v.unwrap() - run.err_obs(k).norm()).abs() < 1e-9, "cell {i}");
+    }
+    let csv = match m.apply(Action::SaveMapCsv).as_slice() {
+        [Effect::Save { bytes, .. }] => String::from_utf8(bytes.clone()).unwrap(),
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(csv.lines().count(), 2 + 6, "a comment, the header, one row per cell");
+    // A change of the scenario starts the map again, for the new scenario.
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [1000.0, 500.0]));
+    assert_eq!(m.map().unwrap().values.len(), 0);
+    // A bad spec is refused by name.
+    let _ = m.apply(Action::StartMap(MapSpec { nx: 0, ..spec }));
+    assert!(m.map().is_none() && m.map_error().unwrap_or("").contains("cells"));
+}
+
+#[test]
+fn the_pooled_monte_carlo_cloud_has_the_linear_covariance() {
+    // Members computed over many frames (batches) pool into one cloud whose
+    // mean and covariance at a snapshot are E[e] = M μ and Cov[e] = M Σ Mᵀ.
+    let mut m = Model::new();
+    let _ = m.apply(Action::SetBiasStd(0.01));
+    let _ = m.apply(Action::SetEnsembleMembers(4000));
+    let mut batches = 0;
+    while m.step_ensemble() {
+        batches += 1;
+    }
+    assert!(batches >= 1, "computed over several frames");
+    let job = m.ensemble().unwrap();
+    assert_eq!(job.done, 4000);
+    let run = m.run();
+    let j = job.snapshots.len() / 3; // a third of the way: before the virtual arrival
+    let k = job.snapshots[j];
+    let sens = run.sensitivity_s[k].expect("M before arrival");
+    let (xs, ys) = &job.positions[j];
+    let n = xs.len() as f64;
+    let z = run.virtual_m[k];
+    let (ax, ay) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let (mx, my) = (ax - z.x, ay - z.y);
+    let cov = |a: &[f64], ma: f64, b: &[f64], mb: f64| {
+        a.iter().zip(b).map(|(p, q)| (p - ma) * (q - mb)).sum::<f64>() / (n - 1.0)
+    };
+    let (cxx, cyy, cxy) = (cov(xs, ax, xs, ax), cov(ys, ay, ys, ay), cov(xs, ax, ys, ay));
+    let mean_f = clpt_engine::Vec2::new(-0.0764, -0.0083);
+    let want_mean = sens * mean_f;
+    let want = sens * sens.transpose() * (0.01 * 0.01);
+    // Sampling error of a variance from n draws: sqrt(2/n) ≈ 2.2 %; allow 4 of those plus the
+    // second-order (nonlinear) part, and the mean to 4 standard errors plus 2 % of |M μ|.
+    let tol = 4.0 * (2.0 / n).sqrt() + 0.03;
+    assert!(
+        (cxx / want[(0, 0)] - 1.0).abs() < tol,
+        "var x {cxx} vs {}",
+        want[(0, 0)]
+    );
+    assert!(
+        (cyy / want[(1, 1)] - 1.0).abs() < tol,
+        "var y {cyy} vs {}",
+        want[(1, 1)]
+    );
+    let scale = (want[(0, 0)] * want[(1, 1)]).sqrt();
+    assert!(
+        (cxy - want[(0, 1)]).abs() < tol * scale,
+        "cov xy {cxy} vs {}",
+        want[(0, 1)]
+    );
+    let se = (want[(0, 0)].max(want[(1, 1)]) / n).sqrt();
+    assert!(
+        (mx - want_mean.x).abs() < 4.0 * se + 0.02 * want_mean.norm(),
+        "mean x {mx} vs {}",
+        want_mean.x
+    );
+    assert!(
+        (my - want_mean.y).abs() < 4.0 * se + 0.02 * want_mean.norm(),
+        "mean y {my} vs {}",
+        want_mean.y
+    );
+}
+
+/// Every file, link and stored state the fuzzer makes goes through the app's
+/// own doors (the model's restore, OpenLink and Import, as the platform calls
+/// them): none panics, a refused one leaves the scenario as it was, and the
+/// scenario shown is always one the engine accepts.
+#[test]
+fn fuzzed_doors_never_panic_and_refusals_keep_the_scenario() {
+    use clpt_fuzz::mutate::Mutator;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut m = Model::new();
+    let states: Vec<Vec<u8>> = PresetId::ALL
+        .iter()
+        .map(|id| stored(id.name(), &id.scenario(), 3600.0, STATE_VERSION).into_bytes())
+        .collect();
+    let links: Vec<Vec<u8>> = PresetId::ALL
+        .iter()
+        .map(|id| clpt_engine::share::fragment_from_scenario(&id.scenario()).into_bytes())
+        .collect();
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    for rel in [
+        "assets/scenario-simulation-1.json",
+        "assets/glider-track.csv",
+        "assets/flow-error-7d.csv",
+        "crates/clpt_glider/tests/data/text/deployment.csv",
+        "crates/clpt_glider/tests/data/text/unit_541-2026-335-0-0.dba",
+        "crates/clpt_glider/tests/data/ngdac/synthglider-20261201T060000Z.nc",
+        "crates/clpt_ocean/tests/data/packed_mask.nc",
+    ] {
+        let bytes = std::fs::read(root.join(rel)).expect("a seed file reads");
+        files.push((rel.rsplit('/').next().unwrap_or(rel).to_string(), bytes));
+    }
+    let file_bytes: Vec<Vec<u8>> = files.iter().map(|f| f.1.clone()).collect();
+    let dictionary: &[&[u8]] = &[b"{", b"}", b"\"", b",", b"\n", b"null", b"version", b"s1.", b"NaN"];
+    let mut mutator = Mutator::new(20261214);
+    let (mut refused, mut accepted) = (0, 0);
+    for i in 0..600 {
+        let before = m.scenario().clone();
+        let (used, what) = match i % 3 {
+            0 => {
+                let text = String::from_utf8_lossy(&mutator.next(&states, dictionary)).into_owned();
+                (matches!(m.restore(&text), Restore::Restored { .. }), "stored state")
+            }
+            1 => {
+                let text = String::from_utf8_lossy(&mutator.next(&links, dictionary)).into_owned();
+                let _ = m.apply(Action::OpenLink(format!("#{text}")));
+                (m.scenario() != &before, "link")
+            }
+            _ => {
+                let bytes = mutator.next(&file_bytes, dictionary);
+                let name = files[i % files.len()].0.clone();
+                let revision = m.revision();
+                let _ = m.apply(Action::Import { name, bytes });
+                (m.revision() != revision, "file")
+            }
+        };
+        if used {
+            accepted += 1;
+        } else {
+            refused += 1;
+            assert_eq!(
+                m.scenario(),
+                &before,
+                "a refused {what} (input {i}) changed the scenario"
+            );
+        }
+        let shown = m.scenario();
+        assert!(
+            Scenario::from_json(&shown.to_json_pretty()).is_ok(),
+            "after input {i} ({what}) the scenario shown is one the engine refuses"
+        );
+    }
+    assert!(
+        refused > 100 && accepted >= 5,
+        "the mutants reach both outcomes: {accepted} used, {refused} refused"
+    );
+}
+
+// ---- Lessons and the challenge -------------------------------------------------
+
+/// Sets the constant bias of the current scenario.
+fn set_bias(m: &mut Model, velocity: [f64; 2]) {
+    let mut s = m.scenario().clone();
+    s.bias = clpt_engine::Bias::Constant { velocity };
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    assert_eq!(m.messages().error, None);
+}
+
+#[test]
+fn the_built_in_lessons_read_and_each_opens_unsolved() {
+    let book =
+        clpt_lab::lessons::LessonBook::from_json(clpt_lab::lessons::BUILT_IN).expect("assets/lessons.json reads");
+    assert!(book.lessons.len() >= 4);
+    let mut m = Model::new();
+    for lesson in &book.lessons {
+        let _ = m.apply(Action::OpenLesson(lesson.id.clone()));
+        assert_eq!(m.messages().error, None, "{}", lesson.id);
+        assert_eq!(m.scenario(), &lesson.scenario, "{}: its scenario", lesson.id);
+        assert_eq!(m.clock().time_s, 0.0);
+        let status = m.lesson_status().expect("a lesson is open");
+        assert!(
+            !status.solved,
+            "{} is solved before the student did anything: {}",
+            lesson.id, status.now
+        );
+        assert_eq!(
+            m.fragment(),
+            format!("lesson/{}", lesson.id),
+            "an unedited lesson links to itself"
+        );
+        // Every placeholder is filled with a number.
+        for p in &lesson.text {
+            let filled = clpt_lab::lessons::fill(p, &m);
+            assert!(!filled.contains('{'), "{}: {filled}", lesson.id);
+        }
+    }
+}
+
+#[test]
+fn lesson_tasks_are_solved_by_the_intended_move_and_not_by_others() {
+    let mut m = Model::new();
+    let open = |m: &mut Model, id: &str| {
+        let _ = m.apply(Action::OpenLesson(id.into()));
+        assert_eq!(m.messages().error, None);
+    };
+    let solved = |m: &Model| m.lesson_status().expect("open").solved;
+
+    // No bias: a bias of 0.08 m/s gives more than 1 km at 10 h; 0.01 m/s does not.
+    open(&mut m, "no-bias");
+    set_bias(&mut m, [0.01, 0.0]);
+    assert!(!solved(&m), "{:?}", m.lesson_status());
+    set_bias(&mut m, [-0.08, 0.0]);
+    assert!(solved(&m), "{:?}", m.lesson_status());
+    assert!(m.lesson_progress().solved.contains(&"no-bias".to_string()));
+    assert_eq!(m.messages().notice.as_deref(), Some("Solved: No bias, no error."));
+
+    // Along-track: |e| = |f| t exactly (F_M = 0, f along T) before either arrives.
+    open(&mut m, "along-track");
+    let k = m.run().times_s.partition_point(|&t| t < 36_000.0);
+    assert!(
+        (m.run().err_obs(k).norm() - 0.05 * m.run().times_s[k]).abs() < 0.5,
+        "{}",
+        m.run().err_obs(k)
+    );
+    set_bias(&mut m, [0.0, 0.05]);
+    assert!(!solved(&m), "a cross bias does not make the real glider first");
+    set_bias(&mut m, [0.05, 0.0]);
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // Cross-track: the linearized formula (|f| r/s) ln(r0/r) holds; turning f along the track solves it, zeroing it does not count.
+    open(&mut m, "cross-track");
+    let run = m.run();
+    let k = run.times_s.partition_point(|&t| t < 36_000.0);
+    let r = run.virtual_m[k].norm();
+    let formula = 0.05 * r / 0.24 * (20_000.0 / r).ln();
+    let (_, cross_lin) = run.along_tn(k, run.err_lin_m[k].expect("linearized"));
+    assert!(
+        (cross_lin.abs() - formula).abs() < 0.01 * formula,
+        "{cross_lin} vs {formula}"
+    );
+    set_bias(&mut m, [0.0, 0.0]);
+    assert!(!solved(&m), "zeroing f does not count");
+    set_bias(&mut m, [0.05, 0.0]);
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // The horizon: moving the goal away from the start lengthens it past 30 h; toward it, not.
+    open(&mut m, "horizon");
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [-10_000.0, 4_000.0]));
+    assert!(!solved(&m), "{:?}", m.lesson_status());
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [30_000.0, -12_000.0]));
+    assert!(solved(&m), "{:?}", m.lesson_status());
+    let cf = m.run().closed_form.expect("the closed form applies");
+    assert!(cf.r0_m / cf.beta_m_s >= 30.0 * 3600.0);
+
+    // Tidal: reaching 12 h solves it, 1 h does not.
+    open(&mut m, "tidal");
+    let _ = m.apply(Action::SetTime(3600.0));
+    assert!(!solved(&m));
+    let _ = m.apply(Action::SetTime(43_200.0));
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // Sampled control: surfacing every 3 h is not enough at 17 h, every hour is.
+    open(&mut m, "sampled");
+    let surfacing = |m: &mut Model, period_s: f64| {
+        let mut s = m.scenario().clone();
+        s.surfacing_period_s = Some(period_s);
+        let _ = m.apply(Action::SetScenario(Box::new(s)));
+    };
+    surfacing(&mut m, 10_800.0);
+    assert!(!solved(&m), "{:?}", m.lesson_status());
+    surfacing(&mut m, 3_600.0);
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // Next and Previous walk the book; the ends hold.
+    open(&mut m, "no-bias");
+    let _ = m.apply(Action::StepLesson(-1));
+    assert_eq!(m.current_lesson().map(|(i, _)| i), Some(0));
+    let _ = m.apply(Action::StepLesson(1));
+    assert_eq!(m.current_lesson().map(|(_, l)| l.id.as_str()), Some("along-track"));
+    let last = m.lessons().lessons.len() - 1;
+    let _ = m.apply(Action::OpenLesson(m.lessons().lessons[last].id.clone()));
+    let _ = m.apply(Action::StepLesson(1));
+    assert_eq!(m.current_lesson().map(|(i, _)| i), Some(last));
+}
+
+#[test]
+fn lessons_open_from_links_and_progress_survives_a_reload() {
+    let mut m = Model::new();
+    assert_eq!(m.open_link("#lesson/cross-track"), LinkOutcome::Loaded);
+    assert_eq!(m.current_lesson().map(|(_, l)| l.id.as_str()), Some("cross-track"));
+    let before = m.scenario().clone();
+    assert_eq!(m.open_link("#lesson/nope"), LinkOutcome::Refused);
+    assert!(m.messages().error.as_deref().unwrap_or("").contains("no lesson 'nope'"));
+    assert_eq!(m.scenario(), &before);
+    set_bias(&mut m, [0.05, 0.0]);
+    assert!(m.lesson_progress().solved.contains(&"cross-track".to_string()));
+    let text = clpt_lab::stored_state_text(&m, false).expect("the state serialises");
+    let mut again = Model::new();
+    assert!(matches!(again.restore(&text), Restore::Restored { .. }));
+    assert_eq!(again.lesson_progress(), m.lesson_progress());
+    assert_eq!(
+        again.source(),
+        &Source::Lesson {
+            id: "cross-track".into()
+        }
+    );
+    // Reset goes back to the lesson's own scenario.
+    let _ = again.apply(Action::Reset);
+    assert_eq!(
+        again.scenario().bias,
+        clpt_engine::Bias::Constant { velocity: [0.0, 0.05] }
+    );
+}
+
+#[test]
+fn a_teachers_lessons_file_opens_and_a_bad_one_is_refused_by_field() {
+    let mut m = Model::new();
+    let mut book: serde_json::Value = serde_json::from_str(clpt_lab::lessons::BUILT_IN).unwrap();
+    book["lessons"].as_array_mut().unwrap().truncate(2);
+    book["lessons"][0]["id"] = "mine".into();
+    let _ = m.apply(Action::Import {
+        name: "class.json".into(),
+        bytes: book.to_string().into_bytes(),
+    });
+    assert_eq!(m.messages().error, None);
+    assert_eq!(m.lessons().lessons.len(), 2);
+    assert_eq!(m.current_lesson().map(|(_, l)| l.id.as_str()), Some("mine"));
+    let before = m.scenario().clone();
+    for (edit, expect) in [
+        (
+            serde_json::json!({"kind": "error_above", "t_s": 1e9, "min_m": 10}),
+            "task.t_s must be within",
+        ),
+        (serde_json::json!({"kind": "teleport"}), "lessons[0].task"),
+    ] {
+        let mut bad = book.clone();
+        bad["lessons"][0]["task"] = edit;
+        let _ = m.apply(Action::Import {
+            name: "bad.json".into(),
+            bytes: bad.to_string().into_bytes(),
+        });
+        let err = m.messages().error.clone().unwrap_or_default();
+        assert!(err.contains(expect), "{err}");
+        assert_eq!(m.scenario(), &before);
+        assert_eq!(m.lessons().lessons.len(), 2, "the lessons open are kept");
+    }
+    let mut bad = book.clone();
+    bad["lessons"][1]["text"][0] = "Speed {warp}".into();
+    let _ = m.apply(Action::Import {
+        name: "bad.json".into(),
+        bytes: bad.to_string().into_bytes(),
+    });
+    assert!(
+        m.messages()
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("unknown placeholder {warp}")
+    );
+}
+
+#[test]
+fn the_challenge_is_reproducible_and_scored_at_the_fixes() {
+    let start = |seed: u64| {
+        let mut m = Model::new();
+        let _ = m.apply(Action::StartChallenge {
+            seed,
+            max_bias_m_s: 0.1,
+        });
+        assert_eq!(m.messages().error, None);
+        m
+    };
+    let (a, b, other) = (start(7), start(7), start(8));
+    let (ca, cb) = (a.challenge().unwrap(), b.challenge().unwrap());
+    assert_eq!(ca.truth_m_s, cb.truth_m_s, "same seed, same hidden bias");
+    assert_eq!(ca.fixes.len(), cb.fixes.len());
+    assert!(
+        ca.fixes
+            .iter()
+            .zip(&cb.fixes)
+            .all(|(x, y)| x.position_m == y.position_m)
+    );
+    assert_ne!(ca.truth_m_s, other.challenge().unwrap().truth_m_s);
+    assert!(ca.truth_m_s.norm() <= 0.1);
+    // The hidden bias is not in the scenario: the guess starts at zero.
+    assert_eq!(a.scenario().bias, clpt_engine::Bias::Constant { velocity: [0.0, 0.0] });
+    // The truth scores the GPS noise alone (RMS of a 2-D Gaussian of 20 m per axis: 28 m); zero scores worse.
+    let zero = a.challenge_rms_m().unwrap();
+    let mut m = start(7);
+    let truth = m.challenge().unwrap().truth_m_s;
+    set_bias(&mut m, [truth.x, truth.y]);
+    let best = m.challenge_rms_m().unwrap();
+    let n = m.challenge().unwrap().fixes.len() as f64;
+    // The sample RMS of n such distances: within 4 standard errors of 28.3 m.
+    assert!(
+        (best - 20.0 * 2f64.sqrt()).abs() < 4.0 * 20.0 / n.sqrt(),
+        "{best} m over {n} fixes"
+    );
+    assert!(zero > best, "{zero} vs {best}");
+    // Revealed: the least-squares estimate from the fixes is near the truth (within 0.01 m/s here).
+    let _ = m.apply(Action::RevealChallenge);
+    assert!(m.challenge().unwrap().revealed);
+    let est = m.track().unwrap().comparison.bias.expect("an estimate").bias_m_s;
+    assert!((est - truth).norm() < 0.01, "{est} vs {truth}");
+    let _ = m.apply(Action::EndChallenge);
+    assert!(m.challenge().is_none() && m.track().is_none());
+    // A range outside 0.01–0.5 m/s is refused by name.
+    let before = m.scenario().clone();
+    let _ = m.apply(Action::StartChallenge {
+        seed: 1,
+        max_bias_m_s: 2.0,
+    });
+    assert!(
+        m.messages()
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("challenge.max_bias_m_s")
+    );
+    assert_eq!(m.scenario(), &before);
+}
+
+#[test]
+fn a_link_reload_keeps_the_lessons_solved() {
+    // A student solves a lesson, edits its scenario (the address becomes an s1. link) and reloads.
+    let mut m = Model::new();
+    let _ = m.apply(Action::OpenLesson("along-track".into()));
+    set_bias(&mut m, [0.05, 0.0]);
+    assert_eq!(m.lesson_progress().solved, vec!["along-track".to_string()]);
+    let stored = clpt_lab::stored_state_text(&m, false).expect("serialises");
+    let fragment = m.fragment();
+    assert!(
+        fragment.starts_with("s1."),
+        "an edited lesson links to its scenario: {fragment}"
+    );
+    let mut reloaded = Model::new();
+    assert_eq!(reloaded.open_link(&fragment), LinkOutcome::Loaded);
+    reloaded.merge_lesson_progress(&stored);
+    assert_eq!(
+        reloaded.lesson_progress(),
+        m.lesson_progress(),
+        "solved and open lesson kept"
+    );
+    // Another scenario in the link: the solved list is kept, the lesson is not reopened over it.
+    let mut other = Model::new();
+    let _ = other.open_link(&clpt_engine::share::fragment_from_scenario(
+        &PresetId::Simulation2.scenario(),
+    ));
+    other.merge_lesson_progress(&stored);
+    assert_eq!(other.lesson_progress().solved, vec!["along-track".to_string()]);
+    assert_eq!(other.lesson_progress().current, None);
+    other.merge_lesson_progress("not json");
+    assert_eq!(other.lesson_progress().solved.len(), 1);
+}

@@ -21,6 +21,14 @@ pub struct ControlsView {
     pub compass_drag: Option<CompassArrow>,
     /// The desktop's "open a file" path field.
     pub open_path: String,
+    /// The data section's choices.
+    pub data: super::datafiles::DataView,
+    /// The predictability map's choices.
+    pub predict: super::predict::PredictView,
+    /// The map's view last frame (km: x0, x1, y0, y1), the extent a map request covers.
+    pub map_extent_km: Option<[f64; 4]>,
+    /// The lessons section's choices.
+    pub lessons: super::lessons::LessonsView,
 }
 
 /// Draws the control panel.
@@ -68,6 +76,7 @@ pub fn controls_ui(
             format!("Refused: {err}. The last good scenario is kept."),
         );
     }
+    super::lessons::lessons_ui(ui, model, &mut view.lessons, landmarks, actions);
     ui.separator();
 
     ui.strong("Vehicle");
@@ -128,9 +137,13 @@ pub fn controls_ui(
     sampling_ui(ui, model, &mut view.fields, actions);
     ui.separator();
     uncertainty_ui(ui, model, &mut view.fields, actions);
+    ui.separator();
+    super::predict::predict_ui(ui, model, &mut view.predict, view.map_extent_km, actions);
 
     ui.separator();
     super::files::files_ui(ui, model, &mut view.open_path, landmarks, actions);
+    ui.separator();
+    super::datafiles::datafiles_ui(ui, model, &mut view.data, landmarks, actions);
     ui.separator();
     super::summary::summary_ui(ui, model);
     ui.separator();
@@ -249,6 +262,17 @@ fn uncertainty_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, a
         FieldOutcome::Value(v) => actions.push(Action::SetEnsembleMembers(v as usize)),
         FieldOutcome::Refused(msg) => actions.push(Action::Refuse(msg)),
         FieldOutcome::Idle => {}
+    }
+    let s = model.scenario();
+    if let (Some(_), true, Some(_)) = (s.surfacing_period_s, s.gps_noise_m > 0.0, model.ensemble()) {
+        ui.label(
+            egui::RichText::new(format!(
+                "The Monte Carlo members steer from exact fixes: it leaves out the GPS noise ({} m), so its \
+                 spread is smaller than a deployment's.",
+                s.gps_noise_m
+            ))
+            .small(),
+        );
     }
     if let Some(job) = model.ensemble() {
         if let Some(err) = &job.error {

@@ -17,7 +17,8 @@ pub fn files_ui(
     ui.strong("Files");
     ui.label(
         egui::RichText::new(
-            "Open a scenario (.json), a glider track or a flow-error series (.csv) — or drop one on the window.",
+            "Open a scenario (.json), a glider track or a flow-error series (.csv), an ocean-model file (.nc) or \
+             glider files (NGDAC .nc, ERDDAP .csv, Slocum .dba) — or drop them on the window.",
         )
         .small(),
     );

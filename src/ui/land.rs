@@ -16,8 +16,11 @@ const DRAW_HALF_SIZE_M: f64 = 400_000.0;
 
 /// Land near one origin, ready to draw (positions in km).
 pub struct LandMesh {
-    land: Arc<Land>,
+    /// The coastline it was made of (`None`: a model's land mask).
+    land: Option<Arc<Land>>,
     origin: GeoOrigin,
+    /// For a mask: what identifies the grid it was made of.
+    mask_key: u64,
     vertices_km: Vec<[f64; 2]>,
     triangles: Vec<u32>,
     /// The clipped rings (exteriors and holes), each with its bounding box `[x0, y0, x1, y1]`.
@@ -31,8 +34,9 @@ impl LandMesh {
         let local = LocalLand::new(Arc::clone(&land), origin, [-h, -h, h, h]);
         let window_km = [-h / M_PER_KM, -h / M_PER_KM, h / M_PER_KM, h / M_PER_KM];
         let mut mesh = Self {
-            land,
+            land: Some(land),
             origin,
+            mask_key: 0,
             vertices_km: Vec::new(),
             triangles: Vec::new(),
             rings_km: Vec::new(),
@@ -70,13 +74,68 @@ impl LandMesh {
 
     /// Whether this mesh is of `land` about `origin`.
     pub fn is_for(&self, land: &Arc<Land>, origin: GeoOrigin) -> bool {
-        Arc::ptr_eq(&self.land, land) && self.origin == origin
+        self.land.as_ref().is_some_and(|l| Arc::ptr_eq(l, land)) && self.origin == origin
+    }
+
+    /// The land nodes of a gridded model flow as squares (each node's cell,
+    /// between the midpoints to its neighbours: the mask's coast lies halfway
+    /// between a land and a water node).
+    pub fn from_mask(g: &clpt_engine::flow::GriddedFlow) -> Self {
+        let mut mesh = Self {
+            land: None,
+            origin: GeoOrigin {
+                lat_deg: 0.0,
+                lon_deg: 0.0,
+            },
+            mask_key: mask_key(g),
+            vertices_km: Vec::new(),
+            triangles: Vec::new(),
+            rings_km: Vec::new(),
+        };
+        let Some(land) = &g.land else { return mesh };
+        let edges = |axis: &[f64], i: usize| {
+            let lo = if i > 0 { 0.5 * (axis[i - 1] + axis[i]) } else { axis[i] };
+            let hi = axis.get(i + 1).map_or(axis[i], |&n| 0.5 * (axis[i] + n));
+            (lo / M_PER_KM, hi / M_PER_KM)
+        };
+        for (iy, row) in land.iter().enumerate() {
+            for (ix, &is_land) in row.iter().enumerate() {
+                if !is_land || ix >= g.x_m.len() || iy >= g.y_m.len() {
+                    continue;
+                }
+                let ((x0, x1), (y0, y1)) = (edges(&g.x_m, ix), edges(&g.y_m, iy));
+                let base = mesh.vertices_km.len() as u32;
+                mesh.vertices_km.extend([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+                mesh.triangles
+                    .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+        mesh
+    }
+
+    /// Whether this mesh is of the land mask of `g`.
+    pub fn is_mask_of(&self, g: &clpt_engine::flow::GriddedFlow) -> bool {
+        self.land.is_none() && self.mask_key == mask_key(g)
     }
 
     /// Number of triangles in the fill.
     pub fn triangle_count(&self) -> usize {
         self.triangles.len() / 3
     }
+}
+
+/// A hash of a grid's axes and land mask (to tell when the mask drawn is stale).
+fn mask_key(g: &clpt_engine::flow::GriddedFlow) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for a in [&g.x_m, &g.y_m] {
+        a.len().hash(&mut h);
+        for v in a {
+            v.to_bits().hash(&mut h);
+        }
+    }
+    g.land.hash(&mut h);
+    h.finish()
 }
 
 fn bbox(ring: &[[f64; 2]]) -> [f64; 4] {

@@ -27,6 +27,8 @@ pub struct MarkerScreen {
 pub struct MapView {
     /// The land near the scenario's origin, triangulated (rebuilt when the origin or the land changes).
     land: Option<std::sync::Arc<super::land::LandMesh>>,
+    /// A gridded model flow's land mask, as squares (rebuilt when the grid changes).
+    mask: Option<std::sync::Arc<super::land::LandMesh>>,
     /// The marker being dragged, if any.
     pub dragging: Option<Marker>,
     /// A marker was under the pointer last frame (the map must not pan then).
@@ -35,6 +37,8 @@ pub struct MapView {
     pub refit: bool,
     /// Where the markers were drawn (none while the map is hidden).
     pub screen: MarkerScreen,
+    /// The view's bounds last frame, km: `[x0, x1, y0, y1]`.
+    pub bounds_km: Option<[f64; 4]>,
 }
 
 impl MapView {
@@ -81,6 +85,21 @@ fn land_mesh(
     cache.clone()
 }
 
+/// The land mask of the model flow, if it is a gridded flow with one.
+fn mask_mesh(
+    model: &Model,
+    cache: &mut Option<std::sync::Arc<super::land::LandMesh>>,
+) -> Option<std::sync::Arc<super::land::LandMesh>> {
+    let clpt_engine::ModelFlowField::Gridded(g) = &model.prepared().flow else {
+        return None;
+    };
+    g.land.as_ref()?;
+    if !cache.as_ref().is_some_and(|m| m.is_mask_of(g)) {
+        *cache = Some(std::sync::Arc::new(super::land::LandMesh::from_mask(g)));
+    }
+    cache.clone()
+}
+
 /// Arrow origins and tips (km) of the model flow on a grid over the view.
 struct FlowArrows {
     origins: Vec<[f64; 2]>,
@@ -117,6 +136,8 @@ fn flow_arrows(p: &Prepared, time_s: f64, bounds: &egui_plot::PlotBounds) -> Opt
 
 fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
     let origin = model.scenario().origin;
+    // The predictability map's cells, for the hover read-out.
+    let heat = model.map().map(|m| (m.spec.metric.label(), m.spec, m.values.clone()));
     let mut x_axes = vec![AxisHints::new_x().label("east (km)")];
     let mut y_axes = vec![AxisHints::new_y().label("north (km)")];
     if let Some(o) = origin {
@@ -156,6 +177,11 @@ fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
             if let Some(o) = origin {
                 let (lat, lon) = o.lat_lon_from_local(Vec2::new(p.x * 1000.0, p.y * 1000.0));
                 text += &format!("\n{}", fmt_lat_lon(lat, lon));
+            }
+            if let Some((label, spec, values)) = &heat
+                && let Some(v) = super::predict::value_at(spec, values, [p.x, p.y])
+            {
+                text += &format!("\nmap: {v:.0} m — {label}");
             }
             Some(text)
         })
@@ -325,20 +351,27 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     let mut screen = MarkerScreen::default();
     let dragging = view.dragging;
     let land = land_mesh(model, &mut view.land);
+    let mut view_bounds = None;
+    let mask = mask_mesh(model, &mut view.mask);
     let dark = ui.visuals().dark_mode;
     let response = map_plot(model, lock_pan, narrow).show(ui, |plot_ui| {
         // The view fits the data only when asked (new scenario, double click), so
         // a dragged marker stays under the pointer and the view never jumps.
         plot_ui.set_auto_bounds(refit);
         let bounds = plot_ui.plot_bounds();
-        if let Some(mesh) = land {
-            let stroke = egui::Stroke::new(width::HAIRLINE, theme::themed(theme::COAST, dark));
+        let stroke = egui::Stroke::new(width::HAIRLINE, theme::themed(theme::COAST, dark));
+        for mesh in [mask, land].into_iter().flatten() {
             plot_ui.add(super::land::LandItem::new(
                 mesh,
                 theme::themed(theme::LAND, dark),
                 stroke,
             ));
         }
+        if let Some(heat) = model.map().and_then(super::predict::HeatItem::new) {
+            plot_ui.add(heat);
+        }
+        let (bmin, bmax) = (bounds.min(), bounds.max());
+        view_bounds = Some([bmin[0], bmax[0], bmin[1], bmax[1]]);
         if let Some((seg, label)) = scale_bar(&bounds) {
             let mid = PlotPoint::new(0.5 * (seg[0][0] + seg[1][0]), seg[0][1]);
             plot_ui.line(
@@ -353,6 +386,22 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
             plot_ui.arrows(
                 Arrows::new("model flow F_M", origins, tips)
                     .color(theme::FLOW_ARROWS)
+                    .tip_length(6.0),
+            );
+        }
+        if let Some(glider) = model.glider().filter(|g| !g.currents.is_empty()) {
+            // The same scale as the model flow's arrows: 1 m/s spans 0.8 of their spacing.
+            let (min, max) = (bounds.min(), bounds.max());
+            let scale = 0.8 * (max[0] - min[0]).max(max[1] - min[1]) / theme::FLOW_ARROWS_ACROSS;
+            let origins: Vec<[f64; 2]> = glider.currents.iter().map(|c| km(c.1)).collect();
+            let tips: Vec<[f64; 2]> = glider
+                .currents
+                .iter()
+                .map(|c| [c.1.x / 1000.0 + c.2.x * scale, c.1.y / 1000.0 + c.2.y * scale])
+                .collect();
+            plot_ui.arrows(
+                Arrows::new("glider depth-averaged currents", origins, tips)
+                    .color(theme::REAL)
                     .tip_length(6.0),
             );
         }
@@ -376,6 +425,7 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     }
     view.screen = screen;
     view.hot = hot;
+    view.bounds_km = view_bounds;
     match grab {
         Some((m, p)) => {
             view.dragging = Some(m);

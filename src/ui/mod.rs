@@ -26,12 +26,15 @@ impl Landmarks {
 
 pub mod compass;
 pub mod controls;
+pub mod datafiles;
 pub mod fields;
 pub mod files;
 pub mod form;
 pub mod land;
+pub mod lessons;
 pub mod map;
 pub mod plots;
+pub mod predict;
 pub mod summary;
 pub mod teach;
 pub mod theme;

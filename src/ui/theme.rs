@@ -36,6 +36,8 @@ pub const ENSEMBLE_ALPHA: f32 = 0.35;
 
 /// Below this window width (points) the controls and the map share the screen by turns.
 pub const NARROW_WIDTH_PX: f32 = 760.0;
+/// The app's zoom in presentation mode: text, markers and strokes 1.5 times larger.
+pub const PRESENTATION_ZOOM: f32 = 1.5;
 /// Pointer distance (points) within which a map marker can be grabbed.
 pub const GRAB_RADIUS_PX: f32 = 14.0;
 /// Pointer distance (points) within which a compass arrow tip can be grabbed.

@@ -1,5 +1,6 @@
 //! The top bar: title, theme switch, play/pause, the time scrubber, the play
-//! rate and *Copy link*; on a narrow window, the Map/Controls switch.
+//! rate, *Copy link* and the presentation switch; on a narrow window, the
+//! Map/Controls switch.
 
 use super::theme;
 use super::units::{S_PER_H, hours};
@@ -11,6 +12,7 @@ pub fn top_bar_ui(
     ui: &mut egui::Ui,
     model: &Model,
     narrow_controls: Option<&mut bool>,
+    presentation: &mut bool,
     landmarks: &mut super::Landmarks,
     actions: &mut Actions,
 ) {
@@ -28,6 +30,13 @@ pub fn top_bar_ui(
         {
             ui.ctx()
                 .set_theme(if dark { egui::Theme::Light } else { egui::Theme::Dark });
+        }
+        let present = ui
+            .selectable_label(*presentation, "Present")
+            .on_hover_text("Presentation mode (key P): the controls hidden, text and markers larger for a projector");
+        landmarks.mark("present", present.rect);
+        if present.clicked() {
+            *presentation = !*presentation;
         }
         ui.separator();
         let play = if clock.playing { "Pause" } else { "Play" };

@@ -110,8 +110,12 @@ test('play advances the time cursor, pause holds it, a click on the plot seeks',
 
 test('a picked file and a dropped file are opened', { timeout: 120_000 }, async () => {
   await withApp(async ({ page, errors }) => {
+    // The coastline arriving changes the controls' layout: let it land first.
+    await waitFor(page, (v) => v.land === '1:10m', 'the 1:10m coastline');
     // Scroll the controls until the Open button is on screen, as a person would.
-    for (let i = 0; i < 60 && !(await screenPos(page, 'open_file')); i++) {
+    // A control is published even when it is scrolled out of view: scroll until it is inside the window.
+    const onScreen = (pos) => pos && pos[1] > 40 && pos[1] < 680;
+    for (let i = 0; i < 60 && !onScreen(await screenPos(page, 'open_file')); i++) {
       await page.mouse.move(150, 400);
       await page.mouse.wheel(0, 300);
       await page.waitForTimeout(60);
@@ -123,14 +127,23 @@ test('a picked file and a dropped file are opened', { timeout: 120_000 }, async 
       await page.waitForTimeout(200);
       open = await screenPos(page, 'open_file');
     }
-    assert.ok(open, 'the Open file… button is reachable');
+    assert.ok(onScreen(open), `the Open file… button is reachable (at ${JSON.stringify(open)})`);
     await page.waitForTimeout(600);
     const scenario = JSON.parse(fs.readFileSync(path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json'), 'utf8'));
     scenario.duration_s = 43200;
     scenario.goal = [321, -123];
     // The glider track dropped below is in lat/lon: the scenario needs an origin.
     scenario.origin = { lat_deg: 33.4, lon_deg: -78.55 }; // the presets' origin, in Long Bay
-    const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.mouse.click(open[0], open[1])]);
+    // A click that lands while the layout moves misses: read the button again and retry.
+    let chooser = null;
+    for (let attempt = 0; attempt < 4 && !chooser; attempt++) {
+      open = (await screenPos(page, 'open_file')) || open;
+      [chooser] = await Promise.all([
+        page.waitForEvent('filechooser', { timeout: 6000 }).catch(() => null),
+        page.mouse.click(open[0], open[1]),
+      ]);
+    }
+    assert.ok(chooser, 'a click on Open file… opens the file chooser');
     await chooser.setFiles({ name: 'mine.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scenario)) });
     const { view, state } = await waitFor(page, (_, s) => s.duration_s === 43200, 'the picked scenario to load');
     assert.deepEqual(state.goal, [321, -123]);
@@ -208,4 +221,17 @@ test('stored state is restored without a fragment, and bad state gives the defau
       { init: seed(text) },
     );
   }
+});
+
+test('a lesson opens from its link', { timeout: 120_000 }, async () => {
+  await withApp(
+    async ({ page, errors }) => {
+      const { view, state } = await waitFor(page, (v) => v.source === 'lesson/cross-track', 'the lesson');
+      assert.equal(view.last_error, null);
+      assert.deepEqual(state.bias, { kind: 'constant', velocity: [0, 0.05] });
+      assert.equal(view.time_s, 0, 'a lesson starts at t = 0');
+      assert.deepEqual(errors.list, [], errors.summary());
+    },
+    { hash: '#lesson/cross-track' },
+  );
 });

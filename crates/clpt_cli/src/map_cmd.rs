@@ -102,19 +102,9 @@ pub fn run_map(s: &Scenario, a: &MapArgs) -> Result<(Option<String>, String), St
     }
 }
 
-/// A perceptually ordered colour ramp (dark blue → teal → yellow), `v` in [0, 1].
+/// The maps' colour ramp (shared with the app).
 fn colour(v: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
-    let x = v.clamp(0.0, 1.0) * 4.0;
-    let i = (x as usize).min(3);
-    let f = x - i as f64;
-    std::array::from_fn(|c| (STOPS[i][c] * (1.0 - f) + STOPS[i + 1][c] * f).round() as u8)
+    clpt_engine::predictability::colour_rgb(v)
 }
 
 /// The heatmap (north up, each cell a square of pixels; grey where a cell has

@@ -19,6 +19,7 @@
 
 use crate::error::{EngineError, ScenarioError};
 use crate::geom::{Mat2, Vec2};
+use crate::resources::Resources;
 use crate::scenario::Scenario;
 use crate::simulate::{Run, simulate_prepared};
 use crate::uncertainty::{CovEllipse, monte_carlo};
@@ -192,13 +193,19 @@ impl MapSpec {
 
 /// The value of one cell: its scenario, run and metric (`None`: no value there).
 pub fn cell_value(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize) -> Option<f64> {
+    cell_value_with(base, spec, ix, iy, &Resources::default())
+}
+
+/// As [`cell_value`], the cell's scenario prepared with `resources` (land: a
+/// cell on land has no value and gliders strand; model grids).
+pub fn cell_value_with(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize, resources: &Resources) -> Option<f64> {
     let c = spec.centre(ix, iy);
     let mut s = base.clone();
     match spec.vary {
         Vary::Start => s.start = [c.x, c.y],
         Vary::Goal => s.goal = [c.x, c.y],
     }
-    let p = s.prepare().ok()?;
+    let p = s.prepare_with(resources).ok()?;
     let run = simulate_prepared(&p).ok()?;
     let nearest = |t: f64| {
         let k = run.times_s.partition_point(|&tk| tk < t).min(run.len() - 1);
@@ -262,7 +269,7 @@ fn mc_p95(
 }
 
 /// A map being computed: cells in row order (south to north, west to east).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Map {
     /// The scenario the cells vary.
     pub scenario: Scenario,
@@ -270,17 +277,25 @@ pub struct Map {
     pub spec: MapSpec,
     /// Values of the cells computed so far, index `iy · nx + ix`.
     pub values: Vec<Option<f64>>,
+    /// What each cell's scenario is prepared with (land, model grids).
+    pub resources: Resources,
 }
 
 impl Map {
     /// An empty map of `scenario` (validated) over `spec` (validated).
     pub fn new(scenario: &Scenario, spec: MapSpec) -> Result<Self, EngineError> {
-        scenario.prepare()?;
+        Self::with_resources(scenario, spec, Resources::default())
+    }
+
+    /// As [`Map::new`], each cell prepared with `resources`.
+    pub fn with_resources(scenario: &Scenario, spec: MapSpec, resources: Resources) -> Result<Self, EngineError> {
+        scenario.prepare_with(&resources)?;
         spec.validate(scenario.duration_s)?;
         Ok(Self {
             scenario: scenario.clone(),
             spec,
             values: Vec::with_capacity(spec.nx * spec.ny),
+            resources,
         })
     }
 
@@ -304,7 +319,8 @@ impl Map {
         let end = (self.values.len() + max_cells).min(self.cells());
         for i in self.values.len()..end {
             let (ix, iy) = (i % self.spec.nx, i / self.spec.nx);
-            self.values.push(cell_value(&self.scenario, &self.spec, ix, iy));
+            self.values
+                .push(cell_value_with(&self.scenario, &self.spec, ix, iy, &self.resources));
         }
         self.progress()
     }
@@ -338,11 +354,35 @@ impl Map {
 /// Every cell of a map on the current rayon pool.
 #[cfg(feature = "parallel")]
 pub fn compute_parallel(scenario: &Scenario, spec: MapSpec) -> Result<Map, EngineError> {
+    compute_parallel_with(scenario, spec, Resources::default())
+}
+
+/// As [`compute_parallel`], each cell prepared with `resources`.
+#[cfg(feature = "parallel")]
+pub fn compute_parallel_with(scenario: &Scenario, spec: MapSpec, resources: Resources) -> Result<Map, EngineError> {
     use rayon::prelude::*;
-    let mut map = Map::new(scenario, spec)?;
+    let mut map = Map::with_resources(scenario, spec, resources)?;
+    let res = &map.resources;
     map.values = (0..map.cells())
         .into_par_iter()
-        .map(|i| cell_value(scenario, &spec, i % spec.nx, i / spec.nx))
+        .map(|i| cell_value_with(scenario, &spec, i % spec.nx, i / spec.nx, res))
         .collect();
     Ok(map)
+}
+
+/// The colour of `t` in [0, 1] on the maps' perceptually ordered ramp (dark
+/// blue → teal → yellow, after viridis), as RGB; `t` outside is clamped. The
+/// CLI's PNG and the app's heat map share it.
+pub fn colour_rgb(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let w = x - i as f64;
+    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - w) + STOPS[i + 1][k] * w).round() as u8)
 }

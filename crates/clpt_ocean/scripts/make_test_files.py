@@ -198,3 +198,29 @@ for fname, rho_sized in [("cgrid_exact.nc", False), ("cgrid_rho_sized.nc", True)
     v.standard_name = "sea_water_y_velocity_at_v_location"
     v[0] = -ve * np.sin(A) + vv * np.cos(A)
     d.close()
+
+# two_pairs.nc: two velocity pairs on one 1-D lon/lat grid over Long Bay, so a
+# user can choose between them: uo/vo (standard names, the discovered pair)
+# = (0.10, 0.00) m/s everywhere, and water_u/water_v (by name) = (0.00, 0.20)
+# m/s; one time, 2026-12-01T00:00Z; no land.
+d = netCDF4.Dataset(f"{out}/two_pairs.nc", "w", format="NETCDF3_CLASSIC")
+d.createDimension("time", 1)
+d.createDimension("lat", 12)
+d.createDimension("lon", 14)
+t = d.createVariable("time", "f8", ("time",))
+t.units = "seconds since 2026-12-01 00:00:00"
+t[:] = [0.0]
+la = d.createVariable("lat", "f8", ("lat",))
+la.units = "degrees_north"
+la[:] = 33.0 + 0.05 * np.arange(12)
+lo = d.createVariable("lon", "f8", ("lon",))
+lo.units = "degrees_east"
+lo[:] = -78.9 + 0.05 * np.arange(14)
+for name, sn, value in [("uo", "eastward_sea_water_velocity", 0.10), ("vo", "northward_sea_water_velocity", 0.0),
+                        ("water_u", None, 0.0), ("water_v", None, 0.20)]:
+    v = d.createVariable(name, "f4", ("time", "lat", "lon"))
+    v.units = "m s-1"
+    if sn:
+        v.standard_name = sn
+    v[:] = np.full((1, 12, 14), value)
+d.close()

@@ -1,0 +1,657 @@
+//! Guided lessons and the "find the bias" challenge, with no egui in them.
+//!
+//! A lesson is data (`assets/lessons.json`, or a lessons file a teacher
+//! opens): a scenario, a few sentences whose `{placeholders}` show today's
+//! values, and one task that is checked from the model's state after every
+//! change. The challenge hides a bias drawn from a seed, gives the student
+//! the real glider's fixes, and scores the student's guess by the RMS
+//! distance between the predicted and the observed positions at the fixes.
+
+use crate::model::Model;
+use clpt_engine::Vec2;
+use clpt_engine::track::TrackFix;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// The lessons built into the app.
+pub const BUILT_IN: &str = include_str!("../assets/lessons.json");
+
+/// A file of lessons: `{"lessons": [...]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LessonBook {
+    /// The lessons, in order.
+    pub lessons: Vec<Lesson>,
+}
+
+/// One scene: a scenario, its text and its task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lesson {
+    /// Its id in links (`#lesson/<id>`): lowercase letters, digits and `-`.
+    pub id: String,
+    /// The title.
+    pub title: String,
+    /// Paragraphs; `{name}` is replaced by a live value ([`PLACEHOLDERS`]).
+    pub text: Vec<String>,
+    /// What the student is asked to do.
+    pub task: Task,
+    /// The scenario the lesson starts from.
+    pub scenario: clpt_engine::Scenario,
+}
+
+/// Which part of the error a task looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Component {
+    /// `|e|`.
+    #[default]
+    Norm,
+    /// `|e·T|`, along the virtual glider's heading to the goal.
+    Along,
+    /// `|e·N|`, across it.
+    Cross,
+}
+
+/// A task, checked from the state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Task {
+    /// The observed error at `t_s` is at least `min_m`.
+    ErrorAbove {
+        /// The time, s.
+        t_s: f64,
+        /// The least error, m.
+        min_m: f64,
+        /// Which part of the error.
+        #[serde(default)]
+        component: Component,
+    },
+    /// The observed error at `t_s` is below `max_m`, with the bias at least `min_bias_m_s` (so that
+    /// zeroing the bias does not count).
+    ErrorBelow {
+        /// The time, s.
+        t_s: f64,
+        /// The largest error, m.
+        max_m: f64,
+        /// Which part of the error.
+        #[serde(default)]
+        component: Component,
+        /// The least bias speed |f| at t = 0, m/s.
+        #[serde(default)]
+        min_bias_m_s: f64,
+    },
+    /// The real glider reaches the goal before the virtual one.
+    RealArrivesFirst,
+    /// The closed form's horizon `r₀/β` is at least `min_h` hours.
+    HorizonAbove {
+        /// The least horizon, h.
+        min_h: f64,
+    },
+    /// The time cursor has reached `t_s` (press Play or drag the cursor).
+    TimeReached {
+        /// The time, s.
+        t_s: f64,
+    },
+    /// Neither glider strands on land.
+    NoStranding,
+}
+
+/// Whether a task is solved, and the number that says how far it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskStatus {
+    /// The task holds now.
+    pub solved: bool,
+    /// The current value, in words with its unit.
+    pub now: String,
+}
+
+/// The names a lesson's text may use in braces, and what they show.
+pub const PLACEHOLDERS: [(&str, &str); 9] = [
+    ("speed_m_s", "the glider's speed through the water s, m/s"),
+    ("bias_m_s", "|f| at t = 0, m/s"),
+    ("flow_m_s", "|F_M| at the start at t = 0, m/s"),
+    ("e_end_m", "|e| at the end of the run, m"),
+    ("e_10h_m", "|e| at 10 h (or the end), m"),
+    ("r0_km", "the start's distance to the goal r₀, km"),
+    ("beta_m_s", "the closed form's β, m/s (— when it does not apply)"),
+    (
+        "horizon_h",
+        "the closed form's horizon r₀/β, h (— when it does not apply)",
+    ),
+    ("surfacing_h", "the surfacing period, h (— for continuous control)"),
+];
+
+/// Errors reading a lessons file.
+#[derive(Debug, thiserror::Error)]
+pub enum LessonError {
+    /// Not the lessons JSON.
+    #[error("lessons: {path}: {message}")]
+    Parse {
+        /// Where in the JSON.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A lesson breaks a rule.
+    #[error("lessons[{index}] ({id}): {message}")]
+    Invalid {
+        /// Its position.
+        index: usize,
+        /// Its id.
+        id: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl LessonBook {
+    /// Reads and checks a lessons file: ids unique and link-safe, scenarios
+    /// valid, placeholders known, task numbers finite and in range.
+    pub fn from_json(text: &str) -> Result<Self, LessonError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let book: LessonBook = serde_path_to_error::deserialize(de).map_err(|e| LessonError::Parse {
+            path: e.path().to_string(),
+            message: e.into_inner().to_string(),
+        })?;
+        if book.lessons.is_empty() {
+            return Err(LessonError::Parse {
+                path: "lessons".into(),
+                message: "no lessons".into(),
+            });
+        }
+        for (index, l) in book.lessons.iter().enumerate() {
+            let invalid = |message: String| LessonError::Invalid {
+                index,
+                id: l.id.clone(),
+                message,
+            };
+            if l.id.is_empty()
+                || !l
+                    .id
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+            {
+                return Err(invalid("id must be lowercase letters, digits and '-'".into()));
+            }
+            if book.lessons[..index].iter().any(|o| o.id == l.id) {
+                return Err(invalid("the id is used twice".into()));
+            }
+            l.scenario.prepare().map_err(|e| invalid(format!("scenario: {e}")))?;
+            for p in &l.text {
+                for name in placeholders_in(p) {
+                    if !PLACEHOLDERS.iter().any(|(n, _)| *n == name) {
+                        let known: Vec<&str> = PLACEHOLDERS.iter().map(|p| p.0).collect();
+                        return Err(invalid(format!(
+                            "unknown placeholder {{{name}}}; known: {}",
+                            known.join(", ")
+                        )));
+                    }
+                }
+            }
+            l.task.check_numbers(l.scenario.duration_s).map_err(invalid)?;
+        }
+        Ok(book)
+    }
+
+    /// The built-in lessons.
+    pub fn built_in() -> Self {
+        // tests/lessons checks that the built-in file reads.
+        Self::from_json(BUILT_IN).unwrap_or_else(|e| unreachable!("assets/lessons.json: {e}"))
+    }
+
+    /// The index of the lesson `id`.
+    pub fn position(&self, id: &str) -> Option<usize> {
+        self.lessons.iter().position(|l| l.id == id)
+    }
+}
+
+fn placeholders_in(text: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while let Some(open) = rest.find('{') {
+        let Some(close) = rest[open..].find('}') else { break };
+        out.push(&rest[open + 1..open + close]);
+        rest = &rest[open + close + 1..];
+    }
+    out
+}
+
+fn index_at(model: &Model, t_s: f64) -> usize {
+    let times = &model.run().times_s;
+    times.partition_point(|&t| t < t_s).min(times.len() - 1)
+}
+
+fn error_at(model: &Model, t_s: f64, component: Component) -> (f64, f64) {
+    let k = index_at(model, t_s);
+    let run = model.run();
+    let e = run.err_obs(k);
+    let (along, cross) = run.along_tn(k, e);
+    let value = match component {
+        Component::Norm => e.norm(),
+        Component::Along => along.abs(),
+        Component::Cross => cross.abs(),
+    };
+    (value, run.times_s[k])
+}
+
+fn bias_now(model: &Model) -> Vec2 {
+    model.prepared().bias.velocity(model.run().virtual_m[0], 0.0)
+}
+
+fn component_name(c: Component) -> &'static str {
+    match c {
+        Component::Norm => "|e|",
+        Component::Along => "the along-track error",
+        Component::Cross => "the cross-track error",
+    }
+}
+
+fn hours(t_s: f64) -> String {
+    format!("{:.1} h", t_s / 3600.0)
+}
+
+impl Task {
+    fn check_numbers(&self, duration_s: f64) -> Result<(), String> {
+        let time = |t_s: f64| {
+            if t_s.is_finite() && (0.0..=duration_s).contains(&t_s) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "task.t_s must be within 0 to the scenario's {duration_s} s, got {t_s}"
+                ))
+            }
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("task.{name} must be a finite number ≥ 0, got {v}"))
+            }
+        };
+        match *self {
+            Task::ErrorAbove { t_s, min_m, .. } => time(t_s).and(positive("min_m", min_m)),
+            Task::ErrorBelow {
+                t_s,
+                max_m,
+                min_bias_m_s,
+                ..
+            } => time(t_s)
+                .and(positive("max_m", max_m))
+                .and(positive("min_bias_m_s", min_bias_m_s)),
+            Task::HorizonAbove { min_h } => positive("min_h", min_h),
+            Task::TimeReached { t_s } => time(t_s),
+            Task::RealArrivesFirst | Task::NoStranding => Ok(()),
+        }
+    }
+
+    /// The task in words.
+    pub fn describe(&self) -> String {
+        match *self {
+            Task::ErrorAbove { t_s, min_m, component } => {
+                format!(
+                    "Make {} at {} at least {min_m:.0} m.",
+                    component_name(component),
+                    hours(t_s)
+                )
+            }
+            Task::ErrorBelow {
+                t_s,
+                max_m,
+                component,
+                min_bias_m_s,
+            } => {
+                let keep = if min_bias_m_s > 0.0 {
+                    format!(", keeping |f| at least {min_bias_m_s} m/s")
+                } else {
+                    String::new()
+                };
+                format!(
+                    "Make {} at {} smaller than {max_m:.0} m{keep}.",
+                    component_name(component),
+                    hours(t_s)
+                )
+            }
+            Task::RealArrivesFirst => "Drag f so that the real glider reaches the goal first.".into(),
+            Task::HorizonAbove { min_h } => {
+                format!("Move the goal or the flow so that the closed form's horizon r₀/β is at least {min_h} h.")
+            }
+            Task::TimeReached { t_s } => format!("Press Play and watch until {}.", hours(t_s)),
+            Task::NoStranding => "Move the start or the goal so that neither glider strands on land.".into(),
+        }
+    }
+
+    /// Whether the task holds for the model now.
+    pub fn status(&self, model: &Model) -> TaskStatus {
+        let run = model.run();
+        match *self {
+            Task::ErrorAbove { t_s, min_m, component } => {
+                let (e, at) = error_at(model, t_s, component);
+                TaskStatus {
+                    solved: e >= min_m,
+                    now: format!("now {e:.0} m at {}", hours(at)),
+                }
+            }
+            Task::ErrorBelow {
+                t_s,
+                max_m,
+                component,
+                min_bias_m_s,
+            } => {
+                let (e, at) = error_at(model, t_s, component);
+                let f = bias_now(model).norm();
+                TaskStatus {
+                    solved: e < max_m && f >= min_bias_m_s,
+                    now: format!("now {e:.0} m at {}, |f| = {f:.3} m/s", hours(at)),
+                }
+            }
+            Task::RealArrivesFirst => {
+                let (real, virt) = (run.arrival_real_s, run.arrival_virtual_s);
+                let solved = match (real, virt) {
+                    (Some(r), Some(v)) => r < v,
+                    (Some(_), None) => true,
+                    _ => false,
+                };
+                let when = |t: Option<f64>| t.map_or("not within the run".to_string(), hours);
+                TaskStatus {
+                    solved,
+                    now: format!("real arrives {}, virtual {}", when(real), when(virt)),
+                }
+            }
+            Task::HorizonAbove { min_h } => match run.closed_form {
+                Some(cf) if cf.beta_m_s > 0.0 => {
+                    let h = cf.r0_m / cf.beta_m_s / 3600.0;
+                    TaskStatus {
+                        solved: h >= min_h,
+                        now: format!("now r₀/β = {h:.1} h"),
+                    }
+                }
+                _ => TaskStatus {
+                    solved: false,
+                    now: "the closed form does not apply to this scenario".into(),
+                },
+            },
+            Task::TimeReached { t_s } => {
+                let now = model.clock().time_s;
+                TaskStatus {
+                    solved: now + 1e-6 >= t_s,
+                    now: format!("the cursor is at {}", hours(now)),
+                }
+            }
+            Task::NoStranding => {
+                let stranded = run.stranded_real.or(run.stranded_virtual);
+                TaskStatus {
+                    solved: stranded.is_none(),
+                    now: stranded.map_or("no glider strands".into(), |s| {
+                        format!("a glider strands at {}", hours(s.t_s))
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// A lesson's text with its placeholders replaced by the model's values.
+pub fn fill(text: &str, model: &Model) -> String {
+    let run = model.run();
+    let s = model.scenario();
+    let last = run.len() - 1;
+    let cf = run.closed_form.filter(|c| c.beta_m_s > 0.0);
+    let value = |name: &str| -> Option<String> {
+        Some(match name {
+            "speed_m_s" => format!("{:.2} m/s", s.speed),
+            "bias_m_s" => format!("{:.3} m/s", bias_now(model).norm()),
+            "flow_m_s" => format!(
+                "{:.3} m/s",
+                model.prepared().flow.velocity(run.virtual_m[0], 0.0).norm()
+            ),
+            "e_end_m" => format!("{:.0} m", run.err_obs(last).norm()),
+            "e_10h_m" => format!("{:.0} m", error_at(model, 36_000.0, Component::Norm).0),
+            "r0_km" => {
+                let r0 = (Vec2::new(s.goal[0], s.goal[1]) - Vec2::new(s.start[0], s.start[1])).norm();
+                format!("{:.1} km", r0 / 1000.0)
+            }
+            "beta_m_s" => cf.map_or("—".into(), |c| format!("{:.3} m/s", c.beta_m_s)),
+            "horizon_h" => cf.map_or("—".into(), |c| format!("{:.1} h", c.r0_m / c.beta_m_s / 3600.0)),
+            "surfacing_h" => s
+                .surfacing_period_s
+                .map_or("—".into(), |p| format!("{:.1} h", p / 3600.0)),
+            _ => return None,
+        })
+    };
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        match rest[open..].find('}') {
+            Some(close) => {
+                let name = &rest[open + 1..open + close];
+                match value(name) {
+                    Some(v) => out.push_str(&v),
+                    None => out.push_str(&rest[open..=open + close]),
+                }
+                rest = &rest[open + close + 1..];
+            }
+            None => {
+                out.push_str(&rest[open..]);
+                rest = "";
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Where a student is in the lessons (kept across reloads).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LessonProgress {
+    /// The lesson open (its id), if one is.
+    #[serde(default)]
+    pub current: Option<String>,
+    /// The ids of the lessons solved.
+    #[serde(default)]
+    pub solved: Vec<String>,
+}
+
+/// Allowed range of the challenge's hidden bias speed, m/s.
+pub const CHALLENGE_BIAS: clpt_engine::validate::Range = clpt_engine::validate::Range::closed(0.01, 0.5, "m/s");
+/// Interval of the challenge's fixes, s.
+pub const CHALLENGE_FIX_INTERVAL_S: f64 = 3600.0;
+/// GPS noise of the challenge's fixes (one standard deviation per axis), m.
+pub const CHALLENGE_GPS_NOISE_M: f64 = 20.0;
+
+/// The "find the bias" challenge: a hidden constant bias and the fixes it gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Challenge {
+    /// The seed that fixes the hidden bias and the fixes' noise.
+    pub seed: u64,
+    /// The largest |f| the hidden bias may have, m/s.
+    pub max_bias_m_s: f64,
+    /// The hidden bias, m/s (shown once revealed).
+    pub truth_m_s: Vec2,
+    /// The real glider's fixes under the hidden bias (hourly, with GPS noise).
+    pub fixes: Vec<TrackFix>,
+    /// Whether the truth is shown.
+    pub revealed: bool,
+}
+
+impl Challenge {
+    /// The challenge of `seed` for `scenario` (its own bias ignored): the same seed gives the
+    /// same hidden bias and fixes on every machine (PCG64, seeded).
+    pub fn new(scenario: &clpt_engine::Scenario, seed: u64, max_bias_m_s: f64) -> Result<Self, String> {
+        CHALLENGE_BIAS
+            .check(max_bias_m_s, "challenge.max_bias_m_s")
+            .map_err(|e| e.to_string())?;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        // Uniform over the disc |f| ≤ max (the radius as the square root of a uniform draw).
+        let radius = max_bias_m_s * rng.random::<f64>().sqrt();
+        let angle = std::f64::consts::TAU * rng.random::<f64>();
+        let truth = Vec2::new(radius * angle.cos(), radius * angle.sin());
+        let mut real = scenario.clone();
+        real.bias = clpt_engine::Bias::Constant {
+            velocity: [truth.x, truth.y],
+        };
+        real.surfacing_period_s = None;
+        real.gps_noise_m = 0.0;
+        let run = clpt_engine::simulate(&real).map_err(|e| format!("the challenge's run: {e}"))?;
+        let normal = rand_distr::Normal::new(0.0, CHALLENGE_GPS_NOISE_M).map_err(|e| e.to_string())?;
+        let mut fixes = Vec::new();
+        let mut t = CHALLENGE_FIX_INTERVAL_S;
+        while t <= scenario.duration_s + 1e-9 {
+            let k = run.times_s.partition_point(|&x| x < t - 1e-9).min(run.len() - 1);
+            let p = run.real_m[k];
+            fixes.push(TrackFix {
+                t_s: run.times_s[k],
+                position_m: Vec2::new(p.x + rng.sample(normal), p.y + rng.sample(normal)),
+            });
+            t += CHALLENGE_FIX_INTERVAL_S;
+        }
+        Ok(Self {
+            seed,
+            max_bias_m_s,
+            truth_m_s: truth,
+            fixes,
+            revealed: false,
+        })
+    }
+}
+
+impl Model {
+    /// The lessons (built in, or from a lessons file the user opened).
+    pub fn lessons(&self) -> &LessonBook {
+        &self.lessons
+    }
+
+    /// Which lesson is open and which are solved.
+    pub fn lesson_progress(&self) -> &LessonProgress {
+        &self.progress
+    }
+
+    /// The open lesson and its index.
+    pub fn current_lesson(&self) -> Option<(usize, &Lesson)> {
+        let id = self.progress.current.as_deref()?;
+        let i = self.lessons.position(id)?;
+        Some((i, &self.lessons.lessons[i]))
+    }
+
+    /// The open lesson's task now.
+    pub fn lesson_status(&self) -> Option<TaskStatus> {
+        self.current_lesson().map(|(_, l)| l.task.status(self))
+    }
+
+    /// The challenge being played, if one is.
+    pub fn challenge(&self) -> Option<&Challenge> {
+        self.challenge.as_ref()
+    }
+
+    /// The challenge's score: the RMS distance between the real glider
+    /// predicted with the student's f and the fixes, m.
+    pub fn challenge_rms_m(&self) -> Option<f64> {
+        self.challenge.as_ref()?;
+        let cmp = &self.track()?.comparison;
+        let run = self.run();
+        let (pred, obs): (Vec<Vec2>, Vec<Vec2>) = cmp.fixes.iter().map(|f| (run.real_m[f.index], f.position_m)).unzip();
+        clpt_engine::estimate::rms_difference(&pred, &obs)
+    }
+
+    /// Opens the lesson `id`: its scenario, the cursor at 0, the challenge ended.
+    pub(crate) fn open_lesson(&mut self, id: &str) -> bool {
+        let Some(i) = self.lessons.position(id) else {
+            let ids: Vec<&str> = self.lessons.lessons.iter().map(|l| l.id.as_str()).collect();
+            self.messages.error = Some(format!("no lesson '{id}'; the lessons are {}", ids.join(", ")));
+            return false;
+        };
+        let lesson = self.lessons.lessons[i].clone();
+        if self.challenge.take().is_some() {
+            self.clear_track();
+        }
+        if !self.load(crate::model::Source::Lesson { id: lesson.id.clone() }, lesson.scenario) {
+            return false;
+        }
+        self.clock.time_s = 0.0;
+        self.clock.playing = false;
+        self.progress.current = Some(lesson.id);
+        self.mark_changed();
+        true
+    }
+
+    /// Opens the lesson `delta` places from the open one (the first when none is open).
+    pub(crate) fn step_lesson(&mut self, delta: isize) -> bool {
+        let n = self.lessons.lessons.len() as isize;
+        let next = match self.current_lesson() {
+            Some((i, _)) => (i as isize + delta).clamp(0, n - 1),
+            None => 0,
+        };
+        let id = self.lessons.lessons[next as usize].id.clone();
+        self.open_lesson(&id)
+    }
+
+    /// Closes the lesson (its scenario stays).
+    pub(crate) fn close_lesson(&mut self) {
+        self.progress.current = None;
+        self.mark_changed();
+    }
+
+    /// Replaces the lessons by a lessons file's and opens its first.
+    pub(crate) fn set_lessons(&mut self, book: LessonBook) -> bool {
+        let first = book.lessons[0].id.clone();
+        self.lessons = std::sync::Arc::new(book);
+        self.progress = LessonProgress::default();
+        self.open_lesson(&first)
+    }
+
+    /// Records the open lesson as solved when its task holds (after every action).
+    pub(crate) fn check_lesson(&mut self) {
+        let Some((_, lesson)) = self.current_lesson() else {
+            return;
+        };
+        let (id, title) = (lesson.id.clone(), lesson.title.clone());
+        if self.progress.solved.contains(&id) || !lesson.task.status(self).solved {
+            return;
+        }
+        self.progress.solved.push(id);
+        self.messages.notice = Some(format!("Solved: {title}."));
+        self.mark_changed();
+    }
+
+    /// Starts the challenge of `seed` on the current scenario: the bias is
+    /// hidden, the student's guess starts at zero, the fixes are the track.
+    pub(crate) fn start_challenge(&mut self, seed: u64, max_bias_m_s: f64) -> bool {
+        let mut s = self.scenario().clone();
+        s.bias = clpt_engine::Bias::Constant { velocity: [0.0, 0.0] };
+        s.surfacing_period_s = None;
+        s.gps_noise_m = 0.0;
+        let challenge = match Challenge::new(&s, seed, max_bias_m_s) {
+            Ok(c) => c,
+            Err(e) => {
+                self.messages.error = Some(e);
+                return false;
+            }
+        };
+        if !self.set_scenario(s) {
+            return false;
+        }
+        self.set_track(challenge.fixes.clone());
+        self.messages.notice = Some(format!(
+            "Challenge {seed}: the ocean has a hidden constant bias (|f| ≤ {max_bias_m_s} m/s). Drag f on the compass \
+             until the orange track passes through the {} fixes.",
+            challenge.fixes.len()
+        ));
+        self.challenge = Some(challenge);
+        true
+    }
+
+    /// Shows the hidden bias (and the least-squares estimate from the fixes beside it).
+    pub(crate) fn reveal_challenge(&mut self) {
+        if let Some(c) = &mut self.challenge {
+            c.revealed = true;
+        }
+    }
+
+    /// Ends the challenge and drops its fixes.
+    pub(crate) fn end_challenge(&mut self) {
+        if self.challenge.take().is_some() {
+            self.clear_track();
+        }
+    }
+}

@@ -1,0 +1,358 @@
+//! Real files in the model, no egui: ocean-model NetCDF files (kept by name,
+//! inspected, and resolved into the gridded flows the engine runs on) and
+//! glider deployments (their fixes compared with the run like a track, their
+//! depth-averaged currents kept for the map). A scenario that references a
+//! model file the user has not given yet waits, with a message naming it.
+
+use crate::model::{Model, Source};
+use clpt_engine::flow::ModelFlow;
+use clpt_engine::geom::GeoOrigin;
+use clpt_engine::{Bias, NetcdfSource, Scenario, Vec2};
+use std::sync::Arc;
+
+/// An ocean-model file the user opened, and what it holds.
+#[derive(Debug, Clone)]
+pub struct OceanModelFile {
+    /// Its name (what a scenario's `path` refers to).
+    pub name: String,
+    /// What was found in it.
+    pub inspection: clpt_ocean::Inspection,
+}
+
+/// A glider deployment the user opened: its fixes (compared with the run as
+/// a track) and its depth-averaged currents, in the scenario's frame.
+#[derive(Debug, Clone)]
+pub struct GliderDeployment {
+    /// The files' names.
+    pub names: Vec<String>,
+    /// Seconds since 1970 of the run's `t = 0` used for the fixes' times.
+    pub t0_unix_s: f64,
+    /// Depth-averaged currents: time from `t0` (s), place (m) and velocity (m/s).
+    pub currents: Vec<(f64, Vec2, Vec2)>,
+    /// What the readers skipped or resolved.
+    pub warnings: Vec<String>,
+}
+
+/// The NetCDF sources a scenario references (model flow, bias).
+pub fn netcdf_sources(s: &Scenario) -> Vec<NetcdfSource> {
+    let mut out = Vec::new();
+    if let ModelFlow::Netcdf(src) = &s.model_flow {
+        out.push(src.clone());
+    }
+    if let Bias::Netcdf(src) = &s.bias {
+        out.push(src.clone());
+    }
+    out
+}
+
+/// True when the bytes begin like a NetCDF file (classic, 64-bit offset,
+/// CDF-5, or NetCDF-4/HDF5).
+pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"CDF\x01")
+        || bytes.starts_with(b"CDF\x02")
+        || bytes.starts_with(b"CDF\x05")
+        || bytes.starts_with(b"\x89HDF\r\n\x1a\n")
+}
+
+/// The key of the grids resolved for a scenario: what `clpt_ocean::resolve` depends on.
+pub(crate) type FlowsKey = (Option<GeoOrigin>, u64, Vec<NetcdfSource>, Vec<[u64; 2]>);
+
+fn flows_key(s: &Scenario) -> FlowsKey {
+    let mut pts = vec![s.start, s.goal];
+    pts.extend(s.transect_end);
+    (
+        s.origin,
+        s.duration_s.to_bits(),
+        netcdf_sources(s),
+        pts.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect(),
+    )
+}
+
+impl Model {
+    /// Makes sure the model grids a candidate scenario references are
+    /// resolved (projected about its origin, over its region and time). The
+    /// grids are reused while the scenario's origin, duration, sources and
+    /// points stay the same; a missing file is an error naming it.
+    pub(crate) fn resolve_flows(&mut self, candidate: &Scenario) -> Result<(), String> {
+        let sources = netcdf_sources(candidate);
+        if sources.is_empty() {
+            return Ok(());
+        }
+        let key = flows_key(candidate);
+        if self.flows_key.as_ref() == Some(&key) {
+            return Ok(());
+        }
+        let files = &self.files;
+        let resolved = clpt_ocean::resolve(candidate, &mut |path: &str| {
+            files.get(path).map(|b| b.to_vec()).ok_or_else(|| {
+                format!("the ocean-model file {path:?} is not open: open it (Open file… or drop it on the window)")
+            })
+        })
+        .map_err(|e| e.to_string())?;
+        self.resources.flows = resolved.flows;
+        self.flows_key = Some(key);
+        Ok(())
+    }
+
+    /// The missing model files of a scenario, if any.
+    fn missing_files(&self, s: &Scenario) -> Vec<String> {
+        netcdf_sources(s)
+            .into_iter()
+            .map(|src| src.path)
+            .filter(|p| !self.files.contains_key(p))
+            .collect()
+    }
+
+    /// Loads a scenario from a source — or, when it references model files
+    /// not yet open, keeps it waiting for them with a notice naming them.
+    pub(crate) fn load_or_wait(&mut self, source: Source, scenario: Scenario) -> bool {
+        let missing = self.missing_files(&scenario);
+        if missing.is_empty() {
+            return self.load(source, scenario);
+        }
+        self.messages.notice = Some(format!(
+            "This scenario needs the ocean-model file{} {}: open {} (Open file… or drop it on the window) and it loads.",
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            if missing.len() > 1 { "them" } else { "it" },
+        ));
+        self.pending = Some((source, scenario));
+        false
+    }
+
+    /// Imports an ocean-model file: keeps its bytes, inspects it, and loads a
+    /// scenario that was waiting for it.
+    pub(crate) fn import_ocean(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
+        let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| format!("{name}: {e}"))?;
+        let inspection = file.inspect().map_err(|e| format!("{name}: {e}"))?;
+        let g = &inspection.grid;
+        self.messages.notice = Some(format!(
+            "{name}: {} {} × {} grid, {} times{}; choose its layer and press \"Use as the model flow\"",
+            g.kind.describe(),
+            g.nx,
+            g.ny,
+            inspection.times.count,
+            inspection
+                .times
+                .first
+                .as_ref()
+                .map_or(String::new(), |t| format!(" from {t}")),
+        ));
+        self.files.insert(name.to_string(), Arc::new(bytes.to_vec()));
+        self.flows_key = None;
+        self.ocean = Some(OceanModelFile {
+            name: name.to_string(),
+            inspection,
+        });
+        if let Some((source, scenario)) = self.pending.take() {
+            // Another file may still be missing: it then waits again.
+            self.load_or_wait(source, scenario);
+        }
+        Ok(())
+    }
+
+    /// Makes the open ocean-model file the scenario's model flow: the origin
+    /// at the middle of its grid, the start and goal in its water about 15 km
+    /// apart, the run within its times; the bias is kept.
+    pub(crate) fn use_ocean_model(
+        &mut self,
+        layer: &str,
+        start_time: Option<String>,
+        velocity: Option<(String, String)>,
+    ) -> bool {
+        let Some(ocean) = &self.ocean else {
+            self.messages.error = Some("no ocean-model file is open".into());
+            return false;
+        };
+        let name = ocean.name.clone();
+        let placed = self
+            .files
+            .get(&name)
+            .ok_or_else(|| format!("{name} is no longer open"))
+            .and_then(|bytes| {
+                place_in_water(
+                    bytes,
+                    layer,
+                    start_time.as_deref(),
+                    velocity.as_ref(),
+                    &ocean.inspection,
+                )
+            });
+        let placement = match placed {
+            Ok(p) => p,
+            Err(e) => {
+                self.messages.error = Some(format!("{name}: {e}"));
+                return false;
+            }
+        };
+        let mut s = self.scenario().clone();
+        s.name = Some(format!("Model flow from {name}"));
+        s.description = Some(format!(
+            "The model flow F_M is the {layer} layer of {name}; the bias f is added to it for the real glider."
+        ));
+        s.origin = Some(placement.origin);
+        s.start = placement.start_m;
+        s.goal = placement.goal_m;
+        s.transect_end = None;
+        s.duration_s = s.duration_s.min(placement.span_s).max(s.dt_s);
+        s.model_flow = ModelFlow::Netcdf(NetcdfSource {
+            path: name.clone(),
+            layer: layer.to_string(),
+            u: velocity.as_ref().map(|p| p.0.clone()),
+            v: velocity.map(|p| p.1),
+            start_time,
+            outside: clpt_engine::flow::OutsidePolicy::Error,
+        });
+        self.load(Source::File { name }, s)
+    }
+
+    /// Imports glider files as a deployment: its fixes become the track
+    /// compared with the run (times from the scenario's `start_time`, or the
+    /// first fix), its currents are kept for the map.
+    pub(crate) fn import_glider(&mut self, files: &[(String, Vec<u8>)]) -> Result<(), String> {
+        let origin = self
+            .scenario()
+            .origin
+            .ok_or("a glider deployment (latitude/longitude) needs a scenario with an origin")?;
+        let deployment = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice())))
+            .map_err(|e| e.to_string())?;
+        let first = deployment
+            .fixes
+            .first()
+            .ok_or("the deployment has no surfacing fixes")?;
+        let t0 = match self.scenario().start_time_utc() {
+            Ok(Some(t)) => t.unix_timestamp_nanos() as f64 * 1e-9,
+            _ => first.t_unix_s,
+        };
+        let fixes = deployment
+            .fixes
+            .iter()
+            .filter(|f| f.t_unix_s >= t0)
+            .map(|f| clpt_engine::track::TrackFix {
+                t_s: f.t_unix_s - t0,
+                position_m: origin.local_from_lat_lon(f.lat_deg, f.lon_deg),
+            })
+            .collect::<Vec<_>>();
+        let currents = deployment
+            .currents
+            .iter()
+            .map(|c| {
+                (
+                    c.t_unix_s - t0,
+                    origin.local_from_lat_lon(c.lat_deg, c.lon_deg),
+                    Vec2::new(c.u_m_s, c.v_m_s),
+                )
+            })
+            .collect();
+        let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+        let cmp = &self.set_track(fixes).comparison;
+        self.messages.notice = Some(format!(
+            "{}: {} fixes compared with the prediction ({} outside the run), {} depth-averaged currents{}",
+            names.join(", "),
+            cmp.fixes.len(),
+            cmp.outside,
+            deployment.currents.len(),
+            if deployment.warnings.is_empty() {
+                String::new()
+            } else {
+                format!("; {} warnings", deployment.warnings.len())
+            }
+        ));
+        self.glider = Some(GliderDeployment {
+            names,
+            t0_unix_s: t0,
+            currents,
+            warnings: deployment.warnings,
+        });
+        Ok(())
+    }
+}
+
+/// Where a scenario on a model file goes: its origin, a start and goal in
+/// the water, and the span of the file's times.
+struct Placement {
+    origin: GeoOrigin,
+    start_m: [f64; 2],
+    goal_m: [f64; 2],
+    span_s: f64,
+}
+
+/// The middle of the file's grid as the origin, and water points near it
+/// (sampled from the layer at the run's first time) for the start and the goal.
+fn place_in_water(
+    bytes: &[u8],
+    layer: &str,
+    start_time: Option<&str>,
+    velocity: Option<&(String, String)>,
+    inspection: &clpt_ocean::Inspection,
+) -> Result<Placement, String> {
+    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| e.to_string())?;
+    let layer_parsed: clpt_ocean::Layer = layer.parse().map_err(|e: clpt_ocean::OceanError| e.to_string())?;
+    let field = file
+        .load(&clpt_ocean::LoadOptions {
+            layer: layer_parsed,
+            u: velocity.map(|p| p.0.clone()),
+            v: velocity.map(|p| p.1.clone()),
+            ..Default::default()
+        })
+        .map_err(|e| e.to_string())?;
+    let times = &inspection.times;
+    let t0 = match start_time {
+        Some(t) => clpt_ocean::cftime::parse_iso8601(t)?,
+        None => times.first_unix_s.unwrap_or(0.0),
+    };
+    let span_s = match (times.steady, times.last_unix_s) {
+        (false, Some(last)) => last - t0,
+        _ => clpt_engine::validate::MAX_DURATION_S,
+    };
+    if span_s <= 0.0 {
+        return Err(format!(
+            "the start time is at or after the file's last time ({:?})",
+            times.last
+        ));
+    }
+    let g = &inspection.grid;
+    let origin = GeoOrigin {
+        lat_deg: 0.5 * (g.lat_min_deg + g.lat_max_deg),
+        lon_deg: 0.5 * (g.lon_min_deg + g.lon_max_deg),
+    };
+    // Water points on rings around the middle, nearest first.
+    let water = |p: Vec2| {
+        let (lat, lon) = origin.lat_lon_from_local(p);
+        field.velocity(t0, lat, lon).is_some()
+    };
+    let half_x = (g.lon_max_deg - g.lon_min_deg).to_radians()
+        * clpt_engine::geom::EARTH_RADIUS_M
+        * origin.lat_deg.to_radians().cos()
+        / 2.0;
+    let half_y = (g.lat_max_deg - g.lat_min_deg).to_radians() * clpt_engine::geom::EARTH_RADIUS_M / 2.0;
+    let reach = half_x.min(half_y);
+    let candidates = (0..=40).flat_map(|ring| {
+        let r = reach * 0.9 * f64::from(ring) / 40.0;
+        (0..16).map(move |k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 16.0;
+            Vec2::new(r * a.cos(), r * a.sin())
+        })
+    });
+    let water_points: Vec<Vec2> = candidates.filter(|&p| water(p)).collect();
+    let goal = *water_points
+        .first()
+        .ok_or("no water found in the grid at the start time")?;
+    let apart = 15_000.0_f64.min(reach);
+    let start = water_points
+        .iter()
+        .copied()
+        .filter(|p| (p - goal).norm() >= 0.5 * apart)
+        .min_by(|a, b| {
+            ((a - goal).norm() - apart)
+                .abs()
+                .total_cmp(&((b - goal).norm() - apart).abs())
+        })
+        .ok_or("no second water point found in the grid for the start")?;
+    Ok(Placement {
+        origin,
+        start_m: [start.x, start.y],
+        goal_m: [goal.x, goal.y],
+        span_s,
+    })
+}

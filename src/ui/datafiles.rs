@@ -1,0 +1,162 @@
+//! Real data: the open ocean-model file (what it holds, its layer and start
+//! time, and "use it as the model flow"), a scenario waiting for a model file,
+//! the glider deployment opened, and the GIS exports of the run.
+
+use crate::action::{Action, Actions, GisFormat};
+use crate::model::Model;
+
+/// What the data section remembers between frames.
+#[derive(Default)]
+pub struct DataView {
+    /// The layer chosen for the open model file.
+    pub layer: String,
+    /// The start time typed for it (empty: the file's first time).
+    pub start_time: String,
+    /// The velocity pair chosen, an index into the file's candidates (0: the one discovered).
+    pub pair: usize,
+    /// The model file these choices are for.
+    for_file: String,
+}
+
+/// Draws the data section.
+pub fn datafiles_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    view: &mut DataView,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
+    ui.strong("Ocean model and glider data");
+    let waiting = model.waiting_for();
+    if !waiting.is_empty() {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!(
+                "A scenario is waiting for {}: open it above or drop it on the window.",
+                waiting.join(", ")
+            ),
+        );
+    }
+    if let Some(file) = model.ocean_file() {
+        let ins = &file.inspection;
+        if view.for_file != file.name {
+            view.for_file.clone_from(&file.name);
+            view.layer = ins.layers.first().map_or("surface".into(), |l| l.name.clone());
+            view.start_time.clear();
+            view.pair = ins
+                .candidates
+                .iter()
+                .position(|c| c.u == ins.velocity.u && c.v == ins.velocity.v)
+                .unwrap_or(0);
+        }
+        let g = &ins.grid;
+        ui.label(format!(
+            "{}: {} grid of {} × {} nodes, {:.3}°–{:.3}° E, {:.3}°–{:.3}° N; velocity {} / {}",
+            file.name,
+            g.kind.describe(),
+            g.nx,
+            g.ny,
+            g.lon_min_deg,
+            g.lon_max_deg,
+            g.lat_min_deg,
+            g.lat_max_deg,
+            ins.velocity.u,
+            ins.velocity.v,
+        ));
+        let t = &ins.times;
+        ui.label(format!(
+            "{} times{}{}; land {:.0} % of the nodes",
+            t.count,
+            t.first.as_ref().map_or(String::new(), |f| format!(", {f}")),
+            t.last.as_ref().map_or(String::new(), |l| format!(" to {l}")),
+            100.0 * ins.land.fraction,
+        ));
+        for w in &ins.warnings {
+            ui.label(egui::RichText::new(format!("warning: {w}")).small());
+        }
+        egui::ComboBox::from_label("layer")
+            .selected_text(view.layer.clone())
+            .show_ui(ui, |ui| {
+                for l in &ins.layers {
+                    ui.selectable_value(&mut view.layer, l.name.clone(), &l.name)
+                        .on_hover_text(&l.detail);
+                }
+            });
+        if ins.candidates.len() > 1 {
+            let label = |c: &clpt_ocean::Pair| format!("{} / {}", c.u, c.v);
+            let selected = ins
+                .candidates
+                .get(view.pair)
+                .map_or_else(|| label(&ins.velocity), label);
+            egui::ComboBox::from_label("velocity")
+                .selected_text(selected)
+                .show_ui(ui, |ui| {
+                    for (i, c) in ins.candidates.iter().enumerate() {
+                        ui.selectable_value(&mut view.pair, i, label(c))
+                            .on_hover_text(format!("found by {}", c.found_by));
+                    }
+                });
+        }
+        ui.horizontal(|ui| {
+            ui.label("start time");
+            ui.add(
+                egui::TextEdit::singleline(&mut view.start_time)
+                    .hint_text(t.first.clone().unwrap_or_default())
+                    .desired_width(170.0),
+            )
+            .on_hover_text("The file time that is the run's t = 0 (ISO 8601, UTC); empty: the file's first time");
+        });
+        let use_it = ui
+            .button("Use as the model flow")
+            .on_hover_text("F_M becomes this layer; the map moves to the file's region, start and goal in its water");
+        landmarks.mark("use_model_flow", use_it.rect);
+        if use_it.clicked() {
+            let start = view.start_time.trim();
+            let velocity = ins
+                .candidates
+                .get(view.pair)
+                .filter(|c| !(c.u == ins.velocity.u && c.v == ins.velocity.v))
+                .map(|c| (c.u.clone(), c.v.clone()));
+            actions.push(Action::UseOceanModel {
+                layer: view.layer.clone(),
+                start_time: (!start.is_empty()).then(|| start.to_string()),
+                velocity,
+            });
+        }
+    }
+    if let Some(g) = model.glider() {
+        ui.label(format!(
+            "glider: {} file{}, {} depth-averaged currents",
+            g.names.len(),
+            if g.names.len() == 1 { "" } else { "s" },
+            g.currents.len()
+        ));
+        if !g.warnings.is_empty() {
+            egui::CollapsingHeader::new(format!("{} reader warnings", g.warnings.len())).show(ui, |ui| {
+                for w in &g.warnings {
+                    ui.label(egui::RichText::new(w).small());
+                }
+            });
+        }
+        if ui.button("Clear glider files").clicked() {
+            actions.push(Action::ClearGlider);
+        }
+    }
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Export:");
+        for (label, format) in [
+            ("GeoJSON", GisFormat::GeoJson),
+            ("KML", GisFormat::Kml),
+            ("GPX", GisFormat::Gpx),
+            ("Slocum goto", GisFormat::Slocum),
+        ] {
+            if ui
+                .button(label)
+                .on_hover_text("Virtual, real and predicted tracks and the fixes (Slocum: the goal as waypoints)")
+                .clicked()
+            {
+                actions.push(Action::ExportGis(format));
+            }
+        }
+    });
+}
