@@ -310,6 +310,11 @@ fn accepted_scenario(s: &Scenario) -> Result<String, String> {
     if s.duration_s / s.dt_s > RUN_MAX_STEPS {
         return Ok(format!("{ACCEPTED}, long"));
     }
+    run_outcome(s)
+}
+
+/// Simulates an accepted scenario: its observed error must stay finite.
+fn run_outcome(s: &Scenario) -> Result<String, String> {
     match clpt_engine::simulate(s) {
         Ok(run) => {
             for k in 0..run.len() {
@@ -420,15 +425,7 @@ fn gridded_csv(input: &[u8]) -> Result<String, String> {
     if let Err(e) = s.prepare() {
         return Ok(format!("{ACCEPTED}, scenario refused: {e}"));
     }
-    match clpt_engine::simulate(&s) {
-        Ok(run) => {
-            for k in 0..run.len() {
-                finite(run.err_obs(k), "the observed error")?;
-            }
-            Ok(format!("{ACCEPTED}, run"))
-        }
-        Err(e) => Ok(format!("{ACCEPTED}, run refused: {e}")),
-    }
+    run_outcome(&s)
 }
 
 fn netcdf_model(input: &[u8]) -> Result<String, String> {
