@@ -196,7 +196,7 @@ impl LessonBook {
 
     /// The built-in lessons.
     pub fn built_in() -> Self {
-        // tests/lessons checks that the built-in file reads.
+        // tests/model.rs (the_built_in_lessons_read_and_each_opens_unsolved) checks that the built-in file reads.
         Self::from_json(BUILT_IN).unwrap_or_else(|e| unreachable!("assets/lessons.json: {e}"))
     }
 
