@@ -201,6 +201,11 @@ impl ClptApp {
         }
         let mut actions = Actions::default();
         self.input_actions(ui, &mut actions);
+        for name in self.model.take_sample_requests() {
+            if let Some(done) = self.platform.fetch_sample(&name, ui.ctx()) {
+                actions.push(done);
+            }
+        }
         if let Some(report) = self.platform.save_screenshot() {
             actions.push(report);
         }

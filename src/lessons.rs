@@ -95,6 +95,11 @@ pub enum Task {
     },
     /// Neither glider strands on land.
     NoStranding,
+    /// On a transect, the two gliders reach the first end at least `min_h` hours apart.
+    SwitchGapAbove {
+        /// The least gap, h.
+        min_h: f64,
+    },
 }
 
 /// Whether a task is solved, and the number that says how far it is.
@@ -107,7 +112,7 @@ pub struct TaskStatus {
 }
 
 /// The names a lesson's text may use in braces, and what they show.
-pub const PLACEHOLDERS: [(&str, &str); 9] = [
+pub const PLACEHOLDERS: [(&str, &str); 12] = [
     ("speed_m_s", "the glider's speed through the water s, m/s"),
     ("bias_m_s", "|f| at t = 0, m/s"),
     ("flow_m_s", "|F_M| at the start at t = 0, m/s"),
@@ -120,6 +125,18 @@ pub const PLACEHOLDERS: [(&str, &str); 9] = [
         "the closed form's horizon r₀/β, h (— when it does not apply)",
     ),
     ("surfacing_h", "the surfacing period, h (— for continuous control)"),
+    (
+        "switch_virtual_h",
+        "when the virtual glider first switches its goal on a transect, h (— if it does not)",
+    ),
+    (
+        "switch_real_h",
+        "when the real glider first switches its goal on a transect, h (— if it does not)",
+    ),
+    (
+        "e_switch_m",
+        "|e| when the later of the two first switches a goal, m (— if one does not)",
+    ),
 ];
 
 /// Errors reading a lessons file.
@@ -177,7 +194,9 @@ impl LessonBook {
             if book.lessons[..index].iter().any(|o| o.id == l.id) {
                 return Err(invalid("the id is used twice".into()));
             }
-            l.scenario.prepare().map_err(|e| invalid(format!("scenario: {e}")))?;
+            l.scenario
+                .check_without_files()
+                .map_err(|e| invalid(format!("scenario: {e}")))?;
             for p in &l.text {
                 for name in placeholders_in(p) {
                     if !PLACEHOLDERS.iter().any(|(n, _)| *n == name) {
@@ -235,6 +254,15 @@ fn error_at(model: &Model, t_s: f64, component: Component) -> (f64, f64) {
     (value, run.times_s[k])
 }
 
+/// When the virtual and the real glider first switch goals, s.
+fn first_switches(model: &Model) -> (Option<f64>, Option<f64>) {
+    let run = model.run();
+    (
+        run.switches_virtual_s.first().copied(),
+        run.switches_real_s.first().copied(),
+    )
+}
+
 fn bias_now(model: &Model) -> Vec2 {
     model.prepared().bias.velocity(model.run().virtual_m[0], 0.0)
 }
@@ -279,7 +307,7 @@ impl Task {
             } => time(t_s)
                 .and(positive("max_m", max_m))
                 .and(positive("min_bias_m_s", min_bias_m_s)),
-            Task::HorizonAbove { min_h } => positive("min_h", min_h),
+            Task::HorizonAbove { min_h } | Task::SwitchGapAbove { min_h } => positive("min_h", min_h),
             Task::TimeReached { t_s } => time(t_s),
             Task::RealArrivesFirst | Task::NoStranding => Ok(()),
         }
@@ -318,6 +346,9 @@ impl Task {
             }
             Task::TimeReached { t_s } => format!("Press Play and watch until {}.", hours(t_s)),
             Task::NoStranding => "Move the start or the goal so that neither glider strands on land.".into(),
+            Task::SwitchGapAbove { min_h } => {
+                format!("Drag f so that the two gliders reach the first end at least {min_h} h apart.")
+            }
         }
     }
 
@@ -387,6 +418,26 @@ impl Task {
                     }),
                 }
             }
+            Task::SwitchGapAbove { min_h } => match first_switches(model) {
+                (Some(v), Some(r)) => {
+                    let gap_h = (r - v).abs() / 3600.0;
+                    TaskStatus {
+                        solved: gap_h >= min_h,
+                        now: format!(
+                            "now {gap_h:.2} h apart (virtual {:.2} h, real {:.2} h)",
+                            v / 3600.0,
+                            r / 3600.0
+                        ),
+                    }
+                }
+                (v, _) => TaskStatus {
+                    solved: false,
+                    now: format!(
+                        "the {} glider does not reach the first end within the run",
+                        if v.is_none() { "virtual" } else { "real" }
+                    ),
+                },
+            },
         }
     }
 }
@@ -416,6 +467,16 @@ pub fn fill(text: &str, model: &Model) -> String {
             "surfacing_h" => s
                 .surfacing_period_s
                 .map_or("—".into(), |p| format!("{:.1} h", p / 3600.0)),
+            "switch_virtual_h" => first_switches(model)
+                .0
+                .map_or("—".into(), |t| format!("{:.2} h", t / 3600.0)),
+            "switch_real_h" => first_switches(model)
+                .1
+                .map_or("—".into(), |t| format!("{:.2} h", t / 3600.0)),
+            "e_switch_m" => match first_switches(model) {
+                (Some(v), Some(r)) => format!("{:.0} m", error_at(model, v.max(r), Component::Norm).0),
+                _ => "—".into(),
+            },
             _ => return None,
         })
     };
@@ -473,6 +534,9 @@ pub struct Challenge {
     pub fixes: Vec<TrackFix>,
     /// Whether the truth is shown.
     pub revealed: bool,
+    /// The scenario the fixes were made in (its bias is ignored): the
+    /// challenge is made again from it, its seed and range after a reload.
+    pub scenario: clpt_engine::Scenario,
 }
 
 impl Challenge {
@@ -512,6 +576,7 @@ impl Challenge {
             truth_m_s: truth,
             fixes,
             revealed: false,
+            scenario: scenario.clone(),
         })
     }
 }
@@ -536,6 +601,9 @@ impl Model {
 
     /// The open lesson's task now.
     pub fn lesson_status(&self) -> Option<TaskStatus> {
+        if self.lesson_waiting() {
+            return None;
+        }
         self.current_lesson().map(|(_, l)| l.task.status(self))
     }
 
@@ -544,17 +612,39 @@ impl Model {
         self.challenge.as_ref()
     }
 
+    /// How many of the track's fixes are shown: while a challenge is not
+    /// revealed, the fixes that have arrived by the time cursor (they arrive
+    /// as the run plays); otherwise all of them.
+    pub fn fixes_shown(&self) -> usize {
+        let Some(track) = self.track() else { return 0 };
+        let fixes = &track.comparison.fixes;
+        match &self.challenge {
+            Some(c) if !c.revealed => {
+                let now_s = self.clock.time_s + 1e-6;
+                fixes.iter().filter(|f| f.t_s <= now_s).count()
+            }
+            _ => fixes.len(),
+        }
+    }
+
     /// The challenge's score: the RMS distance between the real glider
-    /// predicted with the student's f and the fixes, m.
+    /// predicted with the student's f and the fixes that have arrived, m
+    /// (`None` before the first fix).
     pub fn challenge_rms_m(&self) -> Option<f64> {
         self.challenge.as_ref()?;
+        let shown = self.fixes_shown();
         let cmp = &self.track()?.comparison;
         let run = self.run();
-        let (pred, obs): (Vec<Vec2>, Vec<Vec2>) = cmp.fixes.iter().map(|f| (run.real_m[f.index], f.position_m)).unzip();
+        let (pred, obs): (Vec<Vec2>, Vec<Vec2>) = cmp.fixes[..shown]
+            .iter()
+            .map(|f| (run.real_m[f.index], f.position_m))
+            .unzip();
         clpt_engine::estimate::rms_difference(&pred, &obs)
     }
 
-    /// Opens the lesson `id`: its scenario, the cursor at 0, the challenge ended.
+    /// Opens the lesson `id`: its scenario, the cursor at 0, the challenge
+    /// ended. A lesson whose scenario needs a model file waits for it (a
+    /// sample file is fetched by the app, [`Model::take_sample_requests`]).
     pub(crate) fn open_lesson(&mut self, id: &str) -> bool {
         let Some(i) = self.lessons.position(id) else {
             let ids: Vec<&str> = self.lessons.lessons.iter().map(|l| l.id.as_str()).collect();
@@ -565,14 +655,26 @@ impl Model {
         if self.challenge.take().is_some() {
             self.clear_track();
         }
-        if !self.load(crate::model::Source::Lesson { id: lesson.id.clone() }, lesson.scenario) {
+        let source = crate::model::Source::Lesson { id: lesson.id.clone() };
+        if !self.load_or_wait(source, lesson.scenario) && !self.lesson_waiting_for(&lesson.id) {
             return false;
         }
-        self.clock.time_s = 0.0;
-        self.clock.playing = false;
         self.progress.current = Some(lesson.id);
         self.mark_changed();
         true
+    }
+
+    fn lesson_waiting_for(&self, id: &str) -> bool {
+        matches!(&self.pending, Some((crate::model::Source::Lesson { id: p }, _)) if p == id)
+    }
+
+    /// Whether the open lesson's scenario is waiting for a model file (its
+    /// text and task then wait too).
+    pub fn lesson_waiting(&self) -> bool {
+        self.progress
+            .current
+            .as_deref()
+            .is_some_and(|id| self.lesson_waiting_for(id))
     }
 
     /// Opens the lesson `delta` places from the open one (the first when none is open).
@@ -602,7 +704,7 @@ impl Model {
 
     /// Records the open lesson as solved when its task holds (after every action).
     pub(crate) fn check_lesson(&mut self) {
-        let Some((_, lesson)) = self.current_lesson() else {
+        let Some((_, lesson)) = self.current_lesson().filter(|_| !self.lesson_waiting()) else {
             return;
         };
         let (id, title) = (lesson.id.clone(), lesson.title.clone());
@@ -615,7 +717,8 @@ impl Model {
     }
 
     /// Starts the challenge of `seed` on the current scenario: the bias is
-    /// hidden, the student's guess starts at zero, the fixes are the track.
+    /// hidden, the student's guess starts at zero, the fixes are the track
+    /// and arrive as the run plays from t = 0.
     pub(crate) fn start_challenge(&mut self, seed: u64, max_bias_m_s: f64) -> bool {
         let mut s = self.scenario().clone();
         s.bias = clpt_engine::Bias::Constant { velocity: [0.0, 0.0] };
@@ -633,18 +736,41 @@ impl Model {
         }
         self.set_track(challenge.fixes.clone());
         self.messages.notice = Some(format!(
-            "Challenge {seed}: the ocean has a hidden constant bias (|f| ≤ {max_bias_m_s} m/s). Drag f on the compass \
-             until the orange track passes through the {} fixes.",
-            challenge.fixes.len()
+            "Challenge {seed}: the ocean has a hidden constant bias (|f| ≤ {max_bias_m_s} m/s). The real glider's \
+             fixes arrive once an hour as the run plays; drag f on the compass until the orange track passes \
+             through them."
         ));
         self.challenge = Some(challenge);
+        self.clock.time_s = 0.0;
+        self.clock.playing = true;
         true
+    }
+
+    /// Makes the challenge of a stored state again (the same seed, range and
+    /// scenario give the same hidden bias and fixes); the scenario shown
+    /// keeps the student's guess.
+    pub(crate) fn resume_challenge(
+        &mut self,
+        scenario: &clpt_engine::Scenario,
+        seed: u64,
+        max_bias_m_s: f64,
+        revealed: bool,
+    ) {
+        match Challenge::new(scenario, seed, max_bias_m_s) {
+            Ok(mut c) => {
+                c.revealed = revealed;
+                self.set_track(c.fixes.clone());
+                self.challenge = Some(c);
+            }
+            Err(e) => self.messages.notice = Some(format!("The saved challenge could not be made again: {e}")),
+        }
     }
 
     /// Shows the hidden bias (and the least-squares estimate from the fixes beside it).
     pub(crate) fn reveal_challenge(&mut self) {
         if let Some(c) = &mut self.challenge {
             c.revealed = true;
+            self.mark_changed();
         }
     }
 
@@ -652,6 +778,7 @@ impl Model {
     pub(crate) fn end_challenge(&mut self) {
         if self.challenge.take().is_some() {
             self.clear_track();
+            self.mark_changed();
         }
     }
 }

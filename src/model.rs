@@ -210,6 +210,8 @@ pub struct Model {
     pub(crate) ocean: Option<crate::ocean::OceanModelFile>,
     /// A scenario waiting for model files the user has not opened yet.
     pub(crate) pending: Option<(Source, Scenario)>,
+    /// The sample files asked for already (each is asked for once).
+    pub(crate) samples_requested: Vec<String>,
     /// The glider files opened so far (read together as one deployment).
     pub(crate) glider_files: Vec<(String, Vec<u8>)>,
     /// The glider deployment read from them.
@@ -280,6 +282,7 @@ impl Model {
             flows_key: None,
             ocean: None,
             pending: None,
+            samples_requested: Vec::new(),
             glider_files: Vec::new(),
             glider: None,
             map: None,
@@ -517,7 +520,18 @@ impl Model {
         self.source_scenario = self.scenario.clone();
         self.source = source;
         self.loads += 1;
+        // What was loaded replaces a scenario that was waiting for its files.
+        self.pending = None;
+        // A new scenario ends a challenge (its fixes belong to the old one).
+        if self.challenge.take().is_some() {
+            self.clear_track();
+        }
         self.clock.time_s = self.scenario.duration_s * 0.5;
+        if matches!(self.source, Source::Lesson { .. }) {
+            // A lesson starts at t = 0: its tasks are about what happens as it plays.
+            self.clock.time_s = 0.0;
+            self.clock.playing = false;
+        }
         if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
             self.field_rms_m = clpt_engine::field::field_case(FIELD_CASE_SEED).ok().and_then(|fc| {
                 Some(FieldRms {

@@ -10,6 +10,11 @@ use clpt_engine::geom::GeoOrigin;
 use clpt_engine::{Bias, NetcdfSource, Scenario, Vec2};
 use std::sync::Arc;
 
+/// The sample model files the app carries beside it (`assets/samples/`,
+/// never inside the wasm): a scenario that needs one by this name gets it
+/// without the user.
+pub const SAMPLE_FILES: [&str; 1] = ["cmems-like-uovo.nc"];
+
 /// An ocean-model file the user opened, and what it holds.
 #[derive(Debug, Clone)]
 pub struct OceanModelFile {
@@ -94,6 +99,18 @@ impl Model {
         Ok(())
     }
 
+    /// The sample files a waiting scenario needs that were not asked for
+    /// yet; the app fetches them and imports them (each is asked for once).
+    pub fn take_sample_requests(&mut self) -> Vec<String> {
+        let wanted: Vec<String> = self
+            .waiting_for()
+            .into_iter()
+            .filter(|n| SAMPLE_FILES.contains(&n.as_str()) && !self.samples_requested.contains(n))
+            .collect();
+        self.samples_requested.extend(wanted.iter().cloned());
+        wanted
+    }
+
     /// The missing model files of a scenario, if any.
     fn missing_files(&self, s: &Scenario) -> Vec<String> {
         netcdf_sources(s)
@@ -146,7 +163,9 @@ impl Model {
         });
         if let Some((source, scenario)) = self.pending.take() {
             // Another file may still be missing: it then waits again.
-            self.load_or_wait(source, scenario);
+            if self.load_or_wait(source, scenario) {
+                self.messages.notice = Some(format!("{name} opened; the scenario that needed it is shown."));
+            }
         }
         Ok(())
     }

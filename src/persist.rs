@@ -1,5 +1,5 @@
-//! What survives a reload: the scenario, where it came from, the time cursor
-//! and the theme, as versioned JSON. `platform` stores the text
+//! What survives a reload: the scenario, where it came from, the time cursor,
+//! the theme, the lessons solved and a challenge being played, as versioned JSON. `platform` stores the text
 //! (`localStorage` on the web, a file on the desktop); this module only turns
 //! the model into text and back, so restoring can be tested with any text.
 
@@ -22,6 +22,18 @@ struct StoredState {
     /// The lesson open and those solved (absent in states saved before lessons existed).
     #[serde(default)]
     lessons: crate::lessons::LessonProgress,
+    /// The challenge being played: made again from these on restore.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    challenge: Option<StoredChallenge>,
+}
+
+/// A challenge as stored: not its hidden bias, but what makes it again.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredChallenge {
+    seed: u64,
+    max_bias_m_s: f64,
+    revealed: bool,
+    scenario: Scenario,
 }
 
 /// The state of `model` (and the theme) as stored text.
@@ -33,6 +45,12 @@ pub fn to_text(model: &Model, dark_mode: bool) -> Option<String> {
         time_s: model.clock().time_s,
         dark_mode,
         lessons: model.lesson_progress().clone(),
+        challenge: model.challenge().map(|c| StoredChallenge {
+            seed: c.seed,
+            max_bias_m_s: c.max_bias_m_s,
+            revealed: c.revealed,
+            scenario: c.scenario.clone(),
+        }),
     })
     .ok()
 }
@@ -115,6 +133,9 @@ impl Model {
                 if self.load_or_wait(source.clone(), st.scenario) {
                     self.restored(source, source_scenario, st.time_s);
                     self.progress = progress;
+                    if let Some(c) = st.challenge {
+                        self.resume_challenge(&c.scenario, c.seed, c.max_bias_m_s, c.revealed);
+                    }
                     return Restore::Restored {
                         dark_mode: st.dark_mode,
                     };

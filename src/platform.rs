@@ -344,6 +344,51 @@ impl Platform {
         }
     }
 
+    /// Fetches a sample model file (`assets/samples/<name>`): on the desktop
+    /// it is read now and comes back as the import; on the web it is fetched
+    /// beside the page and arrives with the picked files a few frames later.
+    pub fn fetch_sample(&self, name: &str, ctx: &egui::Context) -> Option<Action> {
+        let path = format!("samples/{name}");
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = ctx;
+            Some(
+                match asset_dir()
+                    .ok_or_else(|| format!("{path} not found (set CLPT_ASSETS to the assets directory)"))
+                    .and_then(|d| std::fs::read(d.join(&path)).map_err(|e| format!("{path}: {e}")))
+                {
+                    Ok(bytes) => Action::Import {
+                        name: name.to_string(),
+                        bytes,
+                    },
+                    Err(e) => Action::Refuse(format!("the sample file {e}")),
+                },
+            )
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            use wasm_bindgen::JsCast as _;
+            let fetched = async move {
+                let window = web_sys::window()?;
+                let response = wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(&path))
+                    .await
+                    .ok()?
+                    .dyn_into::<web_sys::Response>()
+                    .ok()?;
+                if !response.ok() {
+                    log::warn!("CLPT Lab: {path}: HTTP {}", response.status());
+                    return None;
+                }
+                let buf = wasm_bindgen_futures::JsFuture::from(response.array_buffer().ok()?)
+                    .await
+                    .ok()?;
+                Some(js_sys::Uint8Array::new(&buf).to_vec())
+            };
+            queue_file(name.to_string(), fetched, ctx.clone());
+            None
+        }
+    }
+
     /// The coastline, once it has arrived (taken once).
     pub fn take_land(&self) -> Option<Result<std::sync::Arc<clpt_engine::land::Land>, String>> {
         self.land.lock().ok().and_then(|mut slot| slot.take())

@@ -758,7 +758,25 @@ fn lessons_are_opened_and_their_tasks_checked_through_the_ui() {
     h.get_by_label_contains("not yet:");
     set_field(&mut h, "surfacing period", "1");
     h.get_by_label_contains("Solved (");
-    assert_eq!(h.state().model.lesson_progress().solved.len(), 6);
+
+    click_button(&mut h, "Next");
+    assert_eq!(lesson_id(&h).as_deref(), Some("transect"));
+    h.get_by_label_contains("not yet: now 0.01 h apart");
+    set_field(&mut h, "f east", "0.03");
+    set_field(&mut h, "f north", "-0.03");
+    h.get_by_label_contains("Solved (now 1.3");
+
+    // The model-file lesson fetches its sample file (here read from assets/samples) and waits for it.
+    click_button(&mut h, "Next");
+    h.run_steps(4);
+    assert_eq!(lesson_id(&h).as_deref(), Some("model-file"));
+    assert!(!h.state().model.lesson_waiting(), "{:?}", h.state().model.messages());
+    h.get_by_label_contains("surface layer of an ocean-model file, cmems-like-uovo.nc");
+    h.get_by_label_contains("not yet: a glider strands at");
+    set_field(&mut h, "goal east", "5");
+    set_field(&mut h, "goal north", "12");
+    h.get_by_label_contains("Solved (no glider strands)");
+    assert_eq!(h.state().model.lesson_progress().solved.len(), 8);
 }
 
 #[test]
@@ -784,8 +802,18 @@ fn the_challenge_runs_from_its_seed_through_the_ui() {
         truth,
         "the seed fixes the hidden bias"
     );
-    h.get_by_label_contains("Score: RMS distance to the fixes");
+    // The fixes arrive as the run plays (2 h per second here): no score until the first.
+    assert!(h.state().model.clock().playing);
+    act(&mut h, Action::SetPlaying(false));
+    h.run_steps(2);
+    h.get_by_label_contains("0 of 20 fixes have arrived; the next at 1.0 h");
+    assert!(h.query_by_label_contains("Score: RMS").is_none());
+    act(&mut h, Action::SetTime(3.5 * 3600.0));
+    h.run_steps(2);
+    h.get_by_label_contains("3 of 20 fixes have arrived");
+    h.get_by_label_contains("Score: RMS distance to the 3 fixes in");
     click_button(&mut h, "Reveal");
+    h.get_by_label_contains("All 20 fixes are in.");
     h.get_by_label_contains(&format!("The hidden f: ({:.3}, {:.3}) m/s", truth.x, truth.y));
 }
 

@@ -757,6 +757,20 @@ fn set_bias(m: &mut Model, velocity: [f64; 2]) {
     assert_eq!(m.messages().error, None);
 }
 
+/// What the app does each frame for a scenario that waits for a sample
+/// file: reads it from `assets/samples/` and imports it. Returns the names.
+fn supply_samples(m: &mut Model) -> Vec<String> {
+    let names = m.take_sample_requests();
+    for name in &names {
+        let bytes = test_file(&format!("assets/samples/{name}"));
+        let _ = m.apply(Action::Import {
+            name: name.clone(),
+            bytes,
+        });
+    }
+    names
+}
+
 #[test]
 fn the_built_in_lessons_read_and_each_opens_unsolved() {
     let book =
@@ -765,6 +779,7 @@ fn the_built_in_lessons_read_and_each_opens_unsolved() {
     let mut m = Model::new();
     for lesson in &book.lessons {
         let _ = m.apply(Action::OpenLesson(lesson.id.clone()));
+        supply_samples(&mut m);
         assert_eq!(m.messages().error, None, "{}", lesson.id);
         assert_eq!(m.scenario(), &lesson.scenario, "{}: its scenario", lesson.id);
         assert_eq!(m.clock().time_s, 0.0);
@@ -860,6 +875,61 @@ fn lesson_tasks_are_solved_by_the_intended_move_and_not_by_others() {
     surfacing(&mut m, 10_800.0);
     assert!(!solved(&m), "{:?}", m.lesson_status());
     surfacing(&mut m, 3_600.0);
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // A transect: the first switches, as the run gives them; a bias with an along-track part
+    // of 0.03 m/s or so pulls them more than an hour apart, the lesson's own 1/16 of the paper's does not.
+    open(&mut m, "transect");
+    let first = |m: &Model| {
+        (
+            m.run()
+                .switches_virtual_s
+                .first()
+                .copied()
+                .expect("the virtual glider switches"),
+            m.run()
+                .switches_real_s
+                .first()
+                .copied()
+                .expect("the real glider switches"),
+        )
+    };
+    let (v, r) = first(&m);
+    assert!((r - v).abs() < 3600.0, "{v} {r}");
+    assert!(!solved(&m), "{:?}", m.lesson_status());
+    let text = clpt_lab::lessons::fill("{switch_virtual_h} {switch_real_h} {e_switch_m}", &m);
+    let k = m.run().times_s.partition_point(|&t| t < v.max(r));
+    assert_eq!(
+        text,
+        format!(
+            "{:.2} h {:.2} h {:.0} m",
+            v / 3600.0,
+            r / 3600.0,
+            m.run().err_obs(k).norm()
+        )
+    );
+    set_bias(&mut m, [0.03, -0.03]);
+    let (v, r) = first(&m);
+    assert!((r - v).abs() >= 3600.0, "{v} {r}");
+    assert!(solved(&m), "{:?}", m.lesson_status());
+
+    // A model file: the lesson waits for its sample, which the app asks for once; the real glider
+    // strands on the file's land; a goal farther south-east keeps both in the water.
+    let _ = m.apply(Action::OpenLesson("model-file".into()));
+    assert!(m.lesson_waiting() && m.lesson_status().is_none());
+    assert_eq!(m.waiting_for(), vec!["cmems-like-uovo.nc".to_string()]);
+    assert_eq!(supply_samples(&mut m), vec!["cmems-like-uovo.nc".to_string()]);
+    assert!(m.take_sample_requests().is_empty(), "asked for once");
+    assert!(!m.lesson_waiting());
+    assert_eq!(m.current_lesson().map(|(_, l)| l.id.as_str()), Some("model-file"));
+    assert!(m.run().stranded_real.is_some(), "{:?}", m.lesson_status());
+    assert!(
+        m.run().closed_form.is_none(),
+        "F_M varies: the closed form does not apply"
+    );
+    assert!(!solved(&m));
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [5_000.0, 12_000.0]));
+    assert_eq!(m.messages().error, None);
     assert!(solved(&m), "{:?}", m.lesson_status());
 
     // Next and Previous walk the book; the ends hold.
@@ -962,7 +1032,7 @@ fn the_challenge_is_reproducible_and_scored_at_the_fixes() {
         m
     };
     let (a, b, other) = (start(7), start(7), start(8));
-    let (ca, cb) = (a.challenge().unwrap(), b.challenge().unwrap());
+    let (ca, cb) = (a.challenge().unwrap().clone(), b.challenge().unwrap().clone());
     assert_eq!(ca.truth_m_s, cb.truth_m_s, "same seed, same hidden bias");
     assert_eq!(ca.fixes.len(), cb.fixes.len());
     assert!(
@@ -975,9 +1045,32 @@ fn the_challenge_is_reproducible_and_scored_at_the_fixes() {
     assert!(ca.truth_m_s.norm() <= 0.1);
     // The hidden bias is not in the scenario: the guess starts at zero.
     assert_eq!(a.scenario().bias, clpt_engine::Bias::Constant { velocity: [0.0, 0.0] });
+    // The fixes arrive as the run plays: none at t = 0 (the clock starts playing), the first
+    // at 1 h, all by the end; the track is all of them from the start.
+    let mut a = a;
+    assert_eq!(a.clock().time_s, 0.0);
+    assert!(a.clock().playing);
+    assert_eq!(a.fixes_shown(), 0);
+    assert_eq!(a.challenge_rms_m(), None, "no score before the first fix");
+    let _ = a.apply(Action::SetTime(5.5 * 3600.0));
+    assert_eq!(a.fixes_shown(), 5);
+    let five = a.challenge_rms_m().unwrap();
+    let run = a.run();
+    let cmp = &a.track().unwrap().comparison;
+    let by_hand = (cmp.fixes[..5]
+        .iter()
+        .map(|f| (run.real_m[f.index] - f.position_m).norm_squared())
+        .sum::<f64>()
+        / 5.0)
+        .sqrt();
+    assert!((five - by_hand).abs() < 1e-9, "{five} vs {by_hand}");
+    let end = a.scenario().duration_s;
+    let _ = a.apply(Action::SetTime(end));
+    assert_eq!(a.fixes_shown(), ca.fixes.len());
     // The truth scores the GPS noise alone (RMS of a 2-D Gaussian of 20 m per axis: 28 m); zero scores worse.
     let zero = a.challenge_rms_m().unwrap();
     let mut m = start(7);
+    let _ = m.apply(Action::SetTime(end));
     let truth = m.challenge().unwrap().truth_m_s;
     set_bias(&mut m, [truth.x, truth.y]);
     let best = m.challenge_rms_m().unwrap();
@@ -1009,6 +1102,43 @@ fn the_challenge_is_reproducible_and_scored_at_the_fixes() {
             .contains("challenge.max_bias_m_s")
     );
     assert_eq!(m.scenario(), &before);
+}
+
+#[test]
+fn a_challenge_survives_a_reload_and_a_new_scenario_ends_it() {
+    let mut m = Model::new();
+    let _ = m.apply(Action::StartChallenge {
+        seed: 11,
+        max_bias_m_s: 0.2,
+    });
+    set_bias(&mut m, [0.02, -0.01]);
+    let _ = m.apply(Action::SetTime(7_200.0));
+    let text = clpt_lab::stored_state_text(&m, false).expect("serialises");
+    assert!(!text.contains("truth"), "the hidden bias is not stored as such");
+    let mut r = Model::new();
+    assert!(matches!(r.restore(&text), Restore::Restored { .. }));
+    let (c, rc) = (m.challenge().unwrap(), r.challenge().expect("the challenge is back"));
+    assert_eq!((rc.seed, rc.max_bias_m_s, rc.revealed), (11, 0.2, false));
+    assert_eq!(rc.truth_m_s, c.truth_m_s);
+    assert!(
+        rc.fixes
+            .iter()
+            .zip(&c.fixes)
+            .all(|(x, y)| x.position_m == y.position_m && x.t_s == y.t_s)
+    );
+    assert_eq!(r.scenario(), m.scenario(), "the student's guess is kept");
+    assert_eq!(r.fixes_shown(), 2, "the fixes of the first 2 h");
+    assert_eq!(r.challenge_rms_m(), m.challenge_rms_m());
+    // Revealed, it stays revealed.
+    let _ = r.apply(Action::RevealChallenge);
+    let text = clpt_lab::stored_state_text(&r, false).unwrap();
+    let mut again = Model::new();
+    let _ = again.restore(&text);
+    assert!(again.challenge().unwrap().revealed);
+    assert_eq!(again.fixes_shown(), c.fixes.len(), "revealed: all the fixes");
+    // Loading a preset ends the challenge and drops its fixes.
+    let _ = again.apply(Action::LoadPreset(PresetId::Simulation2));
+    assert!(again.challenge().is_none() && again.track().is_none());
 }
 
 #[test]

@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v2';
+const CACHE_VERSION = 'clpt-lab-v3';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -27,6 +27,8 @@ const APP_SHELL = [
   './icons/icon-maskable-512.png',
   // The coastline the app fetches after it starts (docs/coast.md).
   './coast/land-10m.bin',
+  // The sample model file a lesson fetches (assets/samples/README.md).
+  './samples/cmems-like-uovo.nc',
 ];
 
 self.addEventListener('install', (event) => {

@@ -82,7 +82,9 @@ pub fn files_ui(
             actions.push(Action::UseFitAsBias);
         }
     }
-    if let Some(b) = model.track().and_then(|t| t.comparison.bias) {
+    // During a challenge the estimate would give the answer away: it is shown when revealed.
+    let hidden = model.challenge().is_some_and(|c| !c.revealed);
+    if let Some(b) = model.track().and_then(|t| t.comparison.bias).filter(|_| !hidden) {
         ui.label(format!(
             "bias from the track: ({:.4}, {:.4}) m/s from {} fixes",
             b.bias_m_s.x, b.bias_m_s.y, b.fixes_used

@@ -35,23 +35,35 @@ pub fn lesson_card_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::L
     };
     let n = model.lessons().lessons.len();
     ui.strong(format!("Lesson {} of {n}: {}", i + 1, lesson.title));
-    for p in &lesson.text {
-        ui.label(fill(p, model));
+    match model.lesson_status() {
+        Some(status) => {
+            for p in &lesson.text {
+                ui.label(fill(p, model));
+            }
+            ui.label(egui::RichText::new(format!("Task: {}", lesson.task.describe())).strong());
+            let solved_before = model.lesson_progress().solved.contains(&lesson.id);
+            let task = if status.solved {
+                ui.colored_label(
+                    egui::Color32::from_rgb(0x2e, 0x9d, 0x4f),
+                    format!("Solved ({})", status.now),
+                )
+            } else if solved_before {
+                ui.label(format!("solved before; {}", status.now))
+            } else {
+                ui.label(format!("not yet: {}", status.now))
+            };
+            landmarks.mark("lesson_task", task.rect);
+        }
+        None => {
+            ui.horizontal(|ui| {
+                ui.add(egui::Spinner::new());
+                ui.label(format!(
+                    "This lesson needs the ocean-model file {}; it opens when the file arrives.",
+                    model.waiting_for().join(", ")
+                ));
+            });
+        }
     }
-    ui.label(egui::RichText::new(format!("Task: {}", lesson.task.describe())).strong());
-    let status = lesson.task.status(model);
-    let solved_before = model.lesson_progress().solved.contains(&lesson.id);
-    let task = if status.solved {
-        ui.colored_label(
-            egui::Color32::from_rgb(0x2e, 0x9d, 0x4f),
-            format!("Solved ({})", status.now),
-        )
-    } else if solved_before {
-        ui.label(format!("solved before; {}", status.now))
-    } else {
-        ui.label(format!("not yet: {}", status.now))
-    };
-    landmarks.mark("lesson_task", task.rect);
     ui.horizontal(|ui| {
         if ui.add_enabled(i > 0, egui::Button::new("Previous")).clicked() {
             actions.push(Action::StepLesson(-1));
@@ -120,8 +132,9 @@ pub fn lessons_ui(
 fn challenge_ui(ui: &mut egui::Ui, model: &Model, view: &mut LessonsView, actions: &mut Actions) {
     let Some(c) = model.challenge() else {
         ui.label(
-            "The app hides a constant bias f, drawn from the seed, and shows the hourly fixes of the real glider in it \
-             (GPS noise 20 m). Drag f on the compass until the predicted real track passes through the fixes.",
+            "The app hides a constant bias f, drawn from the seed, and shows the real glider's fixes in it as they \
+             arrive, one an hour (GPS noise 20 m per axis). Drag f on the compass until the predicted real track \
+             passes through the fixes.",
         );
         ui.horizontal(|ui| {
             let seed = ui.label("seed");
@@ -163,11 +176,21 @@ fn challenge_ui(ui: &mut egui::Ui, model: &Model, view: &mut LessonsView, action
         c.max_bias_m_s,
         c.fixes.len()
     ));
+    let shown = model.fixes_shown();
+    if c.revealed || shown == c.fixes.len() {
+        ui.label(format!("All {} fixes are in.", c.fixes.len()));
+    } else if let Some(next) = c.fixes.get(shown) {
+        ui.label(format!(
+            "{shown} of {} fixes have arrived; the next at {:.1} h (press Play or drag the time cursor).",
+            c.fixes.len(),
+            next.t_s / 3600.0
+        ));
+    }
     let guess = model.prepared().bias.velocity(model.run().virtual_m[0], 0.0);
     ui.label(format!("Your f: ({:.3}, {:.3}) m/s", guess.x, guess.y));
     if let Some(rms) = model.challenge_rms_m() {
         ui.strong(format!(
-            "Score: RMS distance to the fixes {rms:.0} m (the GPS noise alone gives ~28 m)"
+            "Score: RMS distance to the {shown} fixes in {rms:.0} m (the GPS noise alone, 20 m per axis, gives about 28 m)"
         ));
     }
     if c.revealed {

@@ -264,7 +264,11 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
         }
     }
     if let Some(track) = model.track() {
-        let pts: Vec<[f64; 2]> = track.comparison.fixes.iter().map(|f| km(f.position_m)).collect();
+        let shown = model.fixes_shown();
+        let pts: Vec<[f64; 2]> = track.comparison.fixes[..shown]
+            .iter()
+            .map(|f| km(f.position_m))
+            .collect();
         plot_ui.points(
             Points::new("your glider's fixes", pts)
                 .color(theme::REAL)

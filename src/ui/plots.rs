@@ -110,6 +110,7 @@ fn norm_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::Landmar
         c.fixes
             .iter()
             .zip(&c.observed_m)
+            .take(model.fixes_shown())
             .map(|(f, e)| [hours(f.t_s), e.norm()])
             .collect()
     });

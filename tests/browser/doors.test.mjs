@@ -2,7 +2,8 @@
 // (or hold) the time cursor, a click on the error plot seeks, the file picker
 // and a drop on the canvas open files, Copy link fills the clipboard, and the
 // stored state is restored without a fragment — or, when it is unreadable, of
-// another schema or refused, the defaults are shown with a notice.
+// another schema or refused, the defaults are shown with a notice; lessons
+// open from their links (one fetches its sample model file).
 
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -233,5 +234,27 @@ test('a lesson opens from its link', { timeout: 120_000 }, async () => {
       assert.deepEqual(errors.list, [], errors.summary());
     },
     { hash: '#lesson/cross-track' },
+  );
+});
+
+test('a lesson that needs a model file fetches the sample beside the wasm and opens', { timeout: 120_000 }, async () => {
+  await withApp(
+    async ({ page, server, errors }) => {
+      const { view, state } = await waitFor(
+        page,
+        (v) => v.source === 'lesson/model-file',
+        'the lesson with its model file',
+        30_000,
+      );
+      assert.equal(view.last_error, null);
+      assert.equal(state.model_flow.kind, 'netcdf');
+      assert.equal(state.model_flow.path, 'cmems-like-uovo.nc');
+      assert.ok(
+        server.log.some((e) => e.url.endsWith('/samples/cmems-like-uovo.nc') && e.status === 200),
+        'the sample was fetched as its own file',
+      );
+      assert.deepEqual(errors.list, [], errors.summary());
+    },
+    { hash: '#lesson/model-file' },
   );
 });

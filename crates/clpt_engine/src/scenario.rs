@@ -136,6 +136,12 @@ impl Scenario {
         Ok(s)
     }
 
+    /// Checks every field that needs no file (a NetCDF reference's file is
+    /// read later, by `clpt_ocean`): what [`Scenario::from_json`] checks.
+    pub fn check_without_files(&self) -> Result<(), ScenarioError> {
+        self.prepare_inner(None).map(|_| ())
+    }
+
     /// Pretty JSON of the scenario (the same form [`Scenario::from_json`] reads).
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))

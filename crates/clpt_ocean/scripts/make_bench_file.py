@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
 """Writes the ~20 MB NetCDF-4 file of benches/ocean.rs (not committed):
 
-    python3 scripts/make_bench_file.py OUT.nc
+    python3 scripts/make_bench_file.py OUT.nc [HOURS]
+
+HOURS (default 72) is the number of hourly times: 360 gives a ~100 MB file
+(the browser timing of README's figures table).
 
 A Copernicus-like layout (uo/vo int16 packed, scale 0.00061037, _FillValue
 -32767, chunked (1, 1, 80, 100), deflate level 1 + shuffle) of the analytic
 field of tests/analytic.rs plus seeded noise (so that it does not compress
-away), hourly for 72 h from 2026-12-01T00:00Z, 6 depths, a 0.01 degree grid of
+away), hourly for 72 h (or HOURS) from 2026-12-01T00:00Z, 6 depths, a 0.01 degree grid of
 220 x 260 nodes over Long Bay, with the same straight coast as land.
 """
 import sys
@@ -20,7 +23,7 @@ t0_h = 674_232.0  # 2026-12-01T00:00Z in hours since 1950-01-01
 lats = 33.0 + 0.01 * np.arange(220)
 lons = -79.9 + 0.01 * np.arange(260)
 depths = np.array([0.494, 1.541, 2.646, 3.819, 5.078, 6.441])
-times_h = t0_h + np.arange(72)
+times_h = t0_h + np.arange(int(sys.argv[2]) if len(sys.argv) > 2 else 72)
 LON, LAT = np.meshgrid(lons, lats)
 land = LAT - (33.5 + (LON + 79.2) * 0.45 / 0.8) > 0.0
 rng = np.random.default_rng(2026)
