@@ -645,6 +645,15 @@ fn the_teaching_text_states_the_along_track_terms_with_their_live_values() {
     assert!((numbers[4] - e_t).abs() <= 0.5, "{text}");
     // The coupling term is not negligible (8 % of t f_T at 10 h in Simulation I): "e·T grows like t f_T" was not exact.
     assert!(numbers[3] > 1.0, "{text}");
+    // The linearization's gap at the cursor, in metres and as a share of |e|, from the run.
+    let k = model.sample_now();
+    let (obs, lin) = (model.run().err_obs(k), model.run().err_lin_m[k].expect("linearized"));
+    let gap_m = (lin - obs).norm();
+    h.get_by_label_contains(&format!(
+        "the green and the orange error differ by {gap_m:.0} m, {:.1} % of |e| = {:.0} m.",
+        100.0 * gap_m / obs.norm(),
+        obs.norm()
+    ));
 }
 
 #[test]

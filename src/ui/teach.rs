@@ -22,9 +22,10 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
             );
             ui.label(
                 "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
-             virtual path. It is excellent while the bias is small and the glider is far from the goal; the gap to \
-             the orange curve is second order in f.",
+             virtual path; the gap to the orange curve is second order in f, so it grows with the bias (and near the \
+             goal, where the controller's steering changes fast).",
             );
+            ui.label(linearization_gap(model));
             ui.separator();
             let run = model.run();
             match run.closed_form {
@@ -109,4 +110,31 @@ fn along_track_terms(model: &Model, cf: &clpt_engine::ClosedForm) -> Option<Stri
         "Now, at t = {:.2} h: t f_T = {linear:.0} m and the cross-track term = {coupling:.0} m{share}, so e·T = {e_t:.0} m.",
         t_s / 3600.0
     ))
+}
+
+/// How far the linearized error is from the observed one at the time cursor, in metres and
+/// as a share of the observed error.
+fn linearization_gap(model: &Model) -> String {
+    let run = model.run();
+    let k = model.sample_now();
+    let t_h = run.times_s[k] / 3600.0;
+    let observed = run.err_obs(k);
+    match run.err_lin_m[k] {
+        Some(lin) => {
+            let gap_m = (lin - observed).norm();
+            let share = if observed.norm() > 1e-9 {
+                format!(
+                    ", {:.1} % of |e| = {:.0} m",
+                    100.0 * gap_m / observed.norm(),
+                    observed.norm()
+                )
+            } else {
+                String::new()
+            };
+            format!("At t = {t_h:.2} h the green and the orange error differ by {gap_m:.0} m{share}.")
+        }
+        None => format!(
+            "At t = {t_h:.2} h there is no linearized error: it ends when the virtual glider arrives or a glider strands."
+        ),
+    }
 }
