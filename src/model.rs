@@ -627,9 +627,9 @@ impl Model {
         }
         let steps = self.run.len().saturating_sub(1).max(1);
         // With land (the coastline or a model's land mask) members go one by
-        // one through the scalar integrator, which strands them (about 4.7 M
-        // vehicle-steps/s natively, against the vectorised kernel's ~90 M/s,
-        // which does not strand vehicles).
+        // one through the scalar integrator, which strands them (3.1 M
+        // vehicle-steps/s natively on a model file's grid, README's figures,
+        // against the vectorised kernel's ~80 M/s, which does not strand vehicles).
         let mask = matches!(&self.prepared.flow, clpt_engine::ModelFlowField::Gridded(g) if g.land.is_some());
         let one_by_one = self.prepared.land.is_some() || mask;
         let cost = if one_by_one { 20 } else { 1 };

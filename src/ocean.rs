@@ -305,21 +305,23 @@ fn place_in_water(
     velocity: Option<&(String, String)>,
     inspection: &clpt_ocean::Inspection,
 ) -> Result<Placement, String> {
-    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| e.to_string())?;
-    let layer_parsed: clpt_ocean::Layer = layer.parse().map_err(|e: clpt_ocean::OceanError| e.to_string())?;
-    let field = file
-        .load(&clpt_ocean::LoadOptions {
-            layer: layer_parsed,
-            u: velocity.map(|p| p.0.clone()),
-            v: velocity.map(|p| p.1.clone()),
-            ..Default::default()
-        })
-        .map_err(|e| e.to_string())?;
     let times = &inspection.times;
     let t0 = match start_time {
         Some(t) => clpt_ocean::cftime::parse_iso8601(t)?,
         None => times.first_unix_s.unwrap_or(0.0),
     };
+    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| e.to_string())?;
+    let layer_parsed: clpt_ocean::Layer = layer.parse().map_err(|e: clpt_ocean::OceanError| e.to_string())?;
+    // Water is looked for at the start time only: the times around it are read, not the whole file.
+    let field = file
+        .load(&clpt_ocean::LoadOptions {
+            layer: layer_parsed,
+            u: velocity.map(|p| p.0.clone()),
+            v: velocity.map(|p| p.1.clone()),
+            region: None,
+            time_window_unix_s: Some((t0, t0)),
+        })
+        .map_err(|e| e.to_string())?;
     let span_s = match (times.steady, times.last_unix_s) {
         (false, Some(last)) => last - t0,
         _ => clpt_engine::validate::MAX_DURATION_S,

@@ -20,7 +20,7 @@ if (!file || !fs.existsSync(file)) {
   process.exit(2);
 }
 const name = path.basename(file);
-const bytes = fs.readFileSync(file);
+const bytes = fs.statSync(file);
 const view = async (page) => JSON.parse(await page.evaluate(() => window.wasmBindings.clpt_view()));
 
 async function until(page, pred, what, timeoutMs = 120_000) {
@@ -40,15 +40,18 @@ try {
   await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
   await waitForApp(page);
   await until(page, (v) => v.land === '1:10m', 'the coastline');
-  const transfer = await page.evaluateHandle(
-    ([b64, n]) => {
-      const raw = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-      const dt = new DataTransfer();
-      dt.items.add(new File([raw], n, { type: 'application/x-netcdf' }));
-      return dt;
-    },
-    [bytes.toString('base64'), name],
-  );
+  // The page fetches the file from the test server (a 100 MB file does not
+  // pass through the DevTools protocol as base64); the clock starts at the drop.
+  const served = path.join(DIST_DIR, 'timing');
+  fs.mkdirSync(served, { recursive: true });
+  fs.copyFileSync(file, path.join(served, name));
+  const transfer = await page.evaluateHandle(async ([url, n]) => {
+    const raw = new Uint8Array(await (await fetch(url)).arrayBuffer());
+    const dt = new DataTransfer();
+    dt.items.add(new File([raw], n, { type: 'application/x-netcdf' }));
+    return dt;
+  }, [`timing/${name}`, name]);
+  fs.rmSync(served, { recursive: true, force: true });
   const t0 = Date.now();
   await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
   const opened = await until(page, (v) => v.ocean_file === name || v.last_error, 'the file to open');
@@ -80,7 +83,7 @@ try {
   const afterUse = await view(page);
   if (afterUse.last_error) throw new Error(afterUse.last_error);
   console.log(
-    `netcdf_timing file=${name} bytes=${bytes.length} open_ms=${opened - t0} use_ms=${used - t1} samples=${afterUse.run.samples}`,
+    `netcdf_timing file=${name} bytes=${bytes.size} open_ms=${opened - t0} use_ms=${used - t1} samples=${afterUse.run.samples}`,
   );
 } finally {
   await browser.close();

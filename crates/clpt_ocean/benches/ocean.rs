@@ -4,7 +4,8 @@
 //!   `scripts/make_bench_file.py` writes into the target directory on the
 //!   first run (it needs python3 with netCDF4; the file is not committed);
 //! - a 48 h run at 30 s on the Copernicus-like test file projected onto the
-//!   scenario's local frame (a gridded real-layout field with land).
+//!   scenario's local frame (a gridded real-layout field with land), and a
+//!   Monte Carlo of 100 members on it.
 
 use clpt_engine::Scenario;
 use clpt_engine::flow::OutsidePolicy;
@@ -110,4 +111,25 @@ fn run_48h_on_projected_cmems(b: divan::Bencher) {
     let res = resolve(&s, &mut |_| Ok(bytes.to_vec())).expect("resolves");
     let p = s.prepare_with(&res).expect("prepares");
     b.bench(|| simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
+}
+
+/// A Monte Carlo of 100 members on the same 48 h run: the members go one by
+/// one through the scalar integrator (the file has land, where members strand).
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn monte_carlo_100_on_projected_cmems(b: divan::Bencher) {
+    let text = r#"{"speed": 0.3, "start": [-8000, -6000], "goal": [8000, 4000],
+      "origin": {"lat_deg": 33.3, "lon_deg": -78.6},
+      "model_flow": {"kind": "netcdf", "path": "cmems.nc", "layer": "surface"},
+      "bias": {"kind": "constant", "velocity": [0.03, -0.02]},
+      "duration_s": 172800, "dt_s": 30}"#;
+    let s = Scenario::from_json(text).expect("scenario");
+    let bytes = include_bytes!("../tests/data/cmems-like-uovo.nc");
+    let res = resolve(&s, &mut |_| Ok(bytes.to_vec())).expect("resolves");
+    let p = s.prepare_with(&res).expect("prepares");
+    let run = simulate_prepared(&p).expect("runs");
+    let cov = clpt_engine::Mat2::identity() * 0.02 * 0.02;
+    let mean = clpt_engine::Vec2::new(0.03, -0.02);
+    b.bench(|| {
+        clpt_engine::uncertainty::monte_carlo(&p, &run, 100, mean, &cov, 1, &[run.len() - 1]).map(|m| m.members)
+    });
 }
