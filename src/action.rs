@@ -97,6 +97,12 @@ pub enum Action {
     },
     /// Forget the glider files opened so far.
     ClearGlider,
+    /// Download/save the flow error at the glider (`t_s,u,v`).
+    SaveGliderFlowError,
+    /// Fit the harmonic analysis to the flow error at the glider (then *Use the fit as the bias*).
+    FitGliderFlowError,
+    /// Make the mean flow error at the glider the scenario's constant bias.
+    UseGliderFlowErrorMean,
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
     /// Compute a predictability map (a slice of cells per frame).
@@ -310,6 +316,24 @@ impl Model {
                 velocity,
             } => {
                 self.use_ocean_model(&layer, start_time, velocity);
+            }
+            Action::SaveGliderFlowError => match self.glider_flow_error() {
+                Some(fe) if !fe.samples.is_empty() => effects.push(Effect::Save {
+                    name: "flow-error-at-glider.csv",
+                    mime: "text/csv",
+                    bytes: fe.to_csv().into_bytes(),
+                }),
+                _ => self.messages.error = Some("no flow error at the glider: open glider files with currents".into()),
+            },
+            Action::FitGliderFlowError => self.fit_glider_flow_error(),
+            Action::UseGliderFlowErrorMean => {
+                if let Some(mean) = self.glider_flow_error().and_then(|fe| fe.mean_m_s) {
+                    let mut s = self.scenario().clone();
+                    s.bias = clpt_engine::Bias::Constant {
+                        velocity: [mean.x, mean.y],
+                    };
+                    self.set_scenario(s);
+                }
             }
             Action::ClearGlider => {
                 self.glider_files.clear();

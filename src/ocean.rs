@@ -38,6 +38,31 @@ pub struct GliderDeployment {
     pub warnings: Vec<String>,
 }
 
+/// The flow error at the glider against the scenario's `F_M`: each
+/// depth-averaged current minus `F_M` where and when it is referred to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GliderFlowError {
+    /// Time from the run's t = 0 (s) and the flow error `DAC − F_M` (m/s), by time.
+    pub samples: Vec<(f64, Vec2)>,
+    /// Currents where `F_M` has no value (its land, outside its grid or times).
+    pub skipped: usize,
+    /// The mean flow error, m/s (`None` without samples).
+    pub mean_m_s: Option<Vec2>,
+    /// The RMS of |f|, m/s (`None` without samples).
+    pub rms_m_s: Option<f64>,
+}
+
+impl GliderFlowError {
+    /// The flow-error CSV `t_s,u,v` (t_s from the run's t = 0), as the harmonic analysis reads it.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("t_s,u,v\n");
+        for (t, f) in &self.samples {
+            out += &format!("{t},{},{}\n", f.x, f.y);
+        }
+        out
+    }
+}
+
 /// The NetCDF sources a scenario references (model flow, bias).
 pub fn netcdf_sources(s: &Scenario) -> Vec<NetcdfSource> {
     let mut out = Vec::new();
@@ -97,6 +122,54 @@ impl Model {
         self.resources.flows = resolved.flows;
         self.flows_key = Some(key);
         Ok(())
+    }
+
+    /// The flow error at the glider opened, against the scenario's `F_M` (as
+    /// prepared: a model file's layer over the scenario's region and times).
+    pub fn glider_flow_error(&self) -> Option<GliderFlowError> {
+        let g = self.glider.as_ref()?;
+        let flow = &self.prepared().flow;
+        let mut samples = Vec::with_capacity(g.currents.len());
+        for &(t_s, place_m, dac) in &g.currents {
+            if let Ok(model) = flow.velocity_where_known(place_m, t_s) {
+                samples.push((t_s, dac - model));
+            }
+        }
+        let n = samples.len() as f64;
+        let mean_m_s = (n > 0.0).then(|| samples.iter().map(|s| s.1).sum::<Vec2>() / n);
+        let rms_m_s = (n > 0.0).then(|| (samples.iter().map(|s| s.1.norm_squared()).sum::<f64>() / n).sqrt());
+        Some(GliderFlowError {
+            skipped: g.currents.len() - samples.len(),
+            samples,
+            mean_m_s,
+            rms_m_s,
+        })
+    }
+
+    /// Fits the harmonic analysis to the flow error at the glider; the fit is
+    /// shown with the imported ones and can become the bias.
+    pub(crate) fn fit_glider_flow_error(&mut self) {
+        let Some(fe) = self.glider_flow_error() else {
+            self.messages.error = Some("no flow error at the glider: open glider files with currents".into());
+            return;
+        };
+        // Through the CSV reader: its checks (times strictly increasing, values finite) apply.
+        let fitted = clpt_engine::harmonics::Series::from_csv(&fe.to_csv(), "the flow error at the glider")
+            .map_err(|e| e.to_string())
+            .and_then(|s| {
+                let names = clpt_engine::harmonics::auto_constituents(s.record_length_s());
+                clpt_engine::harmonics::fit(&s, &names).map_err(|e| e.to_string())
+            });
+        match fitted {
+            Ok(fit) => {
+                self.messages.notice = Some(format!(
+                    "flow error at the glider: harmonic fit of {} samples ({:.1} h)",
+                    fit.samples, fit.record_length_h
+                ));
+                self.set_imported_fit("flow error at the glider".into(), fit);
+            }
+            Err(e) => self.messages.error = Some(format!("flow error at the glider: {e}")),
+        }
     }
 
     /// The sample files a waiting scenario needs that were not asked for

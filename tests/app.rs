@@ -257,6 +257,33 @@ fn files_import_and_refuse_by_name() {
     let cmp = h.state().model.track().unwrap().comparison.clone();
     assert_eq!(cmp.fixes.len(), 5);
     assert!(cmp.bias.is_some());
+    // Glider files: the flow error at the glider is shown, and its mean becomes the bias by a click.
+    let dir = format!("{root}/crates/clpt_glider/tests/data/ngdac");
+    for t in ["060000", "093000", "130000", "163000", "200000", "233000"] {
+        let name = format!("synthglider-20261201T{t}Z.nc");
+        let bytes = std::fs::read(format!("{dir}/{name}")).unwrap();
+        assert_eq!(import(&mut h, &name, &bytes), None);
+    }
+    let fe = h.state().model.glider_flow_error().expect("a flow error");
+    let mean = fe.mean_m_s.unwrap();
+    h.run();
+    h.get_by_label_contains(&format!(
+        "flow error at the glider (its current − F_M there and then): 6 samples, mean ({:.3}, {:.3}) m/s",
+        mean.x, mean.y
+    ));
+    h.get_by_role_and_label(Role::Button, "Use the mean as the bias")
+        .scroll_to_me();
+    h.run_steps(4);
+    h.get_by_role_and_label(Role::Button, "Use the mean as the bias")
+        .click();
+    h.run_steps(4);
+    assert_eq!(
+        h.state().model.scenario().bias,
+        clpt_engine::Bias::Constant {
+            velocity: [mean.x, mean.y]
+        }
+    );
+    act(&mut h, Action::ClearGlider);
     // A malformed CSV names the line.
     let err = import(&mut h, "t.csv", b"t_s,x_m,y_m\n0,1,2\n10,oops,3\n").expect("refused");
     assert!(err.contains("line 3"), "{err}");

@@ -539,6 +539,43 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     assert!(g.currents.iter().all(|c| c.2.norm() < 0.5));
     let track = m.track().expect("the fixes are compared as a track");
     assert!(!track.fixes.is_empty());
+    // The flow error at the glider: each current minus F_M there and then (Simulation I's constant flow).
+    let f_m = m.prepared().flow.as_constant().expect("a constant F_M");
+    let currents = m.glider().unwrap().currents.clone();
+    let fe = m.glider_flow_error().expect("a flow error");
+    assert_eq!((fe.samples.len(), fe.skipped), (6, 0));
+    for ((t, f), (tc, _, dac)) in fe.samples.iter().zip(&currents) {
+        assert_eq!((*t, *f), (*tc, dac - f_m));
+    }
+    let mean = currents.iter().map(|c| c.2 - f_m).sum::<clpt_engine::Vec2>() / 6.0;
+    assert!((fe.mean_m_s.unwrap() - mean).norm() < 1e-15);
+    match m.apply(Action::SaveGliderFlowError).as_slice() {
+        [Effect::Save { name, bytes, .. }] => {
+            assert_eq!(*name, "flow-error-at-glider.csv");
+            let series =
+                clpt_engine::harmonics::Series::from_csv(std::str::from_utf8(bytes).unwrap(), "saved").unwrap();
+            assert_eq!(series.t_s, fe.samples.iter().map(|s| s.0).collect::<Vec<_>>());
+            assert_eq!(series.v, fe.samples.iter().map(|s| s.1.y).collect::<Vec<_>>());
+        }
+        other => panic!("{other:?}"),
+    }
+    let _ = m.apply(Action::UseGliderFlowErrorMean);
+    assert_eq!(
+        m.scenario().bias,
+        clpt_engine::Bias::Constant {
+            velocity: [fe.mean_m_s.unwrap().x, fe.mean_m_s.unwrap().y]
+        }
+    );
+    let _ = m.apply(Action::FitGliderFlowError);
+    assert_eq!(m.messages().error, None);
+    let fit = m.imported_fit().expect("a fit");
+    assert_eq!((fit.name.as_str(), fit.fit.samples), ("flow error at the glider", 6));
+    let span_h = (fe.samples[5].0 - fe.samples[0].0) / 3600.0;
+    assert!(
+        (fit.fit.record_length_h - span_h).abs() < 1e-9,
+        "{} h",
+        fit.fit.record_length_h
+    );
     let _ = m.apply(Action::ClearGlider);
     assert!(m.glider().is_none() && m.track().is_none());
 }

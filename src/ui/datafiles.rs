@@ -138,6 +138,9 @@ pub fn datafiles_ui(
                 }
             });
         }
+        if let Some(fe) = model.glider_flow_error() {
+            flow_error_ui(ui, model, &fe, actions);
+        }
         if ui.button("Clear glider files").clicked() {
             actions.push(Action::ClearGlider);
         }
@@ -157,6 +160,71 @@ pub fn datafiles_ui(
             {
                 actions.push(Action::ExportGis(format));
             }
+        }
+    });
+}
+
+/// The flow error at the glider, `DAC − F_M`: its numbers, a plot of both
+/// components over time, and what can be done with it.
+fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::ocean::GliderFlowError, actions: &mut Actions) {
+    let (Some(mean), Some(rms)) = (fe.mean_m_s, fe.rms_m_s) else {
+        ui.label(format!(
+            "flow error at the glider: none of the {} currents is where F_M has a value (its land, outside its grid or times)",
+            fe.skipped
+        ));
+        return;
+    };
+    ui.label(format!(
+        "flow error at the glider (its current − F_M there and then): {} samples, mean ({:.3}, {:.3}) m/s, RMS |f| {:.3} m/s{}",
+        fe.samples.len(),
+        mean.x,
+        mean.y,
+        rms,
+        if fe.skipped > 0 {
+            format!("; {} currents where F_M has no value left out", fe.skipped)
+        } else {
+            String::new()
+        }
+    ));
+    if let clpt_engine::ModelFlow::Netcdf(src) = &model.scenario().model_flow
+        && src.layer != "depth-average"
+    {
+        ui.label(
+            egui::RichText::new(format!(
+                "F_M is the file's {} layer; a glider's current is a depth average (the depth-average layer compares like with like).",
+                src.layer
+            ))
+            .small(),
+        );
+    }
+    let hours = |t_s: f64| t_s / 3600.0;
+    let east: Vec<[f64; 2]> = fe.samples.iter().map(|(t, f)| [hours(*t), f.x]).collect();
+    let north: Vec<[f64; 2]> = fe.samples.iter().map(|(t, f)| [hours(*t), f.y]).collect();
+    egui_plot::Plot::new("flow_error_at_glider")
+        .height(110.0)
+        .x_axis_label("t (h)")
+        .y_axis_label("f (m/s)")
+        .legend(egui_plot::Legend::default())
+        .allow_scroll(false)
+        .show(ui, |plot_ui| {
+            plot_ui.line(egui_plot::Line::new("f east", east.clone()));
+            plot_ui.points(egui_plot::Points::new("f east samples", east).radius(2.5));
+            plot_ui.line(egui_plot::Line::new("f north", north.clone()));
+            plot_ui.points(egui_plot::Points::new("f north samples", north).radius(2.5));
+        });
+    ui.horizontal_wrapped(|ui| {
+        if ui.button("Save flow error CSV").clicked() {
+            actions.push(Action::SaveGliderFlowError);
+        }
+        if ui
+            .button("Fit harmonics")
+            .on_hover_text("The harmonic analysis of the series; then 'Use the fit as the bias'")
+            .clicked()
+        {
+            actions.push(Action::FitGliderFlowError);
+        }
+        if ui.button("Use the mean as the bias").clicked() {
+            actions.push(Action::UseGliderFlowErrorMean);
         }
     });
 }

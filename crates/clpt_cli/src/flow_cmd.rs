@@ -213,7 +213,7 @@ fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<St
 
 /// The smallest longitude interval holding every point (longitudes in any
 /// convention), as (west, east) with east − west < 360; `None` for no points.
-fn lon_span(lons: &[f64]) -> Option<(f64, f64)> {
+pub(crate) fn lon_span(lons: &[f64]) -> Option<(f64, f64)> {
     let mut l: Vec<f64> = lons.iter().map(|x| x.rem_euclid(360.0)).collect();
     l.sort_by(f64::total_cmp);
     let n = l.len();

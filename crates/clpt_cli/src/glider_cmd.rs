@@ -1,6 +1,7 @@
 //! `clpt glider …`: read real glider deployments (IOOS glider DAC NetCDF,
 //! ERDDAP CSV, Slocum `.dba`) and print their fixes and depth-averaged
-//! currents. The formats and rules are in `docs/glider-files.md`.
+//! currents, or the flow error of those currents against a model
+//! (`DAC − F_M`). The formats and rules are in `docs/glider-files.md`.
 
 use clap::{Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -22,6 +23,41 @@ pub enum GliderCommand {
         #[arg(long)]
         positions: bool,
     },
+    /// The flow error at the glider: each depth-averaged current minus the model's current where
+    /// and when it is referred to (DAC − F_M), as the `t_s,u,v` CSV the harmonic analysis reads, or JSON.
+    FlowError {
+        /// Glider files or directories, as for `read`.
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// The model: an ocean-model NetCDF file (its `--layer`), or a scenario JSON (its F_M;
+        /// it needs an `origin`, and a `start_time` or `--start`).
+        #[arg(long)]
+        model: String,
+        /// The NetCDF model's layer: surface, depth-average or depth:<m> (a glider's current is a depth average).
+        #[arg(long, default_value = "depth-average")]
+        layer: String,
+        /// The NetCDF model's eastward velocity variable (with --v), overriding the discovery.
+        #[arg(long, requires = "v")]
+        u: Option<String>,
+        /// The NetCDF model's northward velocity variable (with --u).
+        #[arg(long, requires = "u")]
+        v: Option<String>,
+        /// The time that is t_s = 0, ISO 8601 (default: the scenario's start_time, else the first current's time).
+        #[arg(long)]
+        start: Option<String>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: FlowErrorFormat,
+    },
+}
+
+/// Output formats of `clpt glider flow-error`.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum FlowErrorFormat {
+    /// `t_s,u,v` (m/s; t_s from the start), the flow-error series the harmonic analysis and the app read.
+    Csv,
+    /// `{"start_time", "samples": [{t_unix_s, lat_deg, lon_deg, dac_u_m_s, …, u_m_s, v_m_s}], "mean_m_s", "rms_m_s", "skipped", "warnings"}`.
+    Json,
 }
 
 /// Output formats of `clpt glider read`.
@@ -81,6 +117,23 @@ fn expand(args: &[String]) -> Result<(Vec<PathBuf>, Vec<String>), String> {
     Ok((out, warnings))
 }
 
+/// Reads the glider files of `args` as one deployment; the warnings include the directories'.
+fn read_deployment(args: &[String]) -> Result<clpt_glider::Deployment, String> {
+    let (paths, warnings) = expand(args)?;
+    let mut loaded = Vec::with_capacity(paths.len());
+    for p in &paths {
+        let name = p.display().to_string();
+        let bytes = std::fs::read(p).map_err(|e| format!("{name}: {e}"))?;
+        loaded.push((name, bytes));
+    }
+    let mut d =
+        clpt_glider::read_files(loaded.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).map_err(|e| e.to_string())?;
+    let mut all = warnings;
+    all.append(&mut d.warnings);
+    d.warnings = all;
+    Ok(d)
+}
+
 /// Runs a `glider` subcommand; returns the text to print.
 pub fn run(cmd: GliderCommand) -> Result<String, String> {
     match cmd {
@@ -89,25 +142,145 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
             format: GliderFormat::Json,
             positions,
         } => {
-            let (paths, mut warnings) = expand(&files)?;
-            let mut loaded = Vec::with_capacity(paths.len());
-            for p in &paths {
-                let name = p.display().to_string();
-                let bytes = std::fs::read(p).map_err(|e| format!("{name}: {e}"))?;
-                loaded.push((name, bytes));
-            }
-            let d = clpt_glider::read_files(loaded.iter().map(|(n, b)| (n.as_str(), b.as_slice())))
-                .map_err(|e| e.to_string())?;
-            warnings.extend(d.warnings);
+            let d = read_deployment(&files)?;
             let mut out = serde_json::json!({
                 "fixes": d.fixes,
                 "currents": d.currents,
-                "warnings": warnings,
+                "warnings": d.warnings,
             });
             if positions {
                 out["positions"] = serde_json::to_value(&d.positions).map_err(|e| e.to_string())?;
             }
             Ok(format!("{out}\n"))
         }
+        GliderCommand::FlowError {
+            files,
+            model,
+            layer,
+            u,
+            v,
+            start,
+            format,
+        } => {
+            let d = read_deployment(&files)?;
+            if d.currents.is_empty() {
+                return Err(
+                    "the glider files hold no depth-averaged currents (u, v with time_uv, lat_uv, lon_uv)".into(),
+                );
+            }
+            let start_unix_s = match &start {
+                Some(t) => Some(clpt_glider::times::unix_from_iso8601(t).ok_or_else(|| {
+                    format!("--start: {t:?} is not an ISO 8601 date-time such as 2026-12-01T06:00:00Z")
+                })?),
+                None => None,
+            };
+            let bytes = std::fs::read(&model).map_err(|e| format!("{model}: {e}"))?;
+            let (fe, t0) = if clpt_glider::ngdac::looks_like_netcdf(&bytes) {
+                let fe = against_netcdf(&model, &bytes, &layer, u, v, &d.currents)?;
+                (fe, start_unix_s.unwrap_or(d.currents[0].t_unix_s))
+            } else {
+                against_scenario(&model, &d.currents, start_unix_s)?
+            };
+            match format {
+                FlowErrorFormat::Csv => {
+                    for w in d.warnings.iter().chain(&fe.skipped) {
+                        eprintln!("warning: {w}");
+                    }
+                    Ok(fe.to_csv(t0))
+                }
+                FlowErrorFormat::Json => {
+                    let out = serde_json::json!({
+                        "start_time": clpt_glider::times::iso8601_from_unix(t0),
+                        "samples": fe.samples,
+                        "mean_m_s": fe.mean_m_s().map(|(u, v)| [u, v]),
+                        "rms_m_s": fe.rms_m_s(),
+                        "skipped": fe.skipped,
+                        "warnings": d.warnings,
+                    });
+                    Ok(format!("{out}\n"))
+                }
+            }
+        }
     }
+}
+
+/// The flow error against an ocean-model file's layer, read over the currents' box and times only.
+fn against_netcdf(
+    path: &str,
+    bytes: &[u8],
+    layer: &str,
+    u: Option<String>,
+    v: Option<String>,
+    currents: &[clpt_glider::Current],
+) -> Result<clpt_glider::FlowError, String> {
+    let layer: clpt_ocean::Layer = layer
+        .parse()
+        .map_err(|e: clpt_ocean::OceanError| format!("--layer: {e}"))?;
+    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| format!("{path}: {e}"))?;
+    let fold = |f: fn(&clpt_glider::Current) -> f64| {
+        currents.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+            (a.min(f(c)), b.max(f(c)))
+        })
+    };
+    let ((t0, t1), (la0, la1)) = (fold(|c| c.t_unix_s), fold(|c| c.lat_deg));
+    let lons: Vec<f64> = currents.iter().map(|c| c.lon_deg).collect();
+    let opts = clpt_ocean::LoadOptions {
+        layer,
+        u,
+        v,
+        region: crate::flow_cmd::lon_span(&lons).map(|(lo0, lo1)| clpt_ocean::LonLatBox {
+            lon_min_deg: lo0,
+            lon_max_deg: lo1,
+            lat_min_deg: la0,
+            lat_max_deg: la1,
+        }),
+        time_window_unix_s: Some((t0, t1)),
+    };
+    let field = match file.load(&opts) {
+        Ok(field) => Some(field),
+        // Currents entirely outside the grid or the times: every one is skipped.
+        Err(clpt_ocean::OceanError::Option { option, .. }) if option == "region" || option == "time window" => None,
+        Err(e) => return Err(format!("{path}: {e}")),
+    };
+    Ok(clpt_glider::flow_error(currents, |c| {
+        field
+            .as_ref()
+            .and_then(|f| f.velocity(c.t_unix_s, c.lat_deg, c.lon_deg))
+            .ok_or_else(|| format!("{path} has no current there (land, outside the grid or its times)"))
+    }))
+}
+
+/// The flow error against a scenario's F_M, with the currents placed about its
+/// `origin` and timed from `start` (else its `start_time`). Returns the start too.
+fn against_scenario(
+    path: &str,
+    currents: &[clpt_glider::Current],
+    start_unix_s: Option<f64>,
+) -> Result<(clpt_glider::FlowError, f64), String> {
+    let s = crate::load_scenario(path)?;
+    let origin = s
+        .origin
+        .ok_or_else(|| format!("{path}: origin: the scenario needs one to place the glider's lat/lon currents"))?;
+    let t0 = match start_unix_s {
+        Some(t) => t,
+        None => s
+            .start_time_utc()
+            .map_err(|e| format!("{path}: {e}"))?
+            .map(|t| t.unix_timestamp_nanos() as f64 * 1e-9)
+            .ok_or_else(|| {
+                format!("{path}: start_time: the scenario needs one (or give --start) to time the currents")
+            })?,
+    };
+    let resources = crate::flow_cmd::resources_for(&s, path, &clpt_engine::Resources::default())?;
+    let prepared = s.prepare_with(&resources).map_err(|e| format!("{path}: {e}"))?;
+    Ok((
+        clpt_glider::flow_error(currents, |c| {
+            prepared
+                .flow
+                .velocity_where_known(origin.local_from_lat_lon(c.lat_deg, c.lon_deg), c.t_unix_s - t0)
+                .map(|v| (v.x, v.y))
+                .map_err(|why| format!("{path}: {why}"))
+        }),
+        t0,
+    ))
 }

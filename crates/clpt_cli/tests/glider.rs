@@ -128,3 +128,164 @@ fn bad_input_is_one_line_and_a_failure() {
     let out = clpt(&["glider", "read"]);
     assert!(!out.status.success(), "FILES is required");
 }
+
+// ---- clpt glider flow-error --------------------------------------------------
+
+const CMEMS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../clpt_ocean/tests/data/cmems-like-uovo.nc"
+);
+
+/// The analytic field of the synthetic files (`clpt_ocean/tests/data/README.md`), m/s.
+fn analytic(t_unix_s: f64, lat: f64, lon: f64, z_m: f64) -> (f64, f64) {
+    let period_s = 12.420_601_2 * 3600.0;
+    let phase = std::f64::consts::TAU * t_unix_s / period_s;
+    let f = 1.0 - z_m / 200.0;
+    (
+        (0.10 + 0.05 * (60.0 * (lon + 79.5)).to_radians().sin() + 0.12 * phase.cos()) * f,
+        (-0.03 + 0.04 * (90.0 * (lat - 33.0)).to_radians().cos() + 0.05 * phase.sin()) * f,
+    )
+}
+
+/// What the Copernicus-like file's surface layer holds between its nodes: the
+/// analytic field at its 0.05° nodes (depth 0.494 m) and 6-hourly times,
+/// bilinear in space and linear in time — computed here, not by the reader.
+fn cmems_surface_interpolated(t_unix_s: f64, lat: f64, lon: f64) -> (f64, f64) {
+    let t0 = 1_796_083_200.0; // 2026-12-01T00:00Z, the file's first time
+    let (ft, fi, fj) = ((t_unix_s - t0) / 21_600.0, (lon + 79.5) / 0.05, (lat - 33.0) / 0.05);
+    let (k, i, j) = (ft.floor(), fi.floor(), fj.floor());
+    let (wt, wx, wy) = (ft - k, fi - i, fj - j);
+    let mut out = (0.0, 0.0);
+    for (dk, w_t) in [(0.0, 1.0 - wt), (1.0, wt)] {
+        for (di, w_x) in [(0.0, 1.0 - wx), (1.0, wx)] {
+            for (dj, w_y) in [(0.0, 1.0 - wy), (1.0, wy)] {
+                let (u, v) = analytic(
+                    t0 + 21_600.0 * (k + dk),
+                    33.0 + 0.05 * (j + dj),
+                    -79.5 + 0.05 * (i + di),
+                    0.494,
+                );
+                out.0 += w_t * w_x * w_y * u;
+                out.1 += w_t * w_x * w_y * v;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn flow_error_against_a_model_file_is_the_dac_minus_the_files_field() {
+    let dir = format!("{DATA}/ngdac");
+    let v = ok_json_with_warnings(&[
+        "glider",
+        "flow-error",
+        &dir,
+        "--model",
+        CMEMS,
+        "--layer",
+        "surface",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        keys(&v),
+        ["mean_m_s", "rms_m_s", "samples", "skipped", "start_time", "warnings"]
+    );
+    assert_eq!(v["start_time"], "2026-12-01T07:42:00Z", "the first current's time");
+    let samples = v["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 6);
+    let (mut sum_u, mut sum_sq, mut noise_sq) = (0.0, 0.0, 0.0);
+    for s in samples {
+        let g = |k: &str| s[k].as_f64().unwrap();
+        let (t, lat, lon) = (g("t_unix_s"), g("lat_deg"), g("lon_deg"));
+        // The model's value: the file's field there and then, to its packing (±0.0003 m/s).
+        let (mu, mv) = cmems_surface_interpolated(t, lat, lon);
+        assert!((g("model_u_m_s") - mu).abs() < 4e-4, "{s}: u {mu}");
+        assert!((g("model_v_m_s") - mv).abs() < 4e-4, "{s}: v {mv}");
+        assert_eq!(g("u_m_s"), g("dac_u_m_s") - g("model_u_m_s"));
+        assert_eq!(g("v_m_s"), g("dac_v_m_s") - g("model_v_m_s"));
+        sum_u += g("u_m_s");
+        sum_sq += g("u_m_s").powi(2) + g("v_m_s").powi(2);
+        // The DACs are the analytic field plus the files' ~1 cm/s noise.
+        let (au, av) = analytic(t, lat, lon, 0.0);
+        noise_sq += (g("dac_u_m_s") - au).powi(2) + (g("dac_v_m_s") - av).powi(2);
+    }
+    assert!((v["mean_m_s"][0].as_f64().unwrap() - sum_u / 6.0).abs() < 1e-12);
+    assert!((v["rms_m_s"].as_f64().unwrap() - (sum_sq / 6.0).sqrt()).abs() < 1e-12);
+    let noise_rms = (noise_sq / 6.0).sqrt();
+    assert!(noise_rms > 0.003 && noise_rms < 0.02, "{noise_rms}");
+
+    // The CSV: t_s from the first current (or --start), the series the harmonic analysis reads.
+    let out = clpt(&[
+        "glider",
+        "flow-error",
+        &dir,
+        "--model",
+        CMEMS,
+        "--layer",
+        "surface",
+        "--start",
+        "2026-12-01T06:00:00Z",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let series =
+        clpt_engine::harmonics::Series::from_csv(&csv, "flow-error.csv").expect("reads as a flow-error series");
+    assert_eq!(series.t_s.len(), 6);
+    for (k, s) in samples.iter().enumerate() {
+        assert_eq!(series.t_s[k], s["t_unix_s"].as_f64().unwrap() - 1_796_104_800.0);
+        assert_eq!(series.u[k], s["u_m_s"].as_f64().unwrap());
+    }
+}
+
+#[test]
+fn flow_error_against_a_scenario_uses_its_flow_origin_and_start_time() {
+    let tmp = std::env::temp_dir().join(format!("clpt-flow-error-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let scenario = tmp.join("constant.json");
+    std::fs::write(
+        &scenario,
+        r#"{"speed": 0.3, "start": [0, 0], "goal": [5000, 0],
+            "model_flow": {"kind": "constant", "velocity": [0.1, -0.02]},
+            "bias": {"kind": "constant", "velocity": [0, 0]},
+            "duration_s": 86400, "dt_s": 60,
+            "origin": {"lat_deg": 33.45, "lon_deg": -78.83},
+            "start_time": "2026-12-01T06:00:00Z"}"#,
+    )
+    .unwrap();
+    let dir = format!("{DATA}/ngdac");
+    let s = scenario.to_str().unwrap();
+    let v = ok_json_with_warnings(&["glider", "flow-error", &dir, "--model", s, "--format", "json"]);
+    assert_eq!(v["start_time"], "2026-12-01T06:00:00Z", "the scenario's start_time");
+    for x in v["samples"].as_array().unwrap() {
+        assert_eq!(x["model_u_m_s"].as_f64().unwrap(), 0.1);
+        assert_eq!(x["model_v_m_s"].as_f64().unwrap(), -0.02);
+    }
+    // Without an origin the currents cannot be placed: refused by name.
+    let bare = tmp.join("bare.json");
+    let text = std::fs::read_to_string(&scenario)
+        .unwrap()
+        .replace(r#""origin": {"lat_deg": 33.45, "lon_deg": -78.83},"#, "");
+    std::fs::write(&bare, text).unwrap();
+    one_line_error(
+        &["glider", "flow-error", &dir, "--model", bare.to_str().unwrap()],
+        "origin: the scenario needs one",
+    );
+    one_line_error(
+        &["glider", "flow-error", &dir, "--model", CMEMS, "--start", "yesterday"],
+        "--start: \"yesterday\" is not an ISO 8601 date-time",
+    );
+    one_line_error(
+        &["glider", "flow-error", &dir, "--model", CMEMS, "--layer", "middle"],
+        "--layer",
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// Like `ok_json`, but the directory's skipped-files warning may be on stderr.
+fn ok_json_with_warnings(args: &[&str]) -> Value {
+    let out = clpt(args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+    serde_json::from_slice(&out.stdout).unwrap()
+}

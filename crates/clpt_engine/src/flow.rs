@@ -387,6 +387,29 @@ impl ModelFlowField {
         }
     }
 
+    /// `F_M(p, t)` where the model has a value: not on a gridded flow's land,
+    /// outside its grid or outside its times (where [`Self::velocity`] holds
+    /// the edge value); the analytic kinds have one everywhere.
+    pub fn velocity_where_known(&self, p: Vec2, t_s: f64) -> Result<Vec2, &'static str> {
+        if let Self::Gridded(g) = self {
+            if g.is_land(p) {
+                return Err("on the model's land");
+            }
+            if let (Some(first), Some(last)) = (g.t_s.first(), g.t_s.last())
+                && g.t_s.len() > 1
+                && !(*first..=*last).contains(&t_s)
+            {
+                return Err("outside the model's times");
+            }
+            let sample = g.sample(p, t_s);
+            if sample.outside_domain {
+                return Err("outside the model's grid");
+            }
+            return Ok(sample.velocity);
+        }
+        Ok(self.velocity(p, t_s))
+    }
+
     /// True where a gridded flow marks land ([`GriddedFlow::is_land`]); never for the analytic kinds.
     pub fn is_land(&self, p: Vec2) -> bool {
         match self {

@@ -12,7 +12,8 @@
 //! Each gives positions along the segments, the surfacing fixes and each
 //! segment's depth-averaged current ([`Deployment`]); [`read_files`] combines
 //! many files: sorted by time, duplicates across files removed, disagreements
-//! reported as warnings. Bad input is a [`GliderError`] whose message is one
+//! reported as warnings; [`flow_error`] turns the currents into the flow
+//! error against a model (`DAC − F_M`). Bad input is a [`GliderError`] whose message is one
 //! line naming the file and the variable, column or line; nothing a file holds
 //! makes the readers panic. How each format marks a surfacing fix is in the
 //! module docs and in the project's `docs/glider-files.md`.
@@ -20,11 +21,13 @@
 pub mod dba;
 pub mod erddap;
 pub mod error;
+pub mod flow_error;
 pub mod ngdac;
 pub mod record;
 pub mod times;
 
 pub use error::GliderError;
+pub use flow_error::{FlowError, FlowErrorSample, flow_error};
 pub use record::{Current, Deployment, Position};
 
 /// A glider file format.
