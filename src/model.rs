@@ -606,8 +606,15 @@ impl Model {
     /// What depends on the run: the bias estimate, the track comparison, the
     /// time cursor's range and the ensemble.
     fn derive(&mut self) {
-        self.bias_estimate =
-            clpt_engine::estimate::estimate_constant_bias(&self.run, &self.run.fixes, self.scenario.gps_noise_m);
+        // The estimate's model, e = M f, is of a real glider that steers with F_M.
+        self.bias_estimate = self
+            .scenario
+            .real_steering
+            .is_model()
+            .then(|| {
+                clpt_engine::estimate::estimate_constant_bias(&self.run, &self.run.fixes, self.scenario.gps_noise_m)
+            })
+            .flatten();
         if let Some(t) = &mut self.track {
             t.comparison = clpt_engine::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
         }

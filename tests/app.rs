@@ -907,3 +907,35 @@ fn presentation_mode_hides_the_controls_zooms_and_keeps_dragging() {
     assert_eq!(h.ctx.zoom_factor(), 1.0);
     h.get_by_role_and_label(Role::TextInput, "speed");
 }
+
+#[test]
+fn the_real_glider_can_steer_with_its_own_dive_current() {
+    let mut h = harness();
+    act(&mut h, Action::LoadPreset(PresetId::FieldCase));
+    h.run();
+    h.get_by_label_contains("bias from the fixes:");
+    let label = "real glider steers with its last dive's current";
+    h.get_by_label(label).scroll_to_me();
+    h.run_steps(4);
+    h.get_by_label(label).click();
+    h.run_steps(4);
+    let s = h.state().model.scenario().clone();
+    assert_eq!(
+        s.real_steering,
+        clpt_engine::scenario::RealSteering::PreviousDiveCurrent
+    );
+    h.get_by_label_contains(
+        "the linearized error, the ellipse and the bias estimate model a glider that steers with F_M",
+    );
+    assert!(
+        h.query_by_label_contains("bias from the fixes:").is_none(),
+        "the estimate is not shown"
+    );
+    // Turning sampled control off turns the glider's own steering off with it (it needs surfacings).
+    h.get_by_label("surface every").click();
+    h.run_steps(4);
+    let s = h.state().model.scenario();
+    assert_eq!(s.surfacing_period_s, None);
+    assert_eq!(s.real_steering, clpt_engine::scenario::RealSteering::Model);
+    assert_eq!(h.state().model.messages().error, None);
+}

@@ -9,6 +9,7 @@ use super::form::{self, Tides, bias_vector, flow_vector, rows_ui};
 use crate::action::{Action, Actions};
 use crate::model::{BIAS_STD_RANGE, MAX_ENSEMBLE_MEMBERS, Model};
 use clpt_engine::presets::{PAPER_BIAS_M_S, PresetId};
+use clpt_engine::scenario::RealSteering;
 use clpt_engine::validate::Range;
 use clpt_engine::{Bias, ModelFlow};
 
@@ -228,9 +229,41 @@ fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, acti
         let mut edited = s.clone();
         let period = (3.0 * 3600.0 / edited.dt_s).round().max(1.0) * edited.dt_s;
         edited.surfacing_period_s = sampled.then_some(period.min(edited.duration_s));
+        if !sampled {
+            // A glider measures its dive's current only between surfacings.
+            edited.real_steering = RealSteering::Model;
+        }
         actions.push(Action::SetScenario(Box::new(edited)));
     }
     rows_ui(ui, &form::SAMPLING, s, fields, actions);
+    if s.surfacing_period_s.is_some() {
+        let mut own = s.real_steering == RealSteering::PreviousDiveCurrent;
+        if ui
+            .checkbox(&mut own, "real glider steers with its last dive's current")
+            .on_hover_text(
+                "At each surfacing it cancels its own depth-averaged current of the dive that just ended \
+                 (fix to fix, minus the velocity held), as gliders do, instead of F_M; F_M before its first dive",
+            )
+            .changed()
+        {
+            let mut edited = s.clone();
+            edited.real_steering = if own {
+                RealSteering::PreviousDiveCurrent
+            } else {
+                RealSteering::Model
+            };
+            actions.push(Action::SetScenario(Box::new(edited)));
+        }
+        if own {
+            ui.label(
+                egui::RichText::new(
+                    "Its steering now uses f: the linearized error, the ellipse and the bias estimate model a \
+                     glider that steers with F_M, so they are not predictions of this run (the estimate is not shown).",
+                )
+                .small(),
+            );
+        }
+    }
     if let (Some(_), Some(est)) = (s.surfacing_period_s, model.bias_estimate()) {
         let sd = |i: usize| est.covariance[(i, i)].max(0.0).sqrt();
         ui.label(format!(

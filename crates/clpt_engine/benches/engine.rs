@@ -204,6 +204,7 @@ fn gridded_ensemble_10k(b: divan::Bencher) {
         surfacing_every_steps: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
+        real_steering: Default::default(),
         land: None,
     };
     let init = benchmark::initial_state(10_000, 2026);

@@ -151,33 +151,20 @@ pub fn dive_bias(
 }
 
 /// The dives of a sampled-control run, fix to fix, with the through-water
-/// velocity the real glider held (the controller's command at each noisy fix,
-/// toward the goal of its transect leg), up to the real vehicle's arrival.
-pub fn dives_from_run(p: &Prepared, run: &Run) -> Vec<Dive> {
+/// velocity the real glider held (its controller's command at each noisy fix,
+/// as the run recorded it), up to the real vehicle's arrival.
+pub fn dives_from_run(run: &Run) -> Vec<Dive> {
     let arrived = run.arrival_real_s.unwrap_or(f64::INFINITY);
     run.fixes
         .windows(2)
-        .filter(|w| w[1].t_s <= arrived)
-        .map(|w| {
-            let (a, b) = (&w[0], &w[1]);
-            // The real vehicle switches legs at a surfacing, before it is given its heading.
-            let leg = run.switches_real_s.iter().filter(|&&s| s <= a.t_s).count();
-            let goal = match p.transect_end_m {
-                Some(end) if leg % 2 == 1 => end,
-                _ => p.controller.goal_m,
-            };
-            let ctrl = crate::controller::StationKeeping {
-                goal_m: goal,
-                ..p.controller
-            };
-            let fm = p.flow.velocity(a.position_m, a.t_s);
-            Dive {
-                t0_s: a.t_s,
-                t1_s: b.t_s,
-                fix0_m: a.position_m,
-                fix1_m: b.position_m,
-                through_water_m_s: ctrl.command(a.position_m, fm).through_water,
-            }
+        .zip(&run.real_commands_m_s)
+        .filter(|(w, _)| w[1].t_s <= arrived)
+        .map(|(w, &held)| Dive {
+            t0_s: w[0].t_s,
+            t1_s: w[1].t_s,
+            fix0_m: w[0].position_m,
+            fix1_m: w[1].position_m,
+            through_water_m_s: held,
         })
         .collect()
 }
@@ -188,7 +175,7 @@ pub fn dive_by_dive(p: &Prepared, run: &Run) -> Result<Vec<DiveEstimate>, Engine
         (Some(a), Some(b)) => b - a,
         _ => 1.0,
     };
-    dives_from_run(p, run)
+    dives_from_run(run)
         .iter()
         .map(|d| dive_bias(&p.flow, d, p.gps_noise_m, step_s))
         .collect()

@@ -239,9 +239,20 @@ impl<'a> FleetPlan<'a> {
                     f.leg[i] += 1;
                 }
             }
+            // The glider's own current estimate: the depth-averaged current of the dive that just ended.
+            let current = match (self.p.real_steering, self.p.surfacing_every_steps) {
+                (crate::scenario::RealSteering::PreviousDiveCurrent, Some(every)) if j >= every => {
+                    let dt_dive = t - self.p.times_s[j - every];
+                    (
+                        (x - f.last_x[i]) / dt_dive - f.vx[i],
+                        (y - f.last_y[i]) / dt_dive - f.vy[i],
+                    )
+                }
+                _ => self.flow_at(t, x, y),
+            };
             (f.last_x[i], f.last_y[i]) = (x, y);
             let goal = self.k.leg_goal(f.leg[i]);
-            (f.vx[i], f.vy[i]) = command(&self.k, goal, self.flow_at(t, x, y), x, y);
+            (f.vx[i], f.vy[i]) = command(&self.k, goal, current, x, y);
         }
     }
 

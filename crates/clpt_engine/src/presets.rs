@@ -151,6 +151,7 @@ fn build(id: PresetId) -> Scenario {
         surfacing_period_s: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
+        real_steering: Default::default(),
         start_time: None,
     };
     match id {

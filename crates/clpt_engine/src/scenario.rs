@@ -65,6 +65,12 @@ pub struct Scenario {
     /// Standard deviation of each component of a GPS fix, m (sampled control).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub gps_noise_m: f64,
+    /// What current the real glider steers against at a surfacing (sampled
+    /// control): `model` (F_M at its fix, like the virtual glider) or
+    /// `previous_dive_current` (its own depth-averaged current of the dive
+    /// that just ended). Absent: `model`.
+    #[serde(default, skip_serializing_if = "RealSteering::is_model")]
+    pub real_steering: RealSteering,
     /// Seed of the GPS noise.
     #[serde(default = "default_gps_seed", skip_serializing_if = "is_default_gps_seed")]
     pub gps_seed: u64,
@@ -73,6 +79,27 @@ pub struct Scenario {
     /// Used by the GIS exports for absolute timestamps; absent: relative times only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_time: Option<String>,
+}
+
+/// What current the real glider's controller cancels at a surfacing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RealSteering {
+    /// The model flow `F_M` at its fix, as the virtual glider does (the paper's controller).
+    #[default]
+    Model,
+    /// The depth-averaged current of the dive that just ended, as a glider
+    /// estimates it: the fix-to-fix displacement minus the through-water
+    /// velocity held times the dive's duration, over that duration (with the
+    /// fixes' GPS noise); `F_M` at the first surfacing, before any dive.
+    PreviousDiveCurrent,
+}
+
+impl RealSteering {
+    /// True for the default, [`RealSteering::Model`].
+    pub fn is_model(&self) -> bool {
+        *self == RealSteering::Model
+    }
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -116,6 +143,8 @@ pub struct Prepared {
     pub gps_noise_m: f64,
     /// Seed of the GPS noise.
     pub gps_seed: u64,
+    /// What current the real glider steers against at a surfacing.
+    pub real_steering: RealSteering,
     /// Land near the origin (`None`: no land, or a scenario without `origin`).
     pub land: Option<Arc<LocalLand>>,
 }
@@ -258,6 +287,12 @@ impl Scenario {
                 Some(ratio.round() as usize)
             }
         };
+        if !self.real_steering.is_model() && surfacing_every_steps.is_none() {
+            return Err(ScenarioError::invalid(
+                "real_steering",
+                "previous_dive_current needs sampled control: set surfacing_period_s (a glider measures its dive's current between two surfacings)",
+            ));
+        }
         let gps = validate::GPS_NOISE.check(self.gps_noise_m, "gps_noise_m")?;
         self.start_time_utc()?;
         let flow = self.model_flow.field_with("model_flow", d, resources)?;
@@ -326,6 +361,7 @@ impl Scenario {
             surfacing_every_steps,
             gps_noise_m: gps,
             gps_seed: self.gps_seed,
+            real_steering: self.real_steering,
             land,
         })
     }

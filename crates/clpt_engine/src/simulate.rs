@@ -83,6 +83,9 @@ pub struct Run {
     pub closed_form: Option<ClosedForm>,
     /// GPS fixes of the real vehicle at the surfacings (sampled control only).
     pub fixes: Vec<Fix>,
+    /// The through-water velocity the real vehicle held from each fix (one per
+    /// entry of `fixes`), m/s: what its controller commanded there.
+    pub real_commands_m_s: Vec<Vec2>,
     /// Times at which the virtual vehicle switched to the other end of the transect, s.
     pub switches_virtual_s: Vec<f64>,
     /// Times at which the real vehicle switched to the other end of the transect, s.
@@ -432,6 +435,7 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         arrival_real_s: None,
         closed_form,
         fixes: Vec::new(),
+        real_commands_m_s: Vec::new(),
         switches_virtual_s: Vec::new(),
         switches_real_s: Vec::new(),
         no_headway_virtual: Vec::with_capacity(n),
@@ -519,6 +523,14 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                     run.switches_real_s.push(t);
                 }
             }
+            // The real glider's own estimate of the current: its last dive's depth-averaged current.
+            let dive_current = match (p.real_steering, steer, run.fixes.len()) {
+                (crate::scenario::RealSteering::PreviousDiveCurrent, Steering::Held { real_v, .. }, n) if n >= 2 => {
+                    let dt_dive = t - run.fixes[n - 2].t_s;
+                    Some((fix - last_r) / dt_dive - real_v)
+                }
+                _ => None,
+            };
             (last_v, last_r) = (z, fix);
             let dv = command_jacobian(p, &ctrl_v, z, t);
             if track_gains {
@@ -536,9 +548,13 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                     })
                 })
                 .collect();
+            let real_v = ctrl_r
+                .command(fix, dive_current.unwrap_or_else(|| p.flow.velocity(fix, t)))
+                .through_water;
+            run.real_commands_m_s.push(real_v);
             steer = Steering::Held {
                 virtual_v: ctrl_v.command(z, sz.velocity).through_water,
-                real_v: ctrl_r.command(fix, p.flow.velocity(fix, t)).through_water,
+                real_v,
                 forcing_e: dv * e,
                 forcing_m: dv * m,
             };

@@ -78,7 +78,7 @@ fn noise_free_dives_recover_a_constant_bias_exactly() {
         assert_eq!(e.covariance, Mat2::zeros());
     }
     // The dead reckoning alone (ignoring ∫F_M) would be wrong by the model flow, ~0.1 m/s.
-    let d = dives_from_run(&p, &run)[3];
+    let d = dives_from_run(&run)[3];
     let naive = (d.fix1_m - d.fix0_m) / (d.t1_s - d.t0_s) - d.through_water_m_s;
     assert!((naive - Vec2::new(PAPER_BIAS_M_S[0], PAPER_BIAS_M_S[1])).norm() > 0.02);
 }

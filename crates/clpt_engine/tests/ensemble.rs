@@ -23,6 +23,7 @@ fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
         surfacing_every_steps: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
+        real_steering: Default::default(),
         land: None,
     };
     *simulate_prepared(&prepared).unwrap().real_m.last().unwrap()

@@ -219,3 +219,16 @@ fn gridded_edges_clamp_or_fail_as_the_reference_does() {
         "{got:?}"
     );
 }
+
+#[test]
+fn steering_with_the_previous_dive_current_matches_the_reference() {
+    // The kernel's members estimate their dive current from their own positions, as the reference does.
+    let mut s = preset("simulation-2").expect("preset");
+    s.surfacing_period_s = Some(3.0 * 3600.0);
+    s.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
+    check(&s, 17, 0.02);
+    let mut t = transect();
+    t.surfacing_period_s = Some(3.0 * 3600.0);
+    t.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
+    check(&t, 19, 0.01);
+}
