@@ -68,3 +68,311 @@ pub fn many_seeds(n: u64) -> Result<String, String> {
         .map(|s| s + "\n")
         .map_err(|e| e.to_string())
 }
+
+/// What `clpt field --glider …` compares: a real deployment against a model.
+pub struct RealField {
+    /// The glider files (or directories).
+    pub glider: Vec<String>,
+    /// An ocean-model NetCDF file, or a scenario JSON with a constant or NetCDF `F_M`.
+    pub model: String,
+    /// The NetCDF model's layer.
+    pub layer: String,
+    /// The run starts at the first fix at or after this time, ISO 8601.
+    pub start: String,
+    /// The window, h.
+    pub hours: f64,
+    /// The deployment's goal, `LAT,LON` in degrees.
+    pub goal: String,
+    /// The glider's through-water speed, m/s (`None`: estimated from the dives).
+    pub speed_m_s: Option<f64>,
+}
+
+/// Largest window `--hours` accepts, h.
+pub const MAX_HOURS: f64 = 30.0 * 24.0;
+
+fn parse_lat_lon(text: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let nums: Vec<f64> = parts.iter().filter_map(|p| p.parse::<f64>().ok()).collect();
+    match nums.as_slice() {
+        [lat, lon] if parts.len() == 2 && (-90.0..=90.0).contains(lat) && lon.is_finite() && lon.abs() <= 360.0 => {
+            Ok((*lat, *lon))
+        }
+        _ => Err(format!(
+            "--goal must be LAT,LON in degrees (LAT in [-90, 90], LON in [-360, 360]), got {text:?}"
+        )),
+    }
+}
+
+/// The field comparison on a real deployment: the run starts at the first fix
+/// at or after `start` and steers to `goal`; the observed error at the later
+/// fixes inside the window against the linear predictions from (a) the mean of
+/// the flow error measured in the window (the paper's constant f), (b) the
+/// harmonic fit of the flow error measured before the start, (c) the flow
+/// error measured dive by dive in the window, as a series. As pretty JSON.
+pub fn real_data(a: &RealField) -> Result<String, String> {
+    use clpt_engine::{Bias, ModelFlow, NetcdfSource, Scenario};
+    if !(a.hours.is_finite() && a.hours > 0.0 && a.hours <= MAX_HOURS) {
+        return Err(format!("--hours must be in (0, {MAX_HOURS}], got {}", a.hours));
+    }
+    let (goal_lat, goal_lon) = parse_lat_lon(&a.goal)?;
+    let start_unix_s = clpt_glider::times::unix_from_iso8601(&a.start).ok_or_else(|| {
+        format!(
+            "--start: {:?} is not an ISO 8601 date-time such as 2026-12-01T06:00:00Z",
+            a.start
+        )
+    })?;
+    let d = crate::glider_cmd::read_deployment(&a.glider)?;
+    let first = d
+        .fixes
+        .iter()
+        .position(|f| f.t_unix_s >= start_unix_s - 1e-3)
+        .ok_or_else(|| {
+            format!(
+                "--start: no fix at or after {} (the last is at {})",
+                a.start,
+                d.fixes
+                    .last()
+                    .map_or("—".into(), |f| clpt_glider::times::iso8601_from_unix(f.t_unix_s))
+            )
+        })?;
+    let f0 = d.fixes[first];
+    let t0 = f0.t_unix_s;
+    let origin = clpt_engine::geom::GeoOrigin {
+        lat_deg: f0.lat_deg,
+        lon_deg: f0.lon_deg,
+    };
+    let local = |lat: f64, lon: f64| origin.local_from_lat_lon(lat, lon);
+    let window_s = a.hours * 3600.0;
+    let start_time = clpt_glider::times::iso8601_from_unix(t0);
+
+    // The model flow: a NetCDF file's layer timed from the start fix, or a scenario's constant or NetCDF F_M.
+    let model_bytes = std::fs::read(&a.model).map_err(|e| format!("{}: {e}", a.model))?;
+    let (model_flow, base_path) = if clpt_glider::ngdac::looks_like_netcdf(&model_bytes) {
+        let name = std::path::Path::new(&a.model)
+            .file_name()
+            .map_or(a.model.clone(), |n| n.to_string_lossy().into_owned());
+        let dir = std::path::Path::new(&a.model)
+            .parent()
+            .map_or(std::path::PathBuf::from("."), std::path::Path::to_path_buf);
+        (
+            ModelFlow::Netcdf(NetcdfSource {
+                path: name,
+                layer: a.layer.clone(),
+                u: None,
+                v: None,
+                start_time: Some(start_time.clone()),
+                outside: Default::default(),
+            }),
+            dir.join("scenario.json").display().to_string(),
+        )
+    } else {
+        let s = crate::load_scenario(&a.model)?;
+        let flow = match s.model_flow {
+            ModelFlow::Constant { .. } => s.model_flow,
+            ModelFlow::Netcdf(mut src) => {
+                src.start_time = Some(start_time.clone());
+                ModelFlow::Netcdf(src)
+            }
+            _ => {
+                return Err(format!(
+                    "{}: model_flow: a tidal or gridded F_M is timed and placed from its own scenario's t = 0 and origin; \
+                     give the model as a NetCDF file or a constant flow",
+                    a.model
+                ));
+            }
+        };
+        (flow, a.model.clone())
+    };
+
+    // The flow error the glider measured against that model (its depth-averaged currents).
+    let mut scenario = Scenario {
+        name: Some(format!("Field comparison from {start_time}")),
+        description: None,
+        speed: 0.3,
+        goal: {
+            let g = local(goal_lat, goal_lon);
+            [g.x, g.y]
+        },
+        start: [0.0, 0.0],
+        transect_end: None,
+        model_flow,
+        bias: Bias::Constant { velocity: [0.0, 0.0] },
+        duration_s: window_s,
+        dt_s: 30.0,
+        arrival_radius_m: 100.0,
+        origin: Some(origin),
+        surfacing_period_s: None,
+        gps_noise_m: 0.0,
+        gps_seed: 1,
+        real_steering: Default::default(),
+        start_time: Some(start_time.clone()),
+    };
+    let resources = crate::flow_cmd::resources_for(&scenario, &base_path, &clpt_engine::Resources::default())?;
+    // The flow error before the start falls outside the run's model grid: it is taken from the whole file.
+    let fe = match clpt_glider::ngdac::looks_like_netcdf(&model_bytes) {
+        true => crate::glider_cmd::against_netcdf(&a.model, &model_bytes, &a.layer, None, None, &d.currents)?,
+        false => {
+            let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
+            clpt_glider::flow_error(&d.currents, |c| {
+                prepared
+                    .flow
+                    .velocity_where_known(local(c.lat_deg, c.lon_deg), c.t_unix_s - t0)
+                    .map(|v| (v.x, v.y))
+                    .map_err(str::to_string)
+            })
+        }
+    };
+    let samples: Vec<(f64, Vec2)> = fe
+        .samples
+        .iter()
+        .map(|s| (s.t_unix_s - t0, Vec2::new(s.u_m_s, s.v_m_s)))
+        .collect();
+    let in_window: Vec<&(f64, Vec2)> = samples.iter().filter(|s| (0.0..=window_s).contains(&s.0)).collect();
+    let before: Vec<&(f64, Vec2)> = samples.iter().filter(|s| s.0 < 0.0).collect();
+
+    // The through-water speed: the dives' ground velocity minus their current, median.
+    let (speed_m_s, speed_from) = match a.speed_m_s {
+        Some(v) if v.is_finite() && v > 0.0 && v <= 5.0 => (v, "given".to_string()),
+        Some(v) => return Err(format!("--speed-m-s must be in (0, 5], got {v}")),
+        None => {
+            let mut speeds: Vec<f64> = d
+                .currents
+                .iter()
+                .filter_map(|c| {
+                    let before = d.fixes.iter().rev().find(|f| f.t_unix_s < c.t_unix_s)?;
+                    let after = d.fixes.iter().find(|f| f.t_unix_s > c.t_unix_s)?;
+                    let ground = (local(after.lat_deg, after.lon_deg) - local(before.lat_deg, before.lon_deg))
+                        / (after.t_unix_s - before.t_unix_s);
+                    Some((ground - Vec2::new(c.u_m_s, c.v_m_s)).norm())
+                })
+                .filter(|s| s.is_finite())
+                .collect();
+            speeds.sort_by(f64::total_cmp);
+            let n = speeds.len();
+            if n == 0 {
+                return Err("the deployment has no current between two fixes to estimate the glider's speed from: give --speed-m-s".into());
+            }
+            let median = if n % 2 == 1 {
+                speeds[n / 2]
+            } else {
+                0.5 * (speeds[n / 2 - 1] + speeds[n / 2])
+            };
+            (
+                median,
+                format!("median over {n} dives of |fix-to-fix velocity − depth-averaged current|"),
+            )
+        }
+    };
+    scenario.speed = speed_m_s;
+
+    // The fixes to compare: after the start fix, inside the window, in the run's frame and time.
+    let fixes: Vec<clpt_engine::track::TrackFix> = d.fixes[first + 1..]
+        .iter()
+        .filter(|f| f.t_unix_s - t0 <= window_s)
+        .map(|f| clpt_engine::track::TrackFix {
+            t_s: f.t_unix_s - t0,
+            position_m: local(f.lat_deg, f.lon_deg),
+        })
+        .collect();
+    if fixes.is_empty() {
+        return Err(format!("no fix after the start fix within --hours {} h", a.hours));
+    }
+
+    let mean = |xs: &[&(f64, Vec2)]| -> Option<Vec2> {
+        (!xs.is_empty()).then(|| xs.iter().map(|s| s.1).sum::<Vec2>() / xs.len() as f64)
+    };
+    let mut predictions: Vec<(&str, Result<Bias, String>)> = Vec::new();
+    predictions.push((
+        "window_mean",
+        mean(&in_window)
+            .map(|m| Bias::Constant { velocity: [m.x, m.y] })
+            .ok_or_else(|| "no flow-error sample inside the window".to_string()),
+    ));
+    predictions.push(("harmonic_forecast", {
+        let csv: String = std::iter::once("t_s,u,v\n".to_string())
+            .chain(before.iter().map(|(t, f)| format!("{t},{},{}\n", f.x, f.y)))
+            .collect();
+        clpt_engine::harmonics::Series::from_csv(&csv, "the flow error before the start")
+            .map_err(|e| e.to_string())
+            .and_then(|series| {
+                let names = clpt_engine::harmonics::auto_constituents(series.record_length_s());
+                if names.is_empty() {
+                    return Err(format!(
+                        "the flow error before the start spans {:.1} h: no constituent can be resolved (M2 needs 12.4 h)",
+                        series.record_length_s() / 3600.0
+                    ));
+                }
+                clpt_engine::harmonics::fit(&series, &names)
+                    .map(|fit| fit.as_bias(0.0))
+                    .map_err(|e| e.to_string())
+            })
+    }));
+    predictions.push((
+        "dive_series",
+        if in_window.is_empty() {
+            Err("no flow-error sample inside the window".to_string())
+        } else {
+            Ok(Bias::Series {
+                t_s: in_window.iter().map(|s| s.0).collect(),
+                u: in_window.iter().map(|s| s.1.x).collect(),
+                v: in_window.iter().map(|s| s.1.y).collect(),
+            })
+        },
+    ));
+
+    let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
+    let run = clpt_engine::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
+    let cmp = clpt_engine::track::compare_track(&run, &fixes, 0.0);
+    let pts = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    let mut out_predictions = serde_json::Map::new();
+    for (name, bias) in predictions {
+        let value = match bias {
+            Err(why) => json!({"error": why}),
+            Ok(bias) => {
+                let mut s = scenario.clone();
+                s.bias = bias.clone();
+                let p = s.prepare_with(&resources).map_err(|e| format!("{name}: {e}"))?;
+                let r = clpt_engine::simulate::simulate_prepared(&p).map_err(|e| format!("{name}: {e}"))?;
+                let c = clpt_engine::track::compare_track(&r, &fixes, 0.0);
+                let predicted: Vec<Option<Vec2>> = c.predicted_m.clone();
+                let pairs: Vec<(Vec2, Vec2)> = predicted
+                    .iter()
+                    .zip(&cmp.observed_m)
+                    .filter_map(|(p, o)| p.map(|p| (p, *o)))
+                    .collect();
+                let (pr, ob): (Vec<Vec2>, Vec<Vec2>) = pairs.into_iter().unzip();
+                json!({
+                    "bias": bias,
+                    "predicted_error_m": predicted.iter().map(|p| p.map(|p| [p.x, p.y])).collect::<Vec<_>>(),
+                    "rms_m": clpt_engine::estimate::rms_difference(&pr, &ob),
+                    "fixes_used": pr.len(),
+                })
+            }
+        };
+        out_predictions.insert(name.to_string(), value);
+    }
+    let goal_m = Vec2::new(scenario.goal[0], scenario.goal[1]);
+    let out = json!({
+        "start_fix": {"t_unix_s": f0.t_unix_s, "lat_deg": f0.lat_deg, "lon_deg": f0.lon_deg},
+        "start_time": start_time,
+        "goal": {"lat_deg": goal_lat, "lon_deg": goal_lon, "x_m": goal_m.x, "y_m": goal_m.y},
+        "hours": a.hours,
+        "speed_m_s": speed_m_s,
+        "speed_from": speed_from,
+        "scenario": scenario,
+        "flow_error": {
+            "samples_before_start": before.len(),
+            "samples_in_window": in_window.len(),
+            "skipped": fe.skipped,
+        },
+        "fix_times_s": cmp.fixes.iter().map(|f| f.t_s).collect::<Vec<_>>(),
+        "observed_error_m": pts(&cmp.observed_m),
+        "virtual_distance_to_goal_m": cmp.fixes.iter().map(|f| (goal_m - run.virtual_m[f.index]).norm()).collect::<Vec<_>>(),
+        "predictions": out_predictions,
+        "control": "continuous: the run's virtual glider steers at every step (the real glider's surfacings are its fixes)",
+        "warnings": d.warnings,
+    });
+    serde_json::to_string_pretty(&out)
+        .map(|s| s + "\n")
+        .map_err(|e| e.to_string())
+}

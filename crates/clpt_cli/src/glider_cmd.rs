@@ -118,7 +118,7 @@ fn expand(args: &[String]) -> Result<(Vec<PathBuf>, Vec<String>), String> {
 }
 
 /// Reads the glider files of `args` as one deployment; the warnings include the directories'.
-fn read_deployment(args: &[String]) -> Result<clpt_glider::Deployment, String> {
+pub(crate) fn read_deployment(args: &[String]) -> Result<clpt_glider::Deployment, String> {
     let (paths, warnings) = expand(args)?;
     let mut loaded = Vec::with_capacity(paths.len());
     for p in &paths {
@@ -205,7 +205,7 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
 }
 
 /// The flow error against an ocean-model file's layer, read over the currents' box and times only.
-fn against_netcdf(
+pub(crate) fn against_netcdf(
     path: &str,
     bytes: &[u8],
     layer: &str,

@@ -74,6 +74,31 @@ enum Command {
         /// Run seeds 1..=N and print the RMS figures' median and quartiles.
         #[arg(long)]
         seeds: Option<u64>,
+        /// A real deployment instead of the synthetic case: glider files or directories
+        /// (with --model, --start, --hours and --goal).
+        #[arg(long, num_args = 1.., conflicts_with = "seeds", requires_all = ["model", "start", "hours", "goal"])]
+        glider: Vec<String>,
+        /// The model: an ocean-model NetCDF file, or a scenario JSON with a constant or NetCDF F_M.
+        #[arg(long, requires = "glider")]
+        model: Option<String>,
+        /// The NetCDF model's layer (a glider's current is a depth average).
+        #[arg(long, default_value = "depth-average")]
+        layer: String,
+        /// The run starts at the first fix at or after this time, ISO 8601.
+        #[arg(long, requires = "glider")]
+        start: Option<String>,
+        /// The window after the start, h.
+        #[arg(long, requires = "glider")]
+        hours: Option<f64>,
+        /// The deployment's goal, LAT,LON in degrees.
+        #[arg(long, requires = "glider", allow_hyphen_values = true)]
+        goal: Option<String>,
+        /// The glider's through-water speed, m/s (default: estimated from its dives).
+        #[arg(long, requires = "glider")]
+        speed_m_s: Option<f64>,
+        /// Output format (JSON).
+        #[arg(long, value_enum, default_value = "json")]
+        format: FieldFormat,
     },
     /// Estimate a constant bias from the fixes of a sampled-control scenario.
     Estimate {
@@ -197,6 +222,13 @@ fn load_scenario(path: &str) -> Result<Scenario, String> {
     Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))
 }
 
+/// Output formats of `clpt field`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FieldFormat {
+    /// Pretty JSON.
+    Json,
+}
+
 /// Writes to stdout; a closed pipe (`clpt run … | head`) is not an error.
 fn emit(text: &str) -> Result<(), String> {
     let mut out = std::io::stdout().lock();
@@ -253,9 +285,29 @@ fn run(cli: Cli) -> Result<(), String> {
                 .scenario();
             emit(&format!("{}\n", s.to_json_pretty()))
         }
-        Command::Field { seed, seeds } => emit(&match seeds {
-            Some(n) => field_cmd::many_seeds(n)?,
-            None => field_cmd::one_seed(seed)?,
+        Command::Field {
+            seed,
+            seeds,
+            glider,
+            model,
+            layer,
+            start,
+            hours,
+            goal,
+            speed_m_s,
+            format: FieldFormat::Json,
+        } => emit(&match (seeds, glider.is_empty()) {
+            (_, false) => field_cmd::real_data(&field_cmd::RealField {
+                glider,
+                model: model.unwrap_or_default(),
+                layer,
+                start: start.unwrap_or_default(),
+                hours: hours.unwrap_or(f64::NAN),
+                goal: goal.unwrap_or_default(),
+                speed_m_s,
+            })?,
+            (Some(n), true) => field_cmd::many_seeds(n)?,
+            (None, true) => field_cmd::one_seed(seed)?,
         }),
         Command::Map {
             scenario,

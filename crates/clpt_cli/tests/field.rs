@@ -44,3 +44,168 @@ fn bad_seed_counts_are_one_line_errors() {
     let out = clpt(&["field", "--seed", "2", "--seeds", "3"]);
     assert!(!out.status.success(), "--seed and --seeds exclude each other");
 }
+
+// ---- clpt field --glider: a real deployment against a model ------------------
+
+const NGDAC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../clpt_glider/tests/data/ngdac");
+const CMEMS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../clpt_ocean/tests/data/cmems-like-uovo.nc"
+);
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = clpt(args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn vec2s(v: &serde_json::Value) -> Vec<[f64; 2]> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+        .collect()
+}
+
+#[test]
+fn a_real_deployment_is_compared_with_the_predictions_of_each_bias() {
+    let args = [
+        "field",
+        "--glider",
+        NGDAC,
+        "--model",
+        CMEMS,
+        "--layer",
+        "surface",
+        "--start",
+        "2026-12-01T09:00:00Z",
+        "--hours",
+        "14",
+        "--goal",
+        "33.6,-78.6",
+    ];
+    let v = json_of(&args);
+    // The start is the first fix at or after --start; the fixes compared are the later ones inside the window.
+    assert_eq!(v["start_time"], "2026-12-01T09:24:00Z");
+    let times: Vec<f64> = v["fix_times_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert!(
+        !times.is_empty() && times.iter().all(|&t| t > 0.0 && t <= 14.0 * 3600.0),
+        "{times:?}"
+    );
+
+    // (a) is the mean of the flow error measured in the window — computed here by `clpt glider flow-error`.
+    let fe = json_of(&[
+        "glider",
+        "flow-error",
+        NGDAC,
+        "--model",
+        CMEMS,
+        "--layer",
+        "surface",
+        "--start",
+        "2026-12-01T09:24:00Z",
+        "--format",
+        "json",
+    ]);
+    let t0 = 1_796_117_040.0;
+    let window: Vec<&serde_json::Value> = fe["samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| (0.0..=14.0 * 3600.0).contains(&(s["t_unix_s"].as_f64().unwrap() - t0)))
+        .collect();
+    assert_eq!(v["flow_error"]["samples_in_window"], window.len());
+    let mean_u = window.iter().map(|s| s["u_m_s"].as_f64().unwrap()).sum::<f64>() / window.len() as f64;
+    let bias = &v["predictions"]["window_mean"]["bias"];
+    assert_eq!(bias["kind"], "constant");
+    assert!((bias["velocity"][0].as_f64().unwrap() - mean_u).abs() < 1e-12);
+    // (c) is those samples as a series, timed from the start fix.
+    let series = &v["predictions"]["dive_series"]["bias"];
+    assert_eq!(series["t_s"].as_array().unwrap().len(), window.len());
+    assert_eq!(
+        series["t_s"][0].as_f64().unwrap(),
+        window[0]["t_unix_s"].as_f64().unwrap() - t0
+    );
+    // (b) needs 12.4 h of record before the start: here there is one sample, so it says why not.
+    let why = v["predictions"]["harmonic_forecast"]["error"].as_str().unwrap();
+    assert!(why.contains("M2 needs 12.4 h"), "{why}");
+
+    // The observed error is fix − z: z from `clpt run` on the scenario the command reports.
+    let dir = std::env::temp_dir().join(format!("clpt-field-real-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(CMEMS, dir.join("cmems-like-uovo.nc")).unwrap();
+    let scenario = dir.join("scenario.json");
+    std::fs::write(&scenario, v["scenario"].to_string()).unwrap();
+    let run = json_of(&["run", scenario.to_str().unwrap(), "--format", "json"]);
+    let column = |name: &str| -> Vec<f64> {
+        run["series"][name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (run_t, run_zx, run_zy) = (column("t_s"), column("virtual_x_m"), column("virtual_y_m"));
+    let (glider, observed) = (
+        json_of(&["glider", "read", NGDAC, "--format", "json"]),
+        vec2s(&v["observed_error_m"]),
+    );
+    let origin = &v["scenario"]["origin"];
+    let (lat0, lon0) = (origin["lat_deg"].as_f64().unwrap(), origin["lon_deg"].as_f64().unwrap());
+    let later: Vec<&serde_json::Value> = glider["fixes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["t_unix_s"].as_f64().unwrap() > t0 && f["t_unix_s"].as_f64().unwrap() - t0 <= 14.0 * 3600.0)
+        .collect();
+    assert_eq!(later.len(), observed.len());
+    for (f, obs) in later.iter().zip(&observed) {
+        let t = f["t_unix_s"].as_f64().unwrap() - t0;
+        let k = (0..run_t.len())
+            .min_by(|&a, &b| (run_t[a] - t).abs().total_cmp(&(run_t[b] - t).abs()))
+            .unwrap();
+        // The same local frame as the engine's (an equirectangular projection about the origin, within 1 m here).
+        let r = 6_371_000.0f64;
+        let x = (f["lon_deg"].as_f64().unwrap() - lon0).to_radians() * r * lat0.to_radians().cos();
+        let y = (f["lat_deg"].as_f64().unwrap() - lat0).to_radians() * r;
+        let z = [run_zx[k], run_zy[k]];
+        assert!(
+            (obs[0] - (x - z[0])).abs() < 1.0 && (obs[1] - (y - z[1])).abs() < 1.0,
+            "{obs:?} vs {:?}",
+            [x - z[0], y - z[1]]
+        );
+    }
+    // Each RMS is that of predicted − observed over the fixes it predicts.
+    for name in ["window_mean", "dive_series"] {
+        let p = &v["predictions"][name];
+        let pred = vec2s(&p["predicted_error_m"]);
+        let sq: f64 = pred
+            .iter()
+            .zip(&observed)
+            .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+            .sum();
+        let rms = (sq / pred.len() as f64).sqrt();
+        assert!((p["rms_m"].as_f64().unwrap() - rms).abs() < 1e-6, "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+
+    // Refusals name the option.
+    for (bad, needle) in [
+        (["--goal", "north"], "--goal must be LAT,LON"),
+        (["--start", "2027-01-01T00:00:00Z"], "--start: no fix at or after"),
+        (["--hours", "0"], "--hours must be in"),
+    ] {
+        let mut a: Vec<&str> = args.to_vec();
+        let i = a.iter().position(|x| *x == bad[0]).unwrap();
+        a[i + 1] = bad[1];
+        let out = clpt(&a);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle) && !err.contains("panicked"), "{err}");
+    }
+}
