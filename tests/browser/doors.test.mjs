@@ -34,8 +34,9 @@ async function waitFor(page, pred, what, timeout = 10_000) {
   let view;
   let state;
   while (Date.now() < end) {
-    view = await readView(page);
-    state = await readState(page);
+    // Both in one evaluation: no frame runs between them, so they describe the same moment.
+    const [v, st] = await page.evaluate(() => [window.wasmBindings.clpt_view(), window.wasmBindings.clpt_state()]);
+    [view, state] = [JSON.parse(v), JSON.parse(st)];
     if (pred(view, state)) return { view, state };
     await page.waitForTimeout(100);
   }
@@ -146,7 +147,12 @@ test('a picked file and a dropped file are opened', { timeout: 120_000 }, async 
     }
     assert.ok(chooser, 'a click on Open file… opens the file chooser');
     await chooser.setFiles({ name: 'mine.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scenario)) });
-    const { view, state } = await waitFor(page, (_, s) => s.duration_s === 43200, 'the picked scenario to load');
+    // The view and the state are read one after the other: wait until both show the new scenario.
+    const { view, state } = await waitFor(
+      page,
+      (v, s) => s.duration_s === 43200 && v.source === 'mine.json',
+      'the picked scenario to load',
+    );
     assert.deepEqual(state.goal, [321, -123]);
     assert.equal(view.source, 'mine.json');
 
