@@ -103,6 +103,8 @@ pub enum Action {
     FitGliderFlowError,
     /// Make the mean flow error at the glider the scenario's constant bias.
     UseGliderFlowErrorMean,
+    /// Compare the run with the glider's later fixes: the observed error against the predictions.
+    CompareAtFixes,
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
     /// Compute a predictability map (a slice of cells per frame).
@@ -326,6 +328,7 @@ impl Model {
                 _ => self.messages.error = Some("no flow error at the glider: open glider files with currents".into()),
             },
             Action::FitGliderFlowError => self.fit_glider_flow_error(),
+            Action::CompareAtFixes => self.compare_at_fixes(),
             Action::UseGliderFlowErrorMean => {
                 if let Some(mean) = self.glider_flow_error().and_then(|fe| fe.mean_m_s) {
                     let mut s = self.scenario().clone();

@@ -216,6 +216,8 @@ pub struct Model {
     pub(crate) glider_files: Vec<(String, Vec<u8>)>,
     /// The glider deployment read from them.
     pub(crate) glider: Option<crate::ocean::GliderDeployment>,
+    /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
+    pub(crate) fix_comparison: Option<Result<clpt_engine::field_data::FixComparison, String>>,
     /// The predictability map being computed (a slice of cells per frame) or done.
     map: Option<clpt_engine::predictability::Map>,
     /// Why the last map request was refused.
@@ -285,6 +287,7 @@ impl Model {
             samples_requested: Vec::new(),
             glider_files: Vec::new(),
             glider: None,
+            fix_comparison: None,
             map: None,
             map_error: None,
             lessons: Arc::new(crate::lessons::LessonBook::built_in()),
@@ -606,6 +609,7 @@ impl Model {
     /// What depends on the run: the bias estimate, the track comparison, the
     /// time cursor's range and the ensemble.
     fn derive(&mut self) {
+        self.fix_comparison = None;
         // The estimate's model, e = M f, is of a real glider that steers with F_M.
         self.bias_estimate = self
             .scenario

@@ -146,6 +146,32 @@ impl Model {
         })
     }
 
+    /// The predictions at the glider's fixes, if computed for this run.
+    pub fn fix_comparison(&self) -> Option<&Result<clpt_engine::field_data::FixComparison, String>> {
+        self.fix_comparison.as_ref()
+    }
+
+    /// Compares the run with the glider's fixes after its start: the observed
+    /// error against the predictions from the flow error at the glider
+    /// (`clpt_engine::field_data`).
+    pub(crate) fn compare_at_fixes(&mut self) {
+        let (Some(track), Some(fe)) = (self.track(), self.glider_flow_error()) else {
+            self.messages.error = Some("no glider fixes and currents to compare with: open glider files".into());
+            return;
+        };
+        let resources = self.resources.clone();
+        let result = clpt_engine::field_data::compare_at_fixes(self.scenario(), &resources, &track.fixes, &fe.samples)
+            .map_err(|e| e.to_string())
+            .and_then(|c| {
+                if c.fix_times_s.is_empty() {
+                    Err("no glider fix after the run's start inside its duration".into())
+                } else {
+                    Ok(c)
+                }
+            });
+        self.fix_comparison = Some(result);
+    }
+
     /// Fits the harmonic analysis to the flow error at the glider; the fit is
     /// shown with the imported ones and can become the bias.
     pub(crate) fn fit_glider_flow_error(&mut self) {

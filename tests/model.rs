@@ -559,7 +559,56 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
         }
         other => panic!("{other:?}"),
     }
+    // The predictions at the fixes after the start: (a) is the mean of the samples inside the run.
+    let _ = m.apply(Action::CompareAtFixes);
+    let c = m
+        .fix_comparison()
+        .expect("computed")
+        .as_ref()
+        .expect("a comparison")
+        .clone();
+    let duration = m.scenario().duration_s;
+    let inside: Vec<clpt_engine::Vec2> = fe
+        .samples
+        .iter()
+        .filter(|s| (0.0..=duration).contains(&s.0))
+        .map(|s| s.1)
+        .collect();
+    assert_eq!(c.samples_in_window, inside.len());
+    let mean_in = inside.iter().sum::<clpt_engine::Vec2>() / inside.len() as f64;
+    assert_eq!(
+        c.predictions[0].bias,
+        Some(clpt_engine::Bias::Constant {
+            velocity: [mean_in.x, mean_in.y]
+        })
+    );
+    // The observed errors are the track comparison's (fix − z), for the fixes after t = 0.
+    let track = m.track().unwrap();
+    let observed: Vec<[f64; 2]> = track
+        .comparison
+        .fixes
+        .iter()
+        .zip(&track.comparison.observed_m)
+        .filter(|(f, _)| f.t_s > 0.0)
+        .map(|(_, e)| [e.x, e.y])
+        .collect();
+    assert_eq!(c.observed_error_m, observed);
+    for p in c.predictions.iter().filter(|p| p.error.is_none()) {
+        let sq: f64 = p
+            .predicted_error_m
+            .iter()
+            .zip(&c.observed_error_m)
+            .filter_map(|(pr, o)| pr.map(|pr| (pr[0] - o[0]).powi(2) + (pr[1] - o[1]).powi(2)))
+            .sum();
+        assert!(
+            (p.rms_m.unwrap() - (sq / p.fixes_used as f64).sqrt()).abs() < 1e-9,
+            "{}",
+            p.name
+        );
+    }
+    // A change of the scenario drops it (it was for the old run).
     let _ = m.apply(Action::UseGliderFlowErrorMean);
+    assert!(m.fix_comparison().is_none());
     assert_eq!(
         m.scenario().bias,
         clpt_engine::Bias::Constant {

@@ -226,5 +226,49 @@ fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::ocean::GliderFlow
         if ui.button("Use the mean as the bias").clicked() {
             actions.push(Action::UseGliderFlowErrorMean);
         }
+        if ui
+            .button("Compare predictions at the fixes")
+            .on_hover_text(
+                "The observed error at the glider's fixes after the run's start against the linear predictions from \
+                 the flow error: its mean in the run, the harmonic fit of the record before the start, the samples as a series",
+            )
+            .clicked()
+        {
+            actions.push(Action::CompareAtFixes);
+        }
     });
+    match model.fix_comparison() {
+        Some(Ok(c)) => {
+            ui.label(format!(
+                "At {} fixes after the start ({} flow-error samples before it, {} in the run); the comparison assumes \
+                 the glider steered to this goal:",
+                c.fix_times_s.len(),
+                c.samples_before_start,
+                c.samples_in_window
+            ));
+            egui::Grid::new("fix_comparison").striped(true).show(ui, |ui| {
+                ui.strong("prediction");
+                ui.strong("RMS predicted − observed");
+                ui.end_row();
+                for p in &c.predictions {
+                    let name = match p.name {
+                        "window_mean" => "(a) mean flow error in the run",
+                        "harmonic_forecast" => "(b) harmonic forecast from before",
+                        _ => "(c) flow error dive by dive",
+                    };
+                    ui.label(name);
+                    match (&p.error, p.rms_m) {
+                        (Some(why), _) => ui.label(egui::RichText::new(why).small()),
+                        (None, Some(rms)) => ui.label(format!("{rms:.0} m over {} fixes", p.fixes_used)),
+                        (None, None) => ui.label("no fix before the virtual glider arrives"),
+                    };
+                    ui.end_row();
+                }
+            });
+        }
+        Some(Err(e)) => {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        None => {}
+    }
 }

@@ -227,9 +227,6 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         .iter()
         .map(|s| (s.t_unix_s - t0, Vec2::new(s.u_m_s, s.v_m_s)))
         .collect();
-    let in_window: Vec<&(f64, Vec2)> = samples.iter().filter(|s| (0.0..=window_s).contains(&s.0)).collect();
-    let before: Vec<&(f64, Vec2)> = samples.iter().filter(|s| s.0 < 0.0).collect();
-
     // The through-water speed: the dives' ground velocity minus their current, median.
     let (speed_m_s, speed_from) = match a.speed_m_s {
         Some(v) if v.is_finite() && v > 0.0 && v <= 5.0 => (v, "given".to_string()),
@@ -265,93 +262,33 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
     };
     scenario.speed = speed_m_s;
 
-    // The fixes to compare: after the start fix, inside the window, in the run's frame and time.
+    // The fixes after the start fix, in the run's frame and time (those inside the window are compared).
     let fixes: Vec<clpt_engine::track::TrackFix> = d.fixes[first + 1..]
         .iter()
-        .filter(|f| f.t_unix_s - t0 <= window_s)
         .map(|f| clpt_engine::track::TrackFix {
             t_s: f.t_unix_s - t0,
             position_m: local(f.lat_deg, f.lon_deg),
         })
         .collect();
-    if fixes.is_empty() {
+    let cmp = clpt_engine::field_data::compare_at_fixes(&scenario, &resources, &fixes, &samples)
+        .map_err(|e| e.to_string())?;
+    if cmp.fix_times_s.is_empty() {
         return Err(format!("no fix after the start fix within --hours {} h", a.hours));
     }
-
-    let mean = |xs: &[&(f64, Vec2)]| -> Option<Vec2> {
-        (!xs.is_empty()).then(|| xs.iter().map(|s| s.1).sum::<Vec2>() / xs.len() as f64)
-    };
-    let mut predictions: Vec<(&str, Result<Bias, String>)> = Vec::new();
-    predictions.push((
-        "window_mean",
-        mean(&in_window)
-            .map(|m| Bias::Constant { velocity: [m.x, m.y] })
-            .ok_or_else(|| "no flow-error sample inside the window".to_string()),
-    ));
-    predictions.push(("harmonic_forecast", {
-        let csv: String = std::iter::once("t_s,u,v\n".to_string())
-            .chain(before.iter().map(|(t, f)| format!("{t},{},{}\n", f.x, f.y)))
-            .collect();
-        clpt_engine::harmonics::Series::from_csv(&csv, "the flow error before the start")
-            .map_err(|e| e.to_string())
-            .and_then(|series| {
-                let names = clpt_engine::harmonics::auto_constituents(series.record_length_s());
-                if names.is_empty() {
-                    return Err(format!(
-                        "the flow error before the start spans {:.1} h: no constituent can be resolved (M2 needs 12.4 h)",
-                        series.record_length_s() / 3600.0
-                    ));
-                }
-                clpt_engine::harmonics::fit(&series, &names)
-                    .map(|fit| fit.as_bias(0.0))
-                    .map_err(|e| e.to_string())
-            })
-    }));
-    predictions.push((
-        "dive_series",
-        if in_window.is_empty() {
-            Err("no flow-error sample inside the window".to_string())
-        } else {
-            Ok(Bias::Series {
-                t_s: in_window.iter().map(|s| s.0).collect(),
-                u: in_window.iter().map(|s| s.1.x).collect(),
-                v: in_window.iter().map(|s| s.1.y).collect(),
-            })
-        },
-    ));
-
-    let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
-    let run = clpt_engine::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
-    let cmp = clpt_engine::track::compare_track(&run, &fixes, 0.0);
-    let pts = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
-    let mut out_predictions = serde_json::Map::new();
-    for (name, bias) in predictions {
-        let value = match bias {
-            Err(why) => json!({"error": why}),
-            Ok(bias) => {
-                let mut s = scenario.clone();
-                s.bias = bias.clone();
-                let p = s.prepare_with(&resources).map_err(|e| format!("{name}: {e}"))?;
-                let r = clpt_engine::simulate::simulate_prepared(&p).map_err(|e| format!("{name}: {e}"))?;
-                let c = clpt_engine::track::compare_track(&r, &fixes, 0.0);
-                let predicted: Vec<Option<Vec2>> = c.predicted_m.clone();
-                let pairs: Vec<(Vec2, Vec2)> = predicted
-                    .iter()
-                    .zip(&cmp.observed_m)
-                    .filter_map(|(p, o)| p.map(|p| (p, *o)))
-                    .collect();
-                let (pr, ob): (Vec<Vec2>, Vec<Vec2>) = pairs.into_iter().unzip();
-                json!({
-                    "bias": bias,
-                    "predicted_error_m": predicted.iter().map(|p| p.map(|p| [p.x, p.y])).collect::<Vec<_>>(),
-                    "rms_m": clpt_engine::estimate::rms_difference(&pr, &ob),
-                    "fixes_used": pr.len(),
-                })
-            }
-        };
-        out_predictions.insert(name.to_string(), value);
-    }
     let goal_m = Vec2::new(scenario.goal[0], scenario.goal[1]);
+    let mut predictions = serde_json::Map::new();
+    for p in &cmp.predictions {
+        let value = match &p.error {
+            Some(why) => json!({"error": why}),
+            None => json!({
+                "bias": p.bias,
+                "predicted_error_m": p.predicted_error_m,
+                "rms_m": p.rms_m,
+                "fixes_used": p.fixes_used,
+            }),
+        };
+        predictions.insert(p.name.to_string(), value);
+    }
     let out = json!({
         "start_fix": {"t_unix_s": f0.t_unix_s, "lat_deg": f0.lat_deg, "lon_deg": f0.lon_deg},
         "start_time": start_time,
@@ -361,14 +298,14 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         "speed_from": speed_from,
         "scenario": scenario,
         "flow_error": {
-            "samples_before_start": before.len(),
-            "samples_in_window": in_window.len(),
+            "samples_before_start": cmp.samples_before_start,
+            "samples_in_window": cmp.samples_in_window,
             "skipped": fe.skipped,
         },
-        "fix_times_s": cmp.fixes.iter().map(|f| f.t_s).collect::<Vec<_>>(),
-        "observed_error_m": pts(&cmp.observed_m),
-        "virtual_distance_to_goal_m": cmp.fixes.iter().map(|f| (goal_m - run.virtual_m[f.index]).norm()).collect::<Vec<_>>(),
-        "predictions": out_predictions,
+        "fix_times_s": cmp.fix_times_s,
+        "observed_error_m": cmp.observed_error_m,
+        "virtual_distance_to_goal_m": cmp.virtual_distance_to_goal_m,
+        "predictions": predictions,
         "control": "continuous: the run's virtual glider steers at every step (the real glider's surfacings are its fixes)",
         "warnings": d.warnings,
     });

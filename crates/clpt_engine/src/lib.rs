@@ -19,6 +19,7 @@ pub mod ensemble;
 pub mod error;
 pub mod estimate;
 pub mod field;
+pub mod field_data;
 pub mod fleet;
 pub mod flow;
 pub mod gauss_newton;
