@@ -271,6 +271,17 @@ fn files_import_and_refuse_by_name() {
         "flow error at the glider (its current − F_M there and then): 6 samples, mean ({:.3}, {:.3}) m/s",
         mean.x, mean.y
     ));
+    click_button(&mut h, "Compare predictions at the fixes");
+    let c = h
+        .state()
+        .model
+        .fix_comparison()
+        .expect("computed")
+        .clone()
+        .expect("a comparison");
+    let rms = c.predictions[0].rms_m.expect("(a) predicts");
+    h.get_by_label_contains(&format!("{rms:.0} m over {} fixes", c.predictions[0].fixes_used));
+    h.get_by_label_contains("(b) harmonic forecast from before");
     h.get_by_role_and_label(Role::Button, "Use the mean as the bias")
         .scroll_to_me();
     h.run_steps(4);

@@ -162,6 +162,35 @@ fn norm_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::Landmar
                         .shape(MarkerShape::Asterisk),
                 );
             }
+            // The predictions at the glider's fixes, when compared (the glider files' panel).
+            if let Some(Ok(c)) = model.fix_comparison() {
+                for (p, shape) in c
+                    .predictions
+                    .iter()
+                    .zip([MarkerShape::Square, MarkerShape::Diamond, MarkerShape::Up])
+                {
+                    let pts: Vec<[f64; 2]> = c
+                        .fix_times_s
+                        .iter()
+                        .zip(&p.predicted_error_m)
+                        .filter_map(|(t, e)| e.map(|e| [hours(*t), e[0].hypot(e[1])]))
+                        .collect();
+                    if !pts.is_empty() {
+                        let name = match (p.name, p.rms_m) {
+                            ("window_mean", Some(r)) => format!("(a) mean flow error: RMS {r:.0} m"),
+                            ("harmonic_forecast", Some(r)) => format!("(b) harmonic forecast: RMS {r:.0} m"),
+                            (_, Some(r)) => format!("(c) dive by dive: RMS {r:.0} m"),
+                            _ => continue,
+                        };
+                        plot_ui.points(
+                            Points::new(name, pts)
+                                .color(theme::PREDICTED)
+                                .radius(radius::SMALL)
+                                .shape(shape),
+                        );
+                    }
+                }
+            }
             // The cursor first, so it is drawn under the horizon and switch lines as before.
             clicked = cursor_ui(plot_ui, now_h);
             // Where t = 0 and t = duration lie on the time axis (for tests that click to seek).
