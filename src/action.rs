@@ -105,6 +105,8 @@ pub enum Action {
     UseGliderFlowErrorMean,
     /// Compare the run with the glider's later fixes: the observed error against the predictions.
     CompareAtFixes,
+    /// Start the run at the glider's fix of this index (0: its first), its time as t = 0.
+    StartAtGliderFix(usize),
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
     /// Compute a predictability map (a slice of cells per frame).
@@ -329,6 +331,7 @@ impl Model {
             },
             Action::FitGliderFlowError => self.fit_glider_flow_error(),
             Action::CompareAtFixes => self.compare_at_fixes(),
+            Action::StartAtGliderFix(k) => self.start_at_glider_fix(k),
             Action::UseGliderFlowErrorMean => {
                 if let Some(mean) = self.glider_flow_error().and_then(|fe| fe.mean_m_s) {
                     let mut s = self.scenario().clone();

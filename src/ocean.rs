@@ -34,6 +34,8 @@ pub struct GliderDeployment {
     pub t0_unix_s: f64,
     /// Depth-averaged currents: time from `t0` (s), place (m) and velocity (m/s).
     pub currents: Vec<(f64, Vec2, Vec2)>,
+    /// The times of all its fixes (before `t0` too), s since 1970.
+    pub fix_times_unix_s: Vec<f64>,
     /// What the readers skipped or resolved.
     pub warnings: Vec<String>,
 }
@@ -144,6 +146,49 @@ impl Model {
             mean_m_s,
             rms_m_s,
         })
+    }
+
+    /// Starts the run at the glider's fix `k` (of all its fixes, by time):
+    /// the start there, `t = 0` its time (the model file's too), the
+    /// deployment compared again from then on.
+    pub(crate) fn start_at_glider_fix(&mut self, k: usize) {
+        let files = self.glider_files.clone();
+        let fix = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice())))
+            .map_err(|e| e.to_string())
+            .and_then(|d| {
+                let n = d.fixes.len();
+                d.fixes
+                    .get(k)
+                    .copied()
+                    .ok_or_else(|| format!("fix {}: the deployment has fixes 1 to {n}", k + 1))
+            });
+        let (fix, Some(origin)) = (fix, self.scenario().origin) else {
+            self.messages.error = Some("a glider deployment needs a scenario with an origin".into());
+            return;
+        };
+        let fix = match fix {
+            Ok(f) => f,
+            Err(e) => {
+                self.messages.error = Some(e);
+                return;
+            }
+        };
+        let when = clpt_glider::times::iso8601_from_unix(fix.t_unix_s);
+        let mut s = self.scenario().clone();
+        let p = origin.local_from_lat_lon(fix.lat_deg, fix.lon_deg);
+        s.start = [p.x, p.y];
+        s.start_time = Some(when.clone());
+        if let ModelFlow::Netcdf(src) = &mut s.model_flow {
+            src.start_time = Some(when.clone());
+        }
+        if let Bias::Netcdf(src) = &mut s.bias {
+            src.start_time = Some(when.clone());
+        }
+        if self.set_scenario(s)
+            && let Err(e) = self.import_glider(&files)
+        {
+            self.messages.error = Some(e);
+        }
     }
 
     /// The predictions at the glider's fixes, if computed for this run.
@@ -380,6 +425,7 @@ impl Model {
             names,
             t0_unix_s: t0,
             currents,
+            fix_times_unix_s: deployment.fixes.iter().map(|f| f.t_unix_s).collect(),
             warnings: deployment.warnings,
         });
         Ok(())

@@ -271,6 +271,15 @@ fn files_import_and_refuse_by_name() {
         "flow error at the glider (its current − F_M there and then): 6 samples, mean ({:.3}, {:.3}) m/s",
         mean.x, mean.y
     ));
+    // The run starts at the chosen fix (the first by default): its time is t = 0.
+    let first = h.state().model.glider().unwrap().fix_times_unix_s[0];
+    h.get_by_label_contains(&format!("of 12 ({})", clpt_glider::times::iso8601_from_unix(first)));
+    click_button(&mut h, "Start the run here");
+    assert_eq!(
+        h.state().model.scenario().start_time.as_deref(),
+        Some(clpt_glider::times::iso8601_from_unix(first).as_str())
+    );
+    assert_eq!(h.state().model.track().unwrap().fixes[0].t_s, 0.0);
     click_button(&mut h, "Compare predictions at the fixes");
     let c = h
         .state()

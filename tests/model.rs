@@ -625,6 +625,31 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
         "{} h",
         fit.fit.record_length_h
     );
+    // The run starts at a chosen fix: there, with its time as t = 0; the later fixes are compared from it.
+    let t3 = m.glider().unwrap().fix_times_unix_s[3];
+    let first_before = m.track().unwrap().fixes[0];
+    let _ = m.apply(Action::StartAtGliderFix(3));
+    assert_eq!(m.messages().error, None);
+    let track = m.track().unwrap();
+    assert_eq!(track.fixes[0].t_s, 0.0, "the chosen fix is the run's t = 0");
+    assert_eq!(
+        m.scenario().start,
+        [track.fixes[0].position_m.x, track.fixes[0].position_m.y]
+    );
+    assert_eq!(
+        m.scenario().start_time.as_deref(),
+        Some(clpt_glider::times::iso8601_from_unix(t3).as_str())
+    );
+    assert_eq!(m.glider().unwrap().t0_unix_s, t3);
+    assert_ne!(track.fixes[0].position_m, first_before.position_m);
+    let _ = m.apply(Action::StartAtGliderFix(99));
+    assert!(
+        m.messages()
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("fix 100: the deployment has fixes 1 to 12")
+    );
     let _ = m.apply(Action::ClearGlider);
     assert!(m.glider().is_none() && m.track().is_none());
 }

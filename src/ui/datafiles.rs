@@ -16,6 +16,8 @@ pub struct DataView {
     pub pair: usize,
     /// The model file these choices are for.
     for_file: String,
+    /// The glider fix (1-based) the run is to start at.
+    pub start_fix: usize,
 }
 
 /// Draws the data section.
@@ -135,6 +137,24 @@ pub fn datafiles_ui(
             egui::CollapsingHeader::new(format!("{} reader warnings", g.warnings.len())).show(ui, |ui| {
                 for w in &g.warnings {
                     ui.label(egui::RichText::new(w).small());
+                }
+            });
+        }
+        let n = g.fix_times_unix_s.len();
+        if n > 0 {
+            view.start_fix = view.start_fix.clamp(1, n);
+            ui.horizontal(|ui| {
+                let label = ui.label("start at fix");
+                ui.add(egui::DragValue::new(&mut view.start_fix).range(1..=n))
+                    .labelled_by(label.id);
+                let when = clpt_glider::times::iso8601_from_unix(g.fix_times_unix_s[view.start_fix - 1]);
+                ui.label(format!("of {n} ({when})"));
+                if ui
+                    .button("Start the run here")
+                    .on_hover_text("The run's start at this fix and t = 0 at its time; the later fixes are compared")
+                    .clicked()
+                {
+                    actions.push(Action::StartAtGliderFix(view.start_fix - 1));
                 }
             });
         }
