@@ -213,13 +213,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         true => crate::glider_cmd::against_netcdf(&a.model, &model_bytes, &a.layer, None, None, &d.currents)?,
         false => {
             let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
-            clpt_glider::flow_error(&d.currents, |c| {
-                prepared
-                    .flow
-                    .velocity_where_known(local(c.lat_deg, c.lon_deg), c.t_unix_s - t0)
-                    .map(|v| (v.x, v.y))
-                    .map_err(str::to_string)
-            })
+            crate::glider_cmd::against_prepared(&prepared, origin, t0, &d.currents, &a.model)
         }
     };
     let samples: Vec<(f64, Vec2)> = fe

@@ -273,14 +273,23 @@ fn against_scenario(
     };
     let resources = crate::flow_cmd::resources_for(&s, path, &clpt_engine::Resources::default())?;
     let prepared = s.prepare_with(&resources).map_err(|e| format!("{path}: {e}"))?;
-    Ok((
-        clpt_glider::flow_error(currents, |c| {
-            prepared
-                .flow
-                .velocity_where_known(origin.local_from_lat_lon(c.lat_deg, c.lon_deg), c.t_unix_s - t0)
-                .map(|v| (v.x, v.y))
-                .map_err(|why| format!("{path}: {why}"))
-        }),
-        t0,
-    ))
+    Ok((against_prepared(&prepared, origin, t0, currents, path), t0))
+}
+
+/// The flow error against a prepared scenario's F_M: each current placed about
+/// `origin` and timed from `t0_unix_s`; a skipped one's reason starts with `what`.
+pub(crate) fn against_prepared(
+    prepared: &clpt_engine::scenario::Prepared,
+    origin: clpt_engine::geom::GeoOrigin,
+    t0_unix_s: f64,
+    currents: &[clpt_glider::Current],
+    what: &str,
+) -> clpt_glider::FlowError {
+    clpt_glider::flow_error(currents, |c| {
+        prepared
+            .flow
+            .velocity_where_known(origin.local_from_lat_lon(c.lat_deg, c.lon_deg), c.t_unix_s - t0_unix_s)
+            .map(|v| (v.x, v.y))
+            .map_err(|why| format!("{what}: {why}"))
+    })
 }

@@ -97,10 +97,8 @@ fn open_20mb(b: divan::Bencher) {
     b.bench(|| OceanFile::from_bytes(divan::black_box(bytes)).map(|f| f.candidates().len()));
 }
 
-/// A 48 h run at 30 s (5760 steps) on the Copernicus-like test file projected
-/// onto the scenario's frame: both vehicles, linearized error and M.
-#[divan::bench]
-fn run_48h_on_projected_cmems(b: divan::Bencher) {
+/// The 48 h scenario at 30 s (5760 steps) on the Copernicus-like test file, prepared.
+fn projected_cmems_48h() -> clpt_engine::scenario::Prepared {
     let text = r#"{"speed": 0.3, "start": [-8000, -6000], "goal": [8000, 4000],
       "origin": {"lat_deg": 33.3, "lon_deg": -78.6},
       "model_flow": {"kind": "netcdf", "path": "cmems.nc", "layer": "surface"},
@@ -109,7 +107,14 @@ fn run_48h_on_projected_cmems(b: divan::Bencher) {
     let s = Scenario::from_json(text).expect("scenario");
     let bytes = include_bytes!("../tests/data/cmems-like-uovo.nc");
     let res = resolve(&s, &mut |_| Ok(bytes.to_vec())).expect("resolves");
-    let p = s.prepare_with(&res).expect("prepares");
+    s.prepare_with(&res).expect("prepares")
+}
+
+/// A 48 h run at 30 s (5760 steps) on the Copernicus-like test file projected
+/// onto the scenario's frame: both vehicles, linearized error and M.
+#[divan::bench]
+fn run_48h_on_projected_cmems(b: divan::Bencher) {
+    let p = projected_cmems_48h();
     b.bench(|| simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
 }
 
@@ -117,15 +122,7 @@ fn run_48h_on_projected_cmems(b: divan::Bencher) {
 /// one through the scalar integrator (the file has land, where members strand).
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn monte_carlo_100_on_projected_cmems(b: divan::Bencher) {
-    let text = r#"{"speed": 0.3, "start": [-8000, -6000], "goal": [8000, 4000],
-      "origin": {"lat_deg": 33.3, "lon_deg": -78.6},
-      "model_flow": {"kind": "netcdf", "path": "cmems.nc", "layer": "surface"},
-      "bias": {"kind": "constant", "velocity": [0.03, -0.02]},
-      "duration_s": 172800, "dt_s": 30}"#;
-    let s = Scenario::from_json(text).expect("scenario");
-    let bytes = include_bytes!("../tests/data/cmems-like-uovo.nc");
-    let res = resolve(&s, &mut |_| Ok(bytes.to_vec())).expect("resolves");
-    let p = s.prepare_with(&res).expect("prepares");
+    let p = projected_cmems_48h();
     let run = simulate_prepared(&p).expect("runs");
     let cov = clpt_engine::Mat2::identity() * 0.02 * 0.02;
     let mean = clpt_engine::Vec2::new(0.03, -0.02);
