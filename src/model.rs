@@ -638,7 +638,7 @@ impl Model {
         }
         let steps = self.run.len().saturating_sub(1).max(1);
         // With land (the coastline or a model's land mask) members go one by
-        // one through the scalar integrator, which strands them (3.1 M
+        // one through the scalar integrator, which strands them (2–3 M
         // vehicle-steps/s natively on a model file's grid, README's figures,
         // against the vectorised kernel's ~80 M/s, which does not strand vehicles).
         let mask = matches!(&self.prepared.flow, clpt_engine::ModelFlowField::Gridded(g) if g.land.is_some());
