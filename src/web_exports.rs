@@ -1,6 +1,7 @@
 //! The browser build's exports for tests and scripting, reached through
 //! Trunk's loader as `window.wasmBindings.*`: the scenario as JSON, the
-//! markers' screen positions, play/pause, and the ensemble benchmark.
+//! markers' screen positions, play/pause, the ensemble benchmark and a
+//! predictability map timed in the browser.
 
 use wasm_bindgen::prelude::*;
 
@@ -58,4 +59,39 @@ pub fn clpt_bench_ensemble(vehicles: usize) -> String {
         "final_position_0": [p0.x, p0.y],
     })
     .to_string()
+}
+
+/// Computes a predictability map of `scenario_json` in this browser on one
+/// thread (starts varied over `extent_m = [x0, x1, y0, y1]`, `nx × ny` cells,
+/// |e| at the virtual glider's arrival, no land) and returns JSON: `wall_s`,
+/// `on_kernel`, `cells`, and the map as `clpt map`'s CSV (`csv`); or `error`.
+#[wasm_bindgen]
+pub fn clpt_bench_map(scenario_json: &str, nx: usize, ny: usize, extent_m: Vec<f64>) -> String {
+    use clpt_engine::predictability::{Map, MapSpec, Metric, Vary};
+    let run = || -> Result<serde_json::Value, String> {
+        let scenario = clpt_engine::scenario::Scenario::from_json(scenario_json).map_err(|e| e.to_string())?;
+        let extent_m: [f64; 4] = extent_m
+            .as_slice()
+            .try_into()
+            .map_err(|_| format!("extent_m: 4 numbers [x0, x1, y0, y1] (m), got {}", extent_m.len()))?;
+        let spec = MapSpec {
+            nx,
+            ny,
+            extent_m,
+            vary: Vary::Start,
+            metric: Metric::ErrorAtArrival,
+        };
+        let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
+        let t0 = now();
+        let mut map = Map::new(&scenario, spec).map_err(|e| e.to_string())?;
+        map.compute(map.cells());
+        let wall_s = (now() - t0) / 1000.0;
+        Ok(serde_json::json!({
+            "wall_s": wall_s,
+            "on_kernel": map.on_kernel(),
+            "cells": map.cells(),
+            "csv": map.to_csv(),
+        }))
+    };
+    run().unwrap_or_else(|e| serde_json::json!({ "error": e })).to_string()
 }

@@ -1,6 +1,7 @@
 // The ensemble workload (docs/benchmark.md) run in the browser build, on one
-// thread: prints its throughput (measured, not asserted) and checks that the
-// wasm32 engine ends vehicle 0 where the native engine does (to 1e-6 m).
+// thread, CLPT_BENCH_RUNS times (default 5) in one page: prints its throughput
+// (measured, not asserted) and checks that every run of the wasm32 engine ends
+// vehicle 0 where the native engine does (to 1e-6 m).
 //
 // Needs the native `clpt` binary (CLPT_BIN, default target/debug/clpt, which
 // `cargo test --workspace` builds).
@@ -15,12 +16,10 @@ import { DIST_DIR, REPO_ROOT, collectErrors, launchBrowser, newAppPage, startSer
 
 const CLPT_BIN = process.env.CLPT_BIN || path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const VEHICLES = Number(process.env.CLPT_BENCH_VEHICLES || 10000);
+const RUNS = Math.max(1, Number(process.env.CLPT_BENCH_RUNS || 5));
 
-test('wasm ensemble matches native and reports its throughput', { timeout: 300_000 }, async () => {
-  assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);
-  const native = JSON.parse(
-    execFileSync(CLPT_BIN, ['bench', 'ensemble', '--vehicles', String(VEHICLES), '--threads', '1'], { encoding: 'utf8' }),
-  );
+/** Serves the build, opens the app in headless Chromium, runs `body(page)`, then checks the page raised no errors. */
+async function withApp(body) {
   const server = await startServer(DIST_DIR);
   let browser;
   try {
@@ -29,17 +28,89 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
     const errors = collectErrors(page);
     await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
     await waitForApp(page);
-    const wasm = JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES));
-    console.log(`wasm_vehicle_steps_per_s=${Math.round(wasm.vehicle_steps_per_s)} vehicles=${wasm.vehicles} wall_s=${wasm.wall_s.toFixed(3)}`);
-    console.log(`native_vehicle_steps_per_s=${Math.round(native.vehicle_steps_per_s)} (debug-profile binary; see README for release figures)`);
-    assert.equal(wasm.vehicles, VEHICLES);
-    const [wx, wy] = wasm.final_position_0;
-    const [nx, ny] = native.final_position_0;
-    const gap = Math.hypot(wx - nx, wy - ny);
-    assert.ok(gap < 1e-6, `wasm vehicle 0 at (${wx}, ${wy}) m, native at (${nx}, ${ny}) m: ${gap} m apart`);
+    await body(page);
     assert.deepEqual(errors.list, [], errors.summary());
   } finally {
     if (browser) await browser.close();
     await server.close();
   }
+}
+
+test('wasm ensemble matches native and reports its throughput', { timeout: 300_000 }, async () => {
+  assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);
+  const native = JSON.parse(
+    execFileSync(CLPT_BIN, ['bench', 'ensemble', '--vehicles', String(VEHICLES), '--threads', '1'], { encoding: 'utf8' }),
+  );
+  await withApp(async (page) => {
+    // The first run starts in V8's baseline tier (the kernel moves to the
+    // optimising tier between chunks, once compiled); the later runs show the
+    // kernel's own speed. Both are printed; every run is checked.
+    const runs = [];
+    for (let r = 0; r < RUNS; r++) {
+      runs.push(JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES)));
+    }
+    const speeds = runs.map((w) => w.vehicle_steps_per_s);
+    const warm = speeds.slice(1).sort((a, b) => a - b);
+    const median = warm.length ? warm[Math.floor(warm.length / 2)] : speeds[0];
+    console.log(
+      `wasm_vehicle_steps_per_s=${Math.round(median)} (median of runs 2-${RUNS}) first_run=${Math.round(speeds[0])} ` +
+        `runs=[${speeds.map((v) => (v / 1e6).toFixed(1)).join(', ')}] M/s vehicles=${VEHICLES}`,
+    );
+    console.log(`native_vehicle_steps_per_s=${Math.round(native.vehicle_steps_per_s)} (debug-profile binary; see README for release figures)`);
+    const [nx, ny] = native.final_position_0;
+    for (const [r, wasm] of runs.entries()) {
+      assert.equal(wasm.vehicles, VEHICLES);
+      const [wx, wy] = wasm.final_position_0;
+      const gap = Math.hypot(wx - nx, wy - ny);
+      assert.ok(gap < 1e-6, `run ${r + 1}: wasm vehicle 0 at (${wx}, ${wy}) m, native at (${nx}, ${ny}) m: ${gap} m apart`);
+    }
+  });
+});
+
+// The README's 128 x 128 predictability map of Simulation I (starts varied,
+// |e| at the virtual glider's arrival) computed in the browser on one thread:
+// prints its time (measured, not asserted) and checks every cell against the
+// native `clpt map` of the same scenario file (to 1e-6 m, the same cells empty).
+test('wasm predictability map matches clpt map and reports its time', { timeout: 300_000 }, async () => {
+  assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);
+  const scenarioPath = path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json');
+  const extent = [-40000, 0, -5000, 25000];
+  const cells = Number(process.env.CLPT_BENCH_MAP_CELLS || 128);
+  const nativeCsv = execFileSync(
+    CLPT_BIN,
+    ['map', scenarioPath, `--extent=${extent.join(',')}`, '--cells', `${cells}x${cells}`, '--threads', '2'],
+    { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] },
+  );
+  await withApp(async (page) => {
+    const scenario = fs.readFileSync(scenarioPath, 'utf8');
+    const wasm = JSON.parse(
+      await page.evaluate(([s, n, e]) => window.wasmBindings.clpt_bench_map(s, n, n, e), [scenario, cells, extent]),
+    );
+    assert.equal(wasm.error, undefined, `clpt_bench_map: ${wasm.error}`);
+    console.log(`wasm_map_wall_s=${wasm.wall_s.toFixed(3)} cells=${wasm.cells} on_kernel=${wasm.on_kernel} (1 thread)`);
+    assert.equal(wasm.cells, cells * cells);
+    assert.ok(wasm.on_kernel, 'the map runs on the vectorised kernel');
+    const rows = (text) =>
+      text
+        .split('\n')
+        .filter((l) => l && !l.startsWith('#'))
+        .slice(1)
+        .map((l) => l.split(','));
+    const [w, n] = [rows(wasm.csv), rows(nativeCsv)];
+    assert.equal(w.length, cells * cells);
+    assert.equal(n.length, cells * cells);
+    let worst = 0;
+    let valued = 0;
+    for (let i = 0; i < w.length; i++) {
+      assert.deepEqual([Number(w[i][0]), Number(w[i][1])], [Number(n[i][0]), Number(n[i][1])], `cell ${i}: centre`);
+      assert.equal(w[i][2] === '', n[i][2] === '', `cell ${i}: wasm '${w[i][2]}', native '${n[i][2]}'`);
+      if (w[i][2] !== '') {
+        valued += 1;
+        worst = Math.max(worst, Math.abs(Number(w[i][2]) - Number(n[i][2])));
+      }
+    }
+    console.log(`wasm_map_cells_with_value=${valued} max_gap_to_native_m=${worst.toExponential(2)}`);
+    assert.ok(valued > 0, 'some cells have a value');
+    assert.ok(worst < 1e-6, `a cell differs from native by ${worst} m`);
+  });
 });

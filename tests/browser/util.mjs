@@ -240,8 +240,9 @@ export async function waitForApp(page, { timeout = 30_000, probe = 'goal' } = {}
         const arr = Array.from(pos, Number);
         if (arr.length !== 2 || !arr.every(Number.isFinite)) return false;
         // When the first frame was on screen (the app notes the animation frame after the one it
-        // first drew in); builds without that export fall back to this poll's time.
-        const shown = typeof b.clpt_first_frame_ms === 'function' ? b.clpt_first_frame_ms() : performance.now();
+        // first drew in). A build without that export fails here rather than report a later time.
+        if (typeof b.clpt_first_frame_ms !== 'function') return { missing: 'clpt_first_frame_ms' };
+        const shown = b.clpt_first_frame_ms();
         if (shown == null) return false;
         return { firstFrameMs: shown, readyMs: performance.now(), pos: arr };
       },
@@ -263,6 +264,7 @@ export async function waitForApp(page, { timeout = 30_000, probe = 'goal' } = {}
   const value = await handle.jsonValue();
   await handle.dispose();
   if (value.panic) throw new Error(`app panicked:\n${value.panic}`);
+  if (value.missing) throw new Error(`the build has no window.wasmBindings.${value.missing}() (src/web_exports.rs)`);
   return {
     firstFrameMs: Math.round(value.firstFrameMs),
     readyMs: Math.round(value.readyMs),

@@ -300,6 +300,12 @@ pub(crate) struct Buf {
     /// With land: how far each vehicle can still go with certainly no land
     /// about, m (see [`crate::shore`]); the step is screened once it is used up.
     pub clearance_m: [f64; CHUNK],
+    /// Stage-major kernels: the last RK4 stage's velocity and the running sum
+    /// `k1 + 2 k2 + 2 k3`, m/s.
+    stage_vx: [f64; CHUNK],
+    stage_vy: [f64; CHUNK],
+    sum_vx: [f64; CHUNK],
+    sum_vy: [f64; CHUNK],
 }
 
 impl Buf {
@@ -321,6 +327,10 @@ impl Buf {
             from_y: [0.0; CHUNK],
             may_switch: [false; CHUNK],
             clearance_m: [0.0; CHUNK],
+            stage_vx: [0.0; CHUNK],
+            stage_vy: [0.0; CHUNK],
+            sum_vx: [0.0; CHUNK],
+            sum_vy: [0.0; CHUNK],
         })
     }
 
@@ -384,9 +394,37 @@ fn stage_velocity<V: Lanes, F: Flow, const HELD: bool>(
     }
 }
 
-/// Integrates one chunk through `steps`.
+/// The per-vehicle data of vehicles `i..i + V::N` that the velocity needs besides the position.
 #[inline(always)]
-fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+fn lane_data<V: Lanes, const HELD: bool, const SWITCH: bool>(k: &Consts, b: &Buf, i: usize) -> LaneData<V> {
+    let (gx, gy) = if SWITCH {
+        (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
+    } else {
+        (V::splat(k.goal[0]), V::splat(k.goal[1]))
+    };
+    let (hvx, hvy) = if HELD {
+        (V::load(&b.vx[i..]), V::load(&b.vy[i..]))
+    } else {
+        (V::splat(0.0), V::splat(0.0))
+    };
+    LaneData {
+        gx,
+        gy,
+        bx: V::load(&b.bx[i..]),
+        by: V::load(&b.by[i..]),
+        hvx,
+        hvy,
+    }
+}
+
+/// Integrates one chunk through `steps`. `STAGED`: each of the first three RK4
+/// stages runs over the whole chunk before the next (their velocities kept in
+/// `b`), so a loop iteration is one stage and the processor overlaps the
+/// square-root/division chains of several vehicles; otherwise a vehicle's four
+/// stages run in one iteration (fewer loads and stores). The two give the same
+/// numbers bit for bit: each vehicle's operations are the same, in the same order.
+#[inline(always)]
+fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool, const STAGED: bool>(
     k: &Consts,
     flow: &F,
     shore: Option<&Shore>,
@@ -406,17 +444,43 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
             b.from_x[..n].copy_from_slice(&b.x[..n]);
             b.from_y[..n].copy_from_slice(&b.y[..n]);
         }
+        if STAGED {
+            // Stages 1–3 over the chunk; the sum k1 + 2 k2 + 2 k3 as below.
+            for (stage, half) in [(s0, None), (s1, Some(h2)), (s1, Some(h2))] {
+                let mut i = 0;
+                while i < n {
+                    let px = V::load(&b.x[i..]);
+                    let py = V::load(&b.y[i..]);
+                    let lane = lane_data::<V, HELD, SWITCH>(k, b, i);
+                    let (qx, qy) = match half {
+                        None => (px, py),
+                        Some(h2) => (
+                            h2.mul_add(V::load(&b.stage_vx[i..]), px),
+                            h2.mul_add(V::load(&b.stage_vy[i..]), py),
+                        ),
+                    };
+                    let (vx, vy) = stage_velocity::<V, F, HELD>(k, flow, stage, qx, qy, &lane);
+                    let (sx, sy) = match half {
+                        None => (vx, vy),
+                        Some(_) => (
+                            vx.mul_add(two, V::load(&b.sum_vx[i..])),
+                            vy.mul_add(two, V::load(&b.sum_vy[i..])),
+                        ),
+                    };
+                    vx.store(&mut b.stage_vx[i..]);
+                    vy.store(&mut b.stage_vy[i..]);
+                    sx.store(&mut b.sum_vx[i..]);
+                    sy.store(&mut b.sum_vy[i..]);
+                    i += V::N;
+                }
+            }
+        }
         let mut i = 0;
         while i < n {
             let px = V::load(&b.x[i..]);
             let py = V::load(&b.y[i..]);
-            let bx = V::load(&b.bx[i..]);
-            let by = V::load(&b.by[i..]);
-            let (gx, gy) = if SWITCH {
-                (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
-            } else {
-                (V::splat(k.goal[0]), V::splat(k.goal[1]))
-            };
+            let lane = lane_data::<V, HELD, SWITCH>(k, b, i);
+            let (gx, gy) = (lane.gx, lane.gy);
             let moving = V::load(&b.moving[i..]);
             let mut act = h6.mul(moving);
             if FREEZE {
@@ -424,25 +488,23 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                 let dy = gy.sub(py);
                 act = dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, zero);
             }
-            let (hvx, hvy) = if HELD {
-                (V::load(&b.vx[i..]), V::load(&b.vy[i..]))
-            } else {
-                (zero, zero)
-            };
-            let lane = LaneData {
-                gx,
-                gy,
-                bx,
-                by,
-                hvx,
-                hvy,
-            };
             // The RK4 sum k1 + 2 k2 + 2 k3 + k4 accumulates as the stages go (fewer live registers).
-            let (k1x, k1y) = stage_velocity::<V, F, HELD>(k, flow, s0, px, py, &lane);
-            let (k2x, k2y) = stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k1x, px), h2.mul_add(k1y, py), &lane);
-            let (sx, sy) = (k2x.mul_add(two, k1x), k2y.mul_add(two, k1y));
-            let (k3x, k3y) = stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k2x, px), h2.mul_add(k2y, py), &lane);
-            let (sx, sy) = (k3x.mul_add(two, sx), k3y.mul_add(two, sy));
+            let (k3x, k3y, sx, sy) = if STAGED {
+                (
+                    V::load(&b.stage_vx[i..]),
+                    V::load(&b.stage_vy[i..]),
+                    V::load(&b.sum_vx[i..]),
+                    V::load(&b.sum_vy[i..]),
+                )
+            } else {
+                let (k1x, k1y) = stage_velocity::<V, F, HELD>(k, flow, s0, px, py, &lane);
+                let (k2x, k2y) =
+                    stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k1x, px), h2.mul_add(k1y, py), &lane);
+                let (sx, sy) = (k2x.mul_add(two, k1x), k2y.mul_add(two, k1y));
+                let (k3x, k3y) =
+                    stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k2x, px), h2.mul_add(k2y, py), &lane);
+                (k3x, k3y, k3x.mul_add(two, sx), k3y.mul_add(two, sy))
+            };
             let (k4x, k4y) = stage_velocity::<V, F, HELD>(k, flow, s2, h.mul_add(k3x, px), h.mul_add(k3y, py), &lane);
             let (sx, sy) = (sx.add(k4x), sy.add(k4y));
             let nx = act.mul_add(sx, px);
@@ -581,7 +643,7 @@ fn split_at_switch<F: Flow>(
 // inlines functions with one caller whatever their size, so the wasm kernel
 // is also called through a function pointer: see `dispatch`.)
 macro_rules! instantiate {
-    ($name:ident, $lanes:ty, $($feature:literal)?) => {
+    ($name:ident, $lanes:ty, $staged:literal, $($feature:literal)?) => {
         #[inline(never)]
         $(#[target_feature(enable = $feature)])?
         fn $name<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
@@ -591,21 +653,21 @@ macro_rules! instantiate {
             steps: &[StepInfo<F::Stage>],
             b: &mut Buf,
         ) {
-            chunk::<$lanes, F, HELD, FREEZE, SWITCH>(k, flow, shore, steps, b)
+            chunk::<$lanes, F, HELD, FREEZE, SWITCH, $staged>(k, flow, shore, steps, b)
         }
     };
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-instantiate!(chunk_scalar, Scalar,);
+instantiate!(chunk_scalar, Scalar, false,);
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_sse2, Pair<crate::lanes::Sse2>,);
+instantiate!(chunk_sse2, Pair<crate::lanes::Sse2>, true,);
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_avx2, Pair<crate::lanes::Avx2>, "avx2,fma");
+instantiate!(chunk_avx2, Pair<crate::lanes::Avx2>, true, "avx2,fma");
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_avx512, Pair<crate::lanes::Avx512>, "avx512f");
+instantiate!(chunk_avx512, Pair<crate::lanes::Avx512>, false, "avx512f");
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-instantiate!(chunk_simd128, crate::lanes::Simd128,);
+instantiate!(chunk_simd128, crate::lanes::Simd128, true,);
 
 /// A kernel instantiation.
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]

@@ -484,10 +484,10 @@ mod wasm {
         }
         #[inline(always)]
         fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
-            (
-                Self(f64x2_div(f64x2_splat(1.0), f64x2_sqrt(a.0))),
-                Self(f64x2_sqrt(b.0)),
-            )
+            // √a · (1/a): the division and the square roots do not wait for
+            // each other (1/√a would chain them), within ~2 ulp of 1/√a.
+            let inv_a = f64x2_div(f64x2_splat(1.0), a.0);
+            (Self(f64x2_mul(f64x2_sqrt(a.0), inv_a)), Self(f64x2_sqrt(b.0)))
         }
     }
 }

@@ -458,7 +458,7 @@ impl Map {
 
     /// Computes up to `max_cells` more cells; returns the progress.
     pub fn compute(&mut self, max_cells: usize) -> f64 {
-        let end = (self.values.len() + max_cells).min(self.cells());
+        let end = self.values.len().saturating_add(max_cells).min(self.cells());
         let values = self.values_of(self.values.len(), end);
         self.values.extend(values);
         self.progress()
