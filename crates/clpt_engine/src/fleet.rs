@@ -84,6 +84,37 @@ impl Fleet {
     pub fn position(&self, i: usize) -> Option<Vec2> {
         Some(Vec2::new(*self.x.get(i)?, *self.y.get(i)?))
     }
+
+    /// Refuses public lists of unequal length (a fleet filled field by field)
+    /// and sizes the kernel's own lists to the vehicles, as [`Fleet::new`] does.
+    fn fit_lengths(&mut self) -> Result<(), EngineError> {
+        let n = self.x.len();
+        for (name, len) in [
+            ("y", self.y.len()),
+            ("bias_x", self.bias_x.len()),
+            ("bias_y", self.bias_y.len()),
+            ("leg", self.leg.len()),
+            ("moving", self.moving.len()),
+        ] {
+            if len != n {
+                return Err(EngineError::Input {
+                    source_name: "fleet".into(),
+                    line: 0,
+                    message: format!("fleet.{name} has {len} entries and fleet.x {n}: one per vehicle"),
+                });
+            }
+        }
+        if self.vx.len() != n || self.vy.len() != n {
+            (self.vx, self.vy) = (vec![0.0; n], vec![0.0; n]);
+        }
+        if self.last_x.len() != n || self.last_y.len() != n {
+            (self.last_x, self.last_y) = (self.x.clone(), self.y.clone());
+        }
+        if self.clearance_m.len() != n {
+            self.clearance_m = vec![0.0; n];
+        }
+        Ok(())
+    }
 }
 
 /// The kernel's steps between the sample times `times_s`, with `stage(t, is_step_start)` at each stage time.
@@ -187,13 +218,15 @@ impl<'a> FleetPlan<'a> {
     /// Runs `fleet` from sample 0 to the last one, calling `record(j, fleet)`
     /// at each sample index `j` of `snapshots` (sorted; others are ignored).
     /// Fails when a vehicle leaves a gridded flow whose policy is `error`
-    /// (at a sample, as `simulate` checks), naming the first time and place.
+    /// (at a sample, as `simulate` checks), naming the first time and place,
+    /// and when the fleet's public lists differ in length.
     pub fn run(
         &self,
         fleet: &mut Fleet,
         snapshots: &[usize],
         mut record: impl FnMut(usize, &Fleet),
     ) -> Result<(), EngineError> {
+        fleet.fit_lengths()?;
         let last = self.samples() - 1;
         let every = self.p.surfacing_every_steps;
         let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&j| j <= last).collect();

@@ -381,3 +381,31 @@ fn a_step_that_meets_the_coast_before_the_arrival_circle_strands() {
     );
     check_prepared(&p, n, 0.05);
 }
+
+#[test]
+fn a_fleet_filled_field_by_field_runs_as_one_built_by_new() {
+    let p = preset("simulation-1").expect("preset").prepare().expect("valid");
+    let plan = FleetPlan::new(&p).expect("kernel runs it");
+    let starts = [p.start_m, p.start_m + Vec2::new(500.0, -300.0)];
+    let bs = biases(2, [-0.07, -0.01], 0.02);
+    let mut by_new = Fleet::new(&starts, &bs);
+    let mut by_hand = Fleet::default();
+    for (s, b) in starts.iter().zip(&bs) {
+        by_hand.x.push(s.x);
+        by_hand.y.push(s.y);
+        by_hand.bias_x.push(b.x);
+        by_hand.bias_y.push(b.y);
+        by_hand.leg.push(0);
+        by_hand.moving.push(1.0);
+    }
+    plan.run(&mut by_new, &[], |_, _| {}).expect("runs");
+    plan.run(&mut by_hand, &[], |_, _| {}).expect("runs");
+    assert_eq!(by_hand.x, by_new.x);
+    assert_eq!(by_hand.y, by_new.y);
+    assert_ne!(by_new.x, vec![starts[0].x, starts[1].x], "the vehicles moved");
+
+    // A list one short is refused with its name, not a panic.
+    by_hand.moving.pop();
+    let err = plan.run(&mut by_hand, &[], |_, _| {}).expect_err("unequal lists");
+    assert!(err.to_string().contains("fleet.moving has 1 entries"), "{err}");
+}
