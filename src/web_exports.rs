@@ -43,13 +43,12 @@ pub fn clpt_play(playing: bool) {
 pub fn clpt_bench_ensemble(vehicles: usize) -> String {
     use clpt_engine::ensemble::{self, benchmark};
     let vehicles = vehicles.clamp(1, 1_000_000);
-    let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
     let params = benchmark::params();
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
     let mut state = benchmark::initial_state(vehicles, 2026);
-    let t0 = now();
+    let t0 = now_ms();
     ensemble::integrate(&params, &table, &mut state);
-    let wall_s = (now() - t0) / 1000.0;
+    let wall_s = (now_ms() - t0) / 1000.0;
     let p0 = benchmark::position(&state, 0).unwrap_or_default();
     serde_json::json!({
         "vehicles": vehicles,
@@ -81,11 +80,10 @@ pub fn clpt_bench_map(scenario_json: &str, nx: usize, ny: usize, extent_m: Vec<f
             vary: Vary::Start,
             metric: Metric::ErrorAtArrival,
         };
-        let now = || web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now());
-        let t0 = now();
+        let t0 = now_ms();
         let mut map = Map::new(&scenario, spec).map_err(|e| e.to_string())?;
         map.compute(map.cells());
-        let wall_s = (now() - t0) / 1000.0;
+        let wall_s = (now_ms() - t0) / 1000.0;
         Ok(serde_json::json!({
             "wall_s": wall_s,
             "on_kernel": map.on_kernel(),
@@ -94,4 +92,9 @@ pub fn clpt_bench_map(scenario_json: &str, nx: usize, ny: usize, extent_m: Vec<f
         }))
     };
     run().unwrap_or_else(|e| serde_json::json!({ "error": e })).to_string()
+}
+
+/// `performance.now()`, ms (0 where the page has none).
+fn now_ms() -> f64 {
+    web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
 }

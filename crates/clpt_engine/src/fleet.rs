@@ -62,11 +62,7 @@ impl Fleet {
         }
         f.leg = vec![0; n];
         f.moving = vec![1.0; n];
-        f.vx = vec![0.0; n];
-        f.vy = vec![0.0; n];
-        f.last_x = f.x.clone();
-        f.last_y = f.y.clone();
-        f.clearance_m = vec![0.0; n];
+        f.size_kernel_lists();
         f
     }
 
@@ -86,7 +82,7 @@ impl Fleet {
     }
 
     /// Refuses public lists of unequal length (a fleet filled field by field)
-    /// and sizes the kernel's own lists to the vehicles, as [`Fleet::new`] does.
+    /// and sizes the kernel's own lists to the vehicles.
     fn fit_lengths(&mut self) -> Result<(), EngineError> {
         let n = self.x.len();
         for (name, len) in [
@@ -104,6 +100,15 @@ impl Fleet {
                 });
             }
         }
+        self.size_kernel_lists();
+        Ok(())
+    }
+
+    /// Gives the kernel's own lists one entry per vehicle where they have not:
+    /// no held command, the last surfacing at the current position, no land
+    /// clearance yet.
+    fn size_kernel_lists(&mut self) {
+        let n = self.x.len();
         if self.vx.len() != n || self.vy.len() != n {
             (self.vx, self.vy) = (vec![0.0; n], vec![0.0; n]);
         }
@@ -113,7 +118,6 @@ impl Fleet {
         if self.clearance_m.len() != n {
             self.clearance_m = vec![0.0; n];
         }
-        Ok(())
     }
 }
 
