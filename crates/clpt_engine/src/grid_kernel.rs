@@ -2,15 +2,20 @@
 //! time, exactly the interpolant of [`GriddedFlow::sample`] (and its clamping
 //! at the edges).
 //!
-//! The velocities are stored node-interleaved (`[u, v]` per node, slices one
-//! after another) so a cell's four corners are two pairs of adjacent 16-byte
-//! loads. The time weights of each RK4 stage time are computed once for all
-//! vehicles. On uniform axes (the usual model grid) the cell indices and
-//! weights are computed in the vectors, the corner values are gathered lane
-//! by lane in scalar code into per-corner arrays (there is no gather in
-//! `simd128`, and AVX2's is no faster than scalar loads on the CPUs
-//! measured), and the bilinear and time weighting runs in the vectors again;
-//! other axes go lane by lane through the scalar interpolant.
+//! The velocities are stored by pairs of adjacent time slices, each node as
+//! `[u(tₖ), v(tₖ), u(tₖ₊₁), v(tₖ₊₁)]` (one 32-byte load gives both times), so
+//! a cell's four corners are four loads and the bilinear sums of both slices
+//! run side by side; the time weighting follows, in the same order of
+//! operations as the one-slice-at-a-time formula. This doubles the kernel's
+//! copy of the velocities (`4 (nt − 1)` values per node instead of `2 nt`).
+//! The time weights of each RK4 stage time are computed once for all
+//! vehicles. On uniform axes (the usual model grid) the cell indices, the
+//! node offsets (as integers in an f64's mantissa: no saturating conversion
+//! per lane) and the weights are computed in the vectors, the corner values
+//! are gathered lane by lane in scalar code (there is no gather in `simd128`,
+//! and AVX2's is no faster than scalar loads on the CPUs measured), and the
+//! result goes back into the vectors; other axes go lane by lane through the
+//! scalar interpolant.
 //!
 //! Leaving the grid: at the start of every step (the sample positions, as in
 //! `simulate`) a vehicle outside the grid is recorded; with
@@ -19,7 +24,7 @@
 //! [`crate::shore`], as for every flow kind.
 
 use crate::flow::{GriddedFlow, OutsidePolicy};
-use crate::kernel::Flow;
+use crate::kernel::{CHUNK, Flow, Scratch};
 use crate::lanes::Lanes;
 use std::sync::Mutex;
 
@@ -129,6 +134,10 @@ struct UniformAxis {
 /// `1.5 × 2⁵²`: adding and subtracting it rounds an f64 below 2⁵¹ in magnitude to an integer.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
+/// `2⁵²`: an integer `0 ≤ r < 2⁵²` plus this is exact, with `r` in its mantissa bits.
+const TWO_52: f64 = 4_503_599_627_370_496.0;
+const MANTISSA: u64 = (1 << 52) - 1;
+
 impl UniformAxis {
     fn of(axis: &Axis) -> Option<Self> {
         let (a0, inv_d) = axis.uniform?;
@@ -172,9 +181,9 @@ impl UniformAxis {
 /// The time slices and weights of one stage time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct GridStage {
-    /// Offsets of the two slices in the node array (nodes, not values).
-    k: [usize; 2],
-    /// Their weights.
+    /// Offset of the stage's pair of slices in the node array (nodes, not values).
+    pair: usize,
+    /// The weights of the pair's two slices.
     w: [f64; 2],
     /// The stage is a step's start: check for vehicles outside the grid.
     check: bool,
@@ -192,8 +201,9 @@ pub(crate) struct GridFlow {
     nx: usize,
     ny: usize,
     nt: usize,
-    /// `[u, v]` at node `(it, iy, ix)`: index `(it ny + iy) nx + ix`.
-    uv: Vec<[f64; 2]>,
+    /// `[u, v]` at node `(iy, ix)` of slices `ip` and `ip + 1` (one slice
+    /// twice when there is one): index `(ip ny + iy) nx + ix`.
+    uv: Vec<[f64; 4]>,
     policy: OutsidePolicy,
     /// The earliest step start with a vehicle outside the grid: `(t, x, y)`.
     outside: Mutex<Option<(f64, f64, f64)>>,
@@ -203,11 +213,14 @@ impl GridFlow {
     /// The kernel's form of `g` (validated by `ModelFlow::field`).
     pub fn new(g: &GriddedFlow) -> Self {
         let (nx, ny, nt) = (g.x_m.len(), g.y_m.len(), g.t_s.len());
-        let mut uv = Vec::with_capacity(nx * ny * nt);
-        for it in 0..nt {
+        let pairs = nt.saturating_sub(1).max(1);
+        let mut uv = Vec::with_capacity(nx * ny * pairs);
+        for ip in 0..pairs {
+            let next = (ip + 1).min(nt - 1);
             for iy in 0..ny {
                 for ix in 0..nx {
-                    uv.push([g.u[it][iy][ix], g.v[it][iy][ix]]);
+                    let (a, b) = (ip, next);
+                    uv.push([g.u[a][iy][ix], g.v[a][iy][ix], g.u[b][iy][ix], g.v[b][iy][ix]]);
                 }
             }
         }
@@ -229,15 +242,14 @@ impl GridFlow {
 
     /// The stage data at time `t_s`; `check` marks a step's start.
     pub fn stage(&self, t_s: f64, check: bool) -> GridStage {
-        let (k, w) = if self.nt == 1 {
-            ([0, 0], [1.0, 0.0])
+        let (ip, w) = if self.nt == 1 {
+            (0, [1.0, 0.0])
         } else {
             let (it, wt, _) = self.t.locate(t_s);
-            ([it, it + 1], [1.0 - wt, wt])
+            (it, [1.0 - wt, wt])
         };
-        let slice = self.nx * self.ny;
         GridStage {
-            k: [k[0] * slice, k[1] * slice],
+            pair: ip * self.nx * self.ny,
             w,
             check,
             t_s,
@@ -274,42 +286,38 @@ impl GridFlow {
         let (iy, wy, oy) = self.y.locate(y);
         let row = iy * self.nx + ix;
         let weights = [(1.0 - wx) * (1.0 - wy), wx * (1.0 - wy), (1.0 - wx) * wy, wx * wy];
-        let (fu, fv) = self.interpolate(s, row, weights);
+        let (fu, fv) = self.interpolate(self.pair_slices(s), s, row, weights);
         (fu, fv, ox || oy)
     }
 
-    /// `F_M` in the cell whose first node is `row` (in a slice), with the
-    /// bilinear `weights` of its corners `[00, 10, 01, 11]`, at stage `s`.
+    /// The nodes of stage `s`'s pair of slices.
     #[inline(always)]
-    fn interpolate(&self, s: &GridStage, row: usize, weights: [f64; 4]) -> (f64, f64) {
-        let [c00, c10, c01, c11] = weights;
-        let nx = self.nx;
-        // One bounds check per slice: the cell's corners are [0], [1], [nx], [nx + 1].
-        let corner = |k: usize| -> (f64, f64) {
-            let Some(c) = self.uv.get(k + row..k + row + nx + 2) else {
-                return (0.0, 0.0);
-            };
-            let (a, b, d, e) = (c[0], c[1], c[nx], c[nx + 1]);
-            (
-                a[0] * c00 + b[0] * c10 + d[0] * c01 + e[0] * c11,
-                a[1] * c00 + b[1] * c10 + d[1] * c01 + e[1] * c11,
-            )
-        };
-        let (u0, v0) = corner(s.k[0]);
-        let (mut fu, mut fv) = (s.w[0] * u0, s.w[0] * v0);
-        if s.w[1] != 0.0 {
-            let (u1, v1) = corner(s.k[1]);
-            fu += s.w[1] * u1;
-            fv += s.w[1] * v1;
-        }
-        (fu, fv)
+    fn pair_slices(&self, s: &GridStage) -> &[[f64; 4]] {
+        self.uv.get(s.pair..s.pair + self.nx * self.ny).unwrap_or(&[])
     }
 
-    /// The vector path on uniform axes (see the module comment): cell indices
-    /// and bilinear weights in the vectors, the gathers and the weighted sums
-    /// lane by lane.
+    /// `F_M` in the cell whose first node is `row` of `slices` (stage `s`'s
+    /// pair), with the bilinear `weights` of its corners `[00, 10, 01, 11]`:
+    /// each slice's bilinear sum, then the time weighting.
     #[inline(always)]
-    fn eval_uniform<V: Lanes>(&self, ax: &(UniformAxis, UniformAxis), s: &GridStage, x: V, y: V) -> (V, V) {
+    fn interpolate(&self, slices: &[[f64; 4]], s: &GridStage, row: usize, weights: [f64; 4]) -> (f64, f64) {
+        let [c00, c10, c01, c11] = weights;
+        let nx = self.nx;
+        // One bounds check: the cell's corners are [0], [1], [nx], [nx + 1].
+        let Some(c) = slices.get(row..row.saturating_add(nx + 2)) else {
+            return (0.0, 0.0);
+        };
+        let (a, b, d, e) = (c[0], c[1], c[nx], c[nx + 1]);
+        let sum: [f64; 4] = std::array::from_fn(|j| a[j] * c00 + b[j] * c10 + d[j] * c01 + e[j] * c11);
+        (s.w[0] * sum[0] + s.w[1] * sum[2], s.w[0] * sum[1] + s.w[1] * sum[3])
+    }
+
+    /// The vector part of the path on uniform axes (see the module comment):
+    /// records the lanes outside the grid at a step's start and returns each
+    /// lane's cell `iy nx + ix + 2⁵²` (its first node in the mantissa) and the
+    /// bilinear weights of its corners `[00, 10, 01, 11]`.
+    #[inline(always)]
+    fn cell_weights<V: Lanes>(&self, ax: &(UniformAxis, UniformAxis), s: &GridStage, x: V, y: V) -> [V; 5] {
         let (ix, wx) = ax.0.cells(x);
         let (iy, wy) = ax.1.cells(y);
         if s.check {
@@ -321,18 +329,29 @@ impl GridFlow {
         }
         let one = V::splat(1.0);
         let (ex, ey) = (one.sub(wx), one.sub(wy));
-        let mut lanes = [[0.0; 16]; 6];
-        for (dst, v) in lanes
-            .iter_mut()
-            .zip([ix, iy, ex.mul(ey), wx.mul(ey), ex.mul(wy), wx.mul(wy)])
-        {
+        // The cell's first node, an integer below 2⁵² (any grid that fits in memory).
+        let row = iy.mul_add(V::splat(self.nx as f64), ix).add(V::splat(TWO_52));
+        [row, ex.mul(ey), wx.mul(ey), ex.mul(wy), wx.mul(wy)]
+    }
+
+    /// `F_M` in the cell of `cell_weights`'s output `row` (as stored), with its weights.
+    #[inline(always)]
+    fn gather(&self, slices: &[[f64; 4]], s: &GridStage, row: f64, weights: [f64; 4]) -> (f64, f64) {
+        self.interpolate(slices, s, (row.to_bits() & MANTISSA) as usize, weights)
+    }
+
+    /// The path on uniform axes for one vector of lanes.
+    #[inline(always)]
+    fn eval_uniform<V: Lanes>(&self, ax: &(UniformAxis, UniformAxis), s: &GridStage, x: V, y: V) -> (V, V) {
+        let mut lanes = [[0.0; 16]; 5];
+        for (dst, v) in lanes.iter_mut().zip(self.cell_weights(ax, s, x, y)) {
             v.store(dst);
         }
-        let [ixs, iys, c00, c10, c01, c11] = &lanes;
+        let [rows, c00, c10, c01, c11] = &lanes;
+        let slices = self.pair_slices(s);
         let (mut us, mut vs) = ([0.0; 16], [0.0; 16]);
         for l in 0..V::N {
-            let row = iys[l] as usize * self.nx + ixs[l] as usize;
-            (us[l], vs[l]) = self.interpolate(s, row, [c00[l], c10[l], c01[l], c11[l]]);
+            (us[l], vs[l]) = self.gather(slices, s, rows[l], [c00[l], c10[l], c01[l], c11[l]]);
         }
         (V::load(&us), V::load(&vs))
     }
@@ -370,6 +389,49 @@ impl Flow for GridFlow {
             (us[l], vs[l]) = (u, v);
         }
         (V::load(&us), V::load(&vs))
+    }
+
+    const BATCH: bool = true;
+
+    /// In passes over the chunk (cells and weights in the vectors, then the
+    /// gathers, lane by lane), each loop iteration short and independent of the
+    /// others, so the processor overlaps many vehicles' loads and sums; one
+    /// vector's whole evaluation in one iteration is a long dependent chain.
+    #[inline(always)]
+    fn eval_chunk<V: Lanes>(
+        &self,
+        s: &GridStage,
+        qx: &[f64],
+        qy: &[f64],
+        fx: &mut [f64],
+        fy: &mut [f64],
+        scratch: &mut Scratch,
+    ) {
+        let n = qx.len().min(qy.len()).min(fx.len()).min(fy.len()).min(CHUNK);
+        let slices = self.pair_slices(s);
+        let Some(ax) = &self.uniform else {
+            for i in 0..n {
+                let (u, v, out) = self.value(s, qx[i], qy[i]);
+                if out && s.check {
+                    self.note_outside(s.t_s, qx[i], qy[i]);
+                }
+                (fx[i], fy[i]) = (u, v);
+            }
+            return;
+        };
+        let n = n / V::N * V::N;
+        let mut i = 0;
+        while i < n {
+            let (x, y) = (V::load(&qx[i..]), V::load(&qy[i..]));
+            for (dst, v) in scratch.iter_mut().zip(self.cell_weights(ax, s, x, y)) {
+                v.store(&mut dst[i..]);
+            }
+            i += V::N;
+        }
+        let [rows, c00, c10, c01, c11] = scratch;
+        for i in 0..n {
+            (fx[i], fy[i]) = self.gather(slices, s, rows[i], [c00[i], c10[i], c01[i], c11[i]]);
+        }
     }
 
     fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64) {

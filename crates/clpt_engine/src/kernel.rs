@@ -184,7 +184,35 @@ pub(crate) trait Flow: Sync {
     fn eval<V: Lanes>(&self, s: &Self::Stage, x: V, y: V) -> (V, V);
     /// `F_M` at one position and any time (the split steps of goal switches).
     fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64);
+    /// The stage-major kernels evaluate this flow for the whole chunk with
+    /// [`Flow::eval_chunk`] before the velocities (for a flow whose
+    /// evaluation is long; the values are the same as `eval`'s).
+    const BATCH: bool = false;
+    /// `F_M` for stage `s` at the positions `qx, qy` (their number a multiple
+    /// of `V::N`) into `fx, fy`; `scratch` is the flow's to use.
+    #[inline(always)]
+    fn eval_chunk<V: Lanes>(
+        &self,
+        s: &Self::Stage,
+        qx: &[f64],
+        qy: &[f64],
+        fx: &mut [f64],
+        fy: &mut [f64],
+        _scratch: &mut Scratch,
+    ) {
+        let n = qx.len().min(qy.len()).min(fx.len()).min(fy.len()) / V::N * V::N;
+        let mut i = 0;
+        while i < n {
+            let (u, v) = self.eval(s, V::load(&qx[i..]), V::load(&qy[i..]));
+            u.store(&mut fx[i..]);
+            v.store(&mut fy[i..]);
+            i += V::N;
+        }
+    }
 }
+
+/// Working space of [`Flow::eval_chunk`]: five values per vehicle of a chunk.
+pub(crate) type Scratch = [[f64; CHUNK]; 5];
 
 /// One step: its start time, length, and the three RK4 stage times' data
 /// (`t`, `t + h/2`, `t + h`).
@@ -306,6 +334,12 @@ pub(crate) struct Buf {
     stage_vy: [f64; CHUNK],
     sum_vx: [f64; CHUNK],
     sum_vy: [f64; CHUNK],
+    /// Batched flows ([`Flow::BATCH`]): a stage's positions and `F_M` there, m and m/s.
+    qx: [f64; CHUNK],
+    qy: [f64; CHUNK],
+    fx: [f64; CHUNK],
+    fy: [f64; CHUNK],
+    scratch: Scratch,
 }
 
 impl Buf {
@@ -331,6 +365,11 @@ impl Buf {
             stage_vy: [0.0; CHUNK],
             sum_vx: [0.0; CHUNK],
             sum_vy: [0.0; CHUNK],
+            qx: [0.0; CHUNK],
+            qy: [0.0; CHUNK],
+            fx: [0.0; CHUNK],
+            fy: [0.0; CHUNK],
+            scratch: [[0.0; CHUNK]; 5],
         })
     }
 
@@ -387,6 +426,12 @@ fn stage_velocity<V: Lanes, F: Flow, const HELD: bool>(
     l: &LaneData<V>,
 ) -> (V, V) {
     let (fx, fy) = flow.eval(s, qx, qy);
+    velocity_in::<V, HELD>(k, fx, fy, qx, qy, l)
+}
+
+/// The velocity at one RK4 stage where the model flow is `(fx, fy)`.
+#[inline(always)]
+fn velocity_in<V: Lanes, const HELD: bool>(k: &Consts, fx: V, fy: V, qx: V, qy: V, l: &LaneData<V>) -> (V, V) {
     if HELD {
         (l.hvx.add(fx).add(l.bx), l.hvy.add(fy).add(l.by))
     } else {
@@ -447,6 +492,19 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
         if STAGED {
             // Stages 1–3 over the chunk; the sum k1 + 2 k2 + 2 k3 as below.
             for (stage, half) in [(s0, None), (s1, Some(h2)), (s1, Some(h2))] {
+                if F::BATCH {
+                    match half {
+                        None => flow.eval_chunk::<V>(
+                            stage,
+                            &b.x[..n],
+                            &b.y[..n],
+                            &mut b.fx[..n],
+                            &mut b.fy[..n],
+                            &mut b.scratch,
+                        ),
+                        Some(a) => batch_flow::<V, F>(flow, stage, a, b, n),
+                    }
+                }
                 let mut i = 0;
                 while i < n {
                     let px = V::load(&b.x[i..]);
@@ -459,7 +517,12 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                             h2.mul_add(V::load(&b.stage_vy[i..]), py),
                         ),
                     };
-                    let (vx, vy) = stage_velocity::<V, F, HELD>(k, flow, stage, qx, qy, &lane);
+                    let (vx, vy) = if F::BATCH {
+                        let (fx, fy) = (V::load(&b.fx[i..]), V::load(&b.fy[i..]));
+                        velocity_in::<V, HELD>(k, fx, fy, qx, qy, &lane)
+                    } else {
+                        stage_velocity::<V, F, HELD>(k, flow, stage, qx, qy, &lane)
+                    };
                     let (sx, sy) = match half {
                         None => (vx, vy),
                         Some(_) => (
@@ -473,6 +536,9 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                     sy.store(&mut b.sum_vy[i..]);
                     i += V::N;
                 }
+            }
+            if F::BATCH {
+                batch_flow::<V, F>(flow, s2, h, b, n);
             }
         }
         let mut i = 0;
@@ -505,7 +571,13 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                     stage_velocity::<V, F, HELD>(k, flow, s1, h2.mul_add(k2x, px), h2.mul_add(k2y, py), &lane);
                 (k3x, k3y, k3x.mul_add(two, sx), k3y.mul_add(two, sy))
             };
-            let (k4x, k4y) = stage_velocity::<V, F, HELD>(k, flow, s2, h.mul_add(k3x, px), h.mul_add(k3y, py), &lane);
+            let (q4x, q4y) = (h.mul_add(k3x, px), h.mul_add(k3y, py));
+            let (k4x, k4y) = if STAGED && F::BATCH {
+                let (fx, fy) = (V::load(&b.fx[i..]), V::load(&b.fy[i..]));
+                velocity_in::<V, HELD>(k, fx, fy, q4x, q4y, &lane)
+            } else {
+                stage_velocity::<V, F, HELD>(k, flow, s2, q4x, q4y, &lane)
+            };
             let (sx, sy) = (sx.add(k4x), sy.add(k4y));
             let nx = act.mul_add(sx, px);
             let ny = act.mul_add(sy, py);
@@ -549,6 +621,28 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
             strand_chunk(k, flow, shore, st, b);
         }
     }
+}
+
+/// A batched flow's values at stage `s` at the positions `p + a k` of the
+/// first `n` vehicles (`k` the last stage's velocity), into `b.fx, b.fy`.
+#[inline(always)]
+fn batch_flow<V: Lanes, F: Flow>(flow: &F, s: &F::Stage, a: V, b: &mut Buf, n: usize) {
+    let mut i = 0;
+    while i < n {
+        a.mul_add(V::load(&b.stage_vx[i..]), V::load(&b.x[i..]))
+            .store(&mut b.qx[i..]);
+        a.mul_add(V::load(&b.stage_vy[i..]), V::load(&b.y[i..]))
+            .store(&mut b.qy[i..]);
+        i += V::N;
+    }
+    flow.eval_chunk::<V>(
+        s,
+        &b.qx[..n],
+        &b.qy[..n],
+        &mut b.fx[..n],
+        &mut b.fy[..n],
+        &mut b.scratch,
+    );
 }
 
 /// After a step with land: strands the vehicles whose step met it, and makes

@@ -217,6 +217,28 @@ fn gridded_station_keeping_and_transect_match_the_reference() {
 }
 
 #[test]
+fn gridded_flow_on_irregular_axes_matches_the_reference() {
+    use clpt_engine::flow::{ModelFlow, OutsidePolicy};
+    // The same field on axes moved off uniform spacing (by up to 300 m): the
+    // kernel's lane-by-lane interpolant, not its vector cell search, is checked.
+    let s = preset("simulation-2").expect("preset");
+    let mut g = gridded_from_tidal(&s, OutsidePolicy::Error, 30_000.0);
+    let ModelFlow::Gridded(grid) = &mut g.model_flow else {
+        unreachable!()
+    };
+    let n = grid.x_m.len();
+    for (i, x) in grid.x_m.iter_mut().enumerate().skip(1).take(n - 2) {
+        *x += 300.0 * (i as f64).sin();
+    }
+    for (i, y) in grid.y_m.iter_mut().enumerate().skip(1).take(n - 2) {
+        *y -= 250.0 * (0.7 * i as f64).cos();
+    }
+    let (worst, checked) = check(&g, 13, 0.02);
+    assert!(checked > 0);
+    eprintln!("irregular axes: largest gap {worst:e} m");
+}
+
+#[test]
 fn gridded_edges_clamp_or_fail_as_the_reference_does() {
     use clpt_engine::EngineError;
     use clpt_engine::flow::OutsidePolicy;
