@@ -135,6 +135,9 @@ impl ClptApp {
         if let Some(play) = hook::take_play_request() {
             actions.push(Action::SetPlaying(play));
         }
+        if let Some(spec) = hook::take_map_request() {
+            actions.push(Action::StartMap(spec));
+        }
         if self.model.clock().playing {
             actions.push(Action::Tick {
                 wall_s: f64::from(ui.input(|i| i.stable_dt)),
@@ -332,7 +335,10 @@ fn busy_ui(ctx: &egui::Context, held: &[Action]) {
 }
 
 impl eframe::App for ClptApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        if let Some(s) = frame.info().cpu_usage {
+            hook::note_frame_cpu_ms(1000.0 * s);
+        }
         self.shell_ui(ui);
     }
 }

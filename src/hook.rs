@@ -25,6 +25,10 @@ struct Published {
 thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
     static PLAY_REQUEST: Cell<Option<bool>> = const { Cell::new(None) };
+    static MAP_REQUEST: Cell<Option<clpt_engine::predictability::MapSpec>> = const { Cell::new(None) };
+    /// The main thread's time of the app's last frames (eframe's `cpu_usage`:
+    /// the app's logic, layout, tessellation and paint calls), ms, oldest first.
+    static FRAME_CPU_MS: RefCell<std::collections::VecDeque<f32>> = const { RefCell::new(std::collections::VecDeque::new()) };
     /// The app's context, to wake it for a request (an idle app draws no frames).
     static CONTEXT: RefCell<Option<egui::Context>> = const { RefCell::new(None) };
     /// When the first frame was on screen (ms from navigation start), once known.
@@ -58,16 +62,53 @@ fn time_first_frame() {}
 /// and asks for that frame.
 pub fn request_play(playing: bool) {
     PLAY_REQUEST.with(|c| c.set(Some(playing)));
-    CONTEXT.with(|c| {
-        if let Some(ctx) = c.borrow().as_ref() {
-            ctx.request_repaint();
-        }
-    });
+    wake();
 }
 
 /// The pending play request, if any (taken by the app).
 pub fn take_play_request() -> Option<bool> {
     PLAY_REQUEST.with(Cell::take)
+}
+
+/// Asks the app to start a predictability map over `spec` on its next frame
+/// (as the map section's *Compute* button does), and asks for that frame.
+pub fn request_map(spec: clpt_engine::predictability::MapSpec) {
+    MAP_REQUEST.with(|c| c.set(Some(spec)));
+    wake();
+}
+
+/// The pending map request, if any (taken by the app).
+pub fn take_map_request() -> Option<clpt_engine::predictability::MapSpec> {
+    MAP_REQUEST.with(Cell::take)
+}
+
+/// How many frames' times [`frame_cpu_ms`] keeps.
+const FRAME_TIMES_KEPT: usize = 600;
+
+/// Notes the main thread's time of the previous frame, ms.
+pub fn note_frame_cpu_ms(ms: f32) {
+    FRAME_CPU_MS.with(|q| {
+        let mut q = q.borrow_mut();
+        if q.len() == FRAME_TIMES_KEPT {
+            q.pop_front();
+        }
+        q.push_back(ms);
+    });
+}
+
+/// The main thread's time of the app's last frames (up to 600), ms, oldest
+/// first, and forgets them (so a caller sees the frames since its last call).
+pub fn take_frame_cpu_ms() -> Vec<f32> {
+    FRAME_CPU_MS.with(|q| q.borrow_mut().drain(..).collect())
+}
+
+/// Asks the app for a frame (an idle app draws none).
+fn wake() {
+    CONTEXT.with(|c| {
+        if let Some(ctx) = c.borrow().as_ref() {
+            ctx.request_repaint();
+        }
+    });
 }
 
 /// A digest of the run: enough to tell runs apart and check what is shown.
@@ -111,6 +152,13 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
         p.view["revision"] = model.revision().into();
         p.view["land"] = serde_json::json!(model.land().map(|l| l.scale_name()));
         p.view["ocean_file"] = serde_json::json!(model.ocean_file().map(|f| f.name.as_str()));
+        p.view["map"] = serde_json::json!(model.map().map(|m| serde_json::json!({
+            "cells": m.cells(),
+            "computed": m.values.len(),
+            "with_value": m.values.iter().filter(|v| v.is_some()).count(),
+            "on_kernel": m.on_kernel(),
+        })));
+        p.view["map_error"] = serde_json::json!(model.map_error());
         if p.last_error != messages.error {
             p.last_error.clone_from(&messages.error);
         }
@@ -134,7 +182,9 @@ pub fn state_json() -> String {
 /// The time cursor (`time_s`), `playing`, `notice`, `last_error`, `source`,
 /// `revision`, the coastline in use (`land`: its scale, or null before it
 /// has loaded), the open ocean-model file (`ocean_file`: its name, or null) and the run's digest (`run`: samples, duration, final
-/// positions, virtual arrival, fixes) as JSON.
+/// positions, virtual arrival, fixes), the predictability map (`map`: its
+/// `cells`, those `computed` and `with_value`, `on_kernel`; or null) and why
+/// the last map was refused (`map_error`) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())
 }

@@ -218,6 +218,8 @@ pub struct Model {
     map: Option<clpt_engine::predictability::Map>,
     /// Why the last map request was refused.
     map_error: Option<String>,
+    /// Cells of the map's next slice (adapted to the time the last one took).
+    map_slice_cells: usize,
     /// The lessons (built in or opened).
     pub(crate) lessons: Arc<crate::lessons::LessonBook>,
     /// The open lesson and those solved.
@@ -233,6 +235,27 @@ pub struct Model {
 const MAP_STEPS_PER_FRAME: usize = 4_000;
 #[cfg(not(target_arch = "wasm32"))]
 const MAP_STEPS_PER_FRAME: usize = 12_000;
+
+/// The time a frame's slice of the map aims at, ms: the rest of a frame takes
+/// ~6.5 ms of the main thread in headless Chromium (median, README), so a
+/// frame stays within 16 ms.
+pub const MAP_SLICE_BUDGET_MS: f64 = 5.0;
+
+/// The cells of the next slice after `cells` took `took_ms`: as many as fit in
+/// `budget_ms` at that speed, but at most twice as many (one fast slice — or a
+/// clock too coarse to see it — does not jump far) and at least one.
+pub fn next_slice_cells(cells: usize, took_ms: f64, budget_ms: f64) -> usize {
+    let most = cells.max(1).saturating_mul(2);
+    if took_ms.is_nan() || took_ms <= 0.0 {
+        return most;
+    }
+    let fit = cells as f64 * budget_ms / took_ms;
+    if fit >= most as f64 {
+        most
+    } else {
+        (fit as usize).max(1)
+    }
+}
 
 impl Default for Model {
     fn default() -> Self {
@@ -287,6 +310,7 @@ impl Model {
             fix_comparison: None,
             map: None,
             map_error: None,
+            map_slice_cells: 1,
             lessons: Arc::new(crate::lessons::LessonBook::built_in()),
             progress: Default::default(),
             challenge: None,
@@ -398,6 +422,14 @@ impl Model {
     pub(crate) fn start_map(&mut self, spec: clpt_engine::predictability::MapSpec) {
         match clpt_engine::predictability::Map::with_resources(&self.scenario, spec, self.resources.clone()) {
             Ok(map) => {
+                // The first slice from the speeds README measured; the next ones from the clock.
+                let steps = self.run.len().max(1);
+                self.map_slice_cells = if map.on_kernel() {
+                    ENSEMBLE_STEPS_PER_FRAME / (2 * steps * self.kernel_step_cost())
+                } else {
+                    MAP_STEPS_PER_FRAME / steps
+                }
+                .max(1);
                 self.map = Some(map);
                 self.map_error = None;
             }
@@ -428,21 +460,17 @@ impl Model {
         }
     }
 
-    /// Computes a frame's slice of the map; returns whether cells remain.
+    /// Computes a frame's slice of the map; returns whether cells remain. The
+    /// slice's size follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`].
     pub fn step_map(&mut self) -> bool {
-        let steps = self.run.len().max(1);
-        let cost = self.kernel_step_cost();
         let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
             return false;
         };
-        // On the kernel a cell is two vehicles of one fleet (`cargo bench --bench
-        // ui_path`, map_slice_per_frame, times a slice); otherwise a cell is one whole run.
-        let cells = if map.on_kernel() {
-            ENSEMBLE_STEPS_PER_FRAME / (2 * steps * cost)
-        } else {
-            MAP_STEPS_PER_FRAME / steps
-        };
-        map.compute(cells.max(1));
+        let cells = self.map_slice_cells.max(1);
+        let started = web_time::Instant::now();
+        map.compute(cells);
+        let took_ms = started.elapsed().as_secs_f64() * 1000.0;
+        self.map_slice_cells = next_slice_cells(cells, took_ms, MAP_SLICE_BUDGET_MS);
         !map.is_done()
     }
 

@@ -1,7 +1,8 @@
 //! The browser build's exports for tests and scripting, reached through
 //! Trunk's loader as `window.wasmBindings.*`: the scenario as JSON, the
-//! markers' screen positions, play/pause, the ensemble benchmark and a
-//! predictability map timed in the browser.
+//! markers' screen positions, play/pause, starting the app's map, the
+//! frames' main-thread times, the ensemble benchmark and a predictability map
+//! timed in the browser.
 
 use wasm_bindgen::prelude::*;
 
@@ -35,6 +36,35 @@ pub fn clpt_first_frame_ms() -> Option<f64> {
 #[wasm_bindgen]
 pub fn clpt_play(playing: bool) {
     clpt_lab::hook::request_play(playing);
+}
+
+/// Asks the app to compute a predictability map of its scenario as its map
+/// section does (starts varied over `extent_m = [x0, x1, y0, y1]`, m; `nx × ny`
+/// cells; |e| at the virtual glider's arrival), a slice per frame; its
+/// progress is `clpt_view().map`, a refusal `clpt_view().map_error` (test
+/// hook). Returns false, and asks nothing, for an extent that is not 4 numbers.
+#[wasm_bindgen]
+pub fn clpt_start_map(nx: usize, ny: usize, extent_m: Vec<f64>) -> bool {
+    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    let Ok(extent_m) = <[f64; 4]>::try_from(extent_m.as_slice()) else {
+        return false;
+    };
+    clpt_lab::hook::request_map(MapSpec {
+        nx,
+        ny,
+        extent_m,
+        vary: Vary::Start,
+        metric: Metric::ErrorAtArrival,
+    });
+    true
+}
+
+/// The main thread's time of each frame since the last call (up to 600
+/// frames), ms: eframe's measure of the app's logic, layout, tessellation and
+/// WebGL calls, without the browser's compositing (test hook).
+#[wasm_bindgen]
+pub fn clpt_frame_cpu_ms() -> Vec<f32> {
+    clpt_lab::hook::take_frame_cpu_ms()
 }
 
 /// Runs the docs/benchmark.md ensemble workload in this browser on one thread

@@ -721,6 +721,28 @@ fn a_predictability_map_fills_in_and_restarts_with_the_scenario() {
 }
 
 #[test]
+fn a_map_slice_fits_the_time_budget_at_the_last_slices_speed() {
+    use clpt_lab::next_slice_cells;
+    // 100 cells in 10 ms at a 5 ms budget: half as many next time.
+    assert_eq!(next_slice_cells(100, 10.0, 5.0), 50);
+    // 100 cells in 4 ms: 125 fit.
+    assert_eq!(next_slice_cells(100, 4.0, 5.0), 125);
+    // Much faster than the budget, or a clock too coarse to see the slice: at most twice.
+    assert_eq!(next_slice_cells(100, 0.1, 5.0), 200);
+    assert_eq!(next_slice_cells(100, 0.0, 5.0), 200);
+    assert_eq!(next_slice_cells(100, f64::NAN, 5.0), 200);
+    // Far slower: still one cell, never none.
+    assert_eq!(next_slice_cells(3, 1000.0, 5.0), 1);
+    assert_eq!(next_slice_cells(0, 1.0, 5.0), 1);
+    // A steady speed converges on the budget: from 10 cells at 0.2 ms per cell.
+    let mut cells = 10;
+    for _ in 0..20 {
+        cells = next_slice_cells(cells, 0.2 * cells as f64, 5.0);
+    }
+    assert_eq!(cells, 25);
+}
+
+#[test]
 fn the_pooled_monte_carlo_cloud_has_the_linear_covariance() {
     // Members computed over many frames (batches) pool into one cloud whose
     // mean and covariance at a snapshot are E[e] = M μ and Cov[e] = M Σ Mᵀ.

@@ -114,3 +114,63 @@ test('wasm predictability map matches clpt map and reports its time', { timeout:
     assert.ok(worst < 1e-6, `a cell differs from native by ${worst} m`);
   });
 });
+
+// The app's own map, as its map section computes it: a slice of cells per
+// frame. Prints the main thread's time of the frames while it computes, and
+// of frames while the app plays without a map for comparison (eframe's
+// measure: the app's logic, layout, tessellation and WebGL calls; measured,
+// not asserted), and checks that the map fills in over many frames and ends
+// complete.
+test('the app computes a map a slice per frame and reports the frames time', { timeout: 300_000 }, async () => {
+  await withApp(async (page) => {
+    const r = await page.evaluate(async () => {
+      const b = window.wasmBindings;
+      const frame = () => new Promise((res) => requestAnimationFrame(res));
+      b.clpt_play(true);
+      b.clpt_frame_cpu_ms(); // forget the frames before
+      const p0 = performance.now();
+      while (performance.now() - p0 < 2000) await frame();
+      b.clpt_play(false);
+      const playing_ms = Array.from(b.clpt_frame_cpu_ms());
+      const goal = JSON.parse(b.clpt_state()).goal;
+      // The map section's largest map (64 cells per side) about the goal.
+      const extent = [goal[0] - 35000, goal[0] + 5000, goal[1] - 10000, goal[1] + 20000];
+      if (!b.clpt_start_map(64, 64, extent)) return { refused: 'extent' };
+      b.clpt_frame_cpu_ms(); // forget the frames before
+      const t0 = performance.now();
+      const progress = [];
+      let map = null;
+      while (performance.now() - t0 < 120_000) {
+        await frame();
+        const view = JSON.parse(b.clpt_view());
+        if (view.map_error) return { refused: view.map_error };
+        map = view.map;
+        if (map) progress.push(map.computed);
+        if (map && map.computed === map.cells) break;
+      }
+      const wall_s = (performance.now() - t0) / 1000;
+      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms };
+    });
+    assert.equal(r.refused, undefined, `map refused: ${r.refused}`);
+    assert.ok(r.map, 'the app has a map');
+    assert.equal(r.map.computed, r.map.cells, 'the map is complete');
+    assert.equal(r.map.cells, 64 * 64);
+    assert.ok(r.map.on_kernel, 'the app runs its map on the kernel');
+    assert.ok(r.map.with_value > 0, 'some cells have a value');
+    // Progressive: it filled in over many frames, never going back.
+    const distinct = new Set(r.progress).size;
+    assert.ok(distinct > 10, `the map filled in over only ${distinct} frames`);
+    assert.ok(r.progress.every((c, i) => i === 0 || c >= r.progress[i - 1]), 'progress went back');
+    const stats = (list) => {
+      const ms = list.slice().sort((a, b) => a - b);
+      const at = (q) => ms[Math.min(ms.length - 1, Math.floor(q * ms.length))].toFixed(1);
+      return `median=${at(0.5)} p95=${at(0.95)} max=${at(1)} frames=${ms.length}`;
+    };
+    assert.ok(r.frames_ms.length > 10, `${r.frames_ms.length} frames timed`);
+    assert.ok(r.playing_ms.length > 3, `${r.playing_ms.length} frames timed while playing`);
+    console.log(
+      `app_frame_cpu_ms_while_mapping ${stats(r.frames_ms)} map_wall_s=${r.wall_s.toFixed(2)} ` +
+        `cells=${r.map.cells} with_value=${r.map.with_value}; while_playing ${stats(r.playing_ms)}`,
+    );
+  });
+});
