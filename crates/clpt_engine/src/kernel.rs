@@ -736,8 +736,11 @@ fn split_at_switch<F: Flow>(
 // the baseline tier (half the speed) for the whole ensemble. (wasm-opt
 // inlines functions with one caller whatever their size, so the wasm kernel
 // is also called through a function pointer: see `dispatch`.)
+// `$staged`: the stage-major loop for every flow; `$batched`: a batched
+// gridded flow (`Flow::BATCH`) evaluated for the whole chunk, in the
+// stage-major loop even where `$staged` is false (docs/kernel.md).
 macro_rules! instantiate {
-    ($name:ident, $lanes:ty, $staged:literal, $($feature:literal)?) => {
+    ($name:ident, $lanes:ty, $staged:literal, $batched:literal, $($feature:literal)?) => {
         #[inline(never)]
         $(#[target_feature(enable = $feature)])?
         fn $name<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
@@ -747,21 +750,26 @@ macro_rules! instantiate {
             steps: &[StepInfo<F::Stage>],
             b: &mut Buf,
         ) {
-            chunk::<$lanes, F, HELD, FREEZE, SWITCH, $staged>(k, flow, shore, steps, b)
+            // A batched flow needs the stage-major loop.
+            if F::BATCH && $batched {
+                chunk::<$lanes, F, HELD, FREEZE, SWITCH, true>(k, flow, shore, steps, b)
+            } else {
+                chunk::<$lanes, F, HELD, FREEZE, SWITCH, $staged>(k, flow, shore, steps, b)
+            }
         }
     };
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-instantiate!(chunk_scalar, Scalar, false,);
+instantiate!(chunk_scalar, Scalar, false, true,);
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_sse2, Pair<crate::lanes::Sse2>, true,);
+instantiate!(chunk_sse2, Pair<crate::lanes::Sse2>, true, true,);
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_avx2, Pair<crate::lanes::Avx2>, true, "avx2,fma");
+instantiate!(chunk_avx2, Pair<crate::lanes::Avx2>, true, true, "avx2,fma");
 #[cfg(target_arch = "x86_64")]
-instantiate!(chunk_avx512, Pair<crate::lanes::Avx512>, false, "avx512f");
+instantiate!(chunk_avx512, Pair<crate::lanes::Avx512>, false, false, "avx512f");
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-instantiate!(chunk_simd128, crate::lanes::Simd128, true,);
+instantiate!(chunk_simd128, crate::lanes::Simd128, true, true,);
 
 /// A kernel instantiation.
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
