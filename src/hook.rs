@@ -82,7 +82,7 @@ pub fn take_map_request() -> Option<clpt_engine::predictability::MapSpec> {
     MAP_REQUEST.with(Cell::take)
 }
 
-/// How many frames' times [`frame_cpu_ms`] keeps.
+/// How many frames' times [`take_frame_cpu_ms`] returns at most.
 const FRAME_TIMES_KEPT: usize = 600;
 
 /// Notes the main thread's time of the previous frame, ms.

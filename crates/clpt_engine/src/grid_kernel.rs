@@ -219,8 +219,7 @@ impl GridFlow {
             let next = (ip + 1).min(nt - 1);
             for iy in 0..ny {
                 for ix in 0..nx {
-                    let (a, b) = (ip, next);
-                    uv.push([g.u[a][iy][ix], g.v[a][iy][ix], g.u[b][iy][ix], g.v[b][iy][ix]]);
+                    uv.push([g.u[ip][iy][ix], g.v[ip][iy][ix], g.u[next][iy][ix], g.v[next][iy][ix]]);
                 }
             }
         }
