@@ -38,6 +38,8 @@ pub struct Fleet {
     pub leg: Vec<u32>,
     /// 1 while a vehicle can move, 0 once it has stopped for good.
     pub moving: Vec<f64>,
+    /// Each vehicle's own station-keeping goal, m (empty: the scenario's goal for all).
+    goals: Vec<Vec2>,
     /// Held through-water commands (sampled control), m/s.
     vx: Vec<f64>,
     vy: Vec<f64>,
@@ -63,6 +65,16 @@ impl Fleet {
         f.leg = vec![0; n];
         f.moving = vec![1.0; n];
         f.size_kernel_lists();
+        f
+    }
+
+    /// As [`Fleet::new`], each vehicle keeping station at its own goal in
+    /// `goals` instead of the scenario's (station-keeping scenarios only: a
+    /// transect's plan refuses such a fleet). The shortest list sets the size.
+    pub fn with_goals(starts: &[Vec2], biases: &[Vec2], goals: &[Vec2]) -> Self {
+        let n = starts.len().min(biases.len()).min(goals.len());
+        let mut f = Self::new(&starts[..n], &biases[..n]);
+        f.goals = goals[..n].to_vec();
         f
     }
 
@@ -100,8 +112,27 @@ impl Fleet {
                 });
             }
         }
+        if !self.goals.is_empty() && self.goals.len() != n {
+            return Err(EngineError::Input {
+                source_name: "fleet".into(),
+                line: 0,
+                message: format!(
+                    "fleet has {} goals and {n} vehicles: one goal per vehicle",
+                    self.goals.len()
+                ),
+            });
+        }
         self.size_kernel_lists();
         Ok(())
+    }
+
+    /// The goal of vehicle `i` on its leg `leg` under the constants `k`.
+    fn leg_goal(&self, k: &Consts, i: usize) -> [f64; 2] {
+        let leg = self.leg[i];
+        match self.goals.get(i) {
+            Some(g) if leg.is_multiple_of(2) => [g.x, g.y],
+            _ => k.leg_goal(leg),
+        }
     }
 
     /// Gives the kernel's own lists one entry per vehicle where they have not:
@@ -231,6 +262,14 @@ impl<'a> FleetPlan<'a> {
         mut record: impl FnMut(usize, &Fleet),
     ) -> Result<(), EngineError> {
         fleet.fit_lengths()?;
+        if !fleet.goals.is_empty() && self.p.transect_end_m.is_some() {
+            return Err(EngineError::Input {
+                source_name: "fleet".into(),
+                line: 0,
+                message: "vehicles with their own goals need a station-keeping scenario (this one is a transect)"
+                    .into(),
+            });
+        }
         let last = self.samples() - 1;
         let every = self.p.surfacing_every_steps;
         let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&j| j <= last).collect();
@@ -281,7 +320,7 @@ impl<'a> FleetPlan<'a> {
         for i in 0..f.len() {
             let (x, y) = (f.x[i], f.y[i]);
             if transect && j > 0 && f.moving[i] != 0.0 {
-                let goal = Vec2::from(self.k.leg_goal(f.leg[i]));
+                let goal = Vec2::from(f.leg_goal(&self.k, i));
                 if passed_goal(goal, Vec2::new(f.last_x[i], f.last_y[i]), Vec2::new(x, y), self.k.r_arr) {
                     f.leg[i] += 1;
                 }
@@ -298,7 +337,7 @@ impl<'a> FleetPlan<'a> {
                 _ => self.flow_at(t, x, y),
             };
             (f.last_x[i], f.last_y[i]) = (x, y);
-            let goal = self.k.leg_goal(f.leg[i]);
+            let goal = f.leg_goal(&self.k, i);
             (f.vx[i], f.vy[i]) = command(&self.k, goal, current, x, y);
         }
     }
@@ -327,7 +366,7 @@ impl<'a> FleetPlan<'a> {
             buf.leg[..m].copy_from_slice(&f.leg[r.clone()]);
             buf.clearance_m[..m].copy_from_slice(&f.clearance_m[r.clone()]);
             for i in 0..m {
-                [buf.gx[i], buf.gy[i]] = self.k.leg_goal(buf.leg[i]);
+                [buf.gx[i], buf.gy[i]] = f.leg_goal(&self.k, start + i);
             }
             match &self.flow {
                 KernelFlow::Analytic(a, steps) => run_chunk(self.simd, mode, &self.k, a, shore, &steps[from..to], buf),

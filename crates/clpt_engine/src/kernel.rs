@@ -11,8 +11,8 @@
 //! (bilinear gathers, linear in time; see [`crate::grid_kernel`]).
 //!
 //! Per vehicle it keeps, besides position and bias, a *moving* factor (1 or 0:
-//! a stopped vehicle, e.g. stranded on land, never moves again) and, on
-//! transects, its current goal. Arrival follows the single-vehicle rule: a
+//! a stopped vehicle, e.g. stranded on land, never moves again) and its
+//! current goal (its own, or its transect leg's). Arrival follows the single-vehicle rule: a
 //! station-keeping vehicle within the arrival radius at the start of a step
 //! does not move in that step. On a continuous-control transect a step that
 //! enters the arrival circle of the current goal (the straight line from its
@@ -313,7 +313,7 @@ pub(crate) struct Buf {
     /// Held through-water commands (sampled control).
     pub vx: [f64; CHUNK],
     pub vy: [f64; CHUNK],
-    /// Current goals (continuous-control transects).
+    /// Each vehicle's current goal (its leg's on a transect).
     pub gx: [f64; CHUNK],
     pub gy: [f64; CHUNK],
     /// 1 for a vehicle that moves, 0 for a stopped one.
@@ -441,12 +441,8 @@ fn velocity_in<V: Lanes, const HELD: bool>(k: &Consts, fx: V, fy: V, qx: V, qy: 
 
 /// The per-vehicle data of vehicles `i..i + V::N` that the velocity needs besides the position.
 #[inline(always)]
-fn lane_data<V: Lanes, const HELD: bool, const SWITCH: bool>(k: &Consts, b: &Buf, i: usize) -> LaneData<V> {
-    let (gx, gy) = if SWITCH {
-        (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
-    } else {
-        (V::splat(k.goal[0]), V::splat(k.goal[1]))
-    };
+fn lane_data<V: Lanes, const HELD: bool>(b: &Buf, i: usize) -> LaneData<V> {
+    let (gx, gy) = (V::load(&b.gx[i..]), V::load(&b.gy[i..]));
     let (hvx, hvy) = if HELD {
         (V::load(&b.vx[i..]), V::load(&b.vy[i..]))
     } else {
@@ -509,7 +505,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                 while i < n {
                     let px = V::load(&b.x[i..]);
                     let py = V::load(&b.y[i..]);
-                    let lane = lane_data::<V, HELD, SWITCH>(k, b, i);
+                    let lane = lane_data::<V, HELD>(b, i);
                     let (qx, qy) = match half {
                         None => (px, py),
                         Some(h2) => (
@@ -545,7 +541,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
         while i < n {
             let px = V::load(&b.x[i..]);
             let py = V::load(&b.y[i..]);
-            let lane = lane_data::<V, HELD, SWITCH>(k, b, i);
+            let lane = lane_data::<V, HELD>(b, i);
             let (gx, gy) = (lane.gx, lane.gy);
             let moving = V::load(&b.moving[i..]);
             let mut act = h6.mul(moving);

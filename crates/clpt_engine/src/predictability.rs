@@ -17,10 +17,11 @@
 //! cells per call (for the app: progress, cancel by dropping, restart with a
 //! new map); [`compute_parallel`] runs all cells on the rayon pool (the CLI).
 //!
-//! The `error-at-arrival` and `error-at` maps of starts, with a constant bias
-//! (and, under sampled control, no GPS noise and the model-trusting
-//! controller), run on the vectorised kernel: each cell is two vehicles of
-//! one fleet, the virtual one without the bias and the real one with it
+//! The `error-at-arrival` and `error-at` maps with a constant bias (and, under
+//! sampled control, no GPS noise and the model-trusting controller) run on
+//! the vectorised kernel — maps of starts for every scenario, maps of goals
+//! for station keeping: each cell is two vehicles of one fleet, the virtual
+//! one without the bias and the real one with it, heading for the cell's goal
 //! ([`Map::on_kernel`]); the tests check those cells against the cell-by-cell
 //! runs. Other maps run cell by cell.
 
@@ -236,7 +237,7 @@ pub fn cell_value_with(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize, re
     }
 }
 
-/// A start map's cells on the vectorised kernel.
+/// A map's cells on the vectorised kernel.
 #[derive(Debug, Clone)]
 struct KernelCells {
     /// The scenario, its land indexed over the reach of every cell's run.
@@ -247,10 +248,10 @@ struct KernelCells {
     sample: Option<usize>,
 }
 
-/// The kernel's form of a map, when it can run on it: starts varied, an
-/// error metric, a constant bias, and under sampled control no GPS noise and
-/// the model-trusting controller (the kernel's virtual and real vehicles then
-/// steer as `simulate`'s do).
+/// The kernel's form of a map, when it can run on it: an error metric, a
+/// constant bias, starts varied or goals of a station-keeping scenario, and
+/// under sampled control no GPS noise and the model-trusting controller (the
+/// kernel's virtual and real vehicles then steer as `simulate`'s do).
 fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<KernelCells> {
     let sample = match spec.metric {
         Metric::ErrorAtArrival => None,
@@ -259,7 +260,8 @@ fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<K
     };
     let BiasField::Constant(bias) = p.bias else { return None };
     let sampled_as_simulate = p.surfacing_every_steps.is_none() || (p.gps_noise_m == 0.0 && p.real_steering.is_model());
-    if spec.vary != Vary::Start || !sampled_as_simulate {
+    let goals_on_kernel = spec.vary == Vary::Goal && p.transect_end_m.is_none();
+    if !(spec.vary == Vary::Start || goals_on_kernel) || !sampled_as_simulate {
         return None;
     }
     if let Some(local) = &p.land {
@@ -267,7 +269,10 @@ fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<K
         let corners = [Vec2::new(x0, y0), Vec2::new(x1, y1)];
         let reach = crate::scenario::land_reach_m(scenario.duration_s, p.controller.speed_m_s);
         let w = crate::scenario::land_window(
-            corners.into_iter().chain([p.controller.goal_m]).chain(p.transect_end_m),
+            corners
+                .into_iter()
+                .chain([p.controller.goal_m, p.start_m])
+                .chain(p.transect_end_m),
             reach,
         );
         p.land = Some(std::sync::Arc::new(LocalLand::new(
@@ -280,14 +285,18 @@ fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<K
 }
 
 impl KernelCells {
-    /// The values of cells `first..end`: the cells whose start `prepare`
-    /// accepts (outside the arrival radius, not on land) become a virtual
-    /// vehicle (no bias) and a real one (the bias) each.
+    /// The values of cells `first..end`: the cells whose start (or goal)
+    /// `prepare` accepts (start and goal farther apart than the arrival
+    /// radius, not on land) become a virtual vehicle (no bias) and a real one
+    /// (the bias) each.
     fn values(&self, spec: &MapSpec, first: usize, end: usize) -> Result<Vec<Option<f64>>, EngineError> {
         let p = &self.p;
-        let goal = p.controller.goal_m;
+        let fixed = match spec.vary {
+            Vary::Start => p.controller.goal_m,
+            Vary::Goal => p.start_m,
+        };
         let valid = |c: Vec2| {
-            (goal - c).norm() > p.arrival_radius_m
+            (fixed - c).norm() > p.arrival_radius_m
                 && !p.flow.is_land(c)
                 && !p.land.as_ref().is_some_and(|l| l.contains(c))
         };
@@ -300,9 +309,16 @@ impl KernelCells {
         if cells.is_empty() || (self.sample.is_none() && p.transect_end_m.is_some()) {
             return Ok(values);
         }
-        let starts: Vec<Vec2> = cells.iter().flat_map(|&(_, c)| [c, c]).collect();
         let biases: Vec<Vec2> = cells.iter().flat_map(|_| [Vec2::zeros(), self.bias]).collect();
-        let mut fleet = Fleet::new(&starts, &biases);
+        let pairs: Vec<Vec2> = cells.iter().flat_map(|&(_, c)| [c, c]).collect();
+        let goal_of = |j: usize| match spec.vary {
+            Vary::Start => fixed,
+            Vary::Goal => cells[j].1,
+        };
+        let mut fleet = match spec.vary {
+            Vary::Start => Fleet::new(&pairs, &biases),
+            Vary::Goal => Fleet::with_goals(&vec![fixed; pairs.len()], &biases, &pairs),
+        };
         let error = |f: &Fleet, j: usize| {
             f.position(2 * j + 1)
                 .zip(f.position(2 * j))
@@ -322,7 +338,7 @@ impl KernelCells {
                 plan.run(&mut fleet, &all, |_, f| {
                     for (j, &(cell, _)) in cells.iter().enumerate() {
                         let Some(z) = f.position(2 * j) else { continue };
-                        if !arrived[j] && f.moving[2 * j] != 0.0 && (goal - z).norm() <= p.arrival_radius_m {
+                        if !arrived[j] && f.moving[2 * j] != 0.0 && (goal_of(j) - z).norm() <= p.arrival_radius_m {
                             arrived[j] = true;
                             values[cell] = error(f, j);
                         }

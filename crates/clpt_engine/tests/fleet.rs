@@ -57,6 +57,18 @@ fn check_at(p: &Prepared, n: usize, spread: f64, parts: usize) -> (f64, usize) {
             simulate_real_positions(&m).expect("runs")
         })
         .collect();
+    against_reference(p, &snapshots, &reference, || Fleet::new(&vec![p.start_m; n], &bs))
+}
+
+/// Runs `fleet()` through `p`'s kernel with every instruction set this CPU
+/// has and checks member `i` at each sample `j` of `snapshots` against
+/// `reference[i][j]` to 1e-6 m; returns the largest gap, m, and the positions checked.
+fn against_reference(
+    p: &Prepared,
+    snapshots: &[usize],
+    reference: &[Vec<Vec2>],
+    fleet: impl Fn() -> Fleet,
+) -> (f64, usize) {
     let mut worst = 0.0f64;
     let mut checked = 0;
     for simd in [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512] {
@@ -64,8 +76,8 @@ fn check_at(p: &Prepared, n: usize, spread: f64, parts: usize) -> (f64, usize) {
             continue;
         }
         let plan = FleetPlan::new(p).expect("kernel runs it").with_simd(simd);
-        let mut fleet = Fleet::new(&vec![p.start_m; n], &bs);
-        plan.run(&mut fleet, &snapshots, |j, f| {
+        let mut fleet = fleet();
+        plan.run(&mut fleet, snapshots, |j, f| {
             for (i, path) in reference.iter().enumerate() {
                 let gap = (f.position(i).unwrap() - path[j]).norm();
                 assert!(
@@ -430,4 +442,58 @@ fn a_fleet_filled_field_by_field_runs_as_one_built_by_new() {
     by_hand.moving.pop();
     let err = plan.run(&mut by_hand, &[], |_, _| {}).expect_err("unequal lists");
     assert!(err.to_string().contains("fleet.moving has 1 entries"), "{err}");
+}
+
+/// Members with their own goals (continuous and sampled control, some
+/// reaching theirs and holding station there) against the reference run to
+/// each member's goal; a transect refuses such a fleet.
+#[test]
+fn members_with_their_own_goals_match_the_reference() {
+    let s = preset("simulation-1").expect("preset");
+    let mut sampled = s.clone();
+    sampled.surfacing_period_s = Some(2.0 * 3600.0);
+    // Goals at 6 to 30 km from the start in every direction: the near ones are reached within the 20 h.
+    let goals: Vec<Vec2> = (0..11)
+        .map(|i| {
+            let a = 2.399_963 * i as f64;
+            let r = 6_000.0 + 2_400.0 * i as f64;
+            Vec2::new(s.start[0] + r * a.cos(), s.start[1] + r * a.sin())
+        })
+        .collect();
+    for scenario in [&s, &sampled] {
+        let p = scenario.prepare().expect("valid");
+        let bs = biases(goals.len(), [-0.07, -0.01], 0.03);
+        let last = p.times_s.len() - 1;
+        let snapshots: Vec<usize> = (0..=10).map(|i| i * last / 10).collect();
+        let reference: Vec<Vec<Vec2>> = goals
+            .iter()
+            .zip(&bs)
+            .map(|(g, b)| {
+                let mut m = scenario.clone();
+                m.goal = [g.x, g.y];
+                let mut m = m.prepare().expect("valid");
+                m.bias = BiasField::Constant(*b);
+                simulate_real_positions(&m).expect("runs")
+            })
+            .collect();
+        let holding = reference
+            .iter()
+            .zip(&goals)
+            .filter(|(path, g)| (path[last] - **g).norm() <= p.arrival_radius_m)
+            .count();
+        assert!(
+            holding > 0 && holding < goals.len(),
+            "{holding} members reach their goals"
+        );
+        let starts = vec![p.start_m; goals.len()];
+        let (_, checked) = against_reference(&p, &snapshots, &reference, || Fleet::with_goals(&starts, &bs, &goals));
+        assert!(checked >= 11 * goals.len(), "{checked} positions checked");
+    }
+    let t = transect().prepare().expect("valid");
+    let mut fleet = Fleet::with_goals(&[t.start_m], &[Vec2::zeros()], &[Vec2::new(1_000.0, 0.0)]);
+    let err = FleetPlan::new(&t)
+        .expect("plan")
+        .run(&mut fleet, &[], |_, _| {})
+        .expect_err("a transect has one goal per leg");
+    assert!(err.to_string().contains("station-keeping scenario"), "{err}");
 }

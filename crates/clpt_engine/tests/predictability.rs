@@ -1,7 +1,8 @@
 //! Predictability maps: a cell equals the single run from that start (or to
 //! that goal), the linear metric equals the closed form where it applies, the
 //! Monte Carlo percentile lies where the Gaussian bounds put it, the maps the
-//! vectorised kernel computes equal the cell-by-cell runs (with land too), and
+//! vectorised kernel computes (of starts, and of goals) equal the cell-by-cell
+//! runs (with land too), and
 //! the progressive and the parallel computations agree.
 
 use clpt_engine::closed_form::ClosedForm;
@@ -58,7 +59,11 @@ fn goal_maps_and_arrival_metric_equal_the_single_run() {
             let want = run
                 .arrival_virtual_s
                 .map(|t| run.err_obs(run.times_s.iter().position(|&tk| tk == t).unwrap()).norm());
-            assert_eq!(map.values[iy * sp.nx + ix], want, "cell ({ix}, {iy})");
+            // The map runs on the kernel, which agrees with `simulate` to 1e-6 m.
+            match (map.values[iy * sp.nx + ix], want) {
+                (Some(g), Some(w)) => assert!((g - w).abs() < 1e-6, "cell ({ix}, {iy}): map {g} m, run {w} m"),
+                (got, want) => assert_eq!(got, want, "cell ({ix}, {iy})"),
+            }
             with_value += usize::from(want.is_some());
         }
     }
@@ -260,12 +265,27 @@ fn maps_on_the_kernel_equal_the_cell_by_cell_runs() {
     };
     let valued = kernel_equals_cell_by_cell(&transect, on_coast, &coast);
     assert!(valued > 10 && valued < 63, "{valued} of 63 cells in the water");
-    // Other maps go cell by cell.
-    let goal_map = MapSpec {
+    // Goal maps of station keeping: continuous and sampled control, and with the coastline.
+    // Cell (3, 5) is centred on Simulation I's start (-20, 8) km: no value.
+    let goals = |metric| MapSpec {
         vary: Vary::Goal,
-        ..grid(at)
+        ..grid(metric)
     };
-    assert!(!Map::new(&s, goal_map).unwrap().on_kernel());
+    let goal_at = kernel_equals_cell_by_cell(&s, goals(at), &none);
+    assert_eq!(goal_at, 62, "all but the cell on the start");
+    let goal_arrived = kernel_equals_cell_by_cell(&s, goals(Metric::ErrorAtArrival), &none);
+    assert!(goal_arrived > 10 && goal_arrived < 63, "{goal_arrived} goals reached");
+    assert!(kernel_equals_cell_by_cell(&sampled, goals(Metric::ErrorAtArrival), &none) > 10);
+    let mut coastal = transect.clone();
+    coastal.transect_end = None;
+    let coastal_goals = MapSpec {
+        vary: Vary::Goal,
+        ..on_coast
+    };
+    let valued = kernel_equals_cell_by_cell(&coastal, coastal_goals, &coast);
+    assert!(valued > 10 && valued < 63, "{valued} of 63 goals in the water");
+    // Other maps go cell by cell: goals of a transect, the linear metric.
+    assert!(!Map::new(&transect, goals(at)).unwrap().on_kernel());
     let linear = grid(Metric::Linear2Sigma {
         t_s: None,
         bias_std_m_s: 0.02,
