@@ -141,6 +141,7 @@ fn run_serial(
         held: held.is_some(),
         freeze: true,
         switch: false,
+        own_goals: false,
     };
     for start in (0..n).step_by(CHUNK) {
         let m = CHUNK.min(n - start);
@@ -150,8 +151,6 @@ fn run_serial(
         buf.y[..m].copy_from_slice(&y[r.clone()]);
         buf.bx[..m].copy_from_slice(&bx[r.clone()]);
         buf.by[..m].copy_from_slice(&by[r.clone()]);
-        buf.gx[..m].fill(k.goal[0]);
-        buf.gy[..m].fill(k.goal[1]);
         if let Some((vx, vy)) = held {
             for i in 0..m {
                 buf.vx[i] = vx.get(start + i).copied().unwrap_or(0.0);

@@ -350,6 +350,7 @@ impl<'a> FleetPlan<'a> {
             held,
             freeze: !transect,
             switch: transect && !held,
+            own_goals: !f.goals.is_empty(),
         };
         let shore = self.shore.as_ref();
         for start in (0..f.len()).step_by(CHUNK) {

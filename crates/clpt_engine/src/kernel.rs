@@ -401,6 +401,9 @@ pub(crate) struct Mode {
     pub freeze: bool,
     /// Continuous-control transect: per-vehicle goals, switched inside the step.
     pub switch: bool,
+    /// Station keeping at each vehicle's own goal (`Buf::gx, gy`) rather than
+    /// at the one goal of the constants.
+    pub own_goals: bool,
 }
 
 /// What the velocity of a vector of vehicles needs besides its position.
@@ -441,8 +444,12 @@ fn velocity_in<V: Lanes, const HELD: bool>(k: &Consts, fx: V, fy: V, qx: V, qy: 
 
 /// The per-vehicle data of vehicles `i..i + V::N` that the velocity needs besides the position.
 #[inline(always)]
-fn lane_data<V: Lanes, const HELD: bool>(b: &Buf, i: usize) -> LaneData<V> {
-    let (gx, gy) = (V::load(&b.gx[i..]), V::load(&b.gy[i..]));
+fn lane_data<V: Lanes, const HELD: bool, const GOALS: bool>(k: &Consts, b: &Buf, i: usize) -> LaneData<V> {
+    let (gx, gy) = if GOALS {
+        (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
+    } else {
+        (V::splat(k.goal[0]), V::splat(k.goal[1]))
+    };
     let (hvx, hvy) = if HELD {
         (V::load(&b.vx[i..]), V::load(&b.vy[i..]))
     } else {
@@ -464,8 +471,11 @@ fn lane_data<V: Lanes, const HELD: bool>(b: &Buf, i: usize) -> LaneData<V> {
 /// square-root/division chains of several vehicles; otherwise a vehicle's four
 /// stages run in one iteration (fewer loads and stores). The two give the same
 /// numbers bit for bit: each vehicle's operations are the same, in the same order.
+/// `HELD`: sampled control; `FREEZE`: station keeping; `GOALS`: each vehicle's
+/// goal read from `b` (a transect's legs without `FREEZE`, each one's own
+/// station-keeping goal with it), else the goal of `k`.
 #[inline(always)]
-fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool, const STAGED: bool>(
+fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: bool, const STAGED: bool>(
     k: &Consts,
     flow: &F,
     shore: Option<&Shore>,
@@ -505,7 +515,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                 while i < n {
                     let px = V::load(&b.x[i..]);
                     let py = V::load(&b.y[i..]);
-                    let lane = lane_data::<V, HELD>(b, i);
+                    let lane = lane_data::<V, HELD, GOALS>(k, b, i);
                     let (qx, qy) = match half {
                         None => (px, py),
                         Some(h2) => (
@@ -541,7 +551,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
         while i < n {
             let px = V::load(&b.x[i..]);
             let py = V::load(&b.y[i..]);
-            let lane = lane_data::<V, HELD>(b, i);
+            let lane = lane_data::<V, HELD, GOALS>(k, b, i);
             let (gx, gy) = (lane.gx, lane.gy);
             let moving = V::load(&b.moving[i..]);
             let mut act = h6.mul(moving);
@@ -585,8 +595,8 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: 
                 let used = dx.max(zero.sub(dx)).add(dy.max(zero.sub(dy)));
                 V::load(&b.clearance_m[i..]).sub(used).store(&mut b.clearance_m[i..]);
             }
-            if SWITCH {
-                // A step can enter the circle of radius r about the goal only if
+            if GOALS && !FREEZE {
+                // A transect: a step can enter the circle of radius r about the goal only if
                 // |a − g| ≤ r + |b − a|: with e = |a−g|² − r² − |b−a|², only if
                 // e ≤ 0 or e² ≤ 4 r² |b−a|² (no square root).
                 let (ux, uy) = (nx.sub(px), ny.sub(py));
@@ -739,7 +749,7 @@ macro_rules! instantiate {
     ($name:ident, $lanes:ty, $staged:literal, $batched:literal, $($feature:literal)?) => {
         #[inline(never)]
         $(#[target_feature(enable = $feature)])?
-        fn $name<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+        fn $name<F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: bool>(
             k: &Consts,
             flow: &F,
             shore: Option<&Shore>,
@@ -748,9 +758,9 @@ macro_rules! instantiate {
         ) {
             // A batched flow needs the stage-major loop.
             if F::BATCH && $batched {
-                chunk::<$lanes, F, HELD, FREEZE, SWITCH, true>(k, flow, shore, steps, b)
+                chunk::<$lanes, F, HELD, FREEZE, GOALS, true>(k, flow, shore, steps, b)
             } else {
-                chunk::<$lanes, F, HELD, FREEZE, SWITCH, $staged>(k, flow, shore, steps, b)
+                chunk::<$lanes, F, HELD, FREEZE, GOALS, $staged>(k, flow, shore, steps, b)
             }
         }
     };
@@ -772,7 +782,7 @@ instantiate!(chunk_simd128, crate::lanes::Simd128, true, true,);
 type ChunkFn<F> = fn(&Consts, &F, Option<&Shore>, &[StepInfo<<F as Flow>::Stage>], &mut Buf);
 
 /// Runs one chunk with `simd` (which must be supported: see [`Simd::is_supported`]).
-fn dispatch<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
+fn dispatch<F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: bool>(
     simd: Simd,
     k: &Consts,
     flow: &F,
@@ -783,20 +793,20 @@ fn dispatch<F: Flow, const HELD: bool, const FREEZE: bool, const SWITCH: bool>(
     match simd {
         // SAFETY: `run_chunk` passes only sets that `Simd::is_supported` confirmed on this CPU.
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { chunk_avx512::<F, HELD, FREEZE, SWITCH>(k, flow, shore, steps, b) },
+        Simd::Avx512 => unsafe { chunk_avx512::<F, HELD, FREEZE, GOALS>(k, flow, shore, steps, b) },
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx2 => unsafe { chunk_avx2::<F, HELD, FREEZE, SWITCH>(k, flow, shore, steps, b) },
+        Simd::Avx2 => unsafe { chunk_avx2::<F, HELD, FREEZE, GOALS>(k, flow, shore, steps, b) },
         #[cfg(target_arch = "x86_64")]
-        Simd::Baseline => chunk_sse2::<F, HELD, FREEZE, SWITCH>(k, flow, shore, steps, b),
+        Simd::Baseline => chunk_sse2::<F, HELD, FREEZE, GOALS>(k, flow, shore, steps, b),
         // The browser build has only the simd128 kernel (the scalar one is not supported there: size).
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
         _ => {
             // Through an opaque function pointer, which neither LLVM nor wasm-opt inlines.
-            let kernel: ChunkFn<F> = chunk_simd128::<F, HELD, FREEZE, SWITCH>;
+            let kernel: ChunkFn<F> = chunk_simd128::<F, HELD, FREEZE, GOALS>;
             std::hint::black_box(kernel)(k, flow, shore, steps, b)
         }
         #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-        _ => chunk_scalar::<F, HELD, FREEZE, SWITCH>(k, flow, shore, steps, b),
+        _ => chunk_scalar::<F, HELD, FREEZE, GOALS>(k, flow, shore, steps, b),
     }
 }
 
@@ -813,11 +823,15 @@ pub(crate) fn run_chunk<F: Flow>(
 ) {
     let simd = if simd.is_supported() { simd } else { Simd::Baseline };
     b.pad();
-    match (mode.held, mode.freeze, mode.switch) {
-        (false, true, _) => dispatch::<F, false, true, false>(simd, k, flow, shore, steps, b),
-        (false, false, true) => dispatch::<F, false, false, true>(simd, k, flow, shore, steps, b),
-        (false, false, false) => dispatch::<F, false, false, false>(simd, k, flow, shore, steps, b),
-        (true, true, _) => dispatch::<F, true, true, false>(simd, k, flow, shore, steps, b),
-        (true, false, _) => dispatch::<F, true, false, false>(simd, k, flow, shore, steps, b),
+    // GOALS: every vehicle's goal is read from the chunk (a transect's legs, or each one's own goal);
+    // with FREEZE it is station keeping there, without it a continuous-control transect.
+    match (mode.held, mode.freeze, mode.switch, mode.own_goals) {
+        (false, true, _, false) => dispatch::<F, false, true, false>(simd, k, flow, shore, steps, b),
+        (false, true, _, true) => dispatch::<F, false, true, true>(simd, k, flow, shore, steps, b),
+        (false, false, true, _) => dispatch::<F, false, false, true>(simd, k, flow, shore, steps, b),
+        (false, false, false, _) => dispatch::<F, false, false, false>(simd, k, flow, shore, steps, b),
+        (true, true, _, false) => dispatch::<F, true, true, false>(simd, k, flow, shore, steps, b),
+        (true, true, _, true) => dispatch::<F, true, true, true>(simd, k, flow, shore, steps, b),
+        (true, false, _, _) => dispatch::<F, true, false, false>(simd, k, flow, shore, steps, b),
     }
 }
