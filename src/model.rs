@@ -169,9 +169,10 @@ impl EnsembleJob {
     }
 }
 
-/// Kernel vehicle-steps per frame (Monte Carlo members, map cells on the
-/// kernel): a few milliseconds of work at the measured speed (native 80–140
-/// M/s, the browser ~28 M/s: README's figures), so the UI keeps its frame rate.
+/// Kernel vehicle-steps of the first frame's batch (Monte Carlo members, map
+/// cells on the kernel): a few milliseconds of work at the measured speed
+/// (native 80–140 M/s, the browser ~28 M/s: README's figures); the next
+/// batches are sized from the clock ([`next_slice_cells`]).
 #[cfg(target_arch = "wasm32")]
 const ENSEMBLE_STEPS_PER_FRAME: usize = 60_000;
 #[cfg(not(target_arch = "wasm32"))]
@@ -240,6 +241,16 @@ const MAP_STEPS_PER_FRAME: usize = 12_000;
 /// ~6.5 ms of the main thread in headless Chromium (median, README), so a
 /// frame stays within 16 ms.
 pub const MAP_SLICE_BUDGET_MS: f64 = 5.0;
+
+/// The part of [`MAP_SLICE_BUDGET_MS`] one job gets in a frame: all of it, or
+/// half when the map and the Monte Carlo both compute.
+fn work_budget_ms(other_job_pending: bool) -> f64 {
+    if other_job_pending {
+        0.5 * MAP_SLICE_BUDGET_MS
+    } else {
+        MAP_SLICE_BUDGET_MS
+    }
+}
 
 /// The cells of the next slice after `cells` took `took_ms`: as many as fit in
 /// `budget_ms` at that speed, but at most twice as many (one fast slice — or a
@@ -461,16 +472,18 @@ impl Model {
     }
 
     /// Computes a frame's slice of the map; returns whether cells remain. The
-    /// slice's size follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`].
+    /// slice's size follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`]
+    /// (half of it while the Monte Carlo also computes).
     pub fn step_map(&mut self) -> bool {
         let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
             return false;
         };
         let cells = self.map_slice_cells.max(1);
+        let budget_ms = work_budget_ms(self.ensemble.as_ref().is_some_and(EnsembleJob::pending));
         let started = web_time::Instant::now();
         map.compute(cells);
         let took_ms = started.elapsed().as_secs_f64() * 1000.0;
-        self.map_slice_cells = next_slice_cells(cells, took_ms, MAP_SLICE_BUDGET_MS);
+        self.map_slice_cells = next_slice_cells(cells, took_ms, budget_ms);
         !map.is_done()
     }
 
@@ -688,6 +701,8 @@ impl Model {
         let mut snapshots: Vec<usize> = (0..=48).map(|i| i * steps / 48).collect();
         // Short runs repeat indices; the ensemble reports each index once.
         snapshots.dedup();
+        // The first batch from the speeds README measured; the next ones from the clock. Each member's
+        // bias comes from the seed and its index alone, so the cloud does not depend on the batches.
         self.ensemble = Some(EnsembleJob {
             total: self.uncertainty.ensemble_members,
             done: 0,
@@ -719,15 +734,18 @@ impl Model {
             );
             return false;
         };
-        let result = clpt_engine::uncertainty::monte_carlo(
+        let budget_ms = work_budget_ms(self.map.as_ref().is_some_and(|m| !m.is_done()));
+        let started = web_time::Instant::now();
+        let result = clpt_engine::uncertainty::monte_carlo_members(
             &self.prepared,
             &self.run,
-            n,
+            job.done..job.done + n,
             mean,
             &cov,
-            job.seed + job.done as u64,
+            job.seed,
             &job.snapshots,
         );
+        job.batch = next_slice_cells(n, started.elapsed().as_secs_f64() * 1000.0, budget_ms);
         match result {
             Ok(mc) => {
                 for (dst, src) in job.positions.iter_mut().zip(mc.snapshot_positions_m) {

@@ -743,6 +743,26 @@ fn a_map_slice_fits_the_time_budget_at_the_last_slices_speed() {
 }
 
 #[test]
+fn the_cloud_computed_over_frames_is_the_engines_monte_carlo() {
+    // The batches are timed, so their sizes vary from run to run; each member's
+    // bias depends only on the seed and its index, so the cloud does not.
+    let mut m = Model::new();
+    let _ = m.apply(Action::SetBiasStd(0.01));
+    let _ = m.apply(Action::SetEnsembleMembers(500));
+    let mut frames = 1;
+    while m.step_ensemble() {
+        frames += 1;
+    }
+    assert!(frames >= 2, "computed over several frames");
+    let job = m.ensemble().unwrap();
+    let p = m.scenario().prepare().unwrap();
+    let mean = clpt_engine::Vec2::new(-0.0764, -0.0083);
+    let cov = clpt_engine::geom::Mat2::identity() * (0.01 * 0.01);
+    let mc = clpt_engine::uncertainty::monte_carlo(&p, m.run(), 500, mean, &cov, 1, &job.snapshots).unwrap();
+    assert_eq!(job.positions, mc.snapshot_positions_m);
+}
+
+#[test]
 fn the_pooled_monte_carlo_cloud_has_the_linear_covariance() {
     // Members computed over many frames (batches) pool into one cloud whose
     // mean and covariance at a snapshot are E[e] = M μ and Cov[e] = M Σ Mᵀ.

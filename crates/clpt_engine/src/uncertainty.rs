@@ -119,6 +119,8 @@ pub fn ensemble_params(p: &Prepared) -> Result<(EnsembleParams, Vec<[f64; 6]>), 
 /// `N(mean, cov)` (seeded), under the scenario's flow and control (continuous
 /// or sampled, without GPS noise), and returns the statistics of `x_i − z` at
 /// the sample indices `snapshots` (sorted). `virtual_run` supplies `z`.
+/// Member `i`'s bias depends only on `seed` and `i` ([`member_bias`]): this is
+/// [`monte_carlo_members`] of members `0..members`.
 ///
 /// Every flow kind and control runs on the vectorised kernel ([`crate::fleet`]),
 /// transects included; its members equal [`crate::simulate::simulate_real_positions`]'s
@@ -133,12 +135,49 @@ pub fn monte_carlo(
     seed: u64,
     snapshots: &[usize],
 ) -> Result<MonteCarlo, EngineError> {
+    monte_carlo_members(p, virtual_run, 0..members, mean, cov, seed, snapshots)
+}
+
+/// The bias of Monte Carlo member `index` for `seed`: `mean + L ξ` with
+/// `L Lᵀ = cov` and `ξ` two standard normal draws from the member's own
+/// generator, so a member is the same whichever batch computes it.
+pub fn member_bias(seed: u64, index: usize, mean: Vec2, cov: &Mat2) -> Vec2 {
+    member_bias_with(seed, index, mean, &sqrt_cov(cov))
+}
+
+fn member_bias_with(seed: u64, index: usize, mean: Vec2, l: &Mat2) -> Vec2 {
+    // The generator's seeding expands the u64 through its own mixing, so
+    // neighbouring members' draws are unrelated.
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(splitmix64(seed).wrapping_add(index as u64));
+    let xi = Vec2::new(StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
+    mean + l * xi
+}
+
+/// SplitMix64's finaliser: distinct seeds far apart before the member index is added.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// [`monte_carlo`] of the members `range` only (their biases [`member_bias`]):
+/// the members of `0..n` computed in batches are those of one call, bit for
+/// bit; the statistics are of the members in `range`.
+pub fn monte_carlo_members(
+    p: &Prepared,
+    virtual_run: &Run,
+    range: std::ops::Range<usize>,
+    mean: Vec2,
+    cov: &Mat2,
+    seed: u64,
+    snapshots: &[usize],
+) -> Result<MonteCarlo, EngineError> {
     let l = sqrt_cov(cov);
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let members = range.len();
     let mut st = EnsembleState::default();
-    for _ in 0..members {
-        let xi = Vec2::new(StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
-        let b = mean + l * xi;
+    for i in range {
+        let b = member_bias_with(seed, i, mean, &l);
         st.x.push(p.start_m.x);
         st.y.push(p.start_m.y);
         st.bias_x.push(b.x);

@@ -4,7 +4,9 @@
 use clpt_engine::estimate::{estimate_constant_bias, progressive_estimates, refine_constant_bias, rms_difference};
 use clpt_engine::geom::{Mat2, Vec2};
 use clpt_engine::presets::preset;
-use clpt_engine::uncertainty::{CovEllipse, error_mean_cov, gauss_markov_covariance, monte_carlo};
+use clpt_engine::uncertainty::{
+    CovEllipse, error_mean_cov, gauss_markov_covariance, member_bias, monte_carlo, monte_carlo_members,
+};
 use clpt_engine::{Bias, Scenario, field, simulate};
 
 fn sampled(bias: [f64; 2]) -> Scenario {
@@ -192,6 +194,44 @@ fn linear_covariance_matches_monte_carlo_for_small_spread_and_departs_for_large(
         "the mean's gap (in standard deviations) grows too: {} → {}",
         small.1,
         large.1
+    );
+}
+
+/// Members computed in batches of any size are those of one call, bit for
+/// bit; the members' biases have the asked mean and covariance (to their
+/// sampling error) and depend on the seed.
+#[test]
+fn monte_carlo_members_do_not_depend_on_the_batches() {
+    let s = preset("simulation-1").unwrap();
+    let p = s.prepare().unwrap();
+    let run = simulate(&s).unwrap();
+    let snaps = [run.len() / 3, run.len() - 1];
+    let mean = Vec2::new(-0.0764, -0.0083);
+    let cov = Mat2::new(4e-4, 1e-4, 1e-4, 2e-4);
+    let whole = monte_carlo(&p, &run, 30, mean, &cov, 5, &snaps).unwrap();
+    let mut joined = vec![(Vec::new(), Vec::new()); snaps.len()];
+    for range in [0..7, 7..8, 8..30] {
+        let part = monte_carlo_members(&p, &run, range, mean, &cov, 5, &snaps).unwrap();
+        for (dst, src) in joined.iter_mut().zip(part.snapshot_positions_m) {
+            dst.0.extend(src.0);
+            dst.1.extend(src.1);
+        }
+    }
+    assert_eq!(joined, whole.snapshot_positions_m);
+    let n = 20_000;
+    let draws: Vec<Vec2> = (0..n).map(|i| member_bias(5, i, mean, &cov)).collect();
+    let m = draws.iter().sum::<Vec2>() / n as f64;
+    let c = draws
+        .iter()
+        .fold(Mat2::zeros(), |a, b| a + (b - m) * (b - m).transpose())
+        / (n - 1) as f64;
+    // Standard errors: of the mean σ/√n (≤ 1.5e-4 m/s), of a covariance entry ≲ σ²·√(2/n) (≤ 4.1e-6).
+    assert!((m - mean).norm() < 6e-4, "sample mean {m}");
+    assert!((c - cov).abs().max() < 2e-5, "sample covariance {c}");
+    let other: Vec<Vec2> = (0..10).map(|i| member_bias(6, i, mean, &cov)).collect();
+    assert!(
+        other.iter().zip(&draws).all(|(a, b)| a != b),
+        "another seed, other draws"
     );
 }
 
