@@ -1,8 +1,8 @@
 //! Many real vehicles at once: the throughput path (docs/benchmark.md).
 //!
-//! The single-vehicle integrator in [`crate::simulate`] is written for
+//! The single-vehicle integrator in [`crate::simulate`](mod@crate::simulate) is written for
 //! clarity with nalgebra types. This module's entry points run the vectorised
-//! kernel of [`crate::kernel`] and are checked against it to 1e-6 m: positions
+//! kernel of `crate::kernel` (docs/kernel.md) and are checked against it to 1e-6 m: positions
 //! and biases are kept as a structure of arrays, every time-only term of the
 //! model flow is evaluated once per RK4 stage time for all vehicles (not once
 //! per vehicle), and nothing allocates inside the loop.

@@ -8,7 +8,7 @@
 //! Continuous-control transects switch goals inside the kernel (the step is
 //! split where it enters the arrival circle). With land (a coastline, a
 //! gridded flow's land mask) a vehicle whose step meets it stops there for
-//! good, as in `simulate` ([`crate::shore`] screens the steps). Under sampled control the
+//! good, as in `simulate` (`crate::shore` screens the steps). Under sampled control the
 //! vehicles surface at the scenario's surfacing samples: a vehicle switches
 //! when its dive from the previous surfacing came within the arrival radius
 //! of its goal, and takes a new heading from the controller at its position.

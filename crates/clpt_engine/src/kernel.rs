@@ -20,11 +20,15 @@
 //! enters, the second toward the other end; a cheap vector test finds the few
 //! candidate vehicles, and those steps are redone in scalar code.
 //!
+//! A held command's step in a flow affine in the position (the analytic
+//! flows) is one affine map of the position, composed once per step for the
+//! chunk ([`HeldStep`]).
+//!
 //! The controller's `1/r` and `w = √(s² − c²)` are computed as `1/√(r²)` and
 //! `√(s² r² − (F×d)²) / r` (with the clipped value where `|c| > k s`), so the
 //! two roots are independent and run side by side.
 
-use crate::geom::Vec2;
+use crate::geom::{Mat2, Vec2};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::Pair;
 use crate::lanes::{Lanes, Scalar};
@@ -184,6 +188,13 @@ pub(crate) trait Flow: Sync {
     fn eval<V: Lanes>(&self, s: &Self::Stage, x: V, y: V) -> (V, V);
     /// `F_M` at one position and any time (the split steps of goal switches).
     fn at(&self, t_s: f64, x: f64, y: f64) -> (f64, f64);
+    /// `F_M = A p + c` at stage `s`, where the flow is affine in the position
+    /// `p` (`None` where it is not): then a held command's RK4 step is one
+    /// affine map of the position ([`HeldStep`]).
+    #[inline(always)]
+    fn affine(&self, _s: &Self::Stage) -> Option<(Mat2, Vec2)> {
+        None
+    }
     /// The stage-major kernels evaluate this flow for the whole chunk with
     /// [`Flow::eval_chunk`] before the velocities (for a flow whose
     /// evaluation is long; the values are the same as `eval`'s).
@@ -239,6 +250,13 @@ pub(crate) struct Analytic<'a> {
 
 impl Flow for Analytic<'_> {
     type Stage = [f64; 2];
+    /// `mean + h + h gᵀ p`.
+    #[inline(always)]
+    fn affine(&self, h: &[f64; 2]) -> Option<(Mat2, Vec2)> {
+        let h = Vec2::from(*h);
+        let g = Vec2::from(self.gradient_per_m);
+        Some((h * g.transpose(), Vec2::from(self.mean) + h))
+    }
     #[inline(always)]
     fn eval<V: Lanes>(&self, h: &[f64; 2], x: V, y: V) -> (V, V) {
         let one = V::splat(1.0);
@@ -495,6 +513,13 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
             b.from_x[..n].copy_from_slice(&b.x[..n]);
             b.from_y[..n].copy_from_slice(&b.y[..n]);
         }
+        if HELD && let Some(step) = HeldStep::of(flow, st) {
+            held_step::<V, FREEZE, GOALS>(k, &step, shore.is_some(), b, n);
+            if let Some(shore) = shore {
+                strand_chunk(k, flow, shore, st, b);
+            }
+            continue;
+        }
         if STAGED {
             // Stages 1–3 over the chunk; the sum k1 + 2 k2 + 2 k3 as below.
             for (stage, half) in [(s0, None), (s1, Some(h2)), (s1, Some(h2))] {
@@ -626,6 +651,117 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
         if let Some(shore) = shore {
             strand_chunk(k, flow, shore, st, b);
         }
+    }
+}
+
+/// One RK4 step of a held through-water command `v` with bias `b` in a flow
+/// affine in the position, `F_M = A(t) p + c(t)`: every stage is affine in
+/// the position and in `u = v + b`, so the step is `p + (P p + Q u + r)`
+/// (the RK4 weights `h/6` included) for every vehicle; the same RK4 in exact
+/// arithmetic, a few operations per vehicle instead of four flow evaluations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct HeldStep {
+    p: Mat2,
+    q: Mat2,
+    r: Vec2,
+}
+
+/// An affine function of the position and of `u`: `x p + u u + c`.
+#[derive(Debug, Clone, Copy)]
+struct Affine {
+    x: Mat2,
+    u: Mat2,
+    c: Vec2,
+}
+
+impl Affine {
+    /// `p + s f`.
+    fn position_plus(s: f64, f: &Self) -> Self {
+        Self {
+            x: Mat2::identity() + f.x * s,
+            u: f.u * s,
+            c: f.c * s,
+        }
+    }
+
+    /// The stage velocity `A q + c + u` at the position `q = self`.
+    fn velocity(&self, (a, c): (Mat2, Vec2)) -> Self {
+        Self {
+            x: a * self.x,
+            u: a * self.u + Mat2::identity(),
+            c: a * self.c + c,
+        }
+    }
+}
+
+impl HeldStep {
+    /// The step `st` of `flow`, if the flow is affine in the position.
+    #[inline(always)]
+    fn of<F: Flow>(flow: &F, st: &StepInfo<F::Stage>) -> Option<Self> {
+        let [s0, s1, s2] = &st.stages;
+        let (a0, a1, a2) = (flow.affine(s0)?, flow.affine(s1)?, flow.affine(s2)?);
+        let h = st.h_s;
+        let start = Affine {
+            x: Mat2::identity(),
+            u: Mat2::zeros(),
+            c: Vec2::zeros(),
+        };
+        let k1 = start.velocity(a0);
+        let k2 = Affine::position_plus(0.5 * h, &k1).velocity(a1);
+        let k3 = Affine::position_plus(0.5 * h, &k2).velocity(a1);
+        let k4 = Affine::position_plus(h, &k3).velocity(a2);
+        let w = h / 6.0;
+        Some(Self {
+            p: (k1.x + (k2.x + k3.x) * 2.0 + k4.x) * w,
+            q: (k1.u + (k2.u + k3.u) * 2.0 + k4.u) * w,
+            r: (k1.c + (k2.c + k3.c) * 2.0 + k4.c) * w,
+        })
+    }
+}
+
+/// Moves the first `n` vehicles of `b` (held commands) by one [`HeldStep`];
+/// a stopped vehicle, or (`FREEZE`) one within the arrival radius of its goal,
+/// stays. With `land`, what the step used of each vehicle's clearance.
+#[inline(always)]
+fn held_step<V: Lanes, const FREEZE: bool, const GOALS: bool>(
+    k: &Consts,
+    step: &HeldStep,
+    land: bool,
+    b: &mut Buf,
+    n: usize,
+) {
+    let zero = V::splat(0.0);
+    let r2_arr = V::splat(k.r_arr * k.r_arr);
+    let m = |v: f64| V::splat(v);
+    let (p, q, r) = (&step.p, &step.q, &step.r);
+    let (p00, p01, p10, p11) = (m(p[(0, 0)]), m(p[(0, 1)]), m(p[(1, 0)]), m(p[(1, 1)]));
+    let (q00, q01, q10, q11) = (m(q[(0, 0)]), m(q[(0, 1)]), m(q[(1, 0)]), m(q[(1, 1)]));
+    let (r0, r1) = (m(r.x), m(r.y));
+    let mut i = 0;
+    while i < n {
+        let px = V::load(&b.x[i..]);
+        let py = V::load(&b.y[i..]);
+        let lane = lane_data::<V, true, GOALS>(k, b, i);
+        let ux = lane.hvx.add(lane.bx);
+        let uy = lane.hvy.add(lane.by);
+        let mut act = V::load(&b.moving[i..]);
+        if FREEZE {
+            let dx = lane.gx.sub(px);
+            let dy = lane.gy.sub(py);
+            act = dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, zero);
+        }
+        let sx = p00.mul_add(px, p01.mul_add(py, q00.mul_add(ux, q01.mul_add(uy, r0))));
+        let sy = p10.mul_add(px, p11.mul_add(py, q10.mul_add(ux, q11.mul_add(uy, r1))));
+        let nx = act.mul_add(sx, px);
+        let ny = act.mul_add(sy, py);
+        nx.store(&mut b.x[i..]);
+        ny.store(&mut b.y[i..]);
+        if land {
+            let (dx, dy) = (nx.sub(px), ny.sub(py));
+            let used = dx.max(zero.sub(dx)).add(dy.max(zero.sub(dy)));
+            V::load(&b.clearance_m[i..]).sub(used).store(&mut b.clearance_m[i..]);
+        }
+        i += V::N;
     }
 }
 

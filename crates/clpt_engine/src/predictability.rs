@@ -15,7 +15,7 @@
 //! A cell whose scenario is invalid there (e.g. the start inside the arrival
 //! radius) or whose run fails has no value. [`Map::compute`] works a slice of
 //! cells per call (for the app: progress, cancel by dropping, restart with a
-//! new map); [`compute_parallel`] runs all cells on the rayon pool (the CLI).
+//! new map); `compute_parallel` (feature `parallel`) runs all cells on the rayon pool (the CLI).
 //!
 //! The `error-at-arrival` and `error-at` maps with a constant bias (and, under
 //! sampled control, no GPS noise and the model-trusting controller) run on
