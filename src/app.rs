@@ -159,12 +159,20 @@ impl ClptApp {
             #[cfg(target_arch = "wasm32")]
             platform::queue_file(
                 name,
-                async move { f.bytes_async().await.ok().map(|b| b.to_vec()) },
+                async move {
+                    f.bytes_async()
+                        .await
+                        .map(|b| b.to_vec())
+                        .map_err(|_| "the browser could not read the file".to_string())
+                },
                 ui.ctx().clone(),
             );
         }
-        for (name, bytes) in platform::take_picked_files() {
-            actions.push(Action::Import { name, bytes });
+        for (name, read) in platform::take_picked_files() {
+            actions.push(match read {
+                Ok(bytes) => Action::Import { name, bytes },
+                Err(why) => Action::Refuse(format!("{name}: {why}")),
+            });
         }
         // Not in the first frame: decoding and indexing the coastline would delay the first paint.
         let first_frame = ui.ctx().cumulative_pass_nr() == 0;

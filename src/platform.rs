@@ -106,28 +106,31 @@ pub fn save_state(text: &str) {
     }
 }
 
-/// Files the user picked (web) or dropped, waiting for the app: name and bytes.
+/// Files the user picked (web) or dropped, or samples fetched, waiting for
+/// the app: name and bytes, or why they could not be read.
 #[cfg(target_arch = "wasm32")]
 mod picked {
     use std::cell::RefCell;
     thread_local! {
-        pub static FILES: RefCell<Vec<(String, Vec<u8>)>> = const { RefCell::new(Vec::new()) };
+        pub static FILES: RefCell<Vec<super::PickedFile>> = const { RefCell::new(Vec::new()) };
     }
 }
 
-/// Reads a browser file into the queue of [`take_picked_files`], then asks
-/// for a frame (nothing else would wake the app).
+/// A file's name and its bytes, or why they could not be read.
+pub type PickedFile = (String, Result<Vec<u8>, String>);
+
+/// Reads a browser file (or why it could not be read) into the queue of
+/// [`take_picked_files`], then asks for a frame (nothing else would wake the app).
 #[cfg(target_arch = "wasm32")]
 pub fn queue_file(
     name: String,
-    bytes: impl std::future::Future<Output = Option<Vec<u8>>> + 'static,
+    bytes: impl std::future::Future<Output = Result<Vec<u8>, String>> + 'static,
     ctx: egui::Context,
 ) {
     wasm_bindgen_futures::spawn_local(async move {
-        if let Some(bytes) = bytes.await {
-            picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
-            ctx.request_repaint();
-        }
+        let bytes = bytes.await;
+        picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
+        ctx.request_repaint();
     });
 }
 
@@ -157,8 +160,10 @@ fn pick_file(ctx: &egui::Context) {
             for file in (0..files.length()).filter_map(|i| files.get(i)) {
                 let name = file.name();
                 let read = async move {
-                    let buf = wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await.ok()?;
-                    Some(js_sys::Uint8Array::new(&buf).to_vec())
+                    let buf = wasm_bindgen_futures::JsFuture::from(file.array_buffer())
+                        .await
+                        .map_err(|_| "the browser could not read the file".to_string())?;
+                    Ok(js_sys::Uint8Array::new(&buf).to_vec())
                 };
                 queue_file(name, read, ctx.clone());
             }
@@ -170,8 +175,9 @@ fn pick_file(ctx: &egui::Context) {
     let _ = ctx;
 }
 
-/// The files picked or dropped since the last call (web; always empty on the desktop).
-pub fn take_picked_files() -> Vec<(String, Vec<u8>)> {
+/// The files picked, dropped or fetched since the last call, each with its
+/// bytes or why it could not be read (web; always empty on the desktop).
+pub fn take_picked_files() -> Vec<PickedFile> {
     #[cfg(target_arch = "wasm32")]
     {
         picked::FILES.with(|f| std::mem::take(&mut *f.borrow_mut()))
@@ -365,20 +371,21 @@ impl Platform {
         {
             use wasm_bindgen::JsCast as _;
             let fetched = async move {
-                let window = web_sys::window()?;
+                let failed = |why: &str| format!("the sample file could not be fetched from {path} ({why})");
+                let window = web_sys::window().ok_or_else(|| failed("no window"))?;
                 let response = wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(&path))
                     .await
-                    .ok()?
+                    .map_err(|_| failed("the request failed: offline?"))?
                     .dyn_into::<web_sys::Response>()
-                    .ok()?;
+                    .map_err(|_| failed("no response"))?;
                 if !response.ok() {
-                    log::warn!("CLPT Lab: {path}: HTTP {}", response.status());
-                    return None;
+                    return Err(failed(&format!("HTTP {}", response.status())));
                 }
-                let buf = wasm_bindgen_futures::JsFuture::from(response.array_buffer().ok()?)
+                let body = response.array_buffer().map_err(|_| failed("no body"))?;
+                let buf = wasm_bindgen_futures::JsFuture::from(body)
                     .await
-                    .ok()?;
-                Some(js_sys::Uint8Array::new(&buf).to_vec())
+                    .map_err(|_| failed("the download broke off"))?;
+                Ok(js_sys::Uint8Array::new(&buf).to_vec())
             };
             queue_file(name.to_string(), fetched, ctx.clone());
             None

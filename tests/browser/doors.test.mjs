@@ -43,13 +43,14 @@ async function waitFor(page, pred, what, timeout = 10_000) {
   throw new Error(`timed out waiting for ${what}: view ${JSON.stringify(view)}`);
 }
 
-async function withApp(fn, { hash = '#dev', contextOptions = {}, init } = {}) {
+async function withApp(fn, { hash = '#dev', contextOptions = {}, init, route } = {}) {
   const server = await startServer(DIST_DIR);
   let browser;
   try {
     browser = await launchBrowser();
     const { context, page } = await newAppPage(browser, contextOptions);
     if (init) await context.addInitScript(init.script, init.arg);
+    if (route) await context.route(route.url, route.handler);
     const errors = collectErrors(page);
     await page.goto(`${server.url}/index.html${hash}`, { waitUntil: 'load' });
     await waitForApp(page);
@@ -240,6 +241,31 @@ test('a lesson opens from its link', { timeout: 120_000 }, async () => {
       assert.deepEqual(errors.list, [], errors.summary());
     },
     { hash: '#lesson/cross-track' },
+  );
+});
+
+test('a sample file that cannot be fetched is named in an error, and the app keeps its scenario', { timeout: 120_000 }, async () => {
+  await withApp(
+    async ({ page, errors }) => {
+      const { view } = await waitFor(
+        page,
+        (v) => v.last_error !== null,
+        'the refused sample',
+        30_000,
+      );
+      assert.match(view.last_error, /cmems-like-uovo\.nc/);
+      assert.match(view.last_error, /HTTP 404/);
+      assert.notEqual(view.source, 'lesson/model-file', 'the lesson waits for its file');
+      assert.deepEqual(
+        errors.list.filter((e) => !e.includes('samples/cmems-like-uovo.nc')),
+        [],
+        errors.summary(),
+      );
+    },
+    {
+      hash: '#lesson/model-file',
+      route: { url: '**/samples/cmems-like-uovo.nc', handler: (r) => r.fulfill({ status: 404, body: 'gone' }) },
+    },
   );
 });
 
