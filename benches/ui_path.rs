@@ -64,8 +64,9 @@ fn frame_while_dragging_goal(b: divan::Bencher, preset: &str) {
 
 /// The work one frame does while a predictability map computes: the model's
 /// slice of cells (`step_map`), 128 × 128 starts over 40 × 30 km, error at
-/// arrival (on the kernel), with the 1:10m coastline loaded as in the app.
-/// Compare with the 16 ms of a 60 Hz frame.
+/// arrival (on the kernel; for the transect, which has no arrival, the error
+/// at 10 h), with the 1:10m coastline loaded as in the app. Compare with the
+/// 16 ms of a 60 Hz frame.
 #[divan::bench(args = PRESETS)]
 fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
     use clpt_engine::predictability::{MapSpec, Metric, Vary};
@@ -85,7 +86,11 @@ fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
         ny: 128,
         extent_m: [g[0] - 35_000.0, g[0] + 5_000.0, g[1] - 10_000.0, g[1] + 20_000.0],
         vary: Vary::Start,
-        metric: Metric::ErrorAtArrival,
+        metric: if preset == "transect" {
+            Metric::ErrorAt { t_s: 10.0 * 3600.0 }
+        } else {
+            Metric::ErrorAtArrival
+        },
     };
     let _ = app.model.apply(Action::StartMap(spec));
     assert!(
