@@ -235,3 +235,39 @@ fn gridded_ensemble_10k(b: divan::Bencher) {
         .with_inputs(|| Fleet::new(&starts, &biases))
         .bench_local_refs(|fleet| plan.run(fleet, &[], |_, _| {}));
 }
+
+/// The bound the AVX2 kernel's square roots set on the ensemble workload:
+/// the kernel takes one `vsqrtpd` of four lanes per RK4 stage (its reciprocal
+/// roots run on the FMA units), so one per vehicle-step; this runs only those,
+/// eight independent chains at a time, and counts each as a vehicle-step.
+/// (Nothing is counted on a CPU without AVX2.)
+#[cfg(target_arch = "x86_64")]
+#[divan::bench(sample_count = 20)]
+fn avx2_square_root_bound(b: divan::Bencher) {
+    const ROOTS: usize = 1 << 20;
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    // SAFETY: AVX2 was detected above.
+    b.counter(ItemsCount::new(ROOTS))
+        .bench(|| unsafe { square_roots(divan::black_box(ROOTS)) });
+}
+
+/// `roots` AVX2 square roots in eight independent chains; returns their sum (so none is dropped).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn square_roots(roots: usize) -> f64 {
+    use std::arch::x86_64::*;
+    let mut acc = [_mm256_set1_pd(1.0e6); 8];
+    for _ in 0..roots / 8 {
+        for a in &mut acc {
+            // √ of a value that stays well away from 0 and 1 (the stage's w² r² is of order 1e6 m⁴/s²).
+            *a = _mm256_add_pd(_mm256_sqrt_pd(*a), _mm256_set1_pd(1.0e6));
+        }
+    }
+    let all = acc.iter().fold(_mm256_setzero_pd(), |s, a| _mm256_add_pd(s, *a));
+    let mut out = [0.0; 4];
+    // SAFETY: `out` holds four f64.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), all) };
+    out.iter().sum()
+}
