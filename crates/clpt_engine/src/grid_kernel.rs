@@ -25,7 +25,7 @@
 
 use crate::flow::{GriddedFlow, OutsidePolicy};
 use crate::kernel::{CHUNK, Flow, Scratch};
-use crate::lanes::Lanes;
+use crate::lanes::{Lanes, Scalar};
 use std::sync::Mutex;
 
 /// One axis with the data to find a coordinate's interval quickly.
@@ -285,7 +285,7 @@ impl GridFlow {
         let (iy, wy, oy) = self.y.locate(y);
         let row = iy * self.nx + ix;
         let weights = [(1.0 - wx) * (1.0 - wy), wx * (1.0 - wy), (1.0 - wx) * wy, wx * wy];
-        let (fu, fv) = self.interpolate(self.pair_slices(s), s, row, weights);
+        let (fu, fv) = self.interpolate::<Scalar>(self.pair_slices(s), s, row, weights);
         (fu, fv, ox || oy)
     }
 
@@ -299,16 +299,18 @@ impl GridFlow {
     /// pair), with the bilinear `weights` of its corners `[00, 10, 01, 11]`:
     /// each slice's bilinear sum, then the time weighting.
     #[inline(always)]
-    fn interpolate(&self, slices: &[[f64; 4]], s: &GridStage, row: usize, weights: [f64; 4]) -> (f64, f64) {
-        let [c00, c10, c01, c11] = weights;
-        let nx = self.nx;
-        // One bounds check: the cell's corners are [0], [1], [nx], [nx + 1].
-        let Some(c) = slices.get(row..row.saturating_add(nx + 2)) else {
-            return (0.0, 0.0);
-        };
-        let (a, b, d, e) = (c[0], c[1], c[nx], c[nx + 1]);
-        let sum: [f64; 4] = std::array::from_fn(|j| a[j] * c00 + b[j] * c10 + d[j] * c01 + e[j] * c11);
-        (s.w[0] * sum[0] + s.w[1] * sum[2], s.w[0] * sum[1] + s.w[1] * sum[3])
+    fn interpolate<V: Lanes>(&self, slices: &[[f64; 4]], s: &GridStage, row: usize, weights: [f64; 4]) -> (f64, f64) {
+        // The cell's corners are nodes [0], [1], [nx], [nx + 1] from `row`.
+        let corners = slices.get(row..).and_then(|c| {
+            let [a, b] = c.first_chunk::<2>()?;
+            let [d, e] = c.get(self.nx..)?.first_chunk::<2>()?;
+            Some([a, b, d, e])
+        });
+        // A `match`, not a closure: a closure would not take the kernel's target features.
+        match corners {
+            Some(c) => V::bilinear(c, weights, s.w),
+            None => (0.0, 0.0),
+        }
     }
 
     /// The vector part of the path on uniform axes (see the module comment):
@@ -335,8 +337,8 @@ impl GridFlow {
 
     /// `F_M` in the cell of `cell_weights`'s output `row` (as stored), with its weights.
     #[inline(always)]
-    fn gather(&self, slices: &[[f64; 4]], s: &GridStage, row: f64, weights: [f64; 4]) -> (f64, f64) {
-        self.interpolate(slices, s, (row.to_bits() & MANTISSA) as usize, weights)
+    fn gather<V: Lanes>(&self, slices: &[[f64; 4]], s: &GridStage, row: f64, weights: [f64; 4]) -> (f64, f64) {
+        self.interpolate::<V>(slices, s, (row.to_bits() & MANTISSA) as usize, weights)
     }
 
     /// The path on uniform axes for one vector of lanes.
@@ -350,7 +352,7 @@ impl GridFlow {
         let slices = self.pair_slices(s);
         let (mut us, mut vs) = ([0.0; 16], [0.0; 16]);
         for l in 0..V::N {
-            (us[l], vs[l]) = self.gather(slices, s, rows[l], [c00[l], c10[l], c01[l], c11[l]]);
+            (us[l], vs[l]) = self.gather::<V>(slices, s, rows[l], [c00[l], c10[l], c01[l], c11[l]]);
         }
         (V::load(&us), V::load(&vs))
     }
@@ -429,7 +431,7 @@ impl Flow for GridFlow {
         }
         let [rows, c00, c10, c01, c11] = scratch;
         for i in 0..n {
-            (fx[i], fy[i]) = self.gather(slices, s, rows[i], [c00[i], c10[i], c01[i], c11[i]]);
+            (fx[i], fy[i]) = self.gather::<V>(slices, s, rows[i], [c00[i], c10[i], c01[i], c11[i]]);
         }
     }
 

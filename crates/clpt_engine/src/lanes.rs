@@ -51,6 +51,19 @@ pub trait Lanes: Copy {
     /// place (exact square roots and a division, or an approximation refined
     /// by Newton steps where that is faster).
     fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self);
+    /// A gridded flow's value in one cell: the corners' `[u(t₀), v(t₀), u(t₁),
+    /// v(t₁)]` weighted by the bilinear `weights` (corners `[00, 10, 01, 11]`,
+    /// summed in that order), then by the time weights `w` — the same
+    /// operations in the same order for every instruction set, so the same
+    /// numbers; where the instruction set has four-lane vectors they do the
+    /// four components at once.
+    #[inline(always)]
+    fn bilinear(corners: [&[f64; 4]; 4], weights: [f64; 4], w: [f64; 2]) -> (f64, f64) {
+        let [a, b, d, e] = corners;
+        let [c00, c10, c01, c11] = weights;
+        let sum: [f64; 4] = std::array::from_fn(|j| a[j] * c00 + b[j] * c10 + d[j] * c01 + e[j] * c11);
+        (w[0] * sum[0] + w[1] * sum[2], w[0] * sum[1] + w[1] * sum[3])
+    }
 }
 
 /// Plain f64: one lane (every target without a vector path).
@@ -177,6 +190,10 @@ impl<V: Lanes> Lanes for Pair<V> {
         let (p0, q0) = V::inv_sqrt_and_sqrt(a.0, b.0);
         let (p1, q1) = V::inv_sqrt_and_sqrt(a.1, b.1);
         (Self(p0, p1), Self(q0, q1))
+    }
+    #[inline(always)]
+    fn bilinear(corners: [&[f64; 4]; 4], weights: [f64; 4], w: [f64; 2]) -> (f64, f64) {
+        V::bilinear(corners, weights, w)
     }
 }
 
@@ -328,6 +345,32 @@ mod x86 {
                 let y1 = _mm256_mul_pd(y0, _mm256_fnmadd_pd(_mm256_mul_pd(half_a, y0), y0, three_halves));
                 let y2 = _mm256_mul_pd(y1, _mm256_fnmadd_pd(_mm256_mul_pd(half_a, y1), y1, three_halves));
                 (Self(y2), Self(_mm256_sqrt_pd(b.0)))
+            }
+        }
+        /// The four components in one vector; products and sums unfused, in
+        /// the default's order (so its numbers).
+        #[inline(always)]
+        fn bilinear(corners: [&[f64; 4]; 4], weights: [f64; 4], w: [f64; 2]) -> (f64, f64) {
+            unsafe {
+                // Written out, not with closures or `map`: those would not take the kernel's target features.
+                let [a, b, d, e] = corners;
+                let mut sum = _mm256_mul_pd(_mm256_loadu_pd(a.as_ptr()), _mm256_set1_pd(weights[0]));
+                sum = _mm256_add_pd(
+                    sum,
+                    _mm256_mul_pd(_mm256_loadu_pd(b.as_ptr()), _mm256_set1_pd(weights[1])),
+                );
+                sum = _mm256_add_pd(
+                    sum,
+                    _mm256_mul_pd(_mm256_loadu_pd(d.as_ptr()), _mm256_set1_pd(weights[2])),
+                );
+                sum = _mm256_add_pd(
+                    sum,
+                    _mm256_mul_pd(_mm256_loadu_pd(e.as_ptr()), _mm256_set1_pd(weights[3])),
+                );
+                // [w₀ u₀, w₀ v₀, w₁ u₁, w₁ v₁]: the two halves added give (u, v).
+                let t = _mm256_mul_pd(sum, _mm256_setr_pd(w[0], w[0], w[1], w[1]));
+                let uv = _mm_add_pd(_mm256_castpd256_pd128(t), _mm256_extractf128_pd::<1>(t));
+                (_mm_cvtsd_f64(uv), _mm_cvtsd_f64(_mm_unpackhi_pd(uv, uv)))
             }
         }
     }
@@ -494,3 +537,47 @@ mod wasm {
 
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 pub use wasm::Simd128;
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::{Avx2, Lanes, Scalar};
+
+    /// `Avx2::bilinear` in the context it runs in (the AVX2 kernel's features).
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2_bilinear(corners: [&[f64; 4]; 4], weights: [f64; 4], w: [f64; 2]) -> (f64, f64) {
+        Avx2::bilinear(corners, weights, w)
+    }
+
+    #[test]
+    fn avx2_bilinear_gives_the_default_numbers_bit_for_bit() {
+        if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")) {
+            return;
+        }
+        // A fixed pseudo-random sequence of values of mixed signs and magnitudes.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut differing_from_fused = 0;
+        for _ in 0..10_000 {
+            let nodes: [[f64; 4]; 4] = std::array::from_fn(|_| std::array::from_fn(|_| next() * 1.5));
+            let bx = 0.5 * (next() + 1.0);
+            let by = 0.5 * (next() + 1.0);
+            let weights = [(1.0 - bx) * (1.0 - by), bx * (1.0 - by), (1.0 - bx) * by, bx * by];
+            let tw = 0.5 * (next() + 1.0);
+            let w = [1.0 - tw, tw];
+            let corners = [&nodes[0], &nodes[1], &nodes[2], &nodes[3]];
+            let want = Scalar::bilinear(corners, weights, w);
+            // SAFETY: AVX2 and FMA were detected above.
+            let got = unsafe { avx2_bilinear(corners, weights, w) };
+            assert_eq!((got.0.to_bits(), got.1.to_bits()), (want.0.to_bits(), want.1.to_bits()));
+            let fused = nodes[0][0].mul_add(weights[0], nodes[1][0] * weights[1]);
+            differing_from_fused += usize::from(fused != nodes[0][0] * weights[0] + nodes[1][0] * weights[1]);
+        }
+        // The comparison can see rounding: fusing the first two products alone changes some sums.
+        assert!(differing_from_fused > 100, "{differing_from_fused}");
+    }
+}
