@@ -63,7 +63,9 @@ pub fn predict_ui(
         let ready = extent_km.is_some();
         if ui
             .add_enabled(ready, egui::Button::new("Compute over the view"))
-            .on_hover_text("Each cell runs the scenario from there; the map fills in as it computes")
+            .on_hover_text(
+                "Each cell runs the scenario from there (or, for goals, to there); the map fills in as it computes",
+            )
             .clicked()
             && let Some([x0, x1, y0, y1]) = extent_km
         {

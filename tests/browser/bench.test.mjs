@@ -67,6 +67,53 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
   });
 });
 
+/** `clpt map`'s CSV rows (comment and header dropped), each split at the commas. */
+function csvRows(text) {
+  return text
+    .split('\n')
+    .filter((l) => l && !l.startsWith('#'))
+    .slice(1)
+    .map((l) => l.split(','));
+}
+
+/**
+ * The map of `scenarioPath` over `extent` (m) at `cells` x `cells`, error at
+ * arrival, computed natively by `clpt map` and in the page by the wasm
+ * engine; checks that it ran on the kernel and that every cell matches (the
+ * same cells empty, values to 1e-6 m). Returns the wasm's wall time (s), the
+ * cells with a value and the largest gap (m).
+ */
+async function mapMatchesNative(page, scenarioPath, extent, cells) {
+  const nativeCsv = execFileSync(
+    CLPT_BIN,
+    ['map', scenarioPath, `--extent=${extent.join(',')}`, '--cells', `${cells}x${cells}`, '--threads', '2'],
+    { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] },
+  );
+  const scenario = fs.readFileSync(scenarioPath, 'utf8');
+  const wasm = JSON.parse(
+    await page.evaluate(([s, n, e]) => window.wasmBindings.clpt_bench_map(s, n, n, e), [scenario, cells, extent]),
+  );
+  assert.equal(wasm.error, undefined, `clpt_bench_map: ${wasm.error}`);
+  assert.equal(wasm.cells, cells * cells);
+  assert.ok(wasm.on_kernel, 'the map runs on the vectorised kernel');
+  const [w, n] = [csvRows(wasm.csv), csvRows(nativeCsv)];
+  assert.equal(w.length, cells * cells);
+  assert.equal(n.length, cells * cells);
+  let worst = 0;
+  let valued = 0;
+  for (let i = 0; i < w.length; i++) {
+    assert.deepEqual([Number(w[i][0]), Number(w[i][1])], [Number(n[i][0]), Number(n[i][1])], `cell ${i}: centre`);
+    assert.equal(w[i][2] === '', n[i][2] === '', `cell ${i}: wasm '${w[i][2]}', native '${n[i][2]}'`);
+    if (w[i][2] !== '') {
+      valued += 1;
+      worst = Math.max(worst, Math.abs(Number(w[i][2]) - Number(n[i][2])));
+    }
+  }
+  assert.ok(valued > 0, 'some cells have a value');
+  assert.ok(worst < 1e-6, `a cell differs from native by ${worst} m`);
+  return { wall_s: wasm.wall_s, valued, worst };
+}
+
 // The README's 128 x 128 predictability map of Simulation I (starts varied,
 // |e| at the virtual glider's arrival) computed in the browser on one thread:
 // prints its time (measured, not asserted) and checks every cell against the
@@ -74,45 +121,41 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
 test('wasm predictability map matches clpt map and reports its time', { timeout: 300_000 }, async () => {
   assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);
   const scenarioPath = path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json');
-  const extent = [-40000, 0, -5000, 25000];
   const cells = Number(process.env.CLPT_BENCH_MAP_CELLS || 128);
-  const nativeCsv = execFileSync(
-    CLPT_BIN,
-    ['map', scenarioPath, `--extent=${extent.join(',')}`, '--cells', `${cells}x${cells}`, '--threads', '2'],
-    { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] },
-  );
   await withApp(async (page) => {
-    const scenario = fs.readFileSync(scenarioPath, 'utf8');
-    const wasm = JSON.parse(
-      await page.evaluate(([s, n, e]) => window.wasmBindings.clpt_bench_map(s, n, n, e), [scenario, cells, extent]),
-    );
-    assert.equal(wasm.error, undefined, `clpt_bench_map: ${wasm.error}`);
-    console.log(`wasm_map_wall_s=${wasm.wall_s.toFixed(3)} cells=${wasm.cells} on_kernel=${wasm.on_kernel} (1 thread)`);
-    assert.equal(wasm.cells, cells * cells);
-    assert.ok(wasm.on_kernel, 'the map runs on the vectorised kernel');
-    const rows = (text) =>
-      text
-        .split('\n')
-        .filter((l) => l && !l.startsWith('#'))
-        .slice(1)
-        .map((l) => l.split(','));
-    const [w, n] = [rows(wasm.csv), rows(nativeCsv)];
-    assert.equal(w.length, cells * cells);
-    assert.equal(n.length, cells * cells);
-    let worst = 0;
-    let valued = 0;
-    for (let i = 0; i < w.length; i++) {
-      assert.deepEqual([Number(w[i][0]), Number(w[i][1])], [Number(n[i][0]), Number(n[i][1])], `cell ${i}: centre`);
-      assert.equal(w[i][2] === '', n[i][2] === '', `cell ${i}: wasm '${w[i][2]}', native '${n[i][2]}'`);
-      if (w[i][2] !== '') {
-        valued += 1;
-        worst = Math.max(worst, Math.abs(Number(w[i][2]) - Number(n[i][2])));
-      }
-    }
-    console.log(`wasm_map_cells_with_value=${valued} max_gap_to_native_m=${worst.toExponential(2)}`);
-    assert.ok(valued > 0, 'some cells have a value');
-    assert.ok(worst < 1e-6, `a cell differs from native by ${worst} m`);
+    const r = await mapMatchesNative(page, scenarioPath, [-40000, 0, -5000, 25000], cells);
+    console.log(`wasm_map_wall_s=${r.wall_s.toFixed(3)} cells=${cells * cells} on_kernel=true (1 thread)`);
+    console.log(`wasm_map_cells_with_value=${r.valued} max_gap_to_native_m=${r.worst.toExponential(2)}`);
   });
+});
+
+// The same for a gridded model flow (Simulation I's flow plus a bump that is
+// not bilinear, on a 4 km / 30 min grid, written inline in the scenario): the
+// wasm kernel's gathers and bilinear weights against native ones.
+test('wasm map on a gridded flow matches clpt map', { timeout: 300_000 }, async () => {
+  assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);
+  const base = JSON.parse(fs.readFileSync(path.join(REPO_ROOT, 'assets', 'scenario-simulation-1.json'), 'utf8'));
+  const range = (a, b, step) => Array.from({ length: Math.round((b - a) / step) + 1 }, (_, i) => a + i * step);
+  const [xs, ys, ts] = [range(-60000, 20000, 4000), range(-25000, 45000, 4000), range(0, base.duration_s, 1800)];
+  const [u0, v0] = base.model_flow.velocity;
+  const field = (sign, mean) =>
+    ts.map((t) =>
+      ys.map((y) => xs.map((x) => mean + sign * 0.03 * Math.sin(x / 9000 + t / 20000) * Math.cos(y / 7000))),
+    );
+  base.model_flow = { kind: 'gridded', x_m: xs, y_m: ys, t_s: ts, u: field(1, u0), v: field(-1, v0), outside: 'clamp' };
+  const dir = fs.mkdtempSync(path.join(REPO_ROOT, 'target', 'gridded-map-'));
+  const scenarioPath = path.join(dir, 'gridded.json');
+  fs.writeFileSync(scenarioPath, JSON.stringify(base));
+  try {
+    await withApp(async (page) => {
+      const r = await mapMatchesNative(page, scenarioPath, [-40000, 0, -5000, 25000], 48);
+      console.log(
+        `wasm_gridded_map_wall_s=${r.wall_s.toFixed(3)} cells=${48 * 48} with_value=${r.valued} max_gap_to_native_m=${r.worst.toExponential(2)} (1 thread)`,
+      );
+    });
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
 });
 
 // The app's own map, as its map section computes it: a slice of cells per

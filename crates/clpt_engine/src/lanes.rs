@@ -532,6 +532,26 @@ mod wasm {
             let inv_a = f64x2_div(f64x2_splat(1.0), a.0);
             (Self(f64x2_mul(f64x2_sqrt(a.0), inv_a)), Self(f64x2_sqrt(b.0)))
         }
+        /// `[u, v]` of both times in two vectors; the default's products and
+        /// sums in its order (so its numbers).
+        #[inline(always)]
+        fn bilinear(corners: [&[f64; 4]; 4], weights: [f64; 4], w: [f64; 2]) -> (f64, f64) {
+            let [a, b, d, e] = corners;
+            let (mut lo, mut hi) = (f64x2_splat(0.0), f64x2_splat(0.0));
+            for (k, c) in [a, b, d, e].into_iter().enumerate() {
+                let wk = f64x2_splat(weights[k]);
+                // SAFETY: each corner holds four f64, so both halves are in bounds.
+                let (c_lo, c_hi) = unsafe { (v128_load(c.as_ptr().cast()), v128_load(c[2..].as_ptr().cast())) };
+                let (p_lo, p_hi) = (f64x2_mul(c_lo, wk), f64x2_mul(c_hi, wk));
+                (lo, hi) = if k == 0 {
+                    (p_lo, p_hi)
+                } else {
+                    (f64x2_add(lo, p_lo), f64x2_add(hi, p_hi))
+                };
+            }
+            let uv = f64x2_add(f64x2_mul(lo, f64x2_splat(w[0])), f64x2_mul(hi, f64x2_splat(w[1])));
+            (f64x2_extract_lane::<0>(uv), f64x2_extract_lane::<1>(uv))
+        }
     }
 }
 
