@@ -581,9 +581,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
             let moving = V::load(&b.moving[i..]);
             let mut act = h6.mul(moving);
             if FREEZE {
-                let dx = gx.sub(px);
-                let dy = gy.sub(py);
-                act = dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, zero);
+                act = unless_arrived(act, gx, gy, px, py, r2_arr);
             }
             // The RK4 sum k1 + 2 k2 + 2 k3 + k4 accumulates as the stages go (fewer live registers).
             let (k3x, k3y, sx, sy) = if STAGED {
@@ -615,10 +613,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
             nx.store(&mut b.x[i..]);
             ny.store(&mut b.y[i..]);
             if shore.is_some() {
-                // |Δx| + |Δy| bounds the step's length: what it used of the clearance.
-                let (dx, dy) = (nx.sub(px), ny.sub(py));
-                let used = dx.max(zero.sub(dx)).add(dy.max(zero.sub(dy)));
-                V::load(&b.clearance_m[i..]).sub(used).store(&mut b.clearance_m[i..]);
+                use_clearance(b, i, (px, py), (nx, ny));
             }
             if GOALS && !FREEZE {
                 // A transect: a step can enter the circle of radius r about the goal only if
@@ -730,7 +725,6 @@ fn held_step<V: Lanes, const FREEZE: bool, const GOALS: bool>(
     b: &mut Buf,
     n: usize,
 ) {
-    let zero = V::splat(0.0);
     let r2_arr = V::splat(k.r_arr * k.r_arr);
     let m = |v: f64| V::splat(v);
     let (p, q, r) = (&step.p, &step.q, &step.r);
@@ -746,9 +740,7 @@ fn held_step<V: Lanes, const FREEZE: bool, const GOALS: bool>(
         let uy = lane.hvy.add(lane.by);
         let mut act = V::load(&b.moving[i..]);
         if FREEZE {
-            let dx = lane.gx.sub(px);
-            let dy = lane.gy.sub(py);
-            act = dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, zero);
+            act = unless_arrived(act, lane.gx, lane.gy, px, py, r2_arr);
         }
         let sx = p00.mul_add(px, p01.mul_add(py, q00.mul_add(ux, q01.mul_add(uy, r0))));
         let sy = p10.mul_add(px, p11.mul_add(py, q10.mul_add(ux, q11.mul_add(uy, r1))));
@@ -757,12 +749,29 @@ fn held_step<V: Lanes, const FREEZE: bool, const GOALS: bool>(
         nx.store(&mut b.x[i..]);
         ny.store(&mut b.y[i..]);
         if land {
-            let (dx, dy) = (nx.sub(px), ny.sub(py));
-            let used = dx.max(zero.sub(dx)).add(dy.max(zero.sub(dy)));
-            V::load(&b.clearance_m[i..]).sub(used).store(&mut b.clearance_m[i..]);
+            use_clearance(b, i, (px, py), (nx, ny));
         }
         i += V::N;
     }
+}
+
+/// `act` for the vehicles at `(px, py)` outside the arrival radius (`r2_arr`
+/// its square) of their goals `(gx, gy)`, 0 for those inside (station keeping).
+#[inline(always)]
+fn unless_arrived<V: Lanes>(act: V, gx: V, gy: V, px: V, py: V, r2_arr: V) -> V {
+    let dx = gx.sub(px);
+    let dy = gy.sub(py);
+    dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, V::splat(0.0))
+}
+
+/// Takes from the land clearance of vehicles `i..i + V::N` what their step
+/// from `p` to `n` used: |Δx| + |Δy|, which bounds the step's length.
+#[inline(always)]
+fn use_clearance<V: Lanes>(b: &mut Buf, i: usize, (px, py): (V, V), (nx, ny): (V, V)) {
+    let zero = V::splat(0.0);
+    let (dx, dy) = (nx.sub(px), ny.sub(py));
+    let used = dx.max(zero.sub(dx)).add(dy.max(zero.sub(dy)));
+    V::load(&b.clearance_m[i..]).sub(used).store(&mut b.clearance_m[i..]);
 }
 
 /// A batched flow's values at stage `s` at the positions `p + a k` of the
