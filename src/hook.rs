@@ -157,6 +157,7 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
             "computed": m.values.len(),
             "with_value": m.values.iter().filter(|v| v.is_some()).count(),
             "on_kernel": m.on_kernel(),
+            "last_slice_ms": model.map_slice_ms(),
         })));
         p.view["map_error"] = serde_json::json!(model.map_error());
         if p.last_error != messages.error {
@@ -183,7 +184,8 @@ pub fn state_json() -> String {
 /// `revision`, the coastline in use (`land`: its scale, or null before it
 /// has loaded), the open ocean-model file (`ocean_file`: its name, or null) and the run's digest (`run`: samples, duration, final
 /// positions, virtual arrival, fixes), the predictability map (`map`: its
-/// `cells`, those `computed` and `with_value`, `on_kernel`; or null) and why
+/// `cells`, those `computed` and `with_value`, `on_kernel`, the time its last
+/// slice took, `last_slice_ms`; or null) and why
 /// the last map was refused (`map_error`) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())

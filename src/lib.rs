@@ -26,7 +26,7 @@ pub use action::{Action, Actions, Effect, GisFormat, LandAsset, LinkOutcome};
 pub use app::{ClptApp, View};
 pub use model::{
     Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, MAP_SLICE_BUDGET_MS, Marker, Messages, Model, Source,
-    Uncertainty, next_slice_cells,
+    Uncertainty, next_run_ms, next_slice_cells,
 };
 pub use persist::{Restore, STATE_VERSION, to_text as stored_state_text};
 pub use platform::{Platform, encode_png};

@@ -219,8 +219,12 @@ pub struct Model {
     map: Option<clpt_engine::predictability::Map>,
     /// Why the last map request was refused.
     map_error: Option<String>,
-    /// Cells of the map's next slice (adapted to the time the last one took).
+    /// Runs (cells not on land) of the map's next slice, adapted to the time the last one took.
     map_slice_cells: usize,
+    /// The time the map's last slice took, ms (none before the first).
+    map_slice_ms: Option<f64>,
+    /// The time a run of the map is expected to take, ms ([`next_run_ms`]).
+    map_run_ms: Option<f64>,
     /// The lessons (built in or opened).
     pub(crate) lessons: Arc<crate::lessons::LessonBook>,
     /// The open lesson and those solved.
@@ -265,6 +269,26 @@ pub fn next_slice_cells(cells: usize, took_ms: f64, budget_ms: f64) -> usize {
         most
     } else {
         (fit as usize).max(1)
+    }
+}
+
+/// How much an estimate of a map run's time may fall per slice: a slice that
+/// ran cheaper (its runs stopped early, all arrived) lowers it by at most this
+/// factor, so the next slice, of runs that may go the whole duration, grows by
+/// at most 1/0.85 ≈ 1.18 times instead of doubling.
+const RUN_ESTIMATE_FALL: f64 = 0.85;
+
+/// The time one map run is expected to take, ms, after `runs` took `took_ms`,
+/// from `previous_ms` (none before the first slice): that slice's time per
+/// run if higher, else the previous estimate lowered by at most
+/// [`RUN_ESTIMATE_FALL`]. A slice of no runs, or a clock too coarse to see
+/// it, lowers the estimate by that factor.
+pub fn next_run_ms(previous_ms: Option<f64>, runs: usize, took_ms: f64) -> Option<f64> {
+    let per_run = (runs > 0 && took_ms > 0.0).then(|| took_ms / runs as f64);
+    match (previous_ms, per_run) {
+        (None, per_run) => per_run,
+        (Some(p), None) => Some(RUN_ESTIMATE_FALL * p),
+        (Some(p), Some(r)) => Some(r.max(RUN_ESTIMATE_FALL * p)),
     }
 }
 
@@ -322,6 +346,8 @@ impl Model {
             map: None,
             map_error: None,
             map_slice_cells: 1,
+            map_slice_ms: None,
+            map_run_ms: None,
             lessons: Arc::new(crate::lessons::LessonBook::built_in()),
             progress: Default::default(),
             challenge: None,
@@ -423,6 +449,11 @@ impl Model {
         self.map.as_ref()
     }
 
+    /// The time the map's last slice took, ms (none before the map's first slice).
+    pub fn map_slice_ms(&self) -> Option<f64> {
+        self.map.as_ref().and(self.map_slice_ms)
+    }
+
     /// Why the last map request was refused, if it was.
     pub fn map_error(&self) -> Option<&str> {
         self.map_error.as_deref()
@@ -442,6 +473,8 @@ impl Model {
                 }
                 .max(1);
                 self.map = Some(map);
+                self.map_slice_ms = None;
+                self.map_run_ms = None;
                 self.map_error = None;
             }
             Err(e) => {
@@ -478,12 +511,18 @@ impl Model {
         let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
             return false;
         };
-        let cells = self.map_slice_cells.max(1);
+        let runs = self.map_slice_cells.max(1);
         let budget_ms = work_budget_ms(self.ensemble.as_ref().is_some_and(EnsembleJob::pending));
         let started = web_time::Instant::now();
-        map.compute(cells);
+        let done = map.compute_runs(runs);
         let took_ms = started.elapsed().as_secs_f64() * 1000.0;
-        self.map_slice_cells = next_slice_cells(cells, took_ms, budget_ms);
+        self.map_slice_ms = Some(took_ms);
+        // Sized by the runs (cells on land cost nothing: a slice over land would
+        // otherwise double the next one over water) at the cost per run estimated.
+        self.map_run_ms = next_run_ms(self.map_run_ms, done, took_ms);
+        if let Some(run_ms) = self.map_run_ms {
+            self.map_slice_cells = (budget_ms / run_ms).clamp(1.0, 1e9) as usize;
+        }
         !map.is_done()
     }
 

@@ -743,6 +743,30 @@ fn a_map_slice_fits_the_time_budget_at_the_last_slices_speed() {
 }
 
 #[test]
+fn a_map_run_estimate_rises_at_once_and_falls_slowly() {
+    use clpt_lab::next_run_ms;
+    // The first slice: its time per run.
+    assert_eq!(next_run_ms(None, 10, 20.0), Some(2.0));
+    assert_eq!(next_run_ms(None, 0, 20.0), None);
+    // Dearer runs: the new cost at once.
+    assert_eq!(next_run_ms(Some(1.0), 10, 30.0), Some(3.0));
+    // Cheaper runs (they stopped early): at most 15 % down per slice.
+    assert_eq!(next_run_ms(Some(1.0), 10, 1.0), Some(0.85));
+    assert_eq!(next_run_ms(Some(1.0), 10, 9.5), Some(0.95));
+    // No runs, or a clock that saw no time: 15 % down.
+    assert_eq!(next_run_ms(Some(1.0), 0, 0.0), Some(0.85));
+    assert_eq!(next_run_ms(Some(1.0), 5, 0.0), Some(0.85));
+    assert_eq!(next_run_ms(Some(1.0), 5, f64::NAN), Some(0.85));
+    // A steady cost is reached from above geometrically: 0.85^n.
+    let mut e = Some(8.0);
+    for _ in 0..10 {
+        e = next_run_ms(e, 100, 100.0 * 0.5);
+    }
+    let want = (8.0 * 0.85f64.powi(10)).max(0.5);
+    assert!((e.unwrap() - want).abs() < 1e-12, "{e:?}");
+}
+
+#[test]
 fn the_cloud_computed_over_frames_is_the_engines_monte_carlo() {
     // The batches are timed, so their sizes vary from run to run; each member's
     // bias depends only on the seed and its index, so the cloud does not.

@@ -159,10 +159,10 @@ test('wasm map on a gridded flow matches clpt map', { timeout: 300_000 }, async 
 });
 
 // The app's own map, as its map section computes it: a slice of cells per
-// frame. Prints the main thread's time of the frames while it computes, and
-// of frames while the app plays without a map for comparison (eframe's
-// measure: the app's logic, layout, tessellation and WebGL calls; measured,
-// not asserted), and checks that the map fills in over many frames and ends
+// frame. Prints the main thread's time of the frames while it computes, the
+// time of the map's slices in them, and of frames while the app plays without
+// a map for comparison (eframe's measure: the app's logic, layout,
+// tessellation and WebGL calls; measured, not asserted), and checks that the map fills in over many frames and ends
 // complete.
 test('the app computes a map a slice per frame and reports the frames time', { timeout: 300_000 }, async () => {
   await withApp(async (page) => {
@@ -182,17 +182,21 @@ test('the app computes a map a slice per frame and reports the frames time', { t
       b.clpt_frame_cpu_ms(); // forget the frames before
       const t0 = performance.now();
       const progress = [];
+      const slices_ms = [];
       let map = null;
       while (performance.now() - t0 < 120_000) {
         await frame();
         const view = JSON.parse(b.clpt_view());
         if (view.map_error) return { refused: view.map_error };
+        if (map && view.map && view.map.computed !== map.computed && view.map.last_slice_ms != null) {
+          slices_ms.push(view.map.last_slice_ms);
+        }
         map = view.map;
         if (map) progress.push(map.computed);
         if (map && map.computed === map.cells) break;
       }
       const wall_s = (performance.now() - t0) / 1000;
-      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms };
+      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms, slices_ms };
     });
     assert.equal(r.refused, undefined, `map refused: ${r.refused}`);
     assert.ok(r.map, 'the app has a map');
@@ -211,9 +215,11 @@ test('the app computes a map a slice per frame and reports the frames time', { t
     };
     assert.ok(r.frames_ms.length > 10, `${r.frames_ms.length} frames timed`);
     assert.ok(r.playing_ms.length > 3, `${r.playing_ms.length} frames timed while playing`);
+    assert.ok(r.slices_ms.length > 10, `${r.slices_ms.length} slices timed`);
     console.log(
       `app_frame_cpu_ms_while_mapping ${stats(r.frames_ms)} map_wall_s=${r.wall_s.toFixed(2)} ` +
-        `cells=${r.map.cells} with_value=${r.map.with_value}; while_playing ${stats(r.playing_ms)}`,
+        `cells=${r.map.cells} with_value=${r.map.with_value}; the map's slices ${stats(r.slices_ms)}; ` +
+        `while_playing ${stats(r.playing_ms)}`,
     );
   });
 });

@@ -13,6 +13,8 @@
 //! when its dive from the previous surfacing came within the arrival radius
 //! of its goal, and takes a new heading from the controller at its position.
 
+use std::ops::ControlFlow;
+
 use crate::error::EngineError;
 use crate::flow::ModelFlowField;
 use crate::geom::Vec2;
@@ -261,6 +263,23 @@ impl<'a> FleetPlan<'a> {
         snapshots: &[usize],
         mut record: impl FnMut(usize, &Fleet),
     ) -> Result<(), EngineError> {
+        self.run_while(fleet, snapshots, |j, f| {
+            record(j, f);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// As [`FleetPlan::run`], but stops at the first snapshot at which
+    /// `record` returns `Break` (the fleet is left at that sample): a caller
+    /// that has what it needs saves the rest of the run. In a gridded flow
+    /// whose policy is `error` the run still goes to the last sample, so that
+    /// a vehicle leaving the grid later fails it as it fails `simulate`.
+    pub fn run_while(
+        &self,
+        fleet: &mut Fleet,
+        snapshots: &[usize],
+        mut record: impl FnMut(usize, &Fleet) -> ControlFlow<()>,
+    ) -> Result<(), EngineError> {
         fleet.fit_lengths()?;
         if !fleet.goals.is_empty() && self.p.transect_end_m.is_some() {
             return Err(EngineError::Input {
@@ -279,7 +298,8 @@ impl<'a> FleetPlan<'a> {
         stops.push(last);
         stops.sort_unstable();
         stops.dedup();
-        let mut at = 0usize;
+        let may_stop = !matches!(&self.flow, KernelFlow::Gridded(g, _) if g.fails_outside());
+        let (mut at, mut wanted) = (0usize, true);
         let mut buf = Buf::new();
         for &stop in &stops {
             if stop > at {
@@ -289,12 +309,15 @@ impl<'a> FleetPlan<'a> {
             if every.is_some_and(|e| at.is_multiple_of(e)) && at < last {
                 self.surface(fleet, at);
             }
-            if snapshots.binary_search(&at).is_ok() {
-                record(at, fleet);
+            if wanted && snapshots.binary_search(&at).is_ok() && record(at, fleet).is_break() {
+                wanted = false;
+                if may_stop {
+                    break;
+                }
             }
         }
         if let KernelFlow::Gridded(g, _) = &self.flow {
-            let t_end = self.p.times_s[last];
+            let t_end = self.p.times_s[at];
             for i in 0..fleet.len() {
                 let (x, y) = (fleet.x[i], fleet.y[i]);
                 if g.is_outside(x, y) {

@@ -255,6 +255,11 @@ impl GridFlow {
         }
     }
 
+    /// Whether a vehicle leaving the grid fails the run (the policy `error`).
+    pub fn fails_outside(&self) -> bool {
+        self.policy == OutsidePolicy::Error
+    }
+
     /// With [`OutsidePolicy::Error`]: the first `(t, x, y)` at which a vehicle
     /// was outside the grid at the start of a step.
     pub fn outside_error(&self) -> Option<(f64, f64, f64)> {

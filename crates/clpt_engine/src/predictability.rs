@@ -25,6 +25,8 @@
 //! ([`Map::on_kernel`]); the tests check those cells against the cell-by-cell
 //! runs. Other maps run cell by cell.
 
+use std::ops::ControlFlow;
+
 use crate::bias::BiasField;
 use crate::error::{EngineError, ScenarioError};
 use crate::fleet::{Fleet, FleetPlan};
@@ -285,28 +287,40 @@ fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<K
 }
 
 impl KernelCells {
+    /// The position every cell shares: the goal of a map of starts, the start of a map of goals.
+    fn fixed(&self, spec: &MapSpec) -> Vec2 {
+        match spec.vary {
+            Vary::Start => self.p.controller.goal_m,
+            Vary::Goal => self.p.start_m,
+        }
+    }
+
+    /// Whether cell `i` is run (a virtual and a real vehicle): its start (or
+    /// goal) is farther from the fixed one than the arrival radius and not on
+    /// land. A transect's arrival is never run (the virtual glider switches
+    /// goals instead of arriving).
+    fn runs(&self, spec: &MapSpec, i: usize) -> bool {
+        let p = &self.p;
+        let c = spec.centre(i % spec.nx, i / spec.nx);
+        (self.sample.is_some() || p.transect_end_m.is_none())
+            && (self.fixed(spec) - c).norm() > p.arrival_radius_m
+            && !p.flow.is_land(c)
+            && !p.land.as_ref().is_some_and(|l| l.contains(c))
+    }
+
     /// The values of cells `first..end`: the cells whose start (or goal)
     /// `prepare` accepts (start and goal farther apart than the arrival
     /// radius, not on land) become a virtual vehicle (no bias) and a real one
     /// (the bias) each.
     fn values(&self, spec: &MapSpec, first: usize, end: usize) -> Result<Vec<Option<f64>>, EngineError> {
         let p = &self.p;
-        let fixed = match spec.vary {
-            Vary::Start => p.controller.goal_m,
-            Vary::Goal => p.start_m,
-        };
-        let valid = |c: Vec2| {
-            (fixed - c).norm() > p.arrival_radius_m
-                && !p.flow.is_land(c)
-                && !p.land.as_ref().is_some_and(|l| l.contains(c))
-        };
+        let fixed = self.fixed(spec);
         let cells: Vec<(usize, Vec2)> = (first..end)
+            .filter(|&i| self.runs(spec, i))
             .map(|i| (i - first, spec.centre(i % spec.nx, i / spec.nx)))
-            .filter(|&(_, c)| valid(c))
             .collect();
         let mut values = vec![None; end - first];
-        // Transects have no arrival (the virtual glider switches goals instead).
-        if cells.is_empty() || (self.sample.is_none() && p.transect_end_m.is_some()) {
+        if cells.is_empty() {
             return Ok(values);
         }
         let biases: Vec<Vec2> = cells.iter().flat_map(|_| [Vec2::zeros(), self.bias]).collect();
@@ -324,24 +338,38 @@ impl KernelCells {
                 .zip(f.position(2 * j))
                 .map(|(x, z)| (x - z).norm())
         };
+        // Each run stops once every cell has its value (or will have none).
         let plan = FleetPlan::new(p)?;
         match self.sample {
-            Some(k) => plan.run(&mut fleet, &[k], |_, f| {
+            Some(k) => plan.run_while(&mut fleet, &[k], |_, f| {
                 for (j, &(cell, _)) in cells.iter().enumerate() {
                     values[cell] = error(f, j);
                 }
+                ControlFlow::Break(())
             })?,
             None => {
-                // The virtual glider arrives at the first sample it is within the arrival radius (and not stranded).
+                // The virtual glider arrives at the first sample it is within the arrival radius
+                // (and not stranded: a stranded one never arrives).
                 let all: Vec<usize> = (0..p.times_s.len()).collect();
                 let mut arrived = vec![false; cells.len()];
-                plan.run(&mut fleet, &all, |_, f| {
+                plan.run_while(&mut fleet, &all, |_, f| {
+                    let mut open = false;
                     for (j, &(cell, _)) in cells.iter().enumerate() {
-                        let Some(z) = f.position(2 * j) else { continue };
-                        if !arrived[j] && f.moving[2 * j] != 0.0 && (goal_of(j) - z).norm() <= p.arrival_radius_m {
-                            arrived[j] = true;
-                            values[cell] = error(f, j);
+                        if arrived[j] || f.moving[2 * j] == 0.0 {
+                            continue;
                         }
+                        match f.position(2 * j) {
+                            Some(z) if (goal_of(j) - z).norm() <= p.arrival_radius_m => {
+                                arrived[j] = true;
+                                values[cell] = error(f, j);
+                            }
+                            _ => open = true,
+                        }
+                    }
+                    if open {
+                        ControlFlow::Continue(())
+                    } else {
+                        ControlFlow::Break(())
                     }
                 })?
             }
@@ -470,6 +498,33 @@ impl Map {
     /// True when every cell is computed.
     pub fn is_done(&self) -> bool {
         self.values.len() >= self.cells()
+    }
+
+    /// Computes the next cells through the one that makes `runs` cells that
+    /// need a run; returns the runs done (fewer only at the map's end). On the
+    /// kernel a cell without a run (on land, or the fixed start or goal within
+    /// the arrival radius) costs next to nothing and does not count, so the
+    /// time of a call follows `runs` whatever the share of land; off it every
+    /// cell counts.
+    pub fn compute_runs(&mut self, runs: usize) -> usize {
+        let (first, cells) = (self.values.len(), self.cells());
+        let (end, done) = match &self.kernel {
+            Some(k) => {
+                let (mut end, mut done) = (first, 0);
+                while end < cells && done < runs {
+                    done += usize::from(k.runs(&self.spec, end));
+                    end += 1;
+                }
+                (end, done)
+            }
+            None => {
+                let end = first.saturating_add(runs).min(cells);
+                (end, end - first)
+            }
+        };
+        let values = self.values_of(first, end);
+        self.values.extend(values);
+        done
     }
 
     /// Computes up to `max_cells` more cells; returns the progress.

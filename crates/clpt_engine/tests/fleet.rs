@@ -497,3 +497,72 @@ fn members_with_their_own_goals_match_the_reference() {
         .expect_err("a transect has one goal per leg");
     assert!(err.to_string().contains("station-keeping scenario"), "{err}");
 }
+
+#[test]
+fn a_run_stopped_at_a_snapshot_leaves_the_fleet_there() {
+    use std::ops::ControlFlow;
+    let p = preset("simulation-2").expect("preset").prepare().unwrap();
+    let plan = FleetPlan::new(&p).unwrap();
+    let bs = biases(9, [0.05, -0.02], 0.03);
+    let starts = vec![p.start_m; bs.len()];
+    let k = p.times_s.len() / 3;
+    let snapshots = [k / 2, k, p.times_s.len() - 1];
+    let mut full = Fleet::new(&starts, &bs);
+    let mut at_k = Vec::new();
+    plan.run(&mut full, &snapshots, |j, f| {
+        if j == k {
+            at_k = (0..bs.len()).map(|i| f.position(i)).collect();
+        }
+    })
+    .unwrap();
+    let mut stopped = Fleet::new(&starts, &bs);
+    let mut seen = Vec::new();
+    plan.run_while(&mut stopped, &snapshots, |j, _| {
+        seen.push(j);
+        if j == k {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(seen, [k / 2, k], "no snapshot after the break");
+    let here: Vec<_> = (0..bs.len()).map(|i| stopped.position(i)).collect();
+    assert_eq!(here, at_k, "the stopped fleet is where the full run was at sample {k}");
+    assert_ne!(here, (0..bs.len()).map(|i| full.position(i)).collect::<Vec<_>>());
+}
+
+#[test]
+fn a_run_stopped_early_still_fails_where_a_vehicle_leaves_a_failing_grid() {
+    use clpt_engine::EngineError;
+    use clpt_engine::flow::OutsidePolicy;
+    use std::ops::ControlFlow;
+    // A bias of 1 m/s to the west carries the real vehicle off the 30 km grid hours after the start.
+    let s = preset("simulation-2").expect("preset");
+    let west = [Vec2::new(-1.0, 0.0)];
+    let stop_at_first = |_: usize, _: &Fleet| ControlFlow::Break(());
+    let failing = gridded_from_tidal(&s, OutsidePolicy::Error, 30_000.0)
+        .prepare()
+        .unwrap();
+    let mut fleet = Fleet::new(&[failing.start_m], &west);
+    let got = FleetPlan::new(&failing)
+        .unwrap()
+        .run_while(&mut fleet, &[1], stop_at_first);
+    assert!(
+        matches!(got, Err(EngineError::OutsideDomain { t_s, .. }) if t_s > 3600.0),
+        "{got:?}"
+    );
+    let clamped = gridded_from_tidal(&s, OutsidePolicy::Clamp, 30_000.0)
+        .prepare()
+        .unwrap();
+    let mut fleet = Fleet::new(&[clamped.start_m], &west);
+    FleetPlan::new(&clamped)
+        .unwrap()
+        .run_while(&mut fleet, &[1], stop_at_first)
+        .unwrap();
+    let x = fleet.position(0).unwrap().x;
+    assert!(
+        (x - clamped.start_m.x).abs() < 100.0,
+        "stopped after one step at x = {x} m"
+    );
+}

@@ -3,7 +3,8 @@
 //! Monte Carlo percentile lies where the Gaussian bounds put it, the maps the
 //! vectorised kernel computes (of starts, and of goals) equal the cell-by-cell
 //! runs (with land too), and
-//! the progressive and the parallel computations agree.
+//! the progressive and the parallel computations agree (slices counted in
+//! runs, cells on land left out of the count).
 
 use clpt_engine::closed_form::ClosedForm;
 use clpt_engine::geom::Vec2;
@@ -157,6 +158,51 @@ fn progressive_slices_equal_one_pass_and_report_progress() {
         clpt_engine::predictability::compute_parallel(&s, sp).unwrap().values,
         whole.values
     );
+}
+
+#[test]
+fn slices_count_the_runs_and_not_the_cells_on_land() {
+    // The transect about its origin with the 1:10m coastline: cells on land have no run.
+    let land = std::sync::Arc::new(
+        clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap(),
+    );
+    let coast = clpt_engine::Resources::with_land(land);
+    let s = preset("transect").unwrap();
+    let sp = MapSpec {
+        nx: 9,
+        ny: 7,
+        extent_m: [-60_000.0, 60_000.0, -20_000.0, 100_000.0],
+        vary: Vary::Start,
+        metric: Metric::ErrorAt { t_s: 10.0 * 3600.0 },
+    };
+    let mut sliced = Map::with_resources(&s, sp, coast.clone()).unwrap();
+    assert!(sliced.on_kernel());
+    let (mut calls, mut total_runs) = (0, 0);
+    while !sliced.is_done() {
+        let first = sliced.values.len();
+        let runs = sliced.compute_runs(4);
+        // Each run is a cell the single-run path gives a value (error at 10 h: every start in the water).
+        let with_run = (first..sliced.values.len())
+            .filter(|&i| clpt_engine::predictability::cell_value_with(&s, &sp, i % sp.nx, i / sp.nx, &coast).is_some())
+            .count();
+        assert_eq!(runs, with_run, "cells {first}..{}", sliced.values.len());
+        assert!(runs == 4 || sliced.is_done(), "{runs} runs before the end");
+        total_runs += runs;
+        calls += 1;
+    }
+    let cells = sp.nx * sp.ny;
+    assert!(
+        total_runs > 10 && total_runs < cells,
+        "{total_runs} of {cells} cells in the water"
+    );
+    // A last call may take only the cells on land after the last run.
+    assert!(
+        (total_runs.div_ceil(4)..=total_runs.div_ceil(4) + 1).contains(&calls),
+        "{calls} calls"
+    );
+    let mut whole = Map::with_resources(&s, sp, coast).unwrap();
+    whole.compute(usize::MAX);
+    assert_eq!(sliced.values, whole.values);
 }
 
 #[test]
