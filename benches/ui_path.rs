@@ -72,10 +72,8 @@ fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
     use clpt_engine::predictability::{MapSpec, Metric, Vary};
     let ctx = egui::Context::default();
     let mut app = app_with(preset, &ctx);
-    let land = clpt_engine::land::Land::from_bytes(include_bytes!("../assets/coast/land-10m.bin")).expect("asset");
-    let _ = app
-        .model
-        .apply(Action::LandLoaded(clpt_lab::LandAsset(std::sync::Arc::new(land))));
+    let land = clpt_lab::LandAsset::decode(include_bytes!("../assets/coast/land-10m.bin").to_vec()).expect("asset");
+    let _ = app.model.apply(Action::LandLoaded(land));
     assert!(
         app.model.prepared().land.is_some(),
         "{preset}: the coastline is applied"

@@ -83,6 +83,7 @@ impl ClptApp {
             persist: true,
             ..Self::default()
         };
+        app.model.use_map_worker(platform::spawn_map_worker);
         app.platform.start_land_load(&cc.egui_ctx);
         let link = platform::initial_fragment().map_or(LinkOutcome::NotALink, |f| app.model.open_link(&f));
         // A link wins; a refused link keeps the defaults (and its message).
@@ -180,7 +181,7 @@ impl ClptApp {
             ui.ctx().request_repaint();
         }
         match (!first_frame).then(|| self.platform.take_land()).flatten() {
-            Some(Ok(land)) => actions.push(Action::LandLoaded(crate::action::LandAsset(land))),
+            Some(Ok(land)) => actions.push(Action::LandLoaded(land)),
             Some(Err(e)) => actions.push(Action::Notify(format!(
                 "coastline not loaded ({e}): the map shows no land and vehicles do not strand"
             ))),

@@ -158,7 +158,9 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
             "with_value": m.values.iter().filter(|v| v.is_some()).count(),
             "on_kernel": m.on_kernel(),
             "last_slice_ms": model.map_slice_ms(),
+            "in_worker": model.map_in_worker(),
         })));
+        p.view["map_worker_error"] = serde_json::json!(model.map_worker_error());
         p.view["map_error"] = serde_json::json!(model.map_error());
         if p.last_error != messages.error {
             p.last_error.clone_from(&messages.error);

@@ -16,6 +16,7 @@ mod app;
 pub mod hook;
 mod import;
 pub mod lessons;
+pub mod map_worker;
 mod model;
 pub mod ocean;
 mod persist;

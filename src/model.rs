@@ -225,12 +225,36 @@ pub struct Model {
     map_slice_ms: Option<f64>,
     /// The time a run of the map is expected to take, ms ([`next_run_ms`]).
     map_run_ms: Option<f64>,
+    /// The map worker ([`Model::use_map_worker`]); without one the map
+    /// computes in the frames' slices.
+    map_worker: MapWorkerSlot,
+    /// The map request last sent to the worker.
+    map_generation: u64,
+    /// Whether the worker computes the current map (else the frames' slices do).
+    map_in_worker: bool,
+    /// Why the map worker stopped or could not start, if it did.
+    map_worker_error: Option<String>,
+    /// The coastline's bytes and model files the worker was sent (by identity).
+    worker_land: Option<Arc<Vec<u8>>>,
+    worker_files: std::collections::BTreeMap<String, Arc<Vec<u8>>>,
+    /// The coastline asset's bytes (for the map worker).
+    land_bytes: Option<Arc<Vec<u8>>>,
     /// The lessons (built in or opened).
     pub(crate) lessons: Arc<crate::lessons::LessonBook>,
     /// The open lesson and those solved.
     pub(crate) progress: crate::lessons::LessonProgress,
     /// The "find the bias" challenge being played.
     pub(crate) challenge: Option<crate::lessons::Challenge>,
+}
+
+/// Where the predictability map computes.
+enum MapWorkerSlot {
+    /// In the frames' slices.
+    Off,
+    /// In a worker, started with the first map.
+    Spawn(crate::map_worker::SpawnMapWorker),
+    /// In this worker.
+    Running(Box<dyn crate::map_worker::MapWorker>),
 }
 
 /// Vehicle-steps of map cells per frame when each cell is one run of the
@@ -348,6 +372,13 @@ impl Model {
             map_slice_cells: 1,
             map_slice_ms: None,
             map_run_ms: None,
+            map_worker: MapWorkerSlot::Off,
+            map_generation: 0,
+            map_in_worker: false,
+            map_worker_error: None,
+            worker_land: None,
+            worker_files: Default::default(),
+            land_bytes: None,
             lessons: Arc::new(crate::lessons::LessonBook::built_in()),
             progress: Default::default(),
             challenge: None,
@@ -449,7 +480,8 @@ impl Model {
         self.map.as_ref()
     }
 
-    /// The time the map's last slice took, ms (none before the map's first slice).
+    /// The time the map's last slice took on this thread, ms (none before the
+    /// map's first slice): the merge of the worker's values when it computes the map.
     pub fn map_slice_ms(&self) -> Option<f64> {
         self.map.as_ref().and(self.map_slice_ms)
     }
@@ -457,6 +489,140 @@ impl Model {
     /// Why the last map request was refused, if it was.
     pub fn map_error(&self) -> Option<&str> {
         self.map_error.as_deref()
+    }
+
+    /// Computes maps in a worker that `spawn` starts with the first map (the
+    /// app: a Web Worker in the browser, a thread on the desktop); if it cannot
+    /// start or stops working, maps compute in the frames' slices.
+    pub fn use_map_worker(&mut self, spawn: crate::map_worker::SpawnMapWorker) {
+        self.map_worker = MapWorkerSlot::Spawn(spawn);
+    }
+
+    /// Whether the map worker computes the current map.
+    pub fn map_in_worker(&self) -> bool {
+        self.map.is_some() && self.map_in_worker
+    }
+
+    /// Why the map worker stopped or could not start, if it did.
+    pub fn map_worker_error(&self) -> Option<&str> {
+        self.map_worker_error.as_deref()
+    }
+
+    /// Sends the current map's request (and the coastline and model files it
+    /// needs, if not sent before) to the map worker, starting it if it is not
+    /// yet; returns whether the worker computes the map.
+    fn send_map_to_worker(&mut self) -> bool {
+        use crate::map_worker::ToWorker;
+        let Some(map) = &self.map else {
+            return false;
+        };
+        let with_land = self.resources.land.is_some();
+        if with_land && self.land_bytes.is_none() {
+            return false;
+        }
+        let mut worker = match std::mem::replace(&mut self.map_worker, MapWorkerSlot::Off) {
+            MapWorkerSlot::Off => return false,
+            MapWorkerSlot::Running(w) => w,
+            MapWorkerSlot::Spawn(spawn) => match spawn() {
+                Ok(w) => w,
+                Err(e) => {
+                    log::warn!("{e}; maps compute in the frames");
+                    self.map_worker_error = Some(e);
+                    return false;
+                }
+            },
+        };
+        let mut send = || -> Result<(), String> {
+            if let Some(bytes) = self.land_bytes.as_ref().filter(|_| with_land)
+                && !self.worker_land.as_ref().is_some_and(|sent| Arc::ptr_eq(sent, bytes))
+            {
+                worker.post(ToWorker::Land(bytes.clone()))?;
+                self.worker_land = Some(bytes.clone());
+            }
+            for source in crate::ocean::netcdf_sources(&map.scenario) {
+                if let Some(bytes) = self.files.get(&source.path)
+                    && !self
+                        .worker_files
+                        .get(&source.path)
+                        .is_some_and(|sent| Arc::ptr_eq(sent, bytes))
+                {
+                    worker.post(ToWorker::File {
+                        name: source.path.clone(),
+                        bytes: bytes.clone(),
+                    })?;
+                    self.worker_files.insert(source.path, bytes.clone());
+                }
+            }
+            self.map_generation += 1;
+            worker.post(ToWorker::Start {
+                generation: self.map_generation,
+                scenario: Box::new(map.scenario.clone()),
+                spec: map.spec,
+                with_land,
+            })
+        };
+        match send() {
+            Ok(()) => {
+                self.map_worker = MapWorkerSlot::Running(worker);
+                self.map_worker_error = None;
+                true
+            }
+            Err(e) => {
+                log::warn!("{e}; maps compute in the frames");
+                self.map_worker_error = Some(e);
+                false
+            }
+        }
+    }
+
+    /// Merges the values the map worker sent for the current map; leaves the
+    /// map to the frames' slices if the worker failed on it or stopped.
+    fn merge_from_worker(&mut self) {
+        use crate::map_worker::FromWorker;
+        let (Some(map), MapWorkerSlot::Running(worker)) = (self.map.as_mut(), &mut self.map_worker) else {
+            self.map_in_worker = false;
+            return;
+        };
+        for answer in worker.take() {
+            match answer {
+                FromWorker::Values {
+                    generation,
+                    first,
+                    values,
+                } if generation == self.map_generation => {
+                    if first == map.values.len() && values.len() <= map.cells() - first {
+                        map.values.extend(values);
+                    } else {
+                        self.map_worker_error = Some(format!(
+                            "the map worker sent cells {first}..{} after {} of {}",
+                            first + values.len(),
+                            map.values.len(),
+                            map.cells()
+                        ));
+                        self.map_in_worker = false;
+                    }
+                }
+                FromWorker::Failed { generation, error } if generation == self.map_generation => {
+                    log::warn!("the map worker: {error}; the map computes in the frames");
+                    self.map_worker_error = Some(error);
+                    self.map_in_worker = false;
+                }
+                FromWorker::Broken { error } => {
+                    self.map_worker_error = Some(error);
+                    self.map_in_worker = false;
+                    self.map_worker = MapWorkerSlot::Off;
+                    return;
+                }
+                // An answer to an earlier request.
+                FromWorker::Values { .. } | FromWorker::Failed { .. } => {}
+            }
+        }
+        if let Some(error) = worker.broken() {
+            log::warn!("{error}; maps compute in the frames");
+            self.map_worker_error = Some(error);
+            self.map_in_worker = false;
+            self.map_worker = MapWorkerSlot::Off;
+        }
     }
 
     /// Starts a predictability map of the current scenario over `spec`
@@ -476,9 +642,10 @@ impl Model {
                 self.map_slice_ms = None;
                 self.map_run_ms = None;
                 self.map_error = None;
+                self.map_in_worker = self.send_map_to_worker();
             }
             Err(e) => {
-                self.map = None;
+                self.cancel_map();
                 self.map_error = Some(e.to_string());
             }
         }
@@ -486,8 +653,13 @@ impl Model {
 
     /// Drops the map.
     pub(crate) fn cancel_map(&mut self) {
+        if let (true, MapWorkerSlot::Running(worker)) = (self.map_in_worker, &mut self.map_worker) {
+            // A worker that is gone computes nothing either.
+            let _ = worker.post(crate::map_worker::ToWorker::Cancel);
+        }
         self.map = None;
         self.map_error = None;
+        self.map_in_worker = false;
     }
 
     /// How many analytic-flow kernel vehicle-steps one vehicle-step of this
@@ -508,6 +680,17 @@ impl Model {
     /// slice's size follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`]
     /// (half of it while the Monte Carlo also computes).
     pub fn step_map(&mut self) -> bool {
+        if self.map.as_ref().is_none_or(|m| m.is_done()) {
+            return false;
+        }
+        if self.map_in_worker {
+            let started = web_time::Instant::now();
+            self.merge_from_worker();
+            if self.map_in_worker {
+                self.map_slice_ms = Some(started.elapsed().as_secs_f64() * 1000.0);
+                return self.map.as_ref().is_some_and(|m| !m.is_done());
+            }
+        }
         let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
             return false;
         };
@@ -672,8 +855,9 @@ impl Model {
     /// (its start, goal and transect end must be in the water; vehicles
     /// strand at the coast). If it is refused the scenario stays as it was,
     /// without land, until an edit puts it in the water, and a notice says so.
-    pub(crate) fn set_land(&mut self, land: Arc<Land>) {
-        self.resources.land = Some(land);
+    pub(crate) fn set_land(&mut self, asset: crate::LandAsset) {
+        self.resources.land = Some(asset.land);
+        self.land_bytes = Some(asset.bytes);
         let scale = self.resources.land.as_ref().map_or(String::new(), |l| l.scale_name());
         // Land arriving is not a new input: an earlier refusal stays on screen,
         // and the scenario (unchanged) need not be saved again.

@@ -89,7 +89,7 @@ pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
 /// The key of the grids resolved for a scenario: what `clpt_ocean::resolve` depends on.
 pub(crate) type FlowsKey = (Option<GeoOrigin>, u64, Vec<NetcdfSource>, Vec<[u64; 2]>);
 
-fn flows_key(s: &Scenario) -> FlowsKey {
+pub(crate) fn flows_key(s: &Scenario) -> FlowsKey {
     let mut pts = vec![s.start, s.goal];
     pts.extend(s.transect_end);
     (

@@ -296,11 +296,17 @@ fn asset_dir() -> Option<std::path::PathBuf> {
     candidates.into_iter().flatten().find(|d| d.join(LAND_ASSET).is_file())
 }
 
+/// Starts the app's map worker: a Web Worker in the browser, a thread on the desktop.
+pub fn spawn_map_worker() -> Result<Box<dyn crate::map_worker::MapWorker>, String> {
+    #[cfg(target_arch = "wasm32")]
+    return crate::map_worker::web::WebWorker::spawn();
+    #[cfg(not(target_arch = "wasm32"))]
+    crate::map_worker::ThreadWorker::spawn()
+}
+
 /// Decodes the coastline asset's bytes.
-fn decode_land(bytes: &[u8]) -> Result<std::sync::Arc<clpt_engine::land::Land>, String> {
-    clpt_engine::land::Land::from_bytes(bytes)
-        .map(std::sync::Arc::new)
-        .map_err(|e| format!("{LAND_ASSET}: {e}"))
+fn decode_land(bytes: Vec<u8>) -> Result<crate::LandAsset, String> {
+    crate::LandAsset::decode(bytes).map_err(|e| format!("{LAND_ASSET}: {e}"))
 }
 
 impl Platform {
@@ -393,9 +399,9 @@ impl Platform {
     }
 
     /// The coastline, once it has arrived (taken once), decoded now.
-    pub fn take_land(&self) -> Option<Result<std::sync::Arc<clpt_engine::land::Land>, String>> {
+    pub fn take_land(&self) -> Option<Result<crate::LandAsset, String>> {
         let bytes = self.land.lock().ok().and_then(|mut slot| slot.take())?;
-        Some(bytes.and_then(|b| decode_land(&b)))
+        Some(bytes.and_then(decode_land))
     }
 
     /// Carries out an effect. Returns what comes back to the model, if

@@ -128,3 +128,17 @@ pub fn clpt_bench_map(scenario_json: &str, nx: usize, ny: usize, extent_m: Vec<f
 fn now_ms() -> f64 {
     web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
 }
+
+/// The map worker's door (`web/map_worker.js`, in a Web Worker): takes a
+/// request; returns the answer to post when it could not be read.
+#[wasm_bindgen]
+pub fn clpt_worker_receive(json: &str, bytes: Option<Vec<u8>>) -> Option<String> {
+    clpt_lab::map_worker::web::worker_receive(json, bytes)
+}
+
+/// The map worker's door: computes a tick of the map; the answer to post, or
+/// none when idle.
+#[wasm_bindgen]
+pub fn clpt_worker_tick() -> Option<String> {
+    clpt_lab::map_worker::web::worker_tick()
+}

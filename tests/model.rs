@@ -302,15 +302,19 @@ fn opening_files_goes_through_the_platform() {
     assert!(m.messages().error.as_deref().unwrap_or("").contains("path"));
 }
 
-fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
+fn land_10m_asset() -> clpt_lab::LandAsset {
     let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/coast/land-10m.bin")).unwrap();
-    std::sync::Arc::new(clpt_engine::land::Land::from_bytes(&bytes).unwrap())
+    clpt_lab::LandAsset::decode(bytes).unwrap()
+}
+
+fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
+    land_10m_asset().land
 }
 
 #[test]
 fn with_land_a_start_ashore_is_refused_and_a_glider_driven_ashore_strands() {
     let mut m = Model::new();
-    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
     assert!(
         m.land().is_some() && m.prepared().land.is_some(),
         "the scenario is prepared with land"
@@ -343,7 +347,7 @@ fn land_arriving_under_a_scenario_ashore_keeps_it_with_a_notice() {
     ashore.start = [-31_284.0, 32_135.0];
     let _ = m.apply(Action::SetScenario(Box::new(ashore.clone())));
     assert_eq!(m.scenario(), &ashore, "accepted while no land is loaded");
-    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
     assert_eq!(m.scenario(), &ashore);
     assert!(m.prepared().land.is_none());
     let notice = m.messages().notice.clone().unwrap_or_default();
@@ -377,7 +381,7 @@ fn land_arriving_keeps_an_earlier_refusal_and_asks_for_no_save() {
     let mut m = Model::new();
     assert_eq!(m.open_link("#s1.broken"), LinkOutcome::Refused);
     assert!(!m.is_dirty());
-    let _ = m.apply(Action::LandLoaded(clpt_lab::LandAsset(land_10m())));
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
     assert!(m.prepared().land.is_some());
     assert!(
         m.messages().error.as_deref().unwrap_or("").contains("link"),
@@ -473,9 +477,8 @@ fn the_velocity_pair_chosen_is_the_one_used() {
     assert!((chosen - clpt_engine::Vec2::new(0.0, 0.20)).norm() < 1e-6, "{chosen}");
 }
 
-#[test]
-fn a_link_to_a_model_scenario_waits_for_its_file() {
-    let mut m = Model::new();
+/// Opens the CMEMS-like test file and uses its surface layer as the model flow.
+fn use_the_cmems_surface(m: &mut Model) {
     let _ = m.apply(Action::Import {
         name: "cmems-like-uovo.nc".into(),
         bytes: test_file(CMEMS),
@@ -485,6 +488,12 @@ fn a_link_to_a_model_scenario_waits_for_its_file() {
         start_time: None,
         velocity: None,
     });
+}
+
+#[test]
+fn a_link_to_a_model_scenario_waits_for_its_file() {
+    let mut m = Model::new();
+    use_the_cmems_surface(&mut m);
     let linked = m.scenario().clone();
     let fragment = clpt_engine::share::fragment_from_scenario(&linked);
     // Another session: the link arrives before the file.
@@ -764,6 +773,241 @@ fn a_map_run_estimate_rises_at_once_and_falls_slowly() {
     }
     let want = (8.0 * 0.85f64.powi(10)).max(0.5);
     assert!((e.unwrap() - want).abs() < 1e-12, "{e:?}");
+}
+
+/// Steps `m`'s map until it is done (at most 120 s), as frames would.
+fn finish_map(m: &mut Model) {
+    let t0 = std::time::Instant::now();
+    while m.step_map() {
+        assert!(t0.elapsed().as_secs() < 120, "the map did not finish");
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+}
+
+/// A coastal map of the default preset with the 1:10m coastline: starts over
+/// 40 km × 40 km reaching ashore north-west of the presets' origin.
+fn coastal_map_spec() -> clpt_engine::predictability::MapSpec {
+    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    MapSpec {
+        nx: 14,
+        ny: 12,
+        extent_m: [-40_000.0, 0.0, 0.0, 40_000.0],
+        vary: Vary::Start,
+        metric: Metric::ErrorAt { t_s: 10.0 * 3600.0 },
+    }
+}
+
+fn model_with_land(worker: Option<clpt_lab::map_worker::SpawnMapWorker>) -> Model {
+    let mut m = Model::new();
+    if let Some(spawn) = worker {
+        m.use_map_worker(spawn);
+    }
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
+    assert!(m.prepared().land.is_some());
+    m
+}
+
+#[test]
+fn a_map_computed_by_the_worker_equals_the_map_computed_in_the_frames() {
+    let spec = coastal_map_spec();
+    let mut local = model_with_land(None);
+    let _ = local.apply(Action::StartMap(spec));
+    assert!(!local.map_in_worker());
+    finish_map(&mut local);
+    let mut remote = model_with_land(Some(clpt_lab::map_worker::ThreadWorker::spawn));
+    let _ = remote.apply(Action::StartMap(spec));
+    assert!(remote.map_in_worker(), "{:?}", remote.map_worker_error());
+    finish_map(&mut remote);
+    assert_eq!(remote.map_worker_error(), None);
+    assert!(remote.map_in_worker(), "the worker computed every cell");
+    let (a, b) = (local.map().unwrap(), remote.map().unwrap());
+    assert!(a.on_kernel() && a.is_done() && b.is_done());
+    let (on_land, valued) = (
+        a.values.iter().filter(|v| v.is_none()).count(),
+        a.values.iter().filter(|v| v.is_some()).count(),
+    );
+    assert!(
+        on_land > 10 && valued > 10,
+        "{on_land} cells without a value, {valued} with"
+    );
+    // The same numbers bit for bit: the worker got the scenario, the spec and the coastline as sent.
+    assert_eq!(a.values, b.values);
+    let first_values = a.values.clone();
+
+    // A change of the scenario restarts the worker's map; answers to the old one are dropped.
+    for m in [&mut local, &mut remote] {
+        let _ = m.apply(Action::StartMap(spec));
+        let _ = m.step_map();
+        let _ = m.apply(Action::MoveMarker(Marker::Goal, [-6_000.0, 12_000.0]));
+        assert_eq!(m.map().unwrap().values.len(), 0);
+        finish_map(m);
+    }
+    assert!(remote.map_in_worker() && remote.map_worker_error().is_none());
+    assert!(remote.map().unwrap().scenario.goal == [-6_000.0, 12_000.0]);
+    assert_eq!(local.map().unwrap().values, remote.map().unwrap().values);
+    assert_ne!(
+        local.map().unwrap().values,
+        first_values,
+        "the new goal changes the map"
+    );
+}
+
+#[test]
+fn the_worker_gets_the_model_file_a_map_needs() {
+    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    let open = |worker: bool| {
+        let mut m = Model::new();
+        if worker {
+            m.use_map_worker(clpt_lab::map_worker::ThreadWorker::spawn);
+        }
+        use_the_cmems_surface(&mut m);
+        assert_eq!(m.messages().error, None);
+        m
+    };
+    let (mut local, mut remote) = (open(false), open(true));
+    let g = local.scenario().goal;
+    let spec = MapSpec {
+        nx: 6,
+        ny: 5,
+        extent_m: [g[0] - 20_000.0, g[0] + 2_000.0, g[1] - 8_000.0, g[1] + 8_000.0],
+        vary: Vary::Start,
+        metric: Metric::ErrorAtArrival,
+    };
+    for m in [&mut local, &mut remote] {
+        let _ = m.apply(Action::StartMap(spec));
+        assert_eq!(m.map_error(), None);
+    }
+    assert!(remote.map_in_worker());
+    finish_map(&mut local);
+    finish_map(&mut remote);
+    assert_eq!(remote.map_worker_error(), None);
+    assert!(remote.map_in_worker(), "the worker computed every cell");
+    let (a, b) = (local.map().unwrap(), remote.map().unwrap());
+    assert!(a.values.iter().filter(|v| v.is_some()).count() > 5);
+    assert_eq!(a.values, b.values);
+}
+
+/// A worker that stops working after its first answers.
+struct StopsAfterFirstAnswers {
+    inner: Box<dyn clpt_lab::map_worker::MapWorker>,
+    answered: bool,
+}
+
+impl clpt_lab::map_worker::MapWorker for StopsAfterFirstAnswers {
+    fn post(&mut self, msg: clpt_lab::map_worker::ToWorker) -> Result<(), String> {
+        self.inner.post(msg)
+    }
+    fn take(&mut self) -> Vec<clpt_lab::map_worker::FromWorker> {
+        if self.answered {
+            return Vec::new();
+        }
+        let answers = self.inner.take();
+        self.answered = !answers.is_empty();
+        answers
+    }
+    fn broken(&self) -> Option<String> {
+        self.answered.then(|| "test: the worker stopped".to_string())
+    }
+}
+
+fn stops_after_first_answers() -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
+    Ok(Box::new(StopsAfterFirstAnswers {
+        inner: clpt_lab::map_worker::ThreadWorker::spawn()?,
+        answered: false,
+    }))
+}
+
+fn never_starts() -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
+    Err("test: no workers here".into())
+}
+
+#[test]
+fn a_worker_that_stops_or_never_starts_leaves_the_map_to_the_frames() {
+    // Large enough that the worker's first answer (25 ms of work) is not the whole map.
+    let spec = clpt_engine::predictability::MapSpec {
+        nx: 48,
+        ny: 40,
+        ..coastal_map_spec()
+    };
+    let mut local = model_with_land(None);
+    let _ = local.apply(Action::StartMap(spec));
+    finish_map(&mut local);
+
+    let mut stops = model_with_land(Some(stops_after_first_answers));
+    let _ = stops.apply(Action::StartMap(spec));
+    assert!(stops.map_in_worker());
+    let t0 = std::time::Instant::now();
+    while stops.map_in_worker() {
+        let _ = stops.step_map();
+        assert!(t0.elapsed().as_secs() < 60);
+    }
+    let merged = stops.map().unwrap().values.len();
+    assert!(
+        merged > 0 && merged < spec.nx * spec.ny,
+        "{merged} cells from the worker"
+    );
+    assert_eq!(stops.map_worker_error(), Some("test: the worker stopped"));
+    finish_map(&mut stops);
+    assert_eq!(stops.map().unwrap().values, local.map().unwrap().values);
+    // The next map computes in the frames too.
+    let _ = stops.apply(Action::StartMap(spec));
+    assert!(!stops.map_in_worker());
+
+    let mut never = model_with_land(Some(never_starts));
+    let _ = never.apply(Action::StartMap(spec));
+    assert!(!never.map_in_worker());
+    assert_eq!(never.map_worker_error(), Some("test: no workers here"));
+    finish_map(&mut never);
+    assert_eq!(never.map().unwrap().values, local.map().unwrap().values);
+}
+
+#[test]
+fn a_map_worker_refuses_a_map_it_was_not_given_the_coastline_for() {
+    use clpt_lab::map_worker::{FromWorker, ToWorker, WorkerState};
+    let scenario = Model::new().scenario().clone();
+    let spec = coastal_map_spec();
+    let start = |generation, with_land| ToWorker::Start {
+        generation,
+        scenario: Box::new(scenario.clone()),
+        spec,
+        with_land,
+    };
+    // Requests cross encoded.
+    let (json, bytes) = start(7, true).encode();
+    assert!(bytes.is_none());
+    let mut w = WorkerState::default();
+    w.receive(ToWorker::decode(&json, None).unwrap());
+    match w.tick(5.0) {
+        Some(FromWorker::Failed { generation: 7, error }) => assert!(error.contains("coastline"), "{error}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(w.is_idle() && w.tick(5.0).is_none());
+    // Unreadable requests are named; a file without its bytes too.
+    assert!(ToWorker::decode("{}", None).unwrap_err().contains("map worker request"));
+    assert!(
+        ToWorker::decode(r#"{"kind":"file","name":"a.nc"}"#, None)
+            .unwrap_err()
+            .contains("bytes")
+    );
+    // Without land it computes; a cancel stops it.
+    w.receive(start(8, false));
+    match w.tick(1.0) {
+        Some(FromWorker::Values {
+            generation: 8,
+            first: 0,
+            values,
+        }) => assert!(!values.is_empty()),
+        other => panic!("{other:?}"),
+    }
+    w.receive(ToWorker::Cancel);
+    assert!(w.is_idle() && w.tick(1.0).is_none());
+    // Answers cross encoded and back unchanged.
+    let a = FromWorker::Values {
+        generation: 3,
+        first: 2,
+        values: vec![Some(1.25), None, Some(1e-7)],
+    };
+    assert_eq!(FromWorker::decode(&a.encode()), Ok(a));
 }
 
 #[test]

@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v3';
+const CACHE_VERSION = 'clpt-lab-v4';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -20,6 +20,8 @@ const APP_SHELL = [
   './index.html',
   './clpt_lab.js',
   './clpt_lab_bg.wasm',
+  // The predictability map's worker (it imports clpt_lab.js).
+  './map_worker.js',
   './manifest.json',
   './favicon.ico',
   './icons/icon-192.png',

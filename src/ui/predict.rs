@@ -101,11 +101,19 @@ pub fn predict_ui(
     }
     let Some(map) = model.map() else { return };
     if !map.is_done() {
+        let place = if model.map_in_worker() {
+            "in the background"
+        } else {
+            "between frames"
+        };
         ui.add(egui::ProgressBar::new(map.progress() as f32).text(format!(
-            "{} / {} cells",
+            "{} / {} cells ({place})",
             map.values.len(),
             map.cells()
         )));
+    }
+    if let Some(err) = model.map_worker_error() {
+        ui.label(egui::RichText::new(format!("maps compute between frames: {err}")).small());
     }
     ui.label(egui::RichText::new(map.spec.metric.label()).small());
     if let Some((lo, hi)) = map.range() {

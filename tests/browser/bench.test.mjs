@@ -18,14 +18,17 @@ const CLPT_BIN = process.env.CLPT_BIN || path.join(REPO_ROOT, 'target', 'debug',
 const VEHICLES = Number(process.env.CLPT_BENCH_VEHICLES || 10000);
 const RUNS = Math.max(1, Number(process.env.CLPT_BENCH_RUNS || 5));
 
-/** Serves the build, opens the app in headless Chromium, runs `body(page)`, then checks the page raised no errors. */
-async function withApp(body) {
-  const server = await startServer(DIST_DIR);
+/**
+ * Serves the build (or `dist`), opens the app in headless Chromium, runs
+ * `body(page)`, then checks the page raised no errors (but those `ignore` matches).
+ */
+async function withApp(body, { dist = DIST_DIR, ignore = [] } = {}) {
+  const server = await startServer(dist);
   let browser;
   try {
     browser = await launchBrowser();
     const { page } = await newAppPage(browser);
-    const errors = collectErrors(page);
+    const errors = collectErrors(page, { ignore });
     await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
     await waitForApp(page);
     await body(page);
@@ -158,13 +161,14 @@ test('wasm map on a gridded flow matches clpt map', { timeout: 300_000 }, async 
   }
 });
 
-// The app's own map, as its map section computes it: a slice of cells per
-// frame. Prints the main thread's time of the frames while it computes, the
-// time of the map's slices in them, and of frames while the app plays without
-// a map for comparison (eframe's measure: the app's logic, layout,
-// tessellation and WebGL calls; measured, not asserted), and checks that the map fills in over many frames and ends
-// complete.
-test('the app computes a map a slice per frame and reports the frames time', { timeout: 300_000 }, async () => {
+// The app's own map, as its map section computes it: in the map worker (a
+// Web Worker running the app's wasm), its values merged a frame at a time.
+// Prints the main thread's time of the frames while it computes, the time of
+// the merges in them, and of frames while the app plays without a map for
+// comparison (eframe's measure: the app's logic, layout, tessellation and
+// WebGL calls; measured, not asserted), and checks that the worker computed
+// the map, that it filled in over several frames and ends complete.
+test('the app computes a map in its worker and reports the frames time', { timeout: 300_000 }, async () => {
   await withApp(async (page) => {
     const r = await page.evaluate(async () => {
       const b = window.wasmBindings;
@@ -196,17 +200,20 @@ test('the app computes a map a slice per frame and reports the frames time', { t
         if (map && map.computed === map.cells) break;
       }
       const wall_s = (performance.now() - t0) / 1000;
-      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms, slices_ms };
+      const worker_error = JSON.parse(b.clpt_view()).map_worker_error;
+      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms, slices_ms, worker_error };
     });
     assert.equal(r.refused, undefined, `map refused: ${r.refused}`);
     assert.ok(r.map, 'the app has a map');
     assert.equal(r.map.computed, r.map.cells, 'the map is complete');
     assert.equal(r.map.cells, 64 * 64);
     assert.ok(r.map.on_kernel, 'the app runs its map on the kernel');
+    assert.equal(r.worker_error, null, 'the map worker reported no error');
+    assert.ok(r.map.in_worker, 'the map worker computed the map');
     assert.ok(r.map.with_value > 0, 'some cells have a value');
-    // Progressive: it filled in over many frames, never going back.
+    // Progressive: it filled in over several frames, never going back.
     const distinct = new Set(r.progress).size;
-    assert.ok(distinct > 10, `the map filled in over only ${distinct} frames`);
+    assert.ok(distinct >= 3, `the map filled in over only ${distinct} frames`);
     assert.ok(r.progress.every((c, i) => i === 0 || c >= r.progress[i - 1]), 'progress went back');
     const stats = (list) => {
       const ms = list.slice().sort((a, b) => a - b);
@@ -215,11 +222,48 @@ test('the app computes a map a slice per frame and reports the frames time', { t
     };
     assert.ok(r.frames_ms.length > 10, `${r.frames_ms.length} frames timed`);
     assert.ok(r.playing_ms.length > 3, `${r.playing_ms.length} frames timed while playing`);
-    assert.ok(r.slices_ms.length > 10, `${r.slices_ms.length} slices timed`);
+    assert.ok(r.slices_ms.length >= 2, `${r.slices_ms.length} merges timed`);
     console.log(
       `app_frame_cpu_ms_while_mapping ${stats(r.frames_ms)} map_wall_s=${r.wall_s.toFixed(2)} ` +
-        `cells=${r.map.cells} with_value=${r.map.with_value}; the map's slices ${stats(r.slices_ms)}; ` +
-        `while_playing ${stats(r.playing_ms)}`,
+        `cells=${r.map.cells} with_value=${r.map.with_value} in_worker=${r.map.in_worker}; ` +
+        `the merges of its values ${stats(r.slices_ms)}; while_playing ${stats(r.playing_ms)}`,
     );
   });
+});
+
+// Where the worker cannot start (here its script is missing), the app says so
+// and computes the map between frames, to the same end.
+test('without its worker the app computes the map between frames', { timeout: 300_000 }, async () => {
+  const dist = fs.mkdtempSync(path.join(REPO_ROOT, 'target', 'no-worker-'));
+  try {
+    fs.cpSync(DIST_DIR, dist, { recursive: true });
+    fs.rmSync(path.join(dist, 'map_worker.js'));
+    await withApp(
+      async (page) => {
+        const r = await page.evaluate(async () => {
+          const b = window.wasmBindings;
+          const frame = () => new Promise((res) => requestAnimationFrame(res));
+          const goal = JSON.parse(b.clpt_state()).goal;
+          const extent = [goal[0] - 35000, goal[0] + 5000, goal[1] - 10000, goal[1] + 20000];
+          if (!b.clpt_start_map(24, 24, extent)) return { refused: 'extent' };
+          const t0 = performance.now();
+          let view = JSON.parse(b.clpt_view());
+          while (performance.now() - t0 < 120_000 && !(view.map && view.map.computed === view.map.cells)) {
+            await frame();
+            view = JSON.parse(b.clpt_view());
+          }
+          return view;
+        });
+        assert.equal(r.refused, undefined);
+        assert.equal(r.map_error, null);
+        assert.equal(r.map.computed, 24 * 24, 'the map is complete');
+        assert.ok(r.map.with_value > 0, 'some cells have a value');
+        assert.equal(r.map.in_worker, false, 'the frames computed it');
+        assert.match(String(r.map_worker_error), /map worker/, 'the app says why');
+      },
+      { dist, ignore: [/map_worker\.js/] },
+    );
+  } finally {
+    fs.rmSync(dist, { recursive: true, force: true });
+  }
 });

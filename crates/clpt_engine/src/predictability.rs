@@ -41,7 +41,7 @@ use crate::uncertainty::{CovEllipse, monte_carlo};
 pub const MAX_CELLS: usize = 4_194_304;
 
 /// What each cell varies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Vary {
     /// The cell is the start; the goal stays.
     Start,
@@ -50,7 +50,7 @@ pub enum Vary {
 }
 
 /// The value of a cell.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Metric {
     /// |x − z| when the virtual glider arrives, m.
     ErrorAtArrival,
@@ -106,8 +106,8 @@ impl Metric {
     }
 }
 
-/// The region and resolution of a map.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The region and resolution of a map (serialisable: the app sends it to its map worker).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapSpec {
     /// Cells east–west.
     pub nx: usize,
