@@ -83,7 +83,11 @@ impl ClptApp {
             persist: true,
             ..Self::default()
         };
-        app.model.use_map_worker(platform::spawn_map_worker);
+        let ctx = cc.egui_ctx.clone();
+        app.model.use_map_worker(
+            platform::spawn_map_worker,
+            std::sync::Arc::new(move || ctx.request_repaint()),
+        );
         app.platform.start_land_load(&cc.egui_ctx);
         let link = platform::initial_fragment().map_or(LinkOutcome::NotALink, |f| app.model.open_link(&f));
         // A link wins; a refused link keeps the defaults (and its message).

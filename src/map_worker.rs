@@ -281,8 +281,11 @@ pub trait MapWorker {
     fn broken(&self) -> Option<String>;
 }
 
-/// Starts a map worker, or says why there is none.
-pub type SpawnMapWorker = fn() -> Result<Box<dyn MapWorker>, String>;
+/// What a map worker calls when an answer arrives (the app: ask egui for a frame).
+pub type Wake = Arc<dyn Fn() + Send + Sync>;
+
+/// Starts a map worker that calls the [`Wake`] on each answer, or says why there is none.
+pub type SpawnMapWorker = fn(Wake) -> Result<Box<dyn MapWorker>, String>;
 
 /// A map worker on a thread of its own (the desktop app and the native tests;
 /// on wasm32 without threads it does not start, and says so).
@@ -294,7 +297,7 @@ pub struct ThreadWorker {
 
 impl ThreadWorker {
     /// Starts the thread. Requests and answers cross encoded, as they cross to a Web Worker.
-    pub fn spawn() -> Result<Box<dyn MapWorker>, String> {
+    pub fn spawn(wake: Wake) -> Result<Box<dyn MapWorker>, String> {
         use std::sync::mpsc::{TryRecvError, channel};
         let (to, requests) = channel::<(String, Option<Vec<u8>>)>();
         let (answers, from) = channel::<String>();
@@ -315,10 +318,11 @@ impl ThreadWorker {
                         },
                         Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => {
-                            if let Some(answer) = state.tick(WORKER_TICK_MS)
-                                && answers.send(answer.encode()).is_err()
-                            {
-                                return;
+                            if let Some(answer) = state.tick(WORKER_TICK_MS) {
+                                if answers.send(answer.encode()).is_err() {
+                                    return;
+                                }
+                                wake();
                             }
                         }
                     }
@@ -388,7 +392,7 @@ pub mod web {
 
     impl WebWorker {
         /// Starts the worker (it loads the wasm while the page goes on).
-        pub fn spawn() -> Result<Box<dyn MapWorker>, String> {
+        pub fn spawn(wake: super::Wake) -> Result<Box<dyn MapWorker>, String> {
             let options = web_sys::WorkerOptions::new();
             options.set_type(web_sys::WorkerType::Module);
             let worker = web_sys::Worker::new_with_options(SCRIPT, &options)
@@ -396,11 +400,12 @@ pub mod web {
             let inbox: Rc<RefCell<Vec<String>>> = Rc::default();
             let broken: Rc<RefCell<Option<String>>> = Rc::default();
             let on_message = {
-                let inbox = inbox.clone();
+                let (inbox, wake) = (inbox.clone(), wake.clone());
                 Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
                     if let Some(json) = e.data().as_string() {
                         inbox.borrow_mut().push(json);
                     }
+                    wake();
                 })
             };
             let on_error = {
@@ -412,6 +417,7 @@ pub mod web {
                     broken
                         .borrow_mut()
                         .get_or_insert(format!("the map worker {SCRIPT} failed: {what}"));
+                    wake();
                 })
             };
             worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));

@@ -220,7 +220,7 @@ pub struct Model {
     /// Why the last map request was refused.
     map_error: Option<String>,
     /// Runs (cells not on land) of the map's next slice, adapted to the time the last one took.
-    map_slice_cells: usize,
+    map_slice_runs: usize,
     /// The time the map's last slice took, ms (none before the first).
     map_slice_ms: Option<f64>,
     /// The time a run of the map is expected to take, ms ([`next_run_ms`]).
@@ -251,8 +251,8 @@ pub struct Model {
 enum MapWorkerSlot {
     /// In the frames' slices.
     Off,
-    /// In a worker, started with the first map.
-    Spawn(crate::map_worker::SpawnMapWorker),
+    /// In a worker, started with the first map, that wakes the app on each answer.
+    Spawn(crate::map_worker::SpawnMapWorker, crate::map_worker::Wake),
     /// In this worker.
     Running(Box<dyn crate::map_worker::MapWorker>),
 }
@@ -369,7 +369,7 @@ impl Model {
             fix_comparison: None,
             map: None,
             map_error: None,
-            map_slice_cells: 1,
+            map_slice_runs: 1,
             map_slice_ms: None,
             map_run_ms: None,
             map_worker: MapWorkerSlot::Off,
@@ -492,10 +492,11 @@ impl Model {
     }
 
     /// Computes maps in a worker that `spawn` starts with the first map (the
-    /// app: a Web Worker in the browser, a thread on the desktop); if it cannot
-    /// start or stops working, maps compute in the frames' slices.
-    pub fn use_map_worker(&mut self, spawn: crate::map_worker::SpawnMapWorker) {
-        self.map_worker = MapWorkerSlot::Spawn(spawn);
+    /// app: a Web Worker in the browser, a thread on the desktop) and that
+    /// calls `wake` when values arrive; if it cannot start or stops working,
+    /// maps compute in the frames' slices.
+    pub fn use_map_worker(&mut self, spawn: crate::map_worker::SpawnMapWorker, wake: crate::map_worker::Wake) {
+        self.map_worker = MapWorkerSlot::Spawn(spawn, wake);
     }
 
     /// Whether the map worker computes the current map.
@@ -523,7 +524,7 @@ impl Model {
         let mut worker = match std::mem::replace(&mut self.map_worker, MapWorkerSlot::Off) {
             MapWorkerSlot::Off => return false,
             MapWorkerSlot::Running(w) => w,
-            MapWorkerSlot::Spawn(spawn) => match spawn() {
+            MapWorkerSlot::Spawn(spawn, wake) => match spawn(wake) {
                 Ok(w) => w,
                 Err(e) => {
                     log::warn!("{e}; maps compute in the frames");
@@ -632,7 +633,7 @@ impl Model {
             Ok(map) => {
                 // The first slice from the speeds README measured; the next ones from the clock.
                 let steps = self.run.len().max(1);
-                self.map_slice_cells = if map.on_kernel() {
+                self.map_slice_runs = if map.on_kernel() {
                     ENSEMBLE_STEPS_PER_FRAME / (2 * steps * self.kernel_step_cost())
                 } else {
                     MAP_STEPS_PER_FRAME / steps
@@ -676,25 +677,28 @@ impl Model {
         }
     }
 
-    /// Computes a frame's slice of the map; returns whether cells remain. The
-    /// slice's size follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`]
-    /// (half of it while the Monte Carlo also computes).
+    /// Advances the map by a frame: merges what the map worker sent or, without
+    /// one, computes a slice of cells. Returns whether another frame is needed
+    /// now: to draw new values, or to compute the next slice. A map in the
+    /// worker needs none until its next answer wakes the app. A slice's size
+    /// follows the clock: each aims at [`MAP_SLICE_BUDGET_MS`] (half of it
+    /// while the Monte Carlo also computes).
     pub fn step_map(&mut self) -> bool {
-        if self.map.as_ref().is_none_or(|m| m.is_done()) {
+        let Some(before) = self.map.as_ref().filter(|m| !m.is_done()).map(|m| m.values.len()) else {
             return false;
-        }
+        };
         if self.map_in_worker {
             let started = web_time::Instant::now();
             self.merge_from_worker();
             if self.map_in_worker {
                 self.map_slice_ms = Some(started.elapsed().as_secs_f64() * 1000.0);
-                return self.map.as_ref().is_some_and(|m| !m.is_done());
+                return self.map.as_ref().is_some_and(|m| m.values.len() > before);
             }
         }
         let Some(map) = self.map.as_mut().filter(|m| !m.is_done()) else {
-            return false;
+            return true;
         };
-        let runs = self.map_slice_cells.max(1);
+        let runs = self.map_slice_runs.max(1);
         let budget_ms = work_budget_ms(self.ensemble.as_ref().is_some_and(EnsembleJob::pending));
         let started = web_time::Instant::now();
         let done = map.compute_runs(runs);
@@ -704,9 +708,10 @@ impl Model {
         // otherwise double the next one over water) at the cost per run estimated.
         self.map_run_ms = next_run_ms(self.map_run_ms, done, took_ms);
         if let Some(run_ms) = self.map_run_ms {
-            self.map_slice_cells = (budget_ms / run_ms).clamp(1.0, 1e9) as usize;
+            self.map_slice_runs = (budget_ms / run_ms).clamp(1.0, 1e9) as usize;
         }
-        !map.is_done()
+        // A slice computes at least one cell: there is something new to draw.
+        true
     }
 
     /// The names of the model files a waiting scenario needs, if one waits.

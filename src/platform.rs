@@ -297,11 +297,11 @@ fn asset_dir() -> Option<std::path::PathBuf> {
 }
 
 /// Starts the app's map worker: a Web Worker in the browser, a thread on the desktop.
-pub fn spawn_map_worker() -> Result<Box<dyn crate::map_worker::MapWorker>, String> {
+pub fn spawn_map_worker(wake: crate::map_worker::Wake) -> Result<Box<dyn crate::map_worker::MapWorker>, String> {
     #[cfg(target_arch = "wasm32")]
-    return crate::map_worker::web::WebWorker::spawn();
+    return crate::map_worker::web::WebWorker::spawn(wake);
     #[cfg(not(target_arch = "wasm32"))]
-    crate::map_worker::ThreadWorker::spawn()
+    crate::map_worker::ThreadWorker::spawn(wake)
 }
 
 /// Decodes the coastline asset's bytes.

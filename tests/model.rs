@@ -778,10 +778,25 @@ fn a_map_run_estimate_rises_at_once_and_falls_slowly() {
 /// Steps `m`'s map until it is done (at most 120 s), as frames would.
 fn finish_map(m: &mut Model) {
     let t0 = std::time::Instant::now();
-    while m.step_map() {
+    while m.map().is_some_and(|map| !map.is_done()) {
+        let _ = m.step_map();
         assert!(t0.elapsed().as_secs() < 120, "the map did not finish");
         std::thread::sleep(std::time::Duration::from_millis(1));
     }
+    assert!(!m.step_map(), "a finished map needs no frames");
+}
+
+/// A wake for the map worker that counts its calls.
+fn counting_wake() -> (
+    clpt_lab::map_worker::Wake,
+    std::sync::Arc<std::sync::atomic::AtomicUsize>,
+) {
+    let calls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let counter = calls.clone();
+    let wake = std::sync::Arc::new(move || {
+        counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    });
+    (wake, calls)
 }
 
 /// A coastal map of the default preset with the 1:10m coastline: starts over
@@ -800,7 +815,7 @@ fn coastal_map_spec() -> clpt_engine::predictability::MapSpec {
 fn model_with_land(worker: Option<clpt_lab::map_worker::SpawnMapWorker>) -> Model {
     let mut m = Model::new();
     if let Some(spawn) = worker {
-        m.use_map_worker(spawn);
+        m.use_map_worker(spawn, counting_wake().0);
     }
     let _ = m.apply(Action::LandLoaded(land_10m_asset()));
     assert!(m.prepared().land.is_some());
@@ -814,12 +829,18 @@ fn a_map_computed_by_the_worker_equals_the_map_computed_in_the_frames() {
     let _ = local.apply(Action::StartMap(spec));
     assert!(!local.map_in_worker());
     finish_map(&mut local);
-    let mut remote = model_with_land(Some(clpt_lab::map_worker::ThreadWorker::spawn));
+    let mut remote = model_with_land(None);
+    let (wake, wakes) = counting_wake();
+    remote.use_map_worker(clpt_lab::map_worker::ThreadWorker::spawn, wake);
     let _ = remote.apply(Action::StartMap(spec));
     assert!(remote.map_in_worker(), "{:?}", remote.map_worker_error());
     finish_map(&mut remote);
     assert_eq!(remote.map_worker_error(), None);
     assert!(remote.map_in_worker(), "the worker computed every cell");
+    assert!(
+        wakes.load(std::sync::atomic::Ordering::SeqCst) > 0,
+        "each answer wakes the app"
+    );
     let (a, b) = (local.map().unwrap(), remote.map().unwrap());
     assert!(a.on_kernel() && a.is_done() && b.is_done());
     let (on_land, valued) = (
@@ -858,7 +879,7 @@ fn the_worker_gets_the_model_file_a_map_needs() {
     let open = |worker: bool| {
         let mut m = Model::new();
         if worker {
-            m.use_map_worker(clpt_lab::map_worker::ThreadWorker::spawn);
+            m.use_map_worker(clpt_lab::map_worker::ThreadWorker::spawn, counting_wake().0);
         }
         use_the_cmems_surface(&mut m);
         assert_eq!(m.messages().error, None);
@@ -910,14 +931,16 @@ impl clpt_lab::map_worker::MapWorker for StopsAfterFirstAnswers {
     }
 }
 
-fn stops_after_first_answers() -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
+fn stops_after_first_answers(
+    wake: clpt_lab::map_worker::Wake,
+) -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
     Ok(Box::new(StopsAfterFirstAnswers {
-        inner: clpt_lab::map_worker::ThreadWorker::spawn()?,
+        inner: clpt_lab::map_worker::ThreadWorker::spawn(wake)?,
         answered: false,
     }))
 }
 
-fn never_starts() -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
+fn never_starts(_: clpt_lab::map_worker::Wake) -> Result<Box<dyn clpt_lab::map_worker::MapWorker>, String> {
     Err("test: no workers here".into())
 }
 
