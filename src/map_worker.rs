@@ -422,6 +422,12 @@ pub mod web {
             };
             worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
             worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+            // The page's compiled wasm module: the worker instantiates it
+            // instead of fetching and compiling the file again.
+            let first = js_sys::Object::new();
+            js_sys::Reflect::set(&first, &"module".into(), &wasm_bindgen::module())
+                .and_then(|_| worker.post_message(&first))
+                .map_err(|e| format!("the map worker {SCRIPT} could not be sent the wasm: {e:?}"))?;
             Ok(Box::new(Self {
                 worker,
                 inbox,
