@@ -1,9 +1,9 @@
-//! The predictability map off the main thread. A worker — a Web Worker that
-//! runs this app's own wasm in the browser (`web/map_worker.js`), a thread on
-//! the desktop — computes the map the model asked for and sends its values
-//! back in order; the model merges them each frame, so the frames only pay for
-//! the merge and the map runs at the kernel's speed instead of a few
-//! milliseconds of it per frame.
+//! The predictability map and the Monte Carlo cloud off the main thread. A
+//! worker — a Web Worker that runs this app's own wasm in the browser
+//! (`web/map_worker.js`), a thread on the desktop — computes the map and the
+//! ensemble the model asked for and sends their values back in order; the
+//! model merges them each frame, so the frames only pay for the merge and the
+//! work runs at the kernel's speed instead of a few milliseconds of it per frame.
 //!
 //! Requests and answers cross as JSON (plus the bytes of the coastline and of
 //! the model files), so both workers run the same code, [`WorkerState`], and
@@ -48,8 +48,36 @@ pub enum ToWorker {
         /// Whether the cells are prepared with the coastline.
         with_land: bool,
     },
-    /// Stop computing.
+    /// Stop computing the map.
     Cancel,
+    /// Compute the Monte Carlo ensemble `spec` of `scenario`, as generation `generation`.
+    StartEnsemble {
+        /// Which request this is (answers carry it).
+        generation: u64,
+        /// The scenario.
+        scenario: Box<Scenario>,
+        /// Whether it is prepared with the coastline.
+        with_land: bool,
+        /// Members, bias spread, seed, snapshots.
+        spec: EnsembleSpec,
+    },
+    /// Stop computing the ensemble.
+    CancelEnsemble,
+}
+
+/// A Monte Carlo ensemble: `members` members whose biases are drawn from
+/// `N(mean, σ² I)` about the scenario's mean bias (member `i`'s from `seed`
+/// and `i` alone), their positions kept at the run's samples `snapshots`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnsembleSpec {
+    /// Members.
+    pub members: usize,
+    /// σ of each bias component, m/s.
+    pub bias_std_m_s: f64,
+    /// Seed of the members' biases.
+    pub seed: u64,
+    /// Sample indices of the snapshots.
+    pub snapshots: Vec<usize>,
 }
 
 /// A request's JSON part as it crosses to a Web Worker (the bytes go beside it).
@@ -67,6 +95,13 @@ enum Header {
         with_land: bool,
     },
     Cancel,
+    StartEnsemble {
+        generation: u64,
+        scenario: serde_json::Value,
+        with_land: bool,
+        spec: EnsembleSpec,
+    },
+    CancelEnsemble,
 }
 
 impl ToWorker {
@@ -90,6 +125,21 @@ impl ToWorker {
                 None,
             ),
             Self::Cancel => (Header::Cancel, None),
+            Self::StartEnsemble {
+                generation,
+                scenario,
+                with_land,
+                spec,
+            } => (
+                Header::StartEnsemble {
+                    generation: *generation,
+                    scenario: serde_json::to_value(scenario.as_ref()).unwrap_or_default(),
+                    with_land: *with_land,
+                    spec: spec.clone(),
+                },
+                None,
+            ),
+            Self::CancelEnsemble => (Header::CancelEnsemble, None),
         };
         (serde_json::to_string(&header).unwrap_or_default(), bytes)
     }
@@ -98,21 +148,38 @@ impl ToWorker {
     pub fn decode(json: &str, bytes: Option<Vec<u8>>) -> Result<Self, String> {
         let header: Header = serde_json::from_str(json).map_err(|e| format!("map worker request: {e}"))?;
         let bytes = || bytes.map(Arc::new).ok_or("map worker request: the bytes are missing");
+        let scenario = |v: serde_json::Value| {
+            Scenario::from_json(&v.to_string())
+                .map(Box::new)
+                .map_err(|e| e.to_string())
+        };
         Ok(match header {
             Header::Land => Self::Land(bytes()?),
             Header::File { name } => Self::File { name, bytes: bytes()? },
             Header::Start {
                 generation,
-                scenario,
+                scenario: scenario_json,
                 spec,
                 with_land,
             } => Self::Start {
                 generation,
-                scenario: Box::new(Scenario::from_json(&scenario.to_string()).map_err(|e| e.to_string())?),
+                scenario: scenario(scenario_json)?,
                 spec,
                 with_land,
             },
             Header::Cancel => Self::Cancel,
+            Header::StartEnsemble {
+                generation,
+                scenario: scenario_json,
+                with_land,
+                spec,
+            } => Self::StartEnsemble {
+                generation,
+                scenario: scenario(scenario_json)?,
+                with_land,
+                spec,
+            },
+            Header::CancelEnsemble => Self::CancelEnsemble,
         })
     }
 }
@@ -137,7 +204,24 @@ pub enum FromWorker {
         /// Why, naming the field where one is at fault.
         error: String,
     },
-    /// The worker cannot compute any map (it did not start, or stopped on an internal error).
+    /// Members `first..first + n` of ensemble request `generation`: their
+    /// positions (east, north, m) at each snapshot.
+    Members {
+        /// The request.
+        generation: u64,
+        /// The first member's index.
+        first: usize,
+        /// Per snapshot, the members' east and north positions, m.
+        positions: Vec<(Vec<f64>, Vec<f64>)>,
+    },
+    /// Ensemble request `generation` could not be computed: why.
+    EnsembleFailed {
+        /// The request.
+        generation: u64,
+        /// Why.
+        error: String,
+    },
+    /// The worker cannot compute anything (it did not start, or stopped on an internal error).
     Broken {
         /// Why.
         error: String,
@@ -162,7 +246,22 @@ type Flows = (
     BTreeMap<NetcdfSource, clpt_engine::flow::GriddedFlow>,
 );
 
-/// A map worker's state: what it was sent and the map it computes.
+/// A Monte Carlo ensemble being computed by a worker.
+struct EnsembleWork {
+    generation: u64,
+    prepared: clpt_engine::scenario::Prepared,
+    run: clpt_engine::Run,
+    mean: clpt_engine::Vec2,
+    cov: clpt_engine::Mat2,
+    seed: u64,
+    snapshots: Vec<usize>,
+    total: usize,
+    done: usize,
+    /// Members of the next batch, sized from the clock.
+    batch: usize,
+}
+
+/// A map worker's state: what it was sent, the map and the ensemble it computes.
 #[derive(Default)]
 pub struct WorkerState {
     land: Option<Result<Arc<Land>, String>>,
@@ -174,6 +273,11 @@ pub struct WorkerState {
     job: Option<(u64, Map)>,
     /// The time a run is expected to take, ms (the slices' [`crate::next_run_ms`]).
     run_ms: Option<f64>,
+    /// The latest ensemble request, not yet begun, and the ensemble being computed.
+    ensemble_pending: Option<(u64, Box<Scenario>, bool, EnsembleSpec)>,
+    ensemble: Option<EnsembleWork>,
+    /// Whether the next tick goes to the ensemble when both compute.
+    ensemble_turn: bool,
 }
 
 impl WorkerState {
@@ -201,17 +305,115 @@ impl WorkerState {
                 self.job = None;
                 self.pending = None;
             }
+            ToWorker::StartEnsemble {
+                generation,
+                scenario,
+                with_land,
+                spec,
+            } => {
+                self.ensemble = None;
+                self.ensemble_pending = Some((generation, scenario, with_land, spec));
+            }
+            ToWorker::CancelEnsemble => {
+                self.ensemble = None;
+                self.ensemble_pending = None;
+            }
         }
     }
 
-    /// True when there is no map to compute.
+    /// True when there is nothing to compute.
     pub fn is_idle(&self) -> bool {
-        self.job.is_none() && self.pending.is_none()
+        self.job.is_none() && self.pending.is_none() && self.ensemble.is_none() && self.ensemble_pending.is_none()
     }
 
-    /// Computes about `budget_ms` of the map and returns the new values (or
-    /// why the map cannot be computed); nothing when idle.
+    /// Computes about `budget_ms` of the map or the ensemble (taking turns
+    /// when both compute) and returns the new values (or why they cannot be
+    /// computed); nothing when idle.
     pub fn tick(&mut self, budget_ms: f64) -> Option<FromWorker> {
+        let map_waits = self.job.is_some() || self.pending.is_some();
+        let ensemble_waits = self.ensemble.is_some() || self.ensemble_pending.is_some();
+        self.ensemble_turn = !self.ensemble_turn;
+        if ensemble_waits && (self.ensemble_turn || !map_waits) {
+            return self.tick_ensemble(budget_ms);
+        }
+        self.tick_map(budget_ms)
+    }
+
+    /// A tick of the ensemble.
+    fn tick_ensemble(&mut self, budget_ms: f64) -> Option<FromWorker> {
+        if let Some((generation, scenario, with_land, spec)) = self.ensemble_pending.take() {
+            match self.begin_ensemble(generation, &scenario, with_land, spec) {
+                Ok(work) => self.ensemble = Some(work),
+                Err(error) => return Some(FromWorker::EnsembleFailed { generation, error }),
+            }
+        }
+        let work = self.ensemble.as_mut()?;
+        let (first, n) = (work.done, work.batch.min(work.total - work.done));
+        let started = web_time::Instant::now();
+        let result = clpt_engine::uncertainty::monte_carlo_members(
+            &work.prepared,
+            &work.run,
+            first..first + n,
+            work.mean,
+            &work.cov,
+            work.seed,
+            &work.snapshots,
+        );
+        work.batch = crate::next_slice_cells(n, started.elapsed().as_secs_f64() * 1000.0, budget_ms);
+        let generation = work.generation;
+        let answer = match result {
+            Ok(mc) => {
+                work.done += n;
+                FromWorker::Members {
+                    generation,
+                    first,
+                    positions: mc.snapshot_positions_m,
+                }
+            }
+            Err(e) => {
+                self.ensemble = None;
+                return Some(FromWorker::EnsembleFailed {
+                    generation,
+                    error: e.to_string(),
+                });
+            }
+        };
+        if work.done >= work.total {
+            self.ensemble = None;
+        }
+        Some(answer)
+    }
+
+    /// The ensemble of a request, prepared with what was sent, its virtual run simulated.
+    fn begin_ensemble(
+        &mut self,
+        generation: u64,
+        scenario: &Scenario,
+        with_land: bool,
+        spec: EnsembleSpec,
+    ) -> Result<EnsembleWork, String> {
+        let mean = crate::model::bias_mean(scenario).ok_or("the scenario's bias has no mean")?;
+        let resources = self.resources(scenario, with_land)?;
+        let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
+        let run = clpt_engine::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
+        let steps = run.len().max(1);
+        Ok(EnsembleWork {
+            generation,
+            prepared,
+            run,
+            mean,
+            cov: clpt_engine::Mat2::identity() * spec.bias_std_m_s * spec.bias_std_m_s,
+            seed: spec.seed,
+            snapshots: spec.snapshots,
+            total: spec.members,
+            done: 0,
+            // About a millisecond of work at ~50 M vehicle-steps/s; then from the clock.
+            batch: (50_000 / steps).max(1),
+        })
+    }
+
+    /// A tick of the map.
+    fn tick_map(&mut self, budget_ms: f64) -> Option<FromWorker> {
         if let Some((generation, scenario, spec, with_land)) = self.pending.take() {
             match self.begin(&scenario, spec, with_land) {
                 Ok(map) => self.job = Some((generation, map)),
@@ -244,6 +446,13 @@ impl WorkerState {
 
     /// The map of a request, prepared with what was sent.
     fn begin(&mut self, scenario: &Scenario, spec: MapSpec, with_land: bool) -> Result<Map, String> {
+        let resources = self.resources(scenario, with_land)?;
+        Map::with_resources(scenario, spec, resources).map_err(|e| e.to_string())
+    }
+
+    /// What `scenario` is prepared with: the coastline sent (when `with_land`)
+    /// and its model files' grids (resolved again only when it needs others).
+    fn resources(&mut self, scenario: &Scenario, with_land: bool) -> Result<Resources, String> {
         let land = match (&self.land, with_land) {
             (_, false) => None,
             (Some(Ok(land)), true) => Some(land.clone()),
@@ -267,7 +476,7 @@ impl WorkerState {
             }
         };
         self.flows = Some((key, flows.clone()));
-        Map::with_resources(scenario, spec, Resources { flows, land }).map_err(|e| e.to_string())
+        Ok(Resources { flows, land })
     }
 }
 

@@ -228,8 +228,12 @@ pub struct Model {
     /// The map worker ([`Model::use_map_worker`]); without one the map
     /// computes in the frames' slices.
     map_worker: MapWorkerSlot,
-    /// The map request last sent to the worker.
+    /// The last request sent to the worker, and the map's and the ensemble's.
+    worker_generation: u64,
     map_generation: u64,
+    ensemble_generation: u64,
+    /// Whether the worker computes the current ensemble (else the frames' batches do).
+    ensemble_in_worker: bool,
     /// Whether the worker computes the current map (else the frames' slices do).
     map_in_worker: bool,
     /// Why the map worker stopped or could not start, if it did.
@@ -373,7 +377,10 @@ impl Model {
             map_slice_ms: None,
             map_run_ms: None,
             map_worker: MapWorkerSlot::Off,
+            worker_generation: 0,
             map_generation: 0,
+            ensemble_generation: 0,
+            ensemble_in_worker: false,
             map_in_worker: false,
             map_worker_error: None,
             worker_land: None,
@@ -504,43 +511,90 @@ impl Model {
         self.map.is_some() && self.map_in_worker
     }
 
+    /// Whether the map worker computes the current Monte Carlo ensemble.
+    pub fn ensemble_in_worker(&self) -> bool {
+        self.ensemble.is_some() && self.ensemble_in_worker
+    }
+
     /// Why the map worker stopped or could not start, if it did.
     pub fn map_worker_error(&self) -> Option<&str> {
         self.map_worker_error.as_deref()
     }
 
-    /// Sends the current map's request (and the coastline and model files it
-    /// needs, if not sent before) to the map worker, starting it if it is not
-    /// yet; returns whether the worker computes the map.
+    /// Sends the current map's request to the map worker; returns whether the
+    /// worker computes the map.
     fn send_map_to_worker(&mut self) -> bool {
-        use crate::map_worker::ToWorker;
-        let Some(map) = &self.map else {
+        let Some((scenario, spec)) = self.map.as_ref().map(|m| (m.scenario.clone(), m.spec)) else {
             return false;
         };
+        let sent = self.post_to_worker(&scenario, |generation, with_land| crate::map_worker::ToWorker::Start {
+            generation,
+            scenario: Box::new(scenario.clone()),
+            spec,
+            with_land,
+        });
+        sent.inspect(|&g| self.map_generation = g).is_some()
+    }
+
+    /// Sends the current ensemble's request to the map worker; returns whether
+    /// the worker computes it.
+    fn send_ensemble_to_worker(&mut self) -> bool {
+        let Some(job) = self.ensemble.as_ref().filter(|_| bias_mean(&self.scenario).is_some()) else {
+            return false;
+        };
+        let spec = crate::map_worker::EnsembleSpec {
+            members: job.total,
+            bias_std_m_s: self.uncertainty.bias_std_m_s,
+            seed: job.seed,
+            snapshots: job.snapshots.clone(),
+        };
+        let scenario = self.scenario.clone();
+        let sent = self.post_to_worker(&scenario, |generation, with_land| {
+            crate::map_worker::ToWorker::StartEnsemble {
+                generation,
+                scenario: Box::new(scenario.clone()),
+                with_land,
+                spec,
+            }
+        });
+        sent.inspect(|&g| self.ensemble_generation = g).is_some()
+    }
+
+    /// Posts the request `make` builds (from its generation and whether the
+    /// coastline applies) to the map worker, starting it if it is not yet,
+    /// after the coastline and the model files `scenario` needs if they were
+    /// not sent before. Returns the request's generation, or none when there
+    /// is no worker (or it failed: the work then stays on this thread).
+    fn post_to_worker(
+        &mut self,
+        scenario: &Scenario,
+        make: impl FnOnce(u64, bool) -> crate::map_worker::ToWorker,
+    ) -> Option<u64> {
+        use crate::map_worker::ToWorker;
         let with_land = self.resources.land.is_some();
         if with_land && self.land_bytes.is_none() {
-            return false;
+            return None;
         }
         let mut worker = match std::mem::replace(&mut self.map_worker, MapWorkerSlot::Off) {
-            MapWorkerSlot::Off => return false,
+            MapWorkerSlot::Off => return None,
             MapWorkerSlot::Running(w) => w,
             MapWorkerSlot::Spawn(spawn, wake) => match spawn(wake) {
                 Ok(w) => w,
                 Err(e) => {
                     log::warn!("{e}; maps compute in the frames");
                     self.map_worker_error = Some(e);
-                    return false;
+                    return None;
                 }
             },
         };
-        let mut send = || -> Result<(), String> {
+        let send = || -> Result<u64, String> {
             if let Some(bytes) = self.land_bytes.as_ref().filter(|_| with_land)
                 && !self.worker_land.as_ref().is_some_and(|sent| Arc::ptr_eq(sent, bytes))
             {
                 worker.post(ToWorker::Land(bytes.clone()))?;
                 self.worker_land = Some(bytes.clone());
             }
-            for source in crate::ocean::netcdf_sources(&map.scenario) {
+            for source in crate::ocean::netcdf_sources(scenario) {
                 if let Some(bytes) = self.files.get(&source.path)
                     && !self
                         .worker_files
@@ -554,43 +608,46 @@ impl Model {
                     self.worker_files.insert(source.path, bytes.clone());
                 }
             }
-            self.map_generation += 1;
-            worker.post(ToWorker::Start {
-                generation: self.map_generation,
-                scenario: Box::new(map.scenario.clone()),
-                spec: map.spec,
-                with_land,
-            })
+            self.worker_generation += 1;
+            worker.post(make(self.worker_generation, with_land))?;
+            Ok(self.worker_generation)
         };
         match send() {
-            Ok(()) => {
+            Ok(generation) => {
                 self.map_worker = MapWorkerSlot::Running(worker);
                 self.map_worker_error = None;
-                true
+                Some(generation)
             }
             Err(e) => {
                 log::warn!("{e}; maps compute in the frames");
                 self.map_worker_error = Some(e);
-                false
+                self.map_in_worker = false;
+                self.ensemble_in_worker = false;
+                None
             }
         }
     }
 
-    /// Merges the values the map worker sent for the current map; leaves the
-    /// map to the frames' slices if the worker failed on it or stopped.
+    /// Merges what the map worker sent for the current map and ensemble;
+    /// leaves either to this thread if the worker failed on it, and both if
+    /// the worker stopped.
     fn merge_from_worker(&mut self) {
         use crate::map_worker::FromWorker;
-        let (Some(map), MapWorkerSlot::Running(worker)) = (self.map.as_mut(), &mut self.map_worker) else {
+        let MapWorkerSlot::Running(worker) = &mut self.map_worker else {
             self.map_in_worker = false;
+            self.ensemble_in_worker = false;
             return;
         };
-        for answer in worker.take() {
+        let answers = worker.take();
+        let mut broken = worker.broken();
+        for answer in answers {
             match answer {
                 FromWorker::Values {
                     generation,
                     first,
                     values,
-                } if generation == self.map_generation => {
+                } if self.map_in_worker && generation == self.map_generation => {
+                    let Some(map) = self.map.as_mut() else { continue };
                     if first == map.values.len() && values.len() <= map.cells() - first {
                         map.values.extend(values);
                     } else {
@@ -603,25 +660,57 @@ impl Model {
                         self.map_in_worker = false;
                     }
                 }
-                FromWorker::Failed { generation, error } if generation == self.map_generation => {
+                FromWorker::Members {
+                    generation,
+                    first,
+                    positions,
+                } if self.ensemble_in_worker && generation == self.ensemble_generation => {
+                    let Some(job) = self.ensemble.as_mut() else { continue };
+                    let n = positions.first().map_or(0, |p| p.0.len());
+                    let fits = first == job.done
+                        && n > 0
+                        && n <= job.total - job.done
+                        && positions.len() == job.positions.len()
+                        && positions.iter().all(|p| p.0.len() == n && p.1.len() == n);
+                    if fits {
+                        for (dst, src) in job.positions.iter_mut().zip(positions) {
+                            dst.0.extend(src.0);
+                            dst.1.extend(src.1);
+                        }
+                        job.done += n;
+                    } else {
+                        self.map_worker_error = Some(format!(
+                            "the map worker sent {n} members from {first} after {}",
+                            job.done
+                        ));
+                        self.ensemble_in_worker = false;
+                    }
+                }
+                FromWorker::Failed { generation, error } if self.map_in_worker && generation == self.map_generation => {
                     log::warn!("the map worker: {error}; the map computes in the frames");
                     self.map_worker_error = Some(error);
                     self.map_in_worker = false;
                 }
-                FromWorker::Broken { error } => {
+                FromWorker::EnsembleFailed { generation, error }
+                    if self.ensemble_in_worker && generation == self.ensemble_generation =>
+                {
+                    log::warn!("the map worker: {error}; the Monte Carlo computes in the frames");
                     self.map_worker_error = Some(error);
-                    self.map_in_worker = false;
-                    self.map_worker = MapWorkerSlot::Off;
-                    return;
+                    self.ensemble_in_worker = false;
                 }
+                FromWorker::Broken { error } => broken = broken.or(Some(error)),
                 // An answer to an earlier request.
-                FromWorker::Values { .. } | FromWorker::Failed { .. } => {}
+                FromWorker::Values { .. }
+                | FromWorker::Members { .. }
+                | FromWorker::Failed { .. }
+                | FromWorker::EnsembleFailed { .. } => {}
             }
         }
-        if let Some(error) = worker.broken() {
-            log::warn!("{error}; maps compute in the frames");
+        if let Some(error) = broken {
+            log::warn!("{error}; maps and the Monte Carlo compute in the frames");
             self.map_worker_error = Some(error);
             self.map_in_worker = false;
+            self.ensemble_in_worker = false;
             self.map_worker = MapWorkerSlot::Off;
         }
     }
@@ -699,7 +788,8 @@ impl Model {
             return true;
         };
         let runs = self.map_slice_runs.max(1);
-        let budget_ms = work_budget_ms(self.ensemble.as_ref().is_some_and(EnsembleJob::pending));
+        let budget_ms =
+            work_budget_ms(self.ensemble.as_ref().is_some_and(EnsembleJob::pending) && !self.ensemble_in_worker);
         let started = web_time::Instant::now();
         let done = map.compute_runs(runs);
         let took_ms = started.elapsed().as_secs_f64() * 1000.0;
@@ -920,6 +1010,11 @@ impl Model {
 
     /// Starts the Monte Carlo ensemble again for the current scenario (or drops it).
     pub(crate) fn restart_ensemble(&mut self) {
+        if let (true, MapWorkerSlot::Running(worker)) = (self.ensemble_in_worker, &mut self.map_worker) {
+            // A newer request replaces it anyway; a worker that is gone computes nothing either.
+            let _ = worker.post(crate::map_worker::ToWorker::CancelEnsemble);
+        }
+        self.ensemble_in_worker = false;
         if self.uncertainty.ensemble_members == 0 {
             self.ensemble = None;
             return;
@@ -940,17 +1035,27 @@ impl Model {
             batch: (ENSEMBLE_STEPS_PER_FRAME / steps / cost).clamp(1, 20_000),
             seed: 1,
         });
+        self.ensemble_in_worker = self.send_ensemble_to_worker();
     }
 
-    /// Computes one batch of the ensemble, if one is pending; returns whether
-    /// work remains (the caller then asks for another frame).
+    /// Advances the ensemble by a frame: merges the members the map worker
+    /// sent or, without one, computes a batch. Returns whether another frame
+    /// is needed now: to draw new members or an error, or to compute the next
+    /// batch (a worker's next answer wakes the app itself).
     pub fn step_ensemble(&mut self) -> bool {
+        let Some(before) = self.ensemble.as_ref().filter(|j| j.pending()).map(|j| j.done) else {
+            return false;
+        };
+        if self.ensemble_in_worker {
+            self.merge_from_worker();
+            if self.ensemble_in_worker {
+                // New members to draw; else the worker's next answer wakes the app.
+                return self.ensemble.as_ref().is_some_and(|j| j.done > before);
+            }
+        }
         let Some(job) = self.ensemble.as_mut() else {
             return false;
         };
-        if !job.pending() {
-            return false;
-        }
         let n = job.batch.min(job.total - job.done);
         let std = self.uncertainty.bias_std_m_s;
         let cov = Mat2::identity() * std * std;
@@ -960,9 +1065,9 @@ impl Model {
                  (netcdf) bias varies in space and has none"
                     .into(),
             );
-            return false;
+            return true;
         };
-        let budget_ms = work_budget_ms(self.map.as_ref().is_some_and(|m| !m.is_done()));
+        let budget_ms = work_budget_ms(self.map.as_ref().is_some_and(|m| !m.is_done()) && !self.map_in_worker);
         let started = web_time::Instant::now();
         let result = clpt_engine::uncertainty::monte_carlo_members(
             &self.prepared,
@@ -984,7 +1089,8 @@ impl Model {
             }
             Err(e) => job.error = Some(e.to_string()),
         }
-        job.pending()
+        // New members (or an error) to draw.
+        true
     }
 }
 

@@ -984,6 +984,75 @@ fn a_worker_that_stops_or_never_starts_leaves_the_map_to_the_frames() {
     assert_eq!(never.map().unwrap().values, local.map().unwrap().values);
 }
 
+/// Steps `m`'s ensemble until it is done (at most 120 s), as frames would.
+fn finish_ensemble(m: &mut Model) {
+    let t0 = std::time::Instant::now();
+    while m.ensemble().is_some_and(|j| j.pending()) {
+        let _ = m.step_ensemble();
+        assert!(t0.elapsed().as_secs() < 120, "the ensemble did not finish");
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    assert!(!m.step_ensemble(), "a finished ensemble needs no frames");
+}
+
+#[test]
+fn the_worker_computes_the_monte_carlo_cloud_the_frames_would() {
+    let mut local = model_with_land(None);
+    let mut remote = model_with_land(Some(clpt_lab::map_worker::ThreadWorker::spawn));
+    for m in [&mut local, &mut remote] {
+        // Toward the coast, so that some members may strand.
+        let _ = m.apply(Action::SetBiasStd(0.05));
+        let _ = m.apply(Action::SetEnsembleMembers(300));
+    }
+    assert!(!local.ensemble_in_worker());
+    assert!(remote.ensemble_in_worker(), "{:?}", remote.map_worker_error());
+    finish_ensemble(&mut local);
+    finish_ensemble(&mut remote);
+    assert!(remote.ensemble_in_worker() && remote.map_worker_error().is_none());
+    let (a, b) = (local.ensemble().unwrap(), remote.ensemble().unwrap());
+    assert_eq!((a.done, b.done), (300, 300));
+    assert_eq!(a.positions, b.positions, "the same members bit for bit");
+    // And both are the engine's ensemble in one call.
+    let p = local.prepared();
+    let mean = clpt_engine::Vec2::new(-0.0764, -0.0083);
+    let cov = clpt_engine::geom::Mat2::identity() * (0.05 * 0.05);
+    let mc = clpt_engine::uncertainty::monte_carlo(p, local.run(), 300, mean, &cov, 1, &a.snapshots).unwrap();
+    assert_eq!(a.positions, mc.snapshot_positions_m);
+
+    // A map and an ensemble at once, then a change that restarts both: the worker takes turns.
+    let spec = coastal_map_spec();
+    for m in [&mut local, &mut remote] {
+        let _ = m.apply(Action::StartMap(spec));
+        let _ = m.step_map();
+        let _ = m.step_ensemble();
+        let _ = m.apply(Action::SetBiasStd(0.02));
+        let _ = m.apply(Action::MoveMarker(Marker::Goal, [-6_000.0, 12_000.0]));
+        finish_map(m);
+        finish_ensemble(m);
+    }
+    assert!(remote.ensemble_in_worker() && remote.map_in_worker());
+    assert_eq!(
+        local.ensemble().unwrap().positions,
+        remote.ensemble().unwrap().positions
+    );
+    assert_eq!(local.map().unwrap().values, remote.map().unwrap().values);
+    assert_ne!(local.ensemble().unwrap().positions, mc.snapshot_positions_m);
+
+    // A worker that stops midway leaves the ensemble to the frames, to the same members.
+    let mut stops = model_with_land(Some(stops_after_first_answers));
+    let _ = stops.apply(Action::SetBiasStd(0.02));
+    let _ = stops.apply(Action::MoveMarker(Marker::Goal, [-6_000.0, 12_000.0]));
+    // Enough members (~9 M vehicle-steps) that the worker's first answers are not all of them.
+    let _ = stops.apply(Action::SetEnsembleMembers(3000));
+    let _ = local.apply(Action::SetEnsembleMembers(3000));
+    assert!(stops.ensemble_in_worker());
+    finish_ensemble(&mut stops);
+    finish_ensemble(&mut local);
+    assert!(!stops.ensemble_in_worker());
+    assert_eq!(stops.map_worker_error(), Some("test: the worker stopped"));
+    assert_eq!(stops.ensemble().unwrap().positions, local.ensemble().unwrap().positions);
+}
+
 #[test]
 fn a_map_worker_refuses_a_map_it_was_not_given_the_coastline_for() {
     use clpt_lab::map_worker::{FromWorker, ToWorker, WorkerState};

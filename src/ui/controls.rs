@@ -312,7 +312,14 @@ fn uncertainty_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, a
             ui.colored_label(ui.visuals().warn_fg_color, format!("ensemble: {err}"));
         } else {
             let frac = job.done as f32 / job.total.max(1) as f32;
-            ui.add(egui::ProgressBar::new(frac).text(format!("Monte Carlo {} / {} members", job.done, job.total)));
+            let place = if job.pending() && model.ensemble_in_worker() {
+                " (in the background)"
+            } else {
+                ""
+            };
+            ui.add(
+                egui::ProgressBar::new(frac).text(format!("Monte Carlo {} / {} members{place}", job.done, job.total)),
+            );
         }
     }
 }
