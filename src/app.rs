@@ -143,6 +143,9 @@ impl ClptApp {
         if let Some(spec) = hook::take_map_request() {
             actions.push(Action::StartMap(spec));
         }
+        if let Some(members) = hook::take_members_request() {
+            actions.push(Action::SetEnsembleMembers(members));
+        }
         if self.model.clock().playing {
             actions.push(Action::Tick {
                 wall_s: f64::from(ui.input(|i| i.stable_dt)),

@@ -26,6 +26,7 @@ thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
     static PLAY_REQUEST: Cell<Option<bool>> = const { Cell::new(None) };
     static MAP_REQUEST: Cell<Option<clpt_engine::predictability::MapSpec>> = const { Cell::new(None) };
+    static MEMBERS_REQUEST: Cell<Option<usize>> = const { Cell::new(None) };
     /// The main thread's time of the app's last frames (eframe's `cpu_usage`:
     /// the app's logic, layout, tessellation and paint calls), ms, oldest first.
     static FRAME_CPU_MS: RefCell<std::collections::VecDeque<f32>> = const { RefCell::new(std::collections::VecDeque::new()) };
@@ -80,6 +81,18 @@ pub fn request_map(spec: clpt_engine::predictability::MapSpec) {
 /// The pending map request, if any (taken by the app).
 pub fn take_map_request() -> Option<clpt_engine::predictability::MapSpec> {
     MAP_REQUEST.with(Cell::take)
+}
+
+/// Asks the app to set its Monte Carlo members to `members` on its next
+/// frame (as the members field does), and asks for that frame.
+pub fn request_members(members: usize) {
+    MEMBERS_REQUEST.with(|c| c.set(Some(members)));
+    wake();
+}
+
+/// The pending members request, if any (taken by the app).
+pub fn take_members_request() -> Option<usize> {
+    MEMBERS_REQUEST.with(Cell::take)
 }
 
 /// How many frames' times [`take_frame_cpu_ms`] returns at most.
@@ -159,7 +172,19 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
             "on_kernel": m.on_kernel(),
             "last_slice_ms": model.map_slice_ms(),
             "in_worker": model.map_in_worker(),
+            "values_sum_m": m.values.iter().flatten().sum::<f64>(),
         })));
+        p.view["ensemble"] = serde_json::json!(model.ensemble().map(|j| {
+            let last = j.positions.last();
+            let sum = |v: Option<&Vec<f64>>| v.map_or(0.0, |v| v.iter().sum::<f64>());
+            serde_json::json!({
+                "done": j.done,
+                "total": j.total,
+                "error": j.error,
+                "in_worker": model.ensemble_in_worker(),
+                "last_sum_m": [sum(last.map(|p| &p.0)), sum(last.map(|p| &p.1))],
+            })
+        }));
         p.view["map_worker_error"] = serde_json::json!(model.map_worker_error());
         p.view["map_error"] = serde_json::json!(model.map_error());
         if p.last_error != messages.error {
@@ -187,8 +212,12 @@ pub fn state_json() -> String {
 /// has loaded), the open ocean-model file (`ocean_file`: its name, or null) and the run's digest (`run`: samples, duration, final
 /// positions, virtual arrival, fixes), the predictability map (`map`: its
 /// `cells`, those `computed` and `with_value`, `on_kernel`, the time its last
-/// slice took, `last_slice_ms`; or null) and why
-/// the last map was refused (`map_error`) as JSON.
+/// slice or merge took, `last_slice_ms`, `in_worker`, the sum of its values
+/// `values_sum_m`; or null), why the last map was refused (`map_error`), why
+/// the map worker stopped or could not start (`map_worker_error`), and the
+/// Monte Carlo cloud (`ensemble`: `done`, `total`, `error`, `in_worker`, the
+/// sums of its members' east and north positions at the last snapshot
+/// `last_sum_m`; or null) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())
 }

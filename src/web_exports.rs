@@ -59,6 +59,13 @@ pub fn clpt_start_map(nx: usize, ny: usize, extent_m: Vec<f64>) -> bool {
     true
 }
 
+/// Asks the app to set its Monte Carlo members to `members` (as its members
+/// field does); the cloud's progress is `clpt_view().ensemble` (test hook).
+#[wasm_bindgen]
+pub fn clpt_set_members(members: usize) {
+    clpt_lab::hook::request_members(members);
+}
+
 /// The main thread's time of each frame since the last call (up to 600
 /// frames), ms: eframe's measure of the app's logic, layout, tessellation and
 /// WebGL calls, without the browser's compositing (test hook).

@@ -231,39 +231,69 @@ test('the app computes a map in its worker and reports the frames time', { timeo
   });
 });
 
-// Where the worker cannot start (here its script is missing), the app says so
-// and computes the map between frames, to the same end.
-test('without its worker the app computes the map between frames', { timeout: 300_000 }, async () => {
+/**
+ * In the app on `page`: a 24 x 24 map of starts about the goal and a
+ * 200-member Monte Carlo cloud, computed at once; returns the view when both
+ * are done (or after 120 s).
+ */
+async function mapAndCloud(page) {
+  return page.evaluate(async () => {
+    const b = window.wasmBindings;
+    const frame = () => new Promise((res) => requestAnimationFrame(res));
+    const goal = JSON.parse(b.clpt_state()).goal;
+    const extent = [goal[0] - 35000, goal[0] + 5000, goal[1] - 10000, goal[1] + 20000];
+    if (!b.clpt_start_map(24, 24, extent)) return { refused: 'extent' };
+    b.clpt_set_members(200);
+    const done = (v) => v.map && v.map.computed === v.map.cells && v.ensemble && v.ensemble.done === v.ensemble.total;
+    const t0 = performance.now();
+    let view = JSON.parse(b.clpt_view());
+    while (performance.now() - t0 < 120_000 && !done(view)) {
+      await frame();
+      view = JSON.parse(b.clpt_view());
+    }
+    return view;
+  });
+}
+
+// The map worker and the frames compute the same map and cloud: the app with
+// its worker, and the app whose worker cannot start (its script is missing
+// here), which says so and computes both between frames.
+test('the worker and the frames compute the same map and cloud', { timeout: 300_000 }, async () => {
+  let inWorker;
+  await withApp(async (page) => {
+    inWorker = await mapAndCloud(page);
+  });
   const dist = fs.mkdtempSync(path.join(REPO_ROOT, 'target', 'no-worker-'));
+  let inFrames;
   try {
     fs.cpSync(DIST_DIR, dist, { recursive: true });
     fs.rmSync(path.join(dist, 'map_worker.js'));
     await withApp(
       async (page) => {
-        const r = await page.evaluate(async () => {
-          const b = window.wasmBindings;
-          const frame = () => new Promise((res) => requestAnimationFrame(res));
-          const goal = JSON.parse(b.clpt_state()).goal;
-          const extent = [goal[0] - 35000, goal[0] + 5000, goal[1] - 10000, goal[1] + 20000];
-          if (!b.clpt_start_map(24, 24, extent)) return { refused: 'extent' };
-          const t0 = performance.now();
-          let view = JSON.parse(b.clpt_view());
-          while (performance.now() - t0 < 120_000 && !(view.map && view.map.computed === view.map.cells)) {
-            await frame();
-            view = JSON.parse(b.clpt_view());
-          }
-          return view;
-        });
-        assert.equal(r.refused, undefined);
-        assert.equal(r.map_error, null);
-        assert.equal(r.map.computed, 24 * 24, 'the map is complete');
-        assert.ok(r.map.with_value > 0, 'some cells have a value');
-        assert.equal(r.map.in_worker, false, 'the frames computed it');
-        assert.match(String(r.map_worker_error), /map worker/, 'the app says why');
+        inFrames = await mapAndCloud(page);
       },
       { dist, ignore: [/map_worker\.js/] },
     );
   } finally {
     fs.rmSync(dist, { recursive: true, force: true });
   }
+  for (const [name, v] of [
+    ['with the worker', inWorker],
+    ['without it', inFrames],
+  ]) {
+    assert.equal(v.refused, undefined, name);
+    assert.equal(v.map_error, null, name);
+    assert.equal(v.map.computed, 24 * 24, `${name}: the map is complete`);
+    assert.ok(v.map.with_value > 0, `${name}: some cells have a value`);
+    assert.equal(v.ensemble.done, 200, `${name}: the cloud is complete`);
+    assert.equal(v.ensemble.error, null, name);
+  }
+  assert.equal(inWorker.map_worker_error, null);
+  assert.ok(inWorker.map.in_worker && inWorker.ensemble.in_worker, 'the worker computed both');
+  assert.ok(!inFrames.map.in_worker && !inFrames.ensemble.in_worker, 'the frames computed both');
+  assert.match(String(inFrames.map_worker_error), /map worker/, 'the app says why');
+  // The same numbers: the sums of the values and of the members' positions, bit for bit.
+  assert.equal(inWorker.map.with_value, inFrames.map.with_value);
+  assert.equal(inWorker.map.values_sum_m, inFrames.map.values_sum_m);
+  assert.deepEqual(inWorker.ensemble.last_sum_m, inFrames.ensemble.last_sum_m);
 });
