@@ -62,8 +62,8 @@ fn frame_while_dragging_goal(b: divan::Bencher, preset: &str) {
     });
 }
 
-/// The work one frame does while a predictability map computes: the model's
-/// slice of cells (`step_map`), 128 × 128 starts over 40 × 30 km, error at
+/// The work one frame does while a predictability map computes without a
+/// map worker (the app's fallback): the model's slice of cells (`step_map`), 128 × 128 starts over 40 × 30 km, error at
 /// arrival (on the kernel; for the transect, which has no arrival, the error
 /// at 10 h), with the 1:10m coastline loaded as in the app. Compare with the
 /// 16 ms of a 60 Hz frame.
@@ -96,7 +96,8 @@ fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
         "{preset}: the map runs on the kernel"
     );
     b.bench_local(|| {
-        if !app.model.step_map() {
+        let _ = app.model.step_map();
+        if app.model.map().is_some_and(|m| m.is_done()) {
             let _ = app.model.apply(Action::StartMap(spec));
         }
     });

@@ -109,7 +109,7 @@ pub enum Action {
     StartAtGliderFix(usize),
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
-    /// Compute a predictability map (a slice of cells per frame).
+    /// Compute a predictability map (in the map worker, or a slice of cells per frame).
     StartMap(clpt_engine::predictability::MapSpec),
     /// Drop the predictability map.
     CancelMap,

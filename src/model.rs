@@ -215,7 +215,7 @@ pub struct Model {
     pub(crate) glider: Option<crate::ocean::GliderDeployment>,
     /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
     pub(crate) fix_comparison: Option<Result<clpt_engine::field_data::FixComparison, String>>,
-    /// The predictability map being computed (a slice of cells per frame) or done.
+    /// The predictability map being computed (by the map worker, or a slice of cells per frame) or done.
     map: Option<clpt_engine::predictability::Map>,
     /// Why the last map request was refused.
     map_error: Option<String>,

@@ -40,7 +40,7 @@ pub fn clpt_play(playing: bool) {
 
 /// Asks the app to compute a predictability map of its scenario as its map
 /// section does (starts varied over `extent_m = [x0, x1, y0, y1]`, m; `nx × ny`
-/// cells; |e| at the virtual glider's arrival), a slice per frame; its
+/// cells; |e| at the virtual glider's arrival), in its map worker or a slice per frame; its
 /// progress is `clpt_view().map`, a refusal `clpt_view().map_error` (test
 /// hook). Returns false, and asks nothing, for an extent that is not 4 numbers.
 #[wasm_bindgen]

@@ -1,7 +1,7 @@
 //! The predictability map: where the model's prediction of the glider can be
 //! trusted. Each cell is a start (or a goal) of the scenario, its colour the
-//! named metric in metres; computed a slice of cells per frame over the map's
-//! view, drawn under the trajectories with a colour bar and a hover read-out.
+//! named metric in metres; computed over the map's view by the map worker (or,
+//! without one, a slice of cells per frame), drawn under the trajectories with a colour bar and a hover read-out.
 
 use crate::action::{Action, Actions};
 use crate::model::Model;
