@@ -392,6 +392,9 @@ impl WorkerState {
         with_land: bool,
         spec: EnsembleSpec,
     ) -> Result<EnsembleWork, String> {
+        if spec.members == 0 {
+            return Err("an ensemble of 0 members".into());
+        }
         let mean = crate::model::bias_mean(scenario).ok_or("the scenario's bias has no mean")?;
         let resources = self.resources(scenario, with_land)?;
         let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
@@ -523,7 +526,13 @@ impl ThreadWorker {
                     match next {
                         Ok((json, bytes)) => match ToWorker::decode(&json, bytes) {
                             Ok(msg) => state.receive(msg),
-                            Err(e) => log::warn!("{e}"),
+                            // As the Web Worker does: the model then leaves the work to its frames.
+                            Err(error) => {
+                                if answers.send(FromWorker::Broken { error }.encode()).is_err() {
+                                    return;
+                                }
+                                wake();
+                            }
                         },
                         Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => {

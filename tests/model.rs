@@ -1093,6 +1093,46 @@ fn a_map_worker_refuses_a_map_it_was_not_given_the_coastline_for() {
     }
     w.receive(ToWorker::Cancel);
     assert!(w.is_idle() && w.tick(1.0).is_none());
+    // Ensembles: refused by name without the coastline asked for, or with no members;
+    // else members at every snapshot, the request crossing encoded.
+    let ensemble = |generation, with_land, members| ToWorker::StartEnsemble {
+        generation,
+        scenario: Box::new(scenario.clone()),
+        with_land,
+        spec: clpt_lab::map_worker::EnsembleSpec {
+            members,
+            bias_std_m_s: 0.02,
+            seed: 1,
+            snapshots: vec![0, 10, 20],
+        },
+    };
+    for (request, why) in [
+        (ensemble(9, true, 5), "coastline"),
+        (ensemble(10, false, 0), "0 members"),
+    ] {
+        w.receive(request);
+        match w.tick(5.0) {
+            Some(FromWorker::EnsembleFailed { error, .. }) => assert!(error.contains(why), "{error}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    let (json, _) = ensemble(11, false, 5).encode();
+    w.receive(ToWorker::decode(&json, None).unwrap());
+    let mut members = 0;
+    while let Some(answer) = w.tick(5.0) {
+        match answer {
+            FromWorker::Members {
+                generation: 11,
+                first,
+                positions,
+            } => {
+                assert_eq!((first, positions.len()), (members, 3));
+                members += positions[0].0.len();
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    assert_eq!(members, 5);
     // Answers cross encoded and back unchanged.
     let a = FromWorker::Values {
         generation: 3,
