@@ -105,6 +105,7 @@ fn analytic(p: &EnsembleParams) -> Analytic<'static> {
         mean: p.mean,
         gradient_per_m: p.gradient_per_m,
         series: None,
+        one: 1.0,
     }
 }
 

@@ -208,6 +208,7 @@ impl<'a> FleetPlan<'a> {
                     mean: [mean.x, mean.y],
                     gradient_per_m: g,
                     series,
+                    one: 1.0,
                 },
                 steps(&h_at),
             )

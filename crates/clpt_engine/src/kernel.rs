@@ -157,6 +157,12 @@ pub(crate) struct Consts {
     pub s2_clipped: f64,
     /// Arrival radius, m.
     pub r_arr: f64,
+    /// 1, read at run time: a constant in the loop would be rematerialised by
+    /// V8 at every use (three 128-bit constants per stage in the wasm kernel);
+    /// a value read once stays in a register (docs/kernel.md, "Browser").
+    pub one: f64,
+    /// The least `r²` the controller divides by, m².
+    pub r2_min_m2: f64,
 }
 
 impl Consts {
@@ -171,6 +177,8 @@ impl Consts {
             lim,
             s2_clipped: (s2 - lim * lim).max(0.0),
             r_arr: r_arr_m,
+            one: 1.0,
+            r2_min_m2: 1e-12,
         }
     }
 
@@ -246,6 +254,8 @@ pub(crate) struct Analytic<'a> {
     pub gradient_per_m: [f64; 2],
     /// The time-only term, for times off the stage table (transect switches).
     pub series: Option<&'a HarmonicSeries>,
+    /// 1, read at run time (see [`Consts::one`]).
+    pub one: f64,
 }
 
 impl Flow for Analytic<'_> {
@@ -259,7 +269,7 @@ impl Flow for Analytic<'_> {
     }
     #[inline(always)]
     fn eval<V: Lanes>(&self, h: &[f64; 2], x: V, y: V) -> (V, V) {
-        let one = V::splat(1.0);
+        let one = V::splat(self.one);
         let scale = V::splat(self.gradient_per_m[0]).mul_add(x, V::splat(self.gradient_per_m[1]).mul_add(y, one));
         (
             scale.mul_add(V::splat(h[0]), V::splat(self.mean[0])),
@@ -283,13 +293,13 @@ impl Flow for Analytic<'_> {
 fn velocity<V: Lanes>(k: &Consts, fx: V, fy: V, x: V, y: V, gx: V, gy: V, bx: V, by: V) -> (V, V) {
     let dx = gx.sub(x);
     let dy = gy.sub(y);
-    let r2 = dx.mul_add(dx, dy.mul(dy)).max(V::splat(1e-12));
+    let r2 = dx.mul_add(dx, dy.mul(dy)).max(V::splat(k.r2_min_m2));
     // cross = (F·N) r with N = (−T_y, T_x); w² r² = s² r² − cross², or its clipped value.
     let cross = fy.mul(dx).sub(fx.mul(dy));
     let wr2 = cross
         .neg_mul_add(cross, V::splat(k.s2).mul(r2))
         .max(V::splat(k.s2_clipped).mul(r2));
-    let (inv_r, wr) = V::inv_sqrt_and_sqrt(r2, wr2);
+    let (inv_r, wr) = V::inv_sqrt_and_sqrt(r2, wr2, V::splat(k.one));
     let tx = dx.mul(inv_r);
     let ty = dy.mul(inv_r);
     let c = cross.mul(inv_r).min(V::splat(k.lim)).max(V::splat(-k.lim));
@@ -502,7 +512,7 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
 ) {
     let n = b.n.div_ceil(V::N) * V::N;
     let zero = V::splat(0.0);
-    let two = V::splat(2.0);
+    let two = V::splat(k.one + k.one);
     let r2_arr = V::splat(k.r_arr * k.r_arr);
     for st in steps {
         let h = V::splat(st.h_s);
@@ -536,36 +546,10 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
                         Some(a) => batch_flow::<V, F>(flow, stage, a, b, n),
                     }
                 }
-                let mut i = 0;
-                while i < n {
-                    let px = V::load(&b.x[i..]);
-                    let py = V::load(&b.y[i..]);
-                    let lane = lane_data::<V, HELD, GOALS>(k, b, i);
-                    let (qx, qy) = match half {
-                        None => (px, py),
-                        Some(h2) => (
-                            h2.mul_add(V::load(&b.stage_vx[i..]), px),
-                            h2.mul_add(V::load(&b.stage_vy[i..]), py),
-                        ),
-                    };
-                    let (vx, vy) = if F::BATCH {
-                        let (fx, fy) = (V::load(&b.fx[i..]), V::load(&b.fy[i..]));
-                        velocity_in::<V, HELD>(k, fx, fy, qx, qy, &lane)
-                    } else {
-                        stage_velocity::<V, F, HELD>(k, flow, stage, qx, qy, &lane)
-                    };
-                    let (sx, sy) = match half {
-                        None => (vx, vy),
-                        Some(_) => (
-                            vx.mul_add(two, V::load(&b.sum_vx[i..])),
-                            vy.mul_add(two, V::load(&b.sum_vy[i..])),
-                        ),
-                    };
-                    vx.store(&mut b.stage_vx[i..]);
-                    vy.store(&mut b.stage_vy[i..]);
-                    sx.store(&mut b.sum_vx[i..]);
-                    sy.store(&mut b.sum_vy[i..]);
-                    i += V::N;
+                // Each kind of stage in a loop of its own, without branches inside.
+                match half {
+                    None => stage_pass::<V, F, HELD, GOALS, true>(k, flow, stage, h2, b, n),
+                    Some(h2) => stage_pass::<V, F, HELD, GOALS, false>(k, flow, stage, h2, b, n),
                 }
             }
             if F::BATCH {
@@ -646,6 +630,55 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
         if let Some(shore) = shore {
             strand_chunk(k, flow, shore, st, b);
         }
+    }
+}
+
+/// One of the first three RK4 stages of a stage-major step over the chunk's
+/// first `n` vehicles: the velocity at `p` (`FIRST`) or at `p + h2 k`, where
+/// `k` is the last stage's velocity, and the running sum `k1 + 2 k2 + 2 k3`.
+#[inline(always)]
+fn stage_pass<V: Lanes, F: Flow, const HELD: bool, const GOALS: bool, const FIRST: bool>(
+    k: &Consts,
+    flow: &F,
+    stage: &F::Stage,
+    h2: V,
+    b: &mut Buf,
+    n: usize,
+) {
+    // 2 from a run-time value (see `Consts::one`).
+    let two = V::splat(k.one + k.one);
+    let mut i = 0;
+    while i < n {
+        let px = V::load(&b.x[i..]);
+        let py = V::load(&b.y[i..]);
+        let lane = lane_data::<V, HELD, GOALS>(k, b, i);
+        let (qx, qy) = if FIRST {
+            (px, py)
+        } else {
+            (
+                h2.mul_add(V::load(&b.stage_vx[i..]), px),
+                h2.mul_add(V::load(&b.stage_vy[i..]), py),
+            )
+        };
+        let (vx, vy) = if F::BATCH {
+            let (fx, fy) = (V::load(&b.fx[i..]), V::load(&b.fy[i..]));
+            velocity_in::<V, HELD>(k, fx, fy, qx, qy, &lane)
+        } else {
+            stage_velocity::<V, F, HELD>(k, flow, stage, qx, qy, &lane)
+        };
+        let (sx, sy) = if FIRST {
+            (vx, vy)
+        } else {
+            (
+                vx.mul_add(two, V::load(&b.sum_vx[i..])),
+                vy.mul_add(two, V::load(&b.sum_vy[i..])),
+            )
+        };
+        vx.store(&mut b.stage_vx[i..]);
+        vy.store(&mut b.stage_vy[i..]);
+        sx.store(&mut b.sum_vx[i..]);
+        sy.store(&mut b.sum_vy[i..]);
+        i += V::N;
     }
 }
 

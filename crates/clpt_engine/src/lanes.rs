@@ -49,8 +49,10 @@ pub trait Lanes: Copy {
     fn le_bits(self, o: Self) -> u32;
     /// `(1/√a, √b)` for `a > 0`, `b ≥ 0`, to within a few units in the last
     /// place (exact square roots and a division, or an approximation refined
-    /// by Newton steps where that is faster).
-    fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self);
+    /// by Newton steps where that is faster). `one` is all lanes 1, held by
+    /// the caller: in the wasm kernel a constant written here would be
+    /// rematerialised by V8 at every use inside the loop.
+    fn inv_sqrt_and_sqrt(a: Self, b: Self, one: Self) -> (Self, Self);
     /// A gridded flow's value in one cell: the corners' `[u(t₀), v(t₀), u(t₁),
     /// v(t₁)]` weighted by the bilinear `weights` (corners `[00, 10, 01, 11]`,
     /// summed in that order), then by the time weights `w` — the same
@@ -122,7 +124,7 @@ impl Lanes for Scalar {
         u32::from(self.0 <= o.0)
     }
     #[inline(always)]
-    fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
+    fn inv_sqrt_and_sqrt(a: Self, b: Self, _one: Self) -> (Self, Self) {
         (Self(1.0 / a.0.sqrt()), Self(b.0.sqrt()))
     }
 }
@@ -186,9 +188,9 @@ impl<V: Lanes> Lanes for Pair<V> {
         self.0.le_bits(o.0) | (self.1.le_bits(o.1) << V::N)
     }
     #[inline(always)]
-    fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
-        let (p0, q0) = V::inv_sqrt_and_sqrt(a.0, b.0);
-        let (p1, q1) = V::inv_sqrt_and_sqrt(a.1, b.1);
+    fn inv_sqrt_and_sqrt(a: Self, b: Self, one: Self) -> (Self, Self) {
+        let (p0, q0) = V::inv_sqrt_and_sqrt(a.0, b.0, one.0);
+        let (p1, q1) = V::inv_sqrt_and_sqrt(a.1, b.1, one.1);
         (Self(p0, p1), Self(q0, q1))
     }
     #[inline(always)]
@@ -265,11 +267,8 @@ mod x86 {
             unsafe { _mm_movemask_pd(_mm_cmple_pd(self.0, o.0)) as u32 }
         }
         #[inline(always)]
-        fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
-            unsafe {
-                let one = _mm_set1_pd(1.0);
-                (Self(_mm_div_pd(one, _mm_sqrt_pd(a.0))), Self(_mm_sqrt_pd(b.0)))
-            }
+        fn inv_sqrt_and_sqrt(a: Self, b: Self, one: Self) -> (Self, Self) {
+            unsafe { (Self(_mm_div_pd(one.0, _mm_sqrt_pd(a.0))), Self(_mm_sqrt_pd(b.0))) }
         }
     }
 
@@ -337,7 +336,7 @@ mod x86 {
         /// refined by two Newton steps (≈ 1e-14), on the FMA units; `√b` by
         /// `vsqrtpd` on the divider, so both kinds of unit work at once.
         #[inline(always)]
-        fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
+        fn inv_sqrt_and_sqrt(a: Self, b: Self, _one: Self) -> (Self, Self) {
             unsafe {
                 let y0 = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(a.0)));
                 let half_a = _mm256_mul_pd(a.0, _mm256_set1_pd(0.5));
@@ -444,7 +443,7 @@ mod x86 {
         /// `1/√a` from `vrsqrt14pd` (relative error ≤ 2⁻¹⁴) refined by two
         /// Newton steps; `√b` by `vsqrtpd`.
         #[inline(always)]
-        fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
+        fn inv_sqrt_and_sqrt(a: Self, b: Self, _one: Self) -> (Self, Self) {
             unsafe {
                 let y0 = _mm512_rsqrt14_pd(a.0);
                 let half_a = _mm512_mul_pd(a.0, _mm512_set1_pd(0.5));
@@ -526,10 +525,10 @@ mod wasm {
             u32::from(i64x2_bitmask(f64x2_le(self.0, o.0)))
         }
         #[inline(always)]
-        fn inv_sqrt_and_sqrt(a: Self, b: Self) -> (Self, Self) {
+        fn inv_sqrt_and_sqrt(a: Self, b: Self, one: Self) -> (Self, Self) {
             // √a · (1/a): the division and the square roots do not wait for
             // each other (1/√a would chain them), within ~2 ulp of 1/√a.
-            let inv_a = f64x2_div(f64x2_splat(1.0), a.0);
+            let inv_a = f64x2_div(one.0, a.0);
             (Self(f64x2_mul(f64x2_sqrt(a.0), inv_a)), Self(f64x2_sqrt(b.0)))
         }
         /// `[u, v]` of both times in two vectors; the default's products and
