@@ -321,6 +321,39 @@ impl WorkerState {
         }
     }
 
+    /// Takes a request as it crossed ([`ToWorker::encode`]'s JSON and bytes);
+    /// the answer to send at once for one it cannot read. A map or Monte Carlo
+    /// request whose scenario it cannot read is refused for that request alone
+    /// (`Failed`, `EnsembleFailed`: the model computes that one in its frames
+    /// and sends the next ones here again), after dropping the work it replaces;
+    /// anything else unreadable answers `Broken`.
+    pub fn receive_encoded(&mut self, json: &str, bytes: Option<Vec<u8>>) -> Option<FromWorker> {
+        let error = match ToWorker::decode(json, bytes) {
+            Ok(msg) => {
+                self.receive(msg);
+                return None;
+            }
+            Err(error) => error,
+        };
+        Some(match serde_json::from_str::<Header>(json) {
+            Ok(Header::Start { generation, .. }) => {
+                self.receive(ToWorker::Cancel);
+                FromWorker::Failed {
+                    generation,
+                    error: format!("the map worker could not read the scenario: {error}"),
+                }
+            }
+            Ok(Header::StartEnsemble { generation, .. }) => {
+                self.receive(ToWorker::CancelEnsemble);
+                FromWorker::EnsembleFailed {
+                    generation,
+                    error: format!("the map worker could not read the scenario: {error}"),
+                }
+            }
+            _ => FromWorker::Broken { error },
+        })
+    }
+
     /// True when there is nothing to compute.
     pub fn is_idle(&self) -> bool {
         self.job.is_none() && self.pending.is_none() && self.ensemble.is_none() && self.ensemble_pending.is_none()
@@ -524,16 +557,15 @@ impl ThreadWorker {
                         requests.try_recv()
                     };
                     match next {
-                        Ok((json, bytes)) => match ToWorker::decode(&json, bytes) {
-                            Ok(msg) => state.receive(msg),
-                            // As the Web Worker does: the model then leaves the work to its frames.
-                            Err(error) => {
-                                if answers.send(FromWorker::Broken { error }.encode()).is_err() {
+                        Ok((json, bytes)) => {
+                            // As the Web Worker does: the model then leaves that work to its frames.
+                            if let Some(refusal) = state.receive_encoded(&json, bytes) {
+                                if answers.send(refusal.encode()).is_err() {
                                     return;
                                 }
                                 wake();
                             }
-                        },
+                        }
                         Err(TryRecvError::Disconnected) => return,
                         Err(TryRecvError::Empty) => {
                             if let Some(answer) = state.tick(WORKER_TICK_MS) {
@@ -711,15 +743,11 @@ pub mod web {
     }
 
     /// In the worker: takes a request ([`ToWorker::encode`]'s JSON and bytes);
-    /// an unreadable one is answered as `Broken` JSON.
+    /// the refusal of an unreadable one as JSON ([`WorkerState::receive_encoded`]).
     pub fn worker_receive(json: &str, bytes: Option<Vec<u8>>) -> Option<String> {
-        match ToWorker::decode(json, bytes) {
-            Ok(msg) => {
-                STATE.with_borrow_mut(|s| s.receive(msg));
-                None
-            }
-            Err(error) => Some(FromWorker::Broken { error }.encode()),
-        }
+        STATE
+            .with_borrow_mut(|s| s.receive_encoded(json, bytes))
+            .map(|a| a.encode())
     }
 
     /// In the worker: computes about [`WORKER_TICK_MS`] of the map; the answer

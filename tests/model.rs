@@ -1726,3 +1726,62 @@ fn a_link_reload_keeps_the_lessons_solved() {
     other.merge_lesson_progress("not json");
     assert_eq!(other.lesson_progress().solved.len(), 1);
 }
+
+#[test]
+fn a_map_worker_refuses_a_request_whose_scenario_it_cannot_read_for_that_request_alone() {
+    use clpt_lab::map_worker::{FromWorker, ToWorker, WorkerState};
+    let scenario = Model::new().scenario().clone();
+    let start = |generation| ToWorker::Start {
+        generation,
+        scenario: Box::new(scenario.clone()),
+        spec: coastal_map_spec(),
+        with_land: false,
+    };
+    // A request as it crosses, with its scenario's speed set outside the allowed range.
+    let unreadable = |json: String| {
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v["scenario"]["speed"] = serde_json::json!(-1.0);
+        v.to_string()
+    };
+    let mut w = WorkerState::default();
+    assert!(w.receive_encoded(&start(1).encode().0, None).is_none());
+    assert!(matches!(w.tick(1.0), Some(FromWorker::Values { generation: 1, .. })));
+    // The map being computed is dropped and that request alone refused, naming the field.
+    match w.receive_encoded(&unreadable(start(2).encode().0), None) {
+        Some(FromWorker::Failed { generation: 2, error }) => {
+            assert!(error.contains("scenario") && error.contains("speed"), "{error}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(w.is_idle() && w.tick(1.0).is_none());
+    // The worker still computes the next request.
+    assert!(w.receive_encoded(&start(3).encode().0, None).is_none());
+    assert!(matches!(
+        w.tick(1.0),
+        Some(FromWorker::Values {
+            generation: 3,
+            first: 0,
+            ..
+        })
+    ));
+    // The same for a Monte Carlo request; anything else unreadable breaks the worker.
+    let ensemble = ToWorker::StartEnsemble {
+        generation: 4,
+        scenario: Box::new(scenario.clone()),
+        with_land: false,
+        spec: clpt_lab::map_worker::EnsembleSpec {
+            members: 5,
+            bias_std_m_s: 0.02,
+            seed: 1,
+            snapshots: vec![0, 10],
+        },
+    };
+    match w.receive_encoded(&unreadable(ensemble.encode().0), None) {
+        Some(FromWorker::EnsembleFailed { generation: 4, error }) => assert!(error.contains("speed"), "{error}"),
+        other => panic!("{other:?}"),
+    }
+    match w.receive_encoded(r#"{"kind":"start"}"#, None) {
+        Some(FromWorker::Broken { error }) => assert!(error.contains("map worker request"), "{error}"),
+        other => panic!("{other:?}"),
+    }
+}
