@@ -281,6 +281,25 @@ impl<'a> FleetPlan<'a> {
         snapshots: &[usize],
         mut record: impl FnMut(usize, &Fleet) -> ControlFlow<()>,
     ) -> Result<(), EngineError> {
+        self.run_while_mut(fleet, snapshots, |j, f| record(j, f))
+    }
+
+    /// Whether a run may end before the last sample when its caller has what
+    /// it needs (not in a gridded flow whose policy is `error`: see [`FleetPlan::run_while`]).
+    pub fn may_stop_early(&self) -> bool {
+        !matches!(&self.flow, KernelFlow::Gridded(g, _) if g.fails_outside())
+    }
+
+    /// As [`FleetPlan::run_while`], and `record` may also stop vehicles it
+    /// needs no more (`Fleet::moving` set to 0: they keep their place from
+    /// then on). In station keeping the kernel skips vectors of vehicles that
+    /// have all stopped or arrived, so this saves their steps.
+    pub fn run_while_mut(
+        &self,
+        fleet: &mut Fleet,
+        snapshots: &[usize],
+        mut record: impl FnMut(usize, &mut Fleet) -> ControlFlow<()>,
+    ) -> Result<(), EngineError> {
         fleet.fit_lengths()?;
         if !fleet.goals.is_empty() && self.p.transect_end_m.is_some() {
             return Err(EngineError::Input {
@@ -299,7 +318,7 @@ impl<'a> FleetPlan<'a> {
         stops.push(last);
         stops.sort_unstable();
         stops.dedup();
-        let may_stop = !matches!(&self.flow, KernelFlow::Gridded(g, _) if g.fails_outside());
+        let may_stop = self.may_stop_early();
         let (mut at, mut wanted) = (0usize, true);
         let mut buf = Buf::new();
         for &stop in &stops {

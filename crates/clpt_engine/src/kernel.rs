@@ -346,6 +346,9 @@ pub(crate) struct Buf {
     pub gy: [f64; CHUNK],
     /// 1 for a vehicle that moves, 0 for a stopped one.
     pub moving: [f64; CHUNK],
+    /// Station keeping: false at the first index of a vector whose vehicles
+    /// have all stopped or arrived (they move no more: the kernel skips them).
+    live: [bool; CHUNK],
     /// Transect leg of each vehicle.
     pub leg: [u32; CHUNK],
     /// Positions at the start of the current step (with land only).
@@ -384,6 +387,7 @@ impl Buf {
             gx: [0.0; CHUNK],
             gy: [0.0; CHUNK],
             moving: [1.0; CHUNK],
+            live: [true; CHUNK],
             leg: [0; CHUNK],
             from_x: [0.0; CHUNK],
             from_y: [0.0; CHUNK],
@@ -514,6 +518,20 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
     let zero = V::splat(0.0);
     let two = V::splat(k.one + k.one);
     let r2_arr = V::splat(k.r_arr * k.r_arr);
+    // Station keeping: a vehicle that has arrived, or stopped, keeps its
+    // position for good, so a vector of such vehicles is skipped (a map stops
+    // the vehicles of the cells it has the values of; the tuned loop of
+    // docs/benchmark.md skips arrived vehicles too). Not with held commands,
+    // whose step is cheap, nor with batched flows, evaluated for the whole chunk.
+    let skip_done = FREEZE && !HELD && !F::BATCH;
+    let all_lanes = (1u32 << V::N) - 1;
+    if skip_done {
+        let mut i = 0;
+        while i < n {
+            b.live[i] = lanes_move::<V, GOALS>(k, b, i, V::load(&b.x[i..]), V::load(&b.y[i..]), all_lanes);
+            i += V::N;
+        }
+    }
     for st in steps {
         let h = V::splat(st.h_s);
         let h2 = V::splat(0.5 * st.h_s);
@@ -548,8 +566,8 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
                 }
                 // Each kind of stage in a loop of its own, without branches inside.
                 match half {
-                    None => stage_pass::<V, F, HELD, GOALS, true>(k, flow, stage, h2, b, n),
-                    Some(h2) => stage_pass::<V, F, HELD, GOALS, false>(k, flow, stage, h2, b, n),
+                    None => stage_pass::<V, F, HELD, GOALS, true>(k, flow, stage, h2, skip_done, b, n),
+                    Some(h2) => stage_pass::<V, F, HELD, GOALS, false>(k, flow, stage, h2, skip_done, b, n),
                 }
             }
             if F::BATCH {
@@ -558,6 +576,10 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
         }
         let mut i = 0;
         while i < n {
+            if skip_done && !b.live[i] {
+                i += V::N;
+                continue;
+            }
             let px = V::load(&b.x[i..]);
             let py = V::load(&b.y[i..]);
             let lane = lane_data::<V, HELD, GOALS>(k, b, i);
@@ -566,6 +588,10 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
             let mut act = h6.mul(moving);
             if FREEZE {
                 act = unless_arrived(act, gx, gy, px, py, r2_arr);
+            }
+            if skip_done {
+                // Vehicles that do not move in this step never move again.
+                b.live[i] = act.le_bits(zero) != all_lanes;
             }
             // The RK4 sum k1 + 2 k2 + 2 k3 + k4 accumulates as the stages go (fewer live registers).
             let (k3x, k3y, sx, sy) = if STAGED {
@@ -635,13 +661,15 @@ fn chunk<V: Lanes, F: Flow, const HELD: bool, const FREEZE: bool, const GOALS: b
 
 /// One of the first three RK4 stages of a stage-major step over the chunk's
 /// first `n` vehicles: the velocity at `p` (`FIRST`) or at `p + h2 k`, where
-/// `k` is the last stage's velocity, and the running sum `k1 + 2 k2 + 2 k3`.
+/// `k` is the last stage's velocity, and the running sum `k1 + 2 k2 + 2 k3`;
+/// with `skip_done`, not for the vectors `Buf::live` marks done.
 #[inline(always)]
 fn stage_pass<V: Lanes, F: Flow, const HELD: bool, const GOALS: bool, const FIRST: bool>(
     k: &Consts,
     flow: &F,
     stage: &F::Stage,
     h2: V,
+    skip_done: bool,
     b: &mut Buf,
     n: usize,
 ) {
@@ -649,6 +677,10 @@ fn stage_pass<V: Lanes, F: Flow, const HELD: bool, const GOALS: bool, const FIRS
     let two = V::splat(k.one + k.one);
     let mut i = 0;
     while i < n {
+        if skip_done && !b.live[i] {
+            i += V::N;
+            continue;
+        }
         let px = V::load(&b.x[i..]);
         let py = V::load(&b.y[i..]);
         let lane = lane_data::<V, HELD, GOALS>(k, b, i);
@@ -795,6 +827,20 @@ fn unless_arrived<V: Lanes>(act: V, gx: V, gy: V, px: V, py: V, r2_arr: V) -> V 
     let dx = gx.sub(px);
     let dy = gy.sub(py);
     dx.mul_add(dx, dy.mul(dy)).gt_select(r2_arr, act, V::splat(0.0))
+}
+
+/// Station keeping: whether any of vehicles `i..i + V::N`, at `(x, y)`, moves
+/// in the next step (it moves and is outside its goal's arrival radius).
+#[inline(always)]
+fn lanes_move<V: Lanes, const GOALS: bool>(k: &Consts, b: &Buf, i: usize, x: V, y: V, all_lanes: u32) -> bool {
+    let (gx, gy) = if GOALS {
+        (V::load(&b.gx[i..]), V::load(&b.gy[i..]))
+    } else {
+        (V::splat(k.goal[0]), V::splat(k.goal[1]))
+    };
+    let r2_arr = V::splat(k.r_arr * k.r_arr);
+    let next = unless_arrived(V::load(&b.moving[i..]), gx, gy, x, y, r2_arr);
+    next.le_bits(V::splat(0.0)) != all_lanes
 }
 
 /// Takes from the land clearance of vehicles `i..i + V::N` what their step

@@ -352,7 +352,10 @@ impl KernelCells {
                 // (and not stranded: a stranded one never arrives).
                 let all: Vec<usize> = (0..p.times_s.len()).collect();
                 let mut arrived = vec![false; cells.len()];
-                plan.run_while(&mut fleet, &all, |_, f| {
+                // A cell with its value needs its two vehicles no more: stopped, they cost no steps
+                // (unless a vehicle leaving the grid later must still fail the run).
+                let stop_done = plan.may_stop_early();
+                plan.run_while_mut(&mut fleet, &all, |_, f| {
                     let mut open = false;
                     for (j, &(cell, _)) in cells.iter().enumerate() {
                         if arrived[j] || f.moving[2 * j] == 0.0 {
@@ -362,6 +365,10 @@ impl KernelCells {
                             Some(z) if (goal_of(j) - z).norm() <= p.arrival_radius_m => {
                                 arrived[j] = true;
                                 values[cell] = error(f, j);
+                                if stop_done {
+                                    f.moving[2 * j] = 0.0;
+                                    f.moving[2 * j + 1] = 0.0;
+                                }
                             }
                             _ => open = true,
                         }

@@ -566,3 +566,86 @@ fn a_run_stopped_early_still_fails_where_a_vehicle_leaves_a_failing_grid() {
         "stopped after one step at x = {x} m"
     );
 }
+
+/// Members that arrive early and keep station: the kernel skips the vectors
+/// whose vehicles have all arrived, and they must stay exactly where the
+/// reference keeps them (its arrival rule) at every later sample.
+#[test]
+fn members_that_arrive_early_stay_where_the_reference_keeps_them() {
+    let s = preset("simulation-2").expect("preset");
+    let p = s.prepare().expect("valid");
+    let n = 64;
+    let (worst, checked) = check_at(&p, n, 0.02, 40);
+    assert!(checked >= n * 41, "{checked} positions checked");
+    assert!(worst < 1e-6);
+    // That path is exercised: most members arrive before the last sample, and
+    // whole vectors of them (neighbouring members have neighbouring biases) well before it.
+    let bs = biases(n, [-0.0764, -0.0083], 0.02);
+    let last = p.times_s.len() - 1;
+    let half = last / 2;
+    let plan = FleetPlan::new(&p).unwrap();
+    let mut fleet = Fleet::new(&vec![p.start_m; n], &bs);
+    let mut arrived_by_half = 0;
+    plan.run(&mut fleet, &[half], |_, f| {
+        arrived_by_half = (0..n)
+            .filter(|&i| (f.position(i).unwrap() - p.controller.goal_m).norm() <= p.arrival_radius_m)
+            .count();
+    })
+    .unwrap();
+    assert!(
+        arrived_by_half >= n / 2,
+        "{arrived_by_half} of {n} arrived by sample {half}"
+    );
+}
+
+/// `run_while_mut`: vehicles the caller stops keep their place bit for bit
+/// from then on, in every instruction set, while the others go on as in the
+/// full run.
+#[test]
+fn vehicles_stopped_by_the_caller_keep_their_place_and_the_others_run_on() {
+    use std::ops::ControlFlow;
+    let p = preset("simulation-1").expect("preset").prepare().unwrap();
+    let n = 40;
+    let bs = biases(n, [0.05, -0.02], 0.03);
+    let starts = vec![p.start_m; n];
+    let last = p.times_s.len() - 1;
+    let k = last / 4;
+    let stopped = |i: usize| (i / 4).is_multiple_of(2); // whole vectors of four, and some in between
+    for simd in [Simd::Scalar, Simd::Baseline, Simd::Avx2, Simd::Avx512] {
+        if !simd.is_supported() {
+            continue;
+        }
+        let plan = FleetPlan::new(&p).unwrap().with_simd(simd);
+        let mut full = Fleet::new(&starts, &bs);
+        plan.run(&mut full, &[], |_, _| {}).unwrap();
+        let mut fleet = Fleet::new(&starts, &bs);
+        let mut at_k = Vec::new();
+        plan.run_while_mut(&mut fleet, &[k, last], |j, f| {
+            if j == k {
+                at_k = (0..n).map(|i| f.position(i).unwrap()).collect();
+                for i in (0..n).filter(|&i| stopped(i)) {
+                    f.moving[i] = 0.0;
+                }
+            }
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        for (i, &here) in at_k.iter().enumerate() {
+            let end = fleet.position(i).unwrap();
+            if stopped(i) {
+                assert_eq!(end, here, "{simd:?} vehicle {i} stopped at sample {k}");
+                assert_ne!(
+                    end,
+                    full.position(i).unwrap(),
+                    "{simd:?} vehicle {i} would have moved on"
+                );
+            } else {
+                assert_eq!(
+                    end,
+                    full.position(i).unwrap(),
+                    "{simd:?} vehicle {i} runs on as in the full run"
+                );
+            }
+        }
+    }
+}
