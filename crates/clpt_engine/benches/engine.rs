@@ -161,6 +161,27 @@ fn transect_monte_carlo_10k(b: divan::Bencher) {
     });
 }
 
+/// Monte Carlo of `preset` (station keeping) with 10,000 members in the
+/// scenario's bias with 0.02 m/s spread, one thread: Simulation II's members
+/// mostly arrive within the run (the kernel then skips them), Simulation I's
+/// do not; divan reports vehicle-steps per second, arrived members counted.
+#[divan::bench(args = ["simulation-1", "simulation-2"], sample_count = 3, sample_size = 1)]
+fn station_keeping_monte_carlo_10k(b: divan::Bencher, preset_name: &str) {
+    use clpt_engine::bias::BiasField;
+    use clpt_engine::geom::{Mat2, Vec2};
+    let s = preset(preset_name).expect("preset");
+    let p = s.prepare().expect("valid");
+    let run = simulate(&s).expect("runs");
+    let last = run.len() - 1;
+    let mean = match p.bias {
+        BiasField::Constant(b) => b,
+        _ => Vec2::zeros(),
+    };
+    let cov = Mat2::identity() * 0.02 * 0.02;
+    b.counter(ItemsCount::new(10_000 * last))
+        .bench(|| clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, mean, &cov, 1, &[last]).map(|m| m.members));
+}
+
 /// The same Monte Carlo with the 1:10m coastline about the preset's origin:
 /// the kernel screens every step of every member for land (compare with
 /// `transect_monte_carlo_10k`).
