@@ -265,6 +265,9 @@ struct EnsembleWork {
 #[derive(Default)]
 pub struct WorkerState {
     land: Option<Result<Arc<Land>, String>>,
+    /// The coastline indexed for the maps so far (a map restarted over the same
+    /// region indexes nothing again).
+    land_indexes: clpt_engine::LandIndexes,
     files: BTreeMap<String, Arc<Vec<u8>>>,
     flows: Option<Flows>,
     /// The latest request, not yet begun.
@@ -512,7 +515,11 @@ impl WorkerState {
             }
         };
         self.flows = Some((key, flows.clone()));
-        Ok(Resources { flows, land })
+        Ok(Resources {
+            flows,
+            land,
+            land_indexes: self.land_indexes.clone(),
+        })
     }
 }
 

@@ -12,7 +12,17 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 
-import { DIST_DIR, REPO_ROOT, collectErrors, launchBrowser, newAppPage, startServer, waitForApp } from './util.mjs';
+import {
+  DIST_DIR,
+  REPO_ROOT,
+  collectErrors,
+  frameTraceSummary,
+  launchBrowser,
+  newAppPage,
+  startServer,
+  traceAppFrames,
+  waitForApp,
+} from './util.mjs';
 
 const CLPT_BIN = process.env.CLPT_BIN || path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const VEHICLES = Number(process.env.CLPT_BENCH_VEHICLES || 10000);
@@ -31,7 +41,7 @@ async function withApp(body, { dist = DIST_DIR, ignore = [] } = {}) {
     const errors = collectErrors(page, { ignore });
     await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
     await waitForApp(page);
-    await body(page);
+    await body(page, browser);
     assert.deepEqual(errors.list, [], errors.summary());
   } finally {
     if (browser) await browser.close();
@@ -166,19 +176,26 @@ test('wasm map on a gridded flow matches clpt map', { timeout: 300_000 }, async 
 // Prints the main thread's time of the frames while it computes, the time of
 // the merges in them, and of frames while the app plays without a map for
 // comparison (eframe's measure: the app's logic, layout, tessellation and
-// WebGL calls; measured, not asserted), and checks that the worker computed
-// the map, that it filled in over several frames and ends complete.
+// WebGL calls; measured, not asserted), the same frames' wall and thread
+// times from Chrome's trace (a frame whose wall time is far above its thread
+// time waited for a core), and checks that the worker computed the map, that
+// it filled in over several frames and ends complete.
 test('the app computes a map in its worker and reports the frames time', { timeout: 300_000 }, async () => {
-  await withApp(async (page) => {
-    const r = await page.evaluate(async () => {
+  await withApp(async (page, browser) => {
+    const playing = await traceAppFrames(browser, page, () =>
+      page.evaluate(async () => {
+        const b = window.wasmBindings;
+        b.clpt_play(true);
+        b.clpt_frame_cpu_ms(); // forget the frames before
+        const p0 = performance.now();
+        while (performance.now() - p0 < 2000) await new Promise((res) => requestAnimationFrame(res));
+        b.clpt_play(false);
+        return Array.from(b.clpt_frame_cpu_ms());
+      }),
+    );
+    const traced = await traceAppFrames(browser, page, () => page.evaluate(async () => {
       const b = window.wasmBindings;
       const frame = () => new Promise((res) => requestAnimationFrame(res));
-      b.clpt_play(true);
-      b.clpt_frame_cpu_ms(); // forget the frames before
-      const p0 = performance.now();
-      while (performance.now() - p0 < 2000) await frame();
-      b.clpt_play(false);
-      const playing_ms = Array.from(b.clpt_frame_cpu_ms());
       const goal = JSON.parse(b.clpt_state()).goal;
       // The map section's largest map (64 cells per side) about the goal.
       const extent = [goal[0] - 35000, goal[0] + 5000, goal[1] - 10000, goal[1] + 20000];
@@ -201,8 +218,9 @@ test('the app computes a map in its worker and reports the frames time', { timeo
       }
       const wall_s = (performance.now() - t0) / 1000;
       const worker_error = JSON.parse(b.clpt_view()).map_worker_error;
-      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), playing_ms, slices_ms, worker_error };
-    });
+      return { map, progress, wall_s, frames_ms: Array.from(b.clpt_frame_cpu_ms()), slices_ms, worker_error };
+    }));
+    const r = { ...traced.result, playing_ms: playing.result };
     assert.equal(r.refused, undefined, `map refused: ${r.refused}`);
     assert.ok(r.map, 'the app has a map');
     assert.equal(r.map.computed, r.map.cells, 'the map is complete');
@@ -227,6 +245,11 @@ test('the app computes a map in its worker and reports the frames time', { timeo
       `app_frame_cpu_ms_while_mapping ${stats(r.frames_ms)} map_wall_s=${r.wall_s.toFixed(2)} ` +
         `cells=${r.map.cells} with_value=${r.map.with_value} in_worker=${r.map.in_worker}; ` +
         `the merges of its values ${stats(r.slices_ms)}; while_playing ${stats(r.playing_ms)}`,
+    );
+    // The same frames in Chrome's trace: wall time against the main thread's own (thread clock).
+    assert.ok(traced.frames.length >= r.frames_ms.length / 2, `${traced.frames.length} frames traced`);
+    console.log(
+      `app_frame_trace_while_mapping ${frameTraceSummary(traced.frames)}; while_playing ${frameTraceSummary(playing.frames)}`,
     );
   });
 });

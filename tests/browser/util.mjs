@@ -6,6 +6,7 @@
 //   collectErrors(page)   records console errors, page errors, failed responses
 //   waitForApp(page)      waits for the first frame + the JS test hook
 //   dragMouse(page, p, d) press, move in steps, release, settle
+//   traceAppFrames(b, page, fn)  the app's frames' wall and thread times while fn runs
 //   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
 //   imageStats(img)       distinct colours / dominant colour share
 //
@@ -154,6 +155,56 @@ export async function launchBrowser(options = {}) {
     args: [...CHROMIUM_ARGS, ...args],
     ...rest,
   });
+}
+
+/** The trace categories that hold the page's animation-frame callbacks. */
+const FRAME_TRACE_CATEGORIES = ['devtools.timeline', 'disabled-by-default-devtools.timeline', 'toplevel'];
+
+/**
+ * Runs `fn()` while Chrome traces `page`; returns `{ result, frames }`, where
+ * `frames` lists the app's animation-frame callbacks on the page's main
+ * thread (those that call into the app's wasm-bindgen glue: eframe's frames)
+ * in order, each as `{ wall_ms, thread_ms }`: its wall time, and the time
+ * the thread ran on a core during it (the trace's thread clock, `tdur`). A
+ * frame with a wall time much above its thread time waited for a core.
+ */
+export async function traceAppFrames(browser, page, fn) {
+  await browser.startTracing(page, { categories: FRAME_TRACE_CATEGORIES });
+  let result;
+  let trace;
+  try {
+    result = await fn();
+  } finally {
+    trace = await browser.stopTracing();
+  }
+  const events = JSON.parse(trace.toString()).traceEvents;
+  const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const mine = (e) => e.ph === 'X' && e.pid === main?.pid && e.tid === main?.tid;
+  const calls = events.filter(
+    (e) => mine(e) && e.name === 'FunctionCall' && (e.args?.data?.url || '').endsWith('/clpt_lab.js'),
+  );
+  const frames = events
+    .filter((e) => mine(e) && e.name === 'FireAnimationFrame')
+    .filter((f) => calls.some((c) => c.ts >= f.ts && c.ts <= f.ts + f.dur))
+    .sort((a, b) => a.ts - b.ts)
+    .map((f) => ({ wall_ms: f.dur / 1000, thread_ms: (f.tdur ?? NaN) / 1000 }));
+  return { result, frames };
+}
+
+/**
+ * One line on `frames` (from `traceAppFrames`): the largest wall and thread
+ * times and, for each frame above `limit_ms` of wall time, its wall / thread ms.
+ */
+export function frameTraceSummary(frames, limit_ms = 16) {
+  const max = (key) => Math.max(...frames.map((f) => f[key])).toFixed(1);
+  const long = frames
+    .filter((f) => f.wall_ms > limit_ms)
+    .sort((a, b) => b.wall_ms - a.wall_ms)
+    .map((f) => `${f.wall_ms.toFixed(1)}/${f.thread_ms.toFixed(1)}`);
+  return (
+    `frames=${frames.length} largest_wall_ms=${max('wall_ms')} largest_thread_ms=${max('thread_ms')} ` +
+    `above_${limit_ms}_ms_wall/thread=[${long.join(', ')}]`
+  );
 }
 
 /** A fresh context + page with the standard viewport (1280x720, DPR 1). */

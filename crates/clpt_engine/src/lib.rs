@@ -51,6 +51,6 @@ pub use controller::StationKeeping;
 pub use error::{EngineError, ScenarioError};
 pub use flow::{FlowSample, ModelFlow, ModelFlowField};
 pub use geom::{Mat2, Vec2};
-pub use resources::{NetcdfSource, Resources};
+pub use resources::{LandIndexes, NetcdfSource, Resources};
 pub use scenario::Scenario;
 pub use simulate::{Run, simulate};

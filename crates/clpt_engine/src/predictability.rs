@@ -31,7 +31,6 @@ use crate::bias::BiasField;
 use crate::error::{EngineError, ScenarioError};
 use crate::fleet::{Fleet, FleetPlan};
 use crate::geom::{Mat2, Vec2};
-use crate::land::LocalLand;
 use crate::resources::Resources;
 use crate::scenario::{Prepared, Scenario};
 use crate::simulate::{Run, simulate_prepared};
@@ -242,8 +241,14 @@ pub fn cell_value_with(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize, re
 /// A map's cells on the vectorised kernel.
 #[derive(Debug, Clone)]
 struct KernelCells {
-    /// The scenario, its land indexed over the reach of every cell's run.
+    /// The scenario; its land indexed over the reach of every cell's run
+    /// once `land_window` is taken.
     p: Prepared,
+    /// Where the land is still to be indexed before cells are computed (an
+    /// index is exact anywhere, the window only makes it fast there): left
+    /// to the first computation, a map whose cells are computed elsewhere
+    /// (the app's map worker) never builds it.
+    land_window: Option<crate::land::Window>,
     /// The constant bias, m/s.
     bias: Vec2,
     /// The sample of `error-at`, or `None` for the arrival.
@@ -254,7 +259,7 @@ struct KernelCells {
 /// constant bias, starts varied or goals of a station-keeping scenario, and
 /// under sampled control no GPS noise and the model-trusting controller (the
 /// kernel's virtual and real vehicles then steer as `simulate`'s do).
-fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<KernelCells> {
+fn kernel_form(p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<KernelCells> {
     let sample = match spec.metric {
         Metric::ErrorAtArrival => None,
         Metric::ErrorAt { t_s } => Some(nearest_sample(&p.times_s, t_s)),
@@ -266,27 +271,34 @@ fn kernel_form(mut p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<K
     if !(spec.vary == Vary::Start || goals_on_kernel) || !sampled_as_simulate {
         return None;
     }
-    if let Some(local) = &p.land {
+    let land_window = p.land.as_ref().map(|_| {
         let [x0, x1, y0, y1] = spec.extent_m;
         let corners = [Vec2::new(x0, y0), Vec2::new(x1, y1)];
         let reach = crate::scenario::land_reach_m(scenario.duration_s, p.controller.speed_m_s);
-        let w = crate::scenario::land_window(
+        crate::scenario::land_window(
             corners
                 .into_iter()
                 .chain([p.controller.goal_m, p.start_m])
                 .chain(p.transect_end_m),
             reach,
-        );
-        p.land = Some(std::sync::Arc::new(LocalLand::new(
-            local.land().clone(),
-            local.origin(),
-            w,
-        )));
-    }
-    Some(KernelCells { p, bias, sample })
+        )
+    });
+    Some(KernelCells {
+        p,
+        land_window,
+        bias,
+        sample,
+    })
 }
 
 impl KernelCells {
+    /// Indexes the land over every cell's reach, if not done yet.
+    fn index_land(&mut self, resources: &Resources) {
+        if let (Some(w), Some(local)) = (self.land_window.take(), &self.p.land) {
+            self.p.land = Some(resources.land_indexes.local(local.land(), local.origin(), w));
+        }
+    }
+
     /// The position every cell shares: the goal of a map of starts, the start of a map of goals.
     fn fixed(&self, spec: &MapSpec) -> Vec2 {
         match spec.vary {
@@ -464,6 +476,13 @@ impl Map {
         })
     }
 
+    /// Indexes the kernel's land before the first cells are computed.
+    fn index_land(&mut self) {
+        if let Some(k) = self.kernel.as_mut() {
+            k.index_land(&self.resources);
+        }
+    }
+
     /// True when the cells run on the vectorised kernel (see the module comment).
     pub fn on_kernel(&self) -> bool {
         self.kernel.is_some()
@@ -514,6 +533,7 @@ impl Map {
     /// time of a call follows `runs` whatever the share of land; off it every
     /// cell counts.
     pub fn compute_runs(&mut self, runs: usize) -> usize {
+        self.index_land();
         let (first, cells) = (self.values.len(), self.cells());
         let (end, done) = match &self.kernel {
             Some(k) => {
@@ -536,6 +556,7 @@ impl Map {
 
     /// Computes up to `max_cells` more cells; returns the progress.
     pub fn compute(&mut self, max_cells: usize) -> f64 {
+        self.index_land();
         let end = self.values.len().saturating_add(max_cells).min(self.cells());
         let values = self.values_of(self.values.len(), end);
         self.values.extend(values);
@@ -579,6 +600,7 @@ pub fn compute_parallel(scenario: &Scenario, spec: MapSpec) -> Result<Map, Engin
 pub fn compute_parallel_with(scenario: &Scenario, spec: MapSpec, resources: Resources) -> Result<Map, EngineError> {
     use rayon::prelude::*;
     let mut map = Map::with_resources(scenario, spec, resources)?;
+    map.index_land();
     // Fleets of a few thousand cells keep the kernel's vectors full and both cores busy.
     let batch = if map.on_kernel() { 2048 } else { 1 };
     let cells = map.cells();

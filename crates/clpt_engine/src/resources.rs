@@ -7,8 +7,11 @@
 
 use crate::error::ScenarioError;
 use crate::flow::{GriddedFlow, OutsidePolicy};
+use crate::geom::GeoOrigin;
+use crate::land::{Land, LocalLand, Window};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
 
 fn default_layer() -> String {
     "surface".into()
@@ -89,6 +92,57 @@ pub struct Resources {
     /// that have an `origin`: start, goal and transect end must be in the
     /// water, and a vehicle that reaches the coast is stranded there.
     pub land: Option<std::sync::Arc<crate::land::Land>>,
+    /// The land indexed so far (shared by clones): see [`LandIndexes`].
+    pub land_indexes: LandIndexes,
+}
+
+/// Land indexed about an origin over a window ([`LocalLand`]), kept for the
+/// next scenario that needs the same: indexing a coastline over a run's reach
+/// takes milliseconds, and the app prepares the same scenario again for each
+/// map it starts. An index depends on nothing but its coastline, origin and
+/// window, so a kept one is the one that would be built. The last
+/// [`LandIndexes::KEPT`] are kept; clones share them.
+#[derive(Clone, Default)]
+pub struct LandIndexes(Arc<Mutex<Vec<KeptIndex>>>);
+
+/// A kept index and the window it was asked for.
+type KeptIndex = (Window, Arc<LocalLand>);
+
+impl std::fmt::Debug for LandIndexes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "LandIndexes({} kept)", self.kept())
+    }
+}
+
+impl LandIndexes {
+    /// How many indexes are kept at most.
+    pub const KEPT: usize = 4;
+
+    /// `land` indexed about `origin` over `window_m`: a kept index if one was
+    /// built from the same three, else a new one (then kept).
+    pub fn local(&self, land: &Arc<Land>, origin: GeoOrigin, window_m: Window) -> Arc<LocalLand> {
+        // A poisoned lock holds a list that is still whole (it is changed only by push and remove).
+        let mut kept = self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let same =
+            |(w, l): &(Window, Arc<LocalLand>)| *w == window_m && l.origin() == origin && Arc::ptr_eq(l.land(), land);
+        if let Some(i) = kept.iter().position(same) {
+            let hit = kept.remove(i);
+            let local = Arc::clone(&hit.1);
+            kept.push(hit);
+            return local;
+        }
+        let local = Arc::new(LocalLand::new(Arc::clone(land), origin, window_m));
+        if kept.len() >= Self::KEPT {
+            kept.remove(0);
+        }
+        kept.push((window_m, Arc::clone(&local)));
+        local
+    }
+
+    /// How many indexes are kept now.
+    pub fn kept(&self) -> usize {
+        self.0.lock().map_or_else(|e| e.into_inner().len(), |k| k.len())
+    }
 }
 
 impl Resources {

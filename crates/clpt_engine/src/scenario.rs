@@ -336,12 +336,12 @@ impl Scenario {
         let n = steps as usize;
         let mut times_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
         times_s.push(d);
-        let land = match (resources.and_then(|r| r.land.as_ref()), self.origin) {
-            (Some(land), Some(origin)) => {
+        let land = match (resources.and_then(|r| r.land.as_ref().map(|l| (r, l))), self.origin) {
+            (Some((resources, land)), Some(origin)) => {
                 let mut pts = vec![("start", start), ("goal", goal)];
                 pts.extend(transect_end_m.map(|e| ("transect_end", e)));
                 let window = land_window(pts.iter().map(|(_, p)| *p), land_reach_m(d, speed));
-                let local = LocalLand::new(Arc::clone(land), origin, window);
+                let local = resources.land_indexes.local(land, origin, window);
                 for (field, p) in pts {
                     if local.contains(p) {
                         let (lat, lon) = origin.lat_lon_from_local(p);
@@ -357,7 +357,7 @@ impl Scenario {
                         ));
                     }
                 }
-                Some(Arc::new(local))
+                Some(local)
             }
             _ => None,
         };

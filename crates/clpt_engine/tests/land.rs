@@ -409,3 +409,52 @@ fn start_goal_and_transect_end_on_land_are_refused_by_name_and_place() {
     s.start = [myrtle.x, myrtle.y];
     assert!(s.prepare().is_ok(), "plain prepare() has no land");
 }
+
+#[test]
+fn kept_indexes_are_found_by_coastline_origin_and_window_and_the_least_used_goes_first() {
+    let land = land_10m();
+    let long_bay = GeoOrigin {
+        lat_deg: 33.5,
+        lon_deg: -78.8,
+    };
+    let monterey = GeoOrigin {
+        lat_deg: 36.8,
+        lon_deg: -122.0,
+    };
+    let near = [-60e3, -60e3, 60e3, 60e3];
+    let far = [-150e3, -150e3, 150e3, 150e3];
+    let kept = clpt_engine::LandIndexes::default();
+    let a = kept.local(&land, long_bay, near);
+    assert!(
+        Arc::ptr_eq(&a, &kept.local(&land, long_bay, near)),
+        "the same three: the kept index"
+    );
+    assert_eq!(
+        *a,
+        LocalLand::new(land.clone(), long_bay, near),
+        "a kept index is the one built afresh"
+    );
+    let b = kept.local(&land, monterey, near);
+    let c = kept.local(&land, long_bay, far);
+    // The same coastline decoded again is another coastline to the cache (it compares addresses).
+    let land_again = land_10m();
+    let d = kept.local(&land_again, long_bay, near);
+    for (other, what) in [(&b, "origin"), (&c, "window"), (&d, "coastline")] {
+        assert!(!Arc::ptr_eq(&a, other), "another {what}: another index");
+    }
+    assert_eq!(*d, *a, "the same coastline's index is the same by value");
+    assert_eq!(kept.kept(), clpt_engine::LandIndexes::KEPT);
+    // `a` used again, then a fifth: `b`, the least recently used, is dropped.
+    assert!(Arc::ptr_eq(&a, &kept.local(&land, long_bay, near)));
+    let _e = kept.local(&land, monterey, far);
+    assert_eq!(kept.kept(), clpt_engine::LandIndexes::KEPT);
+    assert!(Arc::ptr_eq(&a, &kept.local(&land, long_bay, near)), "`a` was kept");
+    assert!(Arc::ptr_eq(&c, &kept.local(&land, long_bay, far)), "`c` was kept");
+    assert!(
+        !Arc::ptr_eq(&b, &kept.local(&land, monterey, near)),
+        "`b` was dropped and built again"
+    );
+    // Clones share what is kept.
+    let shared = kept.clone();
+    assert!(Arc::ptr_eq(&a, &shared.local(&land, long_bay, near)));
+}

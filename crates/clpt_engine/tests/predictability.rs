@@ -338,3 +338,59 @@ fn maps_on_the_kernel_equal_the_cell_by_cell_runs() {
     });
     assert!(!Map::new(&s, linear).unwrap().on_kernel());
 }
+
+#[test]
+fn a_map_indexes_its_land_once_and_only_when_it_computes_cells() {
+    use std::sync::Arc;
+    let land =
+        Arc::new(clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap());
+    let coast = clpt_engine::Resources::with_land(land.clone());
+    let s = preset("transect").unwrap();
+    // The scenario prepared again reuses the index it built, which is the one built afresh.
+    let a = s.prepare_with(&coast).unwrap();
+    let b = s.prepare_with(&coast).unwrap();
+    let fresh = s
+        .prepare_with(&clpt_engine::Resources::with_land(land.clone()))
+        .unwrap();
+    let (la, lb, lf) = (
+        a.land.as_ref().unwrap(),
+        b.land.as_ref().unwrap(),
+        fresh.land.as_ref().unwrap(),
+    );
+    assert!(Arc::ptr_eq(la, lb));
+    assert!(!Arc::ptr_eq(la, lf));
+    assert_eq!(a, fresh);
+    assert_eq!(coast.land_indexes.kept(), 1);
+    let sp = MapSpec {
+        nx: 6,
+        ny: 5,
+        extent_m: [-60_000.0, 60_000.0, -20_000.0, 100_000.0],
+        vary: Vary::Start,
+        metric: Metric::ErrorAt { t_s: 10.0 * 3600.0 },
+    };
+    let mut map = Map::with_resources(&s, sp, coast.clone()).unwrap();
+    assert!(map.on_kernel());
+    assert_eq!(
+        coast.land_indexes.kept(),
+        1,
+        "a map not computed yet indexes no land over its cells"
+    );
+    map.compute_runs(1);
+    assert_eq!(
+        coast.land_indexes.kept(),
+        2,
+        "its first cells index the land over every cell's reach"
+    );
+    map.compute(usize::MAX);
+    let mut again = Map::with_resources(&s, sp, coast.clone()).unwrap();
+    again.compute(usize::MAX);
+    assert_eq!(coast.land_indexes.kept(), 2, "the same map again indexes nothing new");
+    let mut afresh = Map::with_resources(&s, sp, clpt_engine::Resources::with_land(land)).unwrap();
+    afresh.compute(usize::MAX);
+    assert_eq!(map.values, afresh.values);
+    assert_eq!(again.values, afresh.values);
+    assert!(
+        map.values.iter().filter(|v| v.is_some()).count() > 10,
+        "cells in the water have values"
+    );
+}
