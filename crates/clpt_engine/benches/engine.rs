@@ -110,9 +110,19 @@ fn scenario_simulation_1_48h_prepared(b: divan::Bencher) {
     b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
 }
 
-/// `prepare_with` land: projecting and indexing 1:10m land about the origin.
+/// `prepare_with` land: projecting and indexing 1:10m land about the origin
+/// (each time with resources that have kept no index).
 #[divan::bench]
 fn prepare_simulation_1_with_land(b: divan::Bencher) {
+    let s = scenario_48h("simulation-1");
+    let land = land_10m();
+    b.with_inputs(|| clpt_engine::scenario::Resources::with_land(land.clone()))
+        .bench_local_refs(|res| s.prepare_with(divan::black_box(res)).map(|p| p.times_s.len()));
+}
+
+/// The same scenario prepared again with the same resources: the index they kept is reused.
+#[divan::bench]
+fn prepare_simulation_1_with_land_kept(b: divan::Bencher) {
     let s = scenario_48h("simulation-1");
     let res = clpt_engine::scenario::Resources::with_land(land_10m());
     b.bench(|| s.prepare_with(divan::black_box(&res)).map(|p| p.times_s.len()));
