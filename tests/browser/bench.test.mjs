@@ -54,13 +54,21 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
   const native = JSON.parse(
     execFileSync(CLPT_BIN, ['bench', 'ensemble', '--vehicles', String(VEHICLES), '--threads', '1'], { encoding: 'utf8' }),
   );
-  await withApp(async (page) => {
+  await withApp(async (page, browser) => {
     // The first run starts in V8's baseline tier (the kernel moves to the
     // optimising tier between chunks, once compiled); the later runs show the
-    // kernel's own speed. Both are printed; every run is checked.
+    // kernel's own speed. Both are printed; every run is checked. Chrome
+    // traces the runs: each is one task of the page's main thread, whose
+    // thread clock gives the speed over the time the thread ran on a core.
+    await browser.startTracing(page, { categories: ['toplevel'] });
     const runs = [];
-    for (let r = 0; r < RUNS; r++) {
-      runs.push(JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES)));
+    let trace;
+    try {
+      for (let r = 0; r < RUNS; r++) {
+        runs.push(JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES)));
+      }
+    } finally {
+      trace = await browser.stopTracing();
     }
     const speeds = runs.map((w) => w.vehicle_steps_per_s);
     const warm = speeds.slice(1).sort((a, b) => a - b);
@@ -69,6 +77,25 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
       `wasm_vehicle_steps_per_s=${Math.round(median)} (median of runs 2-${RUNS}) first_run=${Math.round(speeds[0])} ` +
         `runs=[${speeds.map((v) => (v / 1e6).toFixed(1)).join(', ')}] M/s vehicles=${VEHICLES}`,
     );
+    // The runs' tasks: the main thread's longest, in order (the app's frames take milliseconds).
+    const events = JSON.parse(trace.toString()).traceEvents;
+    const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+    const shortest_us = 0.5e6 * Math.min(...runs.map((w) => w.wall_s));
+    const tasks = events
+      .filter((e) => e.ph === 'X' && e.pid === main?.pid && e.tid === main?.tid)
+      .filter((e) => e.name === 'ThreadControllerImpl::RunTask' && e.dur >= shortest_us && e.tdur > 0)
+      .sort((a, b) => a.ts - b.ts);
+    if (tasks.length === RUNS) {
+      const by_thread = runs.map((w, i) => (w.vehicle_steps_per_s * w.wall_s) / (tasks[i].tdur / 1e6));
+      const warm_thread = by_thread.slice(1).sort((a, b) => a - b);
+      console.log(
+        `wasm_vehicle_steps_per_s_by_thread_clock=${Math.round(warm_thread[Math.floor(warm_thread.length / 2)])} ` +
+          `(median of runs 2-${RUNS}) runs=[${by_thread.map((v) => (v / 1e6).toFixed(1)).join(', ')}] M/s ` +
+          `ran_on_a_core=[${runs.map((w, i) => (tasks[i].tdur / 1e6 / w.wall_s).toFixed(2)).join(', ')}] of each run's wall time`,
+      );
+    } else {
+      console.log(`wasm_vehicle_steps_per_s_by_thread_clock unmeasured: ${tasks.length} long tasks traced for ${RUNS} runs`);
+    }
     console.log(`native_vehicle_steps_per_s=${Math.round(native.vehicle_steps_per_s)} (debug-profile binary; see README for release figures)`);
     const [nx, ny] = native.final_position_0;
     for (const [r, wasm] of runs.entries()) {
