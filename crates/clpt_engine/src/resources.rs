@@ -121,17 +121,17 @@ impl LandIndexes {
     /// `land` indexed about `origin` over `window_m`: a kept index if one was
     /// built from the same three, else a new one (then kept).
     pub fn local(&self, land: &Arc<Land>, origin: GeoOrigin, window_m: Window) -> Arc<LocalLand> {
-        // A poisoned lock holds a list that is still whole (it is changed only by push and remove).
-        let mut kept = self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        let same =
-            |(w, l): &(Window, Arc<LocalLand>)| *w == window_m && l.origin() == origin && Arc::ptr_eq(l.land(), land);
-        if let Some(i) = kept.iter().position(same) {
-            let hit = kept.remove(i);
-            let local = Arc::clone(&hit.1);
-            kept.push(hit);
-            return local;
+        let same = |(w, l): &KeptIndex| *w == window_m && l.origin() == origin && Arc::ptr_eq(l.land(), land);
+        if let Some(hit) = self.take_kept(same) {
+            return hit;
         }
+        // Built without the lock: threads preparing other scenarios index at once.
         let local = Arc::new(LocalLand::new(Arc::clone(land), origin, window_m));
+        if let Some(hit) = self.take_kept(same) {
+            // Another thread built the same meanwhile: its index is the one kept.
+            return hit;
+        }
+        let mut kept = self.lock();
         if kept.len() >= Self::KEPT {
             kept.remove(0);
         }
@@ -139,9 +139,24 @@ impl LandIndexes {
         local
     }
 
+    /// The kept index `same` picks, moved to the end of the list (the most recently used).
+    fn take_kept(&self, same: impl Fn(&KeptIndex) -> bool) -> Option<Arc<LocalLand>> {
+        let mut kept = self.lock();
+        let i = kept.iter().position(same)?;
+        let hit = kept.remove(i);
+        let local = Arc::clone(&hit.1);
+        kept.push(hit);
+        Some(local)
+    }
+
+    /// The list; a poisoned lock holds one that is still whole (it changes only by push and remove).
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<KeptIndex>> {
+        self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
     /// How many indexes are kept now.
     pub fn kept(&self) -> usize {
-        self.0.lock().map_or_else(|e| e.into_inner().len(), |k| k.len())
+        self.lock().len()
     }
 }
 

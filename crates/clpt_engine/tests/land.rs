@@ -458,3 +458,23 @@ fn kept_indexes_are_found_by_coastline_origin_and_window_and_the_least_used_goes
     let shared = kept.clone();
     assert!(Arc::ptr_eq(&a, &shared.local(&land, long_bay, near)));
 }
+
+#[test]
+fn threads_indexing_the_same_land_at_once_keep_one_index() {
+    let land = land_10m();
+    let origin = GeoOrigin {
+        lat_deg: 33.5,
+        lon_deg: -78.8,
+    };
+    let window = [-150e3, -150e3, 150e3, 150e3];
+    let kept = clpt_engine::LandIndexes::default();
+    let (a, b) = std::thread::scope(|s| {
+        let ta = s.spawn(|| kept.local(&land, origin, window));
+        let tb = s.spawn(|| kept.local(&land, origin, window));
+        (ta.join().unwrap(), tb.join().unwrap())
+    });
+    assert_eq!(*a, *b);
+    assert_eq!(kept.kept(), 1, "one index kept for the two");
+    let again = kept.local(&land, origin, window);
+    assert!(Arc::ptr_eq(&again, &a) || Arc::ptr_eq(&again, &b));
+}
