@@ -21,6 +21,7 @@ import {
   newAppPage,
   startServer,
   traceAppFrames,
+  traceMainThread,
   waitForApp,
 } from './util.mjs';
 
@@ -60,16 +61,13 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
     // kernel's own speed. Both are printed; every run is checked. Chrome
     // traces the runs: each is one task of the page's main thread, whose
     // thread clock gives the speed over the time the thread ran on a core.
-    await browser.startTracing(page, { categories: ['toplevel'] });
-    const runs = [];
-    let trace;
-    try {
+    const { result: runs, events } = await traceMainThread(browser, page, ['toplevel'], async () => {
+      const out = [];
       for (let r = 0; r < RUNS; r++) {
-        runs.push(JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES)));
+        out.push(JSON.parse(await page.evaluate((n) => window.wasmBindings.clpt_bench_ensemble(n), VEHICLES)));
       }
-    } finally {
-      trace = await browser.stopTracing();
-    }
+      return out;
+    });
     const speeds = runs.map((w) => w.vehicle_steps_per_s);
     const warm = speeds.slice(1).sort((a, b) => a - b);
     const median = warm.length ? warm[Math.floor(warm.length / 2)] : speeds[0];
@@ -78,11 +76,8 @@ test('wasm ensemble matches native and reports its throughput', { timeout: 300_0
         `runs=[${speeds.map((v) => (v / 1e6).toFixed(1)).join(', ')}] M/s vehicles=${VEHICLES}`,
     );
     // The runs' tasks: the main thread's longest, in order (the app's frames take milliseconds).
-    const events = JSON.parse(trace.toString()).traceEvents;
-    const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
     const shortest_us = 0.5e6 * Math.min(...runs.map((w) => w.wall_s));
     const tasks = events
-      .filter((e) => e.ph === 'X' && e.pid === main?.pid && e.tid === main?.tid)
       .filter((e) => e.name === 'ThreadControllerImpl::RunTask' && e.dur >= shortest_us && e.tdur > 0)
       .sort((a, b) => a.ts - b.ts);
     if (tasks.length === RUNS) {

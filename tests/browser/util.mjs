@@ -6,6 +6,7 @@
 //   collectErrors(page)   records console errors, page errors, failed responses
 //   waitForApp(page)      waits for the first frame + the JS test hook
 //   dragMouse(page, p, d) press, move in steps, release, settle
+//   traceMainThread(b, page, categories, fn)  the page's main-thread trace events while fn runs
 //   traceAppFrames(b, page, fn)  the app's frames' wall and thread times while fn runs
 //   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
 //   imageStats(img)       distinct colours / dominant colour share
@@ -161,6 +162,27 @@ export async function launchBrowser(options = {}) {
 const FRAME_TRACE_CATEGORIES = ['devtools.timeline', 'disabled-by-default-devtools.timeline', 'toplevel'];
 
 /**
+ * Runs `fn()` while Chrome traces `page` with `categories`; returns
+ * `{ result, events }`: what `fn` returned, and the trace's complete events
+ * (`ph: 'X'`, each with `ts`, `dur` and the thread clock's `tdur`, in µs) on
+ * the page's main thread.
+ */
+export async function traceMainThread(browser, page, categories, fn) {
+  await browser.startTracing(page, { categories });
+  let result;
+  let trace;
+  try {
+    result = await fn();
+  } finally {
+    trace = await browser.stopTracing();
+  }
+  const all = JSON.parse(trace.toString()).traceEvents;
+  const main = all.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const events = all.filter((e) => e.ph === 'X' && e.pid === main?.pid && e.tid === main?.tid);
+  return { result, events };
+}
+
+/**
  * Runs `fn()` while Chrome traces `page`; returns `{ result, frames }`, where
  * `frames` lists the app's animation-frame callbacks on the page's main
  * thread (those that call into the app's wasm-bindgen glue: eframe's frames)
@@ -169,22 +191,12 @@ const FRAME_TRACE_CATEGORIES = ['devtools.timeline', 'disabled-by-default-devtoo
  * frame with a wall time much above its thread time waited for a core.
  */
 export async function traceAppFrames(browser, page, fn) {
-  await browser.startTracing(page, { categories: FRAME_TRACE_CATEGORIES });
-  let result;
-  let trace;
-  try {
-    result = await fn();
-  } finally {
-    trace = await browser.stopTracing();
-  }
-  const events = JSON.parse(trace.toString()).traceEvents;
-  const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
-  const mine = (e) => e.ph === 'X' && e.pid === main?.pid && e.tid === main?.tid;
+  const { result, events } = await traceMainThread(browser, page, FRAME_TRACE_CATEGORIES, fn);
   const calls = events.filter(
-    (e) => mine(e) && e.name === 'FunctionCall' && (e.args?.data?.url || '').endsWith('/clpt_lab.js'),
+    (e) => e.name === 'FunctionCall' && (e.args?.data?.url || '').endsWith('/clpt_lab.js'),
   );
   const frames = events
-    .filter((e) => mine(e) && e.name === 'FireAnimationFrame')
+    .filter((e) => e.name === 'FireAnimationFrame')
     .filter((f) => calls.some((c) => c.ts >= f.ts && c.ts <= f.ts + f.dur))
     .sort((a, b) => a.ts - b.ts)
     .map((f) => ({ wall_ms: f.dur / 1000, thread_ms: (f.tdur ?? NaN) / 1000 }));

@@ -21,6 +21,12 @@ const LAND_50M: &[u8] = include_bytes!("../../../assets/coast/land-50m.bin");
 const LAND_110M: &[u8] = include_bytes!("../../../assets/coast/land-110m.bin");
 const MANIFEST: &str = include_str!("../../../assets/coast/manifest.json");
 
+/// The origin near Long Bay, South Carolina, about which these tests index the coast.
+const NEAR_LONG_BAY: GeoOrigin = GeoOrigin {
+    lat_deg: 33.5,
+    lon_deg: -78.8,
+};
+
 fn land_10m() -> Arc<Land> {
     Arc::new(Land::from_bytes(LAND_10M).expect("1:10m asset decodes"))
 }
@@ -104,10 +110,7 @@ fn known_places_are_on_land_and_oceans_are_water() {
 #[test]
 fn index_agrees_with_exact_tests_near_long_bay() {
     let land = land_10m();
-    let origin = GeoOrigin {
-        lat_deg: 33.5,
-        lon_deg: -78.8,
-    };
+    let origin = NEAR_LONG_BAY;
     let local = LocalLand::new(land.clone(), origin, [-150e3, -150e3, 150e3, 150e3]);
     assert!(local.segments_m().len() > 20, "the Long Bay coast is in the window");
     let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
@@ -221,10 +224,7 @@ fn clearance_never_reaches_the_coast_and_the_chord_screen_never_misses_it() {
     // What lets the ensemble kernel skip land checks: a clearance within which
     // no coast lies, and a screen that clears only chords meeting no coast.
     let land = land_10m();
-    let origin = GeoOrigin {
-        lat_deg: 33.5,
-        lon_deg: -78.8,
-    };
+    let origin = NEAR_LONG_BAY;
     let window = [-150e3, -150e3, 150e3, 150e3];
     let local = LocalLand::new(land.clone(), origin, window);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
@@ -413,10 +413,7 @@ fn start_goal_and_transect_end_on_land_are_refused_by_name_and_place() {
 #[test]
 fn kept_indexes_are_found_by_coastline_origin_and_window_and_the_least_used_goes_first() {
     let land = land_10m();
-    let long_bay = GeoOrigin {
-        lat_deg: 33.5,
-        lon_deg: -78.8,
-    };
+    let long_bay = NEAR_LONG_BAY;
     let monterey = GeoOrigin {
         lat_deg: 36.8,
         lon_deg: -122.0,
@@ -462,10 +459,7 @@ fn kept_indexes_are_found_by_coastline_origin_and_window_and_the_least_used_goes
 #[test]
 fn threads_indexing_the_same_land_at_once_keep_one_index() {
     let land = land_10m();
-    let origin = GeoOrigin {
-        lat_deg: 33.5,
-        lon_deg: -78.8,
-    };
+    let origin = NEAR_LONG_BAY;
     let window = [-150e3, -150e3, 150e3, 150e3];
     let kept = clpt_engine::LandIndexes::default();
     let (a, b) = std::thread::scope(|s| {

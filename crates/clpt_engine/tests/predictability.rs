@@ -22,6 +22,13 @@ fn spec(metric: Metric, vary: Vary) -> MapSpec {
     }
 }
 
+/// The 1:10m coastline asset, decoded.
+fn land_10m() -> std::sync::Arc<clpt_engine::land::Land> {
+    std::sync::Arc::new(
+        clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap(),
+    )
+}
+
 fn run_at(s: &Scenario, spec: &MapSpec, ix: usize, iy: usize) -> clpt_engine::Run {
     let c = spec.centre(ix, iy);
     let mut s = s.clone();
@@ -163,9 +170,7 @@ fn progressive_slices_equal_one_pass_and_report_progress() {
 #[test]
 fn slices_count_the_runs_and_not_the_cells_on_land() {
     // The transect about its origin with the 1:10m coastline: cells on land have no run.
-    let land = std::sync::Arc::new(
-        clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap(),
-    );
+    let land = land_10m();
     let coast = clpt_engine::Resources::with_land(land);
     let s = preset("transect").unwrap();
     let sp = MapSpec {
@@ -301,9 +306,7 @@ fn maps_on_the_kernel_equal_the_cell_by_cell_runs() {
     };
     assert!(kernel_equals_cell_by_cell(&transect, t_grid, &none) > 50);
     // With the 1:10m coastline about the transect's origin: cells on land have no value.
-    let land = std::sync::Arc::new(
-        clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap(),
-    );
+    let land = land_10m();
     let coast = clpt_engine::Resources::with_land(land);
     let on_coast = MapSpec {
         extent_m: [-60_000.0, 60_000.0, -20_000.0, 100_000.0],
@@ -342,8 +345,7 @@ fn maps_on_the_kernel_equal_the_cell_by_cell_runs() {
 #[test]
 fn a_map_indexes_its_land_once_and_only_when_it_computes_cells() {
     use std::sync::Arc;
-    let land =
-        Arc::new(clpt_engine::land::Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap());
+    let land = land_10m();
     let coast = clpt_engine::Resources::with_land(land.clone());
     let s = preset("transect").unwrap();
     // The scenario prepared again reuses the index it built, which is the one built afresh.
