@@ -69,7 +69,7 @@ fn frame_while_dragging_goal(b: divan::Bencher, preset: &str) {
 /// 16 ms of a 60 Hz frame.
 #[divan::bench(args = PRESETS)]
 fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
-    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
     let ctx = egui::Context::default();
     let mut app = app_with(preset, &ctx);
     let land = clpt_lab::LandAsset::decode(include_bytes!("../assets/coast/land-10m.bin").to_vec()).expect("asset");

@@ -110,7 +110,7 @@ pub enum Action {
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
     /// Compute a predictability map (in the map worker, or a slice of cells per frame).
-    StartMap(clpt_engine::predictability::MapSpec),
+    StartMap(clpt_engine::studies::predictability::MapSpec),
     /// Drop the predictability map.
     CancelMap,
     /// Download/save the map as CSV.
@@ -319,7 +319,7 @@ impl Model {
             Action::SaveSeriesCsv => effects.push(Effect::Save {
                 name: "clpt-series.csv",
                 mime: "text/csv",
-                bytes: clpt_engine::output::run_to_csv(self.run()).into_bytes(),
+                bytes: clpt_engine::simulation::output::run_to_csv(self.run()).into_bytes(),
             }),
             Action::SaveEnsembleCsv => match self.ensemble_csv() {
                 Some(csv) => effects.push(Effect::Save {
@@ -416,13 +416,13 @@ impl Model {
         if let (Source::Lesson { id }, true) = (self.source(), self.is_as_loaded()) {
             return format!("lesson/{id}");
         }
-        clpt_engine::share::fragment_from_scenario(self.scenario())
+        clpt_engine::export::share::fragment_from_scenario(self.scenario())
     }
 
     /// Loads the scenario of a link fragment; a malformed one keeps the current
     /// scenario and says why. Fragments that are not scenario links (`dev`) are ignored.
     pub fn open_link(&mut self, fragment: &str) -> LinkOutcome {
-        use clpt_engine::share::{ShareError, scenario_from_fragment};
+        use clpt_engine::export::share::{ShareError, scenario_from_fragment};
         if let Some(id) = fragment.trim_start_matches('#').strip_prefix("lesson/") {
             return if self.open_lesson(id) {
                 LinkOutcome::Loaded
@@ -448,7 +448,7 @@ impl Model {
 
     /// The export of the run in a GIS format: file name, MIME type, text.
     fn gis_export(&self, format: GisFormat) -> Result<(&'static str, &'static str, String), String> {
-        use clpt_engine::gis;
+        use clpt_engine::export::gis;
         let (s, run) = (self.scenario(), self.run());
         let out = match format {
             GisFormat::GeoJson => ("clpt-tracks.geojson", "application/geo+json", gis::to_geojson(s, run)),

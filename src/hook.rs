@@ -25,7 +25,7 @@ struct Published {
 thread_local! {
     static PUBLISHED: RefCell<Published> = RefCell::new(Published::default());
     static PLAY_REQUEST: Cell<Option<bool>> = const { Cell::new(None) };
-    static MAP_REQUEST: Cell<Option<clpt_engine::predictability::MapSpec>> = const { Cell::new(None) };
+    static MAP_REQUEST: Cell<Option<clpt_engine::studies::predictability::MapSpec>> = const { Cell::new(None) };
     static MEMBERS_REQUEST: Cell<Option<usize>> = const { Cell::new(None) };
     /// The main thread's time of the app's last frames (eframe's `cpu_usage`:
     /// the app's logic, layout, tessellation and paint calls), ms, oldest first.
@@ -73,13 +73,13 @@ pub fn take_play_request() -> Option<bool> {
 
 /// Asks the app to start a predictability map over `spec` on its next frame
 /// (as the map section's *Compute* button does), and asks for that frame.
-pub fn request_map(spec: clpt_engine::predictability::MapSpec) {
+pub fn request_map(spec: clpt_engine::studies::predictability::MapSpec) {
     MAP_REQUEST.with(|c| c.set(Some(spec)));
     wake();
 }
 
 /// The pending map request, if any (taken by the app).
-pub fn take_map_request() -> Option<clpt_engine::predictability::MapSpec> {
+pub fn take_map_request() -> Option<clpt_engine::studies::predictability::MapSpec> {
     MAP_REQUEST.with(Cell::take)
 }
 

@@ -6,8 +6,8 @@
 
 use crate::model::{Model, Source};
 use clpt_engine::Scenario;
-use clpt_engine::harmonics::{self, Series};
-use clpt_engine::track::read_track;
+use clpt_engine::estimation::harmonics::{self, Series};
+use clpt_engine::estimation::track::read_track;
 
 /// What kind of file a name and its first line describe.
 #[derive(Debug, PartialEq, Eq)]

@@ -9,7 +9,7 @@
 
 use crate::model::Model;
 use clpt_engine::Vec2;
-use clpt_engine::track::TrackFix;
+use clpt_engine::estimation::track::TrackFix;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -515,7 +515,8 @@ pub struct LessonProgress {
 }
 
 /// Allowed range of the challenge's hidden bias speed, m/s.
-pub const CHALLENGE_BIAS: clpt_engine::validate::Range = clpt_engine::validate::Range::closed(0.01, 0.5, "m/s");
+pub const CHALLENGE_BIAS: clpt_engine::base::validate::Range =
+    clpt_engine::base::validate::Range::closed(0.01, 0.5, "m/s");
 /// Interval of the challenge's fixes, s.
 pub const CHALLENGE_FIX_INTERVAL_S: f64 = 3600.0;
 /// GPS noise of the challenge's fixes (one standard deviation per axis), m.
@@ -639,7 +640,7 @@ impl Model {
             .iter()
             .map(|f| (run.real_m[f.index], f.position_m))
             .unzip();
-        clpt_engine::estimate::rms_difference(&pred, &obs)
+        clpt_engine::estimation::estimate::rms_difference(&pred, &obs)
     }
 
     /// Opens the lesson `id`: its scenario, the cursor at 0, the challenge

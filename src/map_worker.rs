@@ -16,8 +16,8 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use clpt_engine::land::Land;
-use clpt_engine::predictability::{Map, MapSpec};
 use clpt_engine::scenario::Scenario;
+use clpt_engine::studies::predictability::{Map, MapSpec};
 use clpt_engine::{NetcdfSource, Resources};
 
 /// The time a worker computes before it reports the values and looks for a
@@ -243,7 +243,7 @@ impl FromWorker {
 /// The resolved model grids of a worker and the scenario they were resolved for.
 type Flows = (
     crate::ocean::FlowsKey,
-    BTreeMap<NetcdfSource, clpt_engine::flow::GriddedFlow>,
+    BTreeMap<NetcdfSource, clpt_engine::flows::flow::GriddedFlow>,
 );
 
 /// A Monte Carlo ensemble being computed by a worker.
@@ -386,7 +386,7 @@ impl WorkerState {
         let work = self.ensemble.as_mut()?;
         let (first, n) = (work.done, work.batch.min(work.total - work.done));
         let started = web_time::Instant::now();
-        let result = clpt_engine::uncertainty::monte_carlo_members(
+        let result = clpt_engine::estimation::uncertainty::monte_carlo_members(
             &work.prepared,
             &work.run,
             first..first + n,
@@ -434,7 +434,7 @@ impl WorkerState {
         let mean = crate::model::bias_mean(scenario).ok_or("the scenario's bias has no mean")?;
         let resources = self.resources(scenario, with_land)?;
         let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
-        let run = clpt_engine::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
+        let run = clpt_engine::simulation::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
         let steps = run.len().max(1);
         Ok(EnsembleWork {
             generation,

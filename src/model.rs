@@ -6,12 +6,12 @@
 //! the last good scenario in place. It changes only through
 //! [`Model::apply`](crate::action) and the per-frame [`Model::step_ensemble`].
 
-use clpt_engine::estimate::BiasEstimate;
-use clpt_engine::harmonics::HarmonicFit;
+use clpt_engine::estimation::estimate::BiasEstimate;
+use clpt_engine::estimation::harmonics::HarmonicFit;
+use clpt_engine::estimation::track::{TrackComparison, TrackFix};
 use clpt_engine::land::Land;
 use clpt_engine::presets::{FIELD_CASE_SEED, PresetId};
 use clpt_engine::scenario::Prepared;
-use clpt_engine::track::{TrackComparison, TrackFix};
 use clpt_engine::{Bias, Mat2, Resources, Run, Scenario, Vec2};
 use std::sync::Arc;
 
@@ -100,7 +100,8 @@ pub struct Uncertainty {
 }
 
 /// Allowed standard deviation of each bias component in the app, m/s.
-pub const BIAS_STD_RANGE: clpt_engine::validate::Range = clpt_engine::validate::Range::closed(0.0, 1.0, "m/s");
+pub const BIAS_STD_RANGE: clpt_engine::base::validate::Range =
+    clpt_engine::base::validate::Range::closed(0.0, 1.0, "m/s");
 /// Allowed number of Monte Carlo members in the app.
 pub const MAX_ENSEMBLE_MEMBERS: usize = 100_000;
 /// Allowed play rate, simulated hours per wall-clock second.
@@ -214,9 +215,9 @@ pub struct Model {
     /// The glider deployment read from them.
     pub(crate) glider: Option<crate::ocean::GliderDeployment>,
     /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
-    pub(crate) fix_comparison: Option<Result<clpt_engine::field_data::FixComparison, String>>,
+    pub(crate) fix_comparison: Option<Result<clpt_engine::studies::field_data::FixComparison, String>>,
     /// The predictability map being computed (by the map worker, or a slice of cells per frame) or done.
-    map: Option<clpt_engine::predictability::Map>,
+    map: Option<clpt_engine::studies::predictability::Map>,
     /// Why the last map request was refused.
     map_error: Option<String>,
     /// Runs (cells not on land) of the map's next slice, adapted to the time the last one took.
@@ -335,7 +336,7 @@ impl Model {
         let prepared = scenario
             .prepare()
             .unwrap_or_else(|e| unreachable!("built-in scenario {id} is refused: {e}"));
-        let run = clpt_engine::simulate::simulate_prepared(&prepared)
+        let run = clpt_engine::simulation::simulate::simulate_prepared(&prepared)
             .unwrap_or_else(|e| unreachable!("built-in scenario {id} does not simulate: {e}"));
         let mut model = Self {
             source_scenario: scenario.clone(),
@@ -483,7 +484,7 @@ impl Model {
     }
 
     /// The predictability map being computed or done.
-    pub fn map(&self) -> Option<&clpt_engine::predictability::Map> {
+    pub fn map(&self) -> Option<&clpt_engine::studies::predictability::Map> {
         self.map.as_ref()
     }
 
@@ -717,8 +718,8 @@ impl Model {
 
     /// Starts a predictability map of the current scenario over `spec`
     /// (replacing one being computed); a refused spec is named.
-    pub(crate) fn start_map(&mut self, spec: clpt_engine::predictability::MapSpec) {
-        match clpt_engine::predictability::Map::with_resources(&self.scenario, spec, self.resources.clone()) {
+    pub(crate) fn start_map(&mut self, spec: clpt_engine::studies::predictability::MapSpec) {
+        match clpt_engine::studies::predictability::Map::with_resources(&self.scenario, spec, self.resources.clone()) {
             Ok(map) => {
                 // The first slice from the speeds README measured; the next ones from the clock.
                 let steps = self.run.len().max(1);
@@ -844,7 +845,7 @@ impl Model {
             .filter(|f| f.t_s > 0.0)
             .filter_map(|f| run.err_lin_m[f.index].map(|e| (e, f.observed_error(run))))
             .unzip();
-        clpt_engine::estimate::rms_difference(&pred, &obs)
+        clpt_engine::estimation::estimate::rms_difference(&pred, &obs)
     }
 
     /// The ensemble's member positions at the snapshot nearest the time cursor,
@@ -871,7 +872,7 @@ impl Model {
         let computed = candidate
             .prepare_with(&self.resources)
             .map_err(clpt_engine::EngineError::from)
-            .and_then(|p| clpt_engine::simulate::simulate_prepared(&p).map(|run| (p, run)));
+            .and_then(|p| clpt_engine::simulation::simulate::simulate_prepared(&p).map(|run| (p, run)));
         match computed {
             Ok((prepared, run)) => {
                 self.scenario = candidate;
@@ -913,13 +914,15 @@ impl Model {
             self.clock.playing = false;
         }
         if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
-            self.field_rms_m = clpt_engine::field::field_case(FIELD_CASE_SEED).ok().and_then(|fc| {
-                Some(FieldRms {
-                    window_mean_m: fc.rms_constant_m?,
-                    forecast_m: fc.rms_forecast_m?,
-                    truth_m: fc.rms_truth_m?,
-                })
-            });
+            self.field_rms_m = clpt_engine::studies::field::field_case(FIELD_CASE_SEED)
+                .ok()
+                .and_then(|fc| {
+                    Some(FieldRms {
+                        window_mean_m: fc.rms_constant_m?,
+                        forecast_m: fc.rms_forecast_m?,
+                        truth_m: fc.rms_truth_m?,
+                    })
+                });
         }
         true
     }
@@ -975,7 +978,7 @@ impl Model {
 
     /// Imports a glider track's fixes and compares them with the run.
     pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
-        let comparison = clpt_engine::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
+        let comparison = clpt_engine::estimation::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
         self.track.insert(ImportedTrack { fixes, comparison })
     }
 
@@ -994,11 +997,16 @@ impl Model {
             .real_steering
             .is_model()
             .then(|| {
-                clpt_engine::estimate::estimate_constant_bias(&self.run, &self.run.fixes, self.scenario.gps_noise_m)
+                clpt_engine::estimation::estimate::estimate_constant_bias(
+                    &self.run,
+                    &self.run.fixes,
+                    self.scenario.gps_noise_m,
+                )
             })
             .flatten();
         if let Some(t) = &mut self.track {
-            t.comparison = clpt_engine::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
+            t.comparison =
+                clpt_engine::estimation::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
         }
         self.clock.time_s = self.clock.time_s.clamp(0.0, self.scenario.duration_s);
         self.restart_ensemble();
@@ -1069,7 +1077,7 @@ impl Model {
         };
         let budget_ms = work_budget_ms(self.map.as_ref().is_some_and(|m| !m.is_done()) && !self.map_in_worker);
         let started = web_time::Instant::now();
-        let result = clpt_engine::uncertainty::monte_carlo_members(
+        let result = clpt_engine::estimation::uncertainty::monte_carlo_members(
             &self.prepared,
             &self.run,
             job.done..job.done + n,
@@ -1109,8 +1117,8 @@ pub fn sample_index(times_s: &[f64], t_s: f64) -> usize {
 /// none for a truth − model (netcdf) bias, which varies in space.
 pub fn bias_mean(s: &Scenario) -> Option<Vec2> {
     match &s.bias {
-        Bias::Constant { velocity } => Some(clpt_engine::geom::vec2(*velocity)),
-        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(clpt_engine::geom::vec2(*mean)),
+        Bias::Constant { velocity } => Some(clpt_engine::base::geom::vec2(*velocity)),
+        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(clpt_engine::base::geom::vec2(*mean)),
         Bias::Series { u, v, .. } => {
             let n = u.len().max(1) as f64;
             Some(Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n))

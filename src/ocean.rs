@@ -5,8 +5,8 @@
 //! model file the user has not given yet waits, with a message naming it.
 
 use crate::model::{Model, Source};
-use clpt_engine::flow::ModelFlow;
-use clpt_engine::geom::GeoOrigin;
+use clpt_engine::base::geom::GeoOrigin;
+use clpt_engine::flows::flow::ModelFlow;
 use clpt_engine::{Bias, NetcdfSource, Scenario, Vec2};
 use std::sync::Arc;
 
@@ -192,7 +192,7 @@ impl Model {
     }
 
     /// The predictions at the glider's fixes, if computed for this run.
-    pub fn fix_comparison(&self) -> Option<&Result<clpt_engine::field_data::FixComparison, String>> {
+    pub fn fix_comparison(&self) -> Option<&Result<clpt_engine::studies::field_data::FixComparison, String>> {
         self.fix_comparison.as_ref()
     }
 
@@ -205,15 +205,16 @@ impl Model {
             return;
         };
         let resources = self.resources.clone();
-        let result = clpt_engine::field_data::compare_at_fixes(self.scenario(), &resources, &track.fixes, &fe.samples)
-            .map_err(|e| e.to_string())
-            .and_then(|c| {
-                if c.fix_times_s.is_empty() {
-                    Err("no glider fix after the run's start inside its duration".into())
-                } else {
-                    Ok(c)
-                }
-            });
+        let result =
+            clpt_engine::studies::field_data::compare_at_fixes(self.scenario(), &resources, &track.fixes, &fe.samples)
+                .map_err(|e| e.to_string())
+                .and_then(|c| {
+                    if c.fix_times_s.is_empty() {
+                        Err("no glider fix after the run's start inside its duration".into())
+                    } else {
+                        Ok(c)
+                    }
+                });
         self.fix_comparison = Some(result);
     }
 
@@ -225,11 +226,11 @@ impl Model {
             return;
         };
         // Through the CSV reader: its checks (times strictly increasing, values finite) apply.
-        let fitted = clpt_engine::harmonics::Series::from_csv(&fe.to_csv(), "the flow error at the glider")
+        let fitted = clpt_engine::estimation::harmonics::Series::from_csv(&fe.to_csv(), "the flow error at the glider")
             .map_err(|e| e.to_string())
             .and_then(|s| {
-                let names = clpt_engine::harmonics::auto_constituents(s.record_length_s());
-                clpt_engine::harmonics::fit(&s, &names).map_err(|e| e.to_string())
+                let names = clpt_engine::estimation::harmonics::auto_constituents(s.record_length_s());
+                clpt_engine::estimation::harmonics::fit(&s, &names).map_err(|e| e.to_string())
             });
         match fitted {
             Ok(fit) => {
@@ -364,7 +365,7 @@ impl Model {
             u: velocity.as_ref().map(|p| p.0.clone()),
             v: velocity.map(|p| p.1),
             start_time,
-            outside: clpt_engine::flow::OutsidePolicy::Error,
+            outside: clpt_engine::flows::flow::OutsidePolicy::Error,
         });
         self.load(Source::File { name }, s)
     }
@@ -391,7 +392,7 @@ impl Model {
             .fixes
             .iter()
             .filter(|f| f.t_unix_s >= t0)
-            .map(|f| clpt_engine::track::TrackFix {
+            .map(|f| clpt_engine::estimation::track::TrackFix {
                 t_s: f.t_unix_s - t0,
                 position_m: origin.local_from_lat_lon(f.lat_deg, f.lon_deg),
             })
@@ -469,7 +470,7 @@ fn place_in_water(
         .map_err(|e| e.to_string())?;
     let span_s = match (times.steady, times.last_unix_s) {
         (false, Some(last)) => last - t0,
-        _ => clpt_engine::validate::MAX_DURATION_S,
+        _ => clpt_engine::base::validate::MAX_DURATION_S,
     };
     if span_s <= 0.0 {
         return Err(format!(
@@ -488,10 +489,10 @@ fn place_in_water(
         field.velocity(t0, lat, lon).is_some()
     };
     let half_x = (g.lon_max_deg - g.lon_min_deg).to_radians()
-        * clpt_engine::geom::EARTH_RADIUS_M
+        * clpt_engine::base::geom::EARTH_RADIUS_M
         * origin.lat_deg.to_radians().cos()
         / 2.0;
-    let half_y = (g.lat_max_deg - g.lat_min_deg).to_radians() * clpt_engine::geom::EARTH_RADIUS_M / 2.0;
+    let half_y = (g.lat_max_deg - g.lat_min_deg).to_radians() * clpt_engine::base::geom::EARTH_RADIUS_M / 2.0;
     let reach = half_x.min(half_y);
     let candidates = (0..=40).flat_map(|ring| {
         let r = reach * 0.9 * f64::from(ring) / 40.0;

@@ -45,7 +45,7 @@ pub fn clpt_play(playing: bool) {
 /// hook). Returns false, and asks nothing, for an extent that is not 4 numbers.
 #[wasm_bindgen]
 pub fn clpt_start_map(nx: usize, ny: usize, extent_m: Vec<f64>) -> bool {
-    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
     let Ok(extent_m) = <[f64; 4]>::try_from(extent_m.as_slice()) else {
         return false;
     };
@@ -78,7 +78,7 @@ pub fn clpt_frame_cpu_ms() -> Vec<f32> {
 /// and returns the figures as JSON (`vehicle_steps_per_s`, `wall_s`, …).
 #[wasm_bindgen]
 pub fn clpt_bench_ensemble(vehicles: usize) -> String {
-    use clpt_engine::ensemble::{self, benchmark};
+    use clpt_engine::fleet::ensemble::{self, benchmark};
     let vehicles = vehicles.clamp(1, 1_000_000);
     let params = benchmark::params();
     let table = ensemble::stage_table(&benchmark::series(), params.dt_s, params.steps);
@@ -103,7 +103,7 @@ pub fn clpt_bench_ensemble(vehicles: usize) -> String {
 /// `on_kernel`, `cells`, and the map as `clpt map`'s CSV (`csv`); or `error`.
 #[wasm_bindgen]
 pub fn clpt_bench_map(scenario_json: &str, nx: usize, ny: usize, extent_m: Vec<f64>) -> String {
-    use clpt_engine::predictability::{Map, MapSpec, Metric, Vary};
+    use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary};
     let run = || -> Result<serde_json::Value, String> {
         let scenario = clpt_engine::scenario::Scenario::from_json(scenario_json).map_err(|e| e.to_string())?;
         let extent_m: [f64; 4] = extent_m

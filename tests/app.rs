@@ -30,7 +30,7 @@ fn harness() -> Harness<'static, ClptApp> {
 }
 
 /// The virtual vehicle a quarter of the way through the run (before arrival).
-fn early_virtual(app: &ClptApp) -> clpt_engine::geom::Vec2 {
+fn early_virtual(app: &ClptApp) -> clpt_engine::base::geom::Vec2 {
     let run = app.model.run();
     run.virtual_m[run.len() / 4]
 }
@@ -316,7 +316,7 @@ fn links_round_trip_through_the_app() {
     let mut h = harness();
     let mut s = PresetId::Simulation2.scenario();
     s.goal = [1500.0, -250.0];
-    let fragment = clpt_engine::share::fragment_from_scenario(&s);
+    let fragment = clpt_engine::export::share::fragment_from_scenario(&s);
     let app = h.state_mut();
     assert_eq!(
         app.model.open_link(&format!("#{fragment}")),
@@ -593,7 +593,7 @@ fn every_save_button_writes_what_the_app_shows() {
 
     click_button(&mut h, "Save series CSV");
     let csv = std::fs::read_to_string(dir.join("clpt-series.csv")).expect("saved series");
-    assert_eq!(csv, clpt_engine::output::run_to_csv(h.state().model.run()));
+    assert_eq!(csv, clpt_engine::simulation::output::run_to_csv(h.state().model.run()));
     assert!(
         csv.lines().filter(|l| !l.ends_with(",,")).count() > 8,
         "fix rows are filled"
@@ -647,7 +647,7 @@ fn copy_link_puts_the_scenarios_link_on_the_clipboard() {
     let [link] = copied.as_slice() else {
         panic!("one copy: {copied:?}")
     };
-    let scenario = clpt_engine::share::scenario_from_fragment(link).unwrap();
+    let scenario = clpt_engine::export::share::scenario_from_fragment(link).unwrap();
     assert_eq!(&scenario, h.state().model.scenario());
     h.run();
     assert_eq!(
@@ -716,7 +716,7 @@ fn the_coastline_is_loaded_drawn_and_strands_a_glider() {
         velocity: [-0.35, 0.35],
     };
     s.duration_s = 48.0 * 3600.0;
-    let fragment = clpt_engine::share::fragment_from_scenario(&s);
+    let fragment = clpt_engine::export::share::fragment_from_scenario(&s);
     assert_eq!(h.state_mut().model.open_link(&fragment), clpt_lab::LinkOutcome::Loaded);
     h.run_steps(6);
     assert!(h.state().model.run().stranded_real.is_some());

@@ -29,7 +29,7 @@ fn set_scenario_accepts_valid_and_keeps_the_last_good_one() {
     assert_eq!(m.scenario(), &s);
     assert_ne!(m.revision(), rev);
     let f = fragment_effect(&effects).expect("the address follows the scenario");
-    assert_eq!(clpt_engine::share::scenario_from_fragment(f).unwrap(), s);
+    assert_eq!(clpt_engine::export::share::scenario_from_fragment(f).unwrap(), s);
     // The run is the scenario's: its virtual vehicle heads for the new goal.
     assert_eq!(m.run(), &clpt_engine::simulate(&s).unwrap());
 
@@ -111,7 +111,7 @@ fn reset_goes_back_to_each_kind_of_source() {
     let mut m = Model::new();
     let mut linked = PresetId::Simulation2.scenario();
     linked.goal = [2500.0, 1500.0];
-    let fragment = clpt_engine::share::fragment_from_scenario(&linked);
+    let fragment = clpt_engine::export::share::fragment_from_scenario(&linked);
     assert_eq!(m.open_link(&format!("#{fragment}")), LinkOutcome::Loaded);
     assert_eq!(m.source(), &Source::Link);
     let _ = m.apply(Action::SetScenario(Box::new(edited(&m))));
@@ -279,12 +279,15 @@ fn saves_and_the_link_carry_the_current_scenario() {
     assert_eq!(&Scenario::from_json(&json).unwrap(), m.scenario());
     let (name, csv) = saved(m.apply(Action::SaveSeriesCsv));
     assert_eq!(name, "clpt-series.csv");
-    assert_eq!(csv, clpt_engine::output::run_to_csv(m.run()));
+    assert_eq!(csv, clpt_engine::simulation::output::run_to_csv(m.run()));
     let _ = m.apply(Action::SaveEnsembleCsv);
     assert!(m.messages().error.as_deref().unwrap_or("").contains("no ensemble"));
     assert_eq!(m.apply(Action::SavePng), vec![Effect::Screenshot]);
     match m.apply(Action::CopyLink).as_slice() {
-        [Effect::CopyLink(f)] => assert_eq!(&clpt_engine::share::scenario_from_fragment(f).unwrap(), m.scenario()),
+        [Effect::CopyLink(f)] => assert_eq!(
+            &clpt_engine::export::share::scenario_from_fragment(f).unwrap(),
+            m.scenario()
+        ),
         other => panic!("{other:?}"),
     }
     assert_eq!(m.messages().notice.as_deref(), Some("Link copied to the clipboard."));
@@ -495,7 +498,7 @@ fn a_link_to_a_model_scenario_waits_for_its_file() {
     let mut m = Model::new();
     use_the_cmems_surface(&mut m);
     let linked = m.scenario().clone();
-    let fragment = clpt_engine::share::fragment_from_scenario(&linked);
+    let fragment = clpt_engine::export::share::fragment_from_scenario(&linked);
     // Another session: the link arrives before the file.
     let mut other = Model::new();
     let before = other.scenario().clone();
@@ -562,7 +565,8 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
         [Effect::Save { name, bytes, .. }] => {
             assert_eq!(*name, "flow-error-at-glider.csv");
             let series =
-                clpt_engine::harmonics::Series::from_csv(std::str::from_utf8(bytes).unwrap(), "saved").unwrap();
+                clpt_engine::estimation::harmonics::Series::from_csv(std::str::from_utf8(bytes).unwrap(), "saved")
+                    .unwrap();
             assert_eq!(series.t_s, fe.samples.iter().map(|s| s.0).collect::<Vec<_>>());
             assert_eq!(series.v, fe.samples.iter().map(|s| s.1.y).collect::<Vec<_>>());
         }
@@ -686,7 +690,7 @@ fn gis_exports_carry_the_run() {
 
 #[test]
 fn a_predictability_map_fills_in_and_restarts_with_the_scenario() {
-    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
     let mut m = Model::new();
     let spec = MapSpec {
         nx: 3,
@@ -801,8 +805,8 @@ fn counting_wake() -> (
 
 /// A coastal map of the default preset with the 1:10m coastline: starts over
 /// 40 km × 40 km reaching ashore north-west of the presets' origin.
-fn coastal_map_spec() -> clpt_engine::predictability::MapSpec {
-    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+fn coastal_map_spec() -> clpt_engine::studies::predictability::MapSpec {
+    use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
     MapSpec {
         nx: 14,
         ny: 12,
@@ -875,7 +879,7 @@ fn a_map_computed_by_the_worker_equals_the_map_computed_in_the_frames() {
 
 #[test]
 fn the_worker_gets_the_model_file_a_map_needs() {
-    use clpt_engine::predictability::{MapSpec, Metric, Vary};
+    use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
     let open = |worker: bool| {
         let mut m = Model::new();
         if worker {
@@ -947,7 +951,7 @@ fn never_starts(_: clpt_lab::map_worker::Wake) -> Result<Box<dyn clpt_lab::map_w
 #[test]
 fn a_worker_that_stops_or_never_starts_leaves_the_map_to_the_frames() {
     // Large enough that the worker's first answer (25 ms of work) is not the whole map.
-    let spec = clpt_engine::predictability::MapSpec {
+    let spec = clpt_engine::studies::predictability::MapSpec {
         nx: 48,
         ny: 40,
         ..coastal_map_spec()
@@ -1015,8 +1019,9 @@ fn the_worker_computes_the_monte_carlo_cloud_the_frames_would() {
     // And both are the engine's ensemble in one call.
     let p = local.prepared();
     let mean = clpt_engine::Vec2::new(-0.0764, -0.0083);
-    let cov = clpt_engine::geom::Mat2::identity() * (0.05 * 0.05);
-    let mc = clpt_engine::uncertainty::monte_carlo(p, local.run(), 300, mean, &cov, 1, &a.snapshots).unwrap();
+    let cov = clpt_engine::base::geom::Mat2::identity() * (0.05 * 0.05);
+    let mc =
+        clpt_engine::estimation::uncertainty::monte_carlo(p, local.run(), 300, mean, &cov, 1, &a.snapshots).unwrap();
     assert_eq!(a.positions, mc.snapshot_positions_m);
 
     // A map and an ensemble at once, then a change that restarts both: the worker takes turns.
@@ -1157,8 +1162,9 @@ fn the_cloud_computed_over_frames_is_the_engines_monte_carlo() {
     let job = m.ensemble().unwrap();
     let p = m.scenario().prepare().unwrap();
     let mean = clpt_engine::Vec2::new(-0.0764, -0.0083);
-    let cov = clpt_engine::geom::Mat2::identity() * (0.01 * 0.01);
-    let mc = clpt_engine::uncertainty::monte_carlo(&p, m.run(), 500, mean, &cov, 1, &job.snapshots).unwrap();
+    let cov = clpt_engine::base::geom::Mat2::identity() * (0.01 * 0.01);
+    let mc =
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, m.run(), 500, mean, &cov, 1, &job.snapshots).unwrap();
     assert_eq!(job.positions, mc.snapshot_positions_m);
 }
 
@@ -1239,7 +1245,7 @@ fn fuzzed_doors_never_panic_and_refusals_keep_the_scenario() {
         .collect();
     let links: Vec<Vec<u8>> = PresetId::ALL
         .iter()
-        .map(|id| clpt_engine::share::fragment_from_scenario(&id.scenario()).into_bytes())
+        .map(|id| clpt_engine::export::share::fragment_from_scenario(&id.scenario()).into_bytes())
         .collect();
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     for rel in [
@@ -1717,7 +1723,7 @@ fn a_link_reload_keeps_the_lessons_solved() {
     );
     // Another scenario in the link: the solved list is kept, the lesson is not reopened over it.
     let mut other = Model::new();
-    let _ = other.open_link(&clpt_engine::share::fragment_from_scenario(
+    let _ = other.open_link(&clpt_engine::export::share::fragment_from_scenario(
         &PresetId::Simulation2.scenario(),
     ));
     other.merge_lesson_progress(&stored);

@@ -8,9 +8,9 @@ use super::fields::{FieldBuffers, FieldOutcome};
 use super::form::{self, Tides, bias_vector, flow_vector, rows_ui};
 use crate::action::{Action, Actions};
 use crate::model::{BIAS_STD_RANGE, MAX_ENSEMBLE_MEMBERS, Model};
+use clpt_engine::base::validate::Range;
 use clpt_engine::presets::{PAPER_BIAS_M_S, PresetId};
 use clpt_engine::scenario::RealSteering;
-use clpt_engine::validate::Range;
 use clpt_engine::{Bias, ModelFlow};
 
 /// What only the controls need to remember between frames.

@@ -3,7 +3,7 @@
 //! buffers are view state: they live here, not in the model.
 
 use super::units::fmt_value;
-use clpt_engine::validate::Range;
+use clpt_engine::base::validate::Range;
 use std::collections::{HashMap, HashSet};
 
 /// Text buffers of the fields being edited, by field id.

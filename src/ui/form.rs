@@ -5,8 +5,8 @@
 
 use super::fields::{FieldBuffers, FieldOutcome};
 use crate::action::{Action, Actions};
-use clpt_engine::tide::Constituent;
-use clpt_engine::validate::{self, Range};
+use clpt_engine::base::validate::{self, Range};
+use clpt_engine::flows::tide::Constituent;
 use clpt_engine::{Bias, ModelFlow, Scenario};
 
 /// One editable number of the scenario.

@@ -5,7 +5,7 @@
 //! else on the map.
 
 use super::units::M_PER_KM;
-use clpt_engine::geom::GeoOrigin;
+use clpt_engine::base::geom::GeoOrigin;
 use clpt_engine::land::{Land, LocalLand};
 use egui::{Color32, Pos2, Shape, Stroke, epaint::Mesh};
 use egui_plot::{PlotBounds, PlotGeometry, PlotItem, PlotItemBase, PlotPoint, PlotTransform};
@@ -80,7 +80,7 @@ impl LandMesh {
     /// The land nodes of a gridded model flow as squares (each node's cell,
     /// between the midpoints to its neighbours: the mask's coast lies halfway
     /// between a land and a water node).
-    pub fn from_mask(g: &clpt_engine::flow::GriddedFlow) -> Self {
+    pub fn from_mask(g: &clpt_engine::flows::flow::GriddedFlow) -> Self {
         let mut mesh = Self {
             land: None,
             origin: GeoOrigin {
@@ -114,7 +114,7 @@ impl LandMesh {
     }
 
     /// Whether this mesh is of the land mask of `g`.
-    pub fn is_mask_of(&self, g: &clpt_engine::flow::GriddedFlow) -> bool {
+    pub fn is_mask_of(&self, g: &clpt_engine::flows::flow::GriddedFlow) -> bool {
         self.land.is_none() && self.mask_key == mask_key(g)
     }
 
@@ -125,7 +125,7 @@ impl LandMesh {
 }
 
 /// A hash of a grid's axes and land mask (to tell when the mask drawn is stale).
-fn mask_key(g: &clpt_engine::flow::GriddedFlow) -> u64 {
+fn mask_key(g: &clpt_engine::flows::flow::GriddedFlow) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     for a in [&g.x_m, &g.y_m] {

@@ -7,7 +7,7 @@ use super::theme::{self, radius, width};
 use super::units::{fmt_lat, fmt_lat_lon, fmt_lon, km, km_of};
 use crate::action::{Action, Actions};
 use crate::model::{Marker, Model};
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
 use clpt_engine::scenario::Prepared;
 use egui_plot::{Arrows, AxisHints, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
 
@@ -236,7 +236,7 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
         let u = model.uncertainty();
         if let (true, Some(m)) = (u.show_ellipse && u.bias_std_m_s > 0.0, run.sensitivity_s[k]) {
             let cov = m * m.transpose() * (u.bias_std_m_s * u.bias_std_m_s);
-            let ring = clpt_engine::uncertainty::CovEllipse::from_cov(&cov, 2.0).outline(centre, 72);
+            let ring = clpt_engine::estimation::uncertainty::CovEllipse::from_cov(&cov, 2.0).outline(centre, 72);
             let pts: Vec<[f64; 2]> = ring.into_iter().map(km).collect();
             plot_ui.line(
                 Line::new("2σ ellipse (linear)", PlotPoints::new(pts))

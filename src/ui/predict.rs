@@ -5,7 +5,7 @@
 
 use crate::action::{Action, Actions};
 use crate::model::Model;
-use clpt_engine::predictability::{Map, MapSpec, Metric, Vary};
+use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary};
 use egui::{Color32, Shape, epaint::Mesh};
 use egui_plot::{PlotBounds, PlotGeometry, PlotItem, PlotItemBase, PlotPoint, PlotTransform};
 use std::sync::Arc;
@@ -32,7 +32,7 @@ impl Default for PredictView {
 
 /// The colour of `t` in [0, 1] on the maps' ramp (dark blue → teal → yellow, after viridis).
 pub fn colour(t: f64) -> Color32 {
-    let [r, g, b] = clpt_engine::predictability::colour_rgb(t);
+    let [r, g, b] = clpt_engine::studies::predictability::colour_rgb(t);
     Color32::from_rgb(r, g, b)
 }
 

@@ -3,7 +3,7 @@
 
 use clpt_engine::Vec2;
 
-pub use clpt_engine::validate::fmt_number as fmt_value;
+pub use clpt_engine::base::validate::fmt_number as fmt_value;
 
 /// Metres per kilometre (the map's unit).
 pub const M_PER_KM: f64 = 1000.0;

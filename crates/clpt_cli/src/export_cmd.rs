@@ -2,9 +2,11 @@
 //! `run`, `validate` and `export` share.
 
 use clap::{Args, ValueEnum};
+use clpt_engine::Scenario;
+use clpt_engine::export::gis;
 use clpt_engine::land::Land;
 use clpt_engine::scenario::Resources;
-use clpt_engine::{Scenario, gis, simulate};
+use clpt_engine::simulation::simulate;
 use std::sync::Arc;
 
 /// The formats `clpt export` writes.

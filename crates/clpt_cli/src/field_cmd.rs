@@ -3,7 +3,7 @@
 //! median and quartiles of each prediction's RMS).
 
 use clpt_engine::Vec2;
-use clpt_engine::field::{self, field_case, field_statistics};
+use clpt_engine::studies::field::{self, field_case, field_statistics};
 use serde_json::{Value, json};
 
 /// Most seeds `--seeds` accepts.
@@ -34,7 +34,7 @@ pub fn one_seed(seed: u64) -> Result<String, String> {
         "seed": seed,
         "history_h": fc.history.record_length_s() / 3600.0,
         "fit": fc.fit,
-        "phase_reference": clpt_engine::harmonics::PHASE_REFERENCE,
+        "phase_reference": clpt_engine::estimation::harmonics::PHASE_REFERENCE,
         "window_mean_m_s": [fc.window_mean_m_s.x, fc.window_mean_m_s.y],
         "fix_times_s": fc.fix_times_s,
         "distance_to_goal_m": fc.distance_to_goal_m,
@@ -137,7 +137,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         })?;
     let f0 = d.fixes[first];
     let t0 = f0.t_unix_s;
-    let origin = clpt_engine::geom::GeoOrigin {
+    let origin = clpt_engine::base::geom::GeoOrigin {
         lat_deg: f0.lat_deg,
         lon_deg: f0.lon_deg,
     };
@@ -257,14 +257,14 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
     scenario.speed = speed_m_s;
 
     // The fixes after the start fix, in the run's frame and time (those inside the window are compared).
-    let fixes: Vec<clpt_engine::track::TrackFix> = d.fixes[first + 1..]
+    let fixes: Vec<clpt_engine::estimation::track::TrackFix> = d.fixes[first + 1..]
         .iter()
-        .map(|f| clpt_engine::track::TrackFix {
+        .map(|f| clpt_engine::estimation::track::TrackFix {
             t_s: f.t_unix_s - t0,
             position_m: local(f.lat_deg, f.lon_deg),
         })
         .collect();
-    let cmp = clpt_engine::field_data::compare_at_fixes(&scenario, &resources, &fixes, &samples)
+    let cmp = clpt_engine::studies::field_data::compare_at_fixes(&scenario, &resources, &fixes, &samples)
         .map_err(|e| e.to_string())?;
     if cmp.fix_times_s.is_empty() {
         return Err(format!("no fix after the start fix within --hours {} h", a.hours));

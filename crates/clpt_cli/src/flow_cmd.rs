@@ -3,7 +3,7 @@
 
 use clap::{Subcommand, ValueEnum};
 use clpt_engine::Scenario;
-use clpt_engine::simulate::{Run, simulate_prepared};
+use clpt_engine::simulation::simulate::{Run, simulate_prepared};
 use clpt_ocean::{Inspection, Layer, LoadOptions, LonLatBox, OceanError, OceanFile};
 
 /// The `flow` subcommands.
@@ -157,7 +157,7 @@ fn inspection_text(file: &str, i: &Inspection) -> String {
 fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<String>) -> Result<(), String> {
     let layer: Layer = layer.parse().map_err(|e: OceanError| e.to_string())?;
     let text = crate::read_input(points)?;
-    let rows = clpt_engine::table::read_numeric(
+    let rows = clpt_engine::base::table::read_numeric(
         &text,
         points,
         &["t_unix_s", "lat_deg", "lon_deg"],

@@ -280,7 +280,7 @@ fn against_scenario(
 /// `origin` and timed from `t0_unix_s`; a skipped one's reason starts with `what`.
 pub(crate) fn against_prepared(
     prepared: &clpt_engine::scenario::Prepared,
-    origin: clpt_engine::geom::GeoOrigin,
+    origin: clpt_engine::base::geom::GeoOrigin,
     t0_unix_s: f64,
     currents: &[clpt_glider::Current],
     what: &str,

@@ -4,8 +4,10 @@
 mod flow_cmd;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use clpt_engine::ensemble::{self, benchmark};
-use clpt_engine::{Scenario, harmonics, output, presets, simulate};
+use clpt_engine::estimation::harmonics;
+use clpt_engine::fleet::ensemble::{self, benchmark};
+use clpt_engine::simulation::output;
+use clpt_engine::{Scenario, presets, simulate};
 use std::io::{Read, Write};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -269,7 +271,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Link { scenario } => {
             let s = load_scenario(&scenario)?;
-            emit(&format!("{}\n", clpt_engine::share::fragment_from_scenario(&s)))
+            emit(&format!("{}\n", clpt_engine::export::share::fragment_from_scenario(&s)))
         }
         Command::Presets => {
             let mut text = String::new();
@@ -380,7 +382,7 @@ fn estimate_report(path: &str) -> Result<(), String> {
         ));
     }
     let run = simulate(&s).map_err(|e| e.to_string())?;
-    let steps: Vec<serde_json::Value> = clpt_engine::estimate::progressive_estimates(&run, s.gps_noise_m)
+    let steps: Vec<serde_json::Value> = clpt_engine::estimation::estimate::progressive_estimates(&run, s.gps_noise_m)
         .into_iter()
         .map(|p| {
             let c = p.estimate.covariance;

@@ -3,7 +3,7 @@
 //! as a PNG heatmap with a colour bar.
 
 use clpt_engine::Scenario;
-use clpt_engine::predictability::{Map, MapSpec, Metric, Vary, compute_parallel};
+use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary, compute_parallel};
 
 /// Parses `NXxNY` (e.g. `128x128`).
 pub fn parse_cells(text: &str) -> Result<(usize, usize), String> {
@@ -104,7 +104,7 @@ pub fn run_map(s: &Scenario, a: &MapArgs) -> Result<(Option<String>, String), St
 
 /// The maps' colour ramp (shared with the app).
 fn colour(v: f64) -> [u8; 3] {
-    clpt_engine::predictability::colour_rgb(v)
+    clpt_engine::studies::predictability::colour_rgb(v)
 }
 
 /// The heatmap (north up, each cell a square of pixels; grey where a cell has

@@ -68,9 +68,9 @@ fn run_prints_the_series_as_csv() {
     let s = clpt_engine::Scenario::from_json(MINIMAL).unwrap();
     assert_eq!(
         text,
-        clpt_engine::output::run_to_csv(&clpt_engine::simulate(&s).unwrap())
+        clpt_engine::simulation::output::run_to_csv(&clpt_engine::simulate(&s).unwrap())
     );
-    assert_eq!(header, clpt_engine::output::CSV_COLUMNS);
+    assert_eq!(header, clpt_engine::simulation::output::CSV_COLUMNS);
 }
 
 #[test]
@@ -254,7 +254,7 @@ fn link_prints_a_fragment_that_decodes_to_the_scenario() {
     let out = clpt(&["link", "-"], Some(MINIMAL));
     assert!(out.status.success());
     let frag = String::from_utf8(out.stdout).unwrap();
-    let s = clpt_engine::share::scenario_from_fragment(frag.trim()).unwrap();
+    let s = clpt_engine::export::share::scenario_from_fragment(frag.trim()).unwrap();
     assert_eq!(s, clpt_engine::Scenario::from_json(MINIMAL).unwrap());
 }
 

@@ -229,8 +229,8 @@ fn flow_error_against_a_model_file_is_the_dac_minus_the_files_field() {
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = String::from_utf8(out.stdout).unwrap();
-    let series =
-        clpt_engine::harmonics::Series::from_csv(&csv, "flow-error.csv").expect("reads as a flow-error series");
+    let series = clpt_engine::estimation::harmonics::Series::from_csv(&csv, "flow-error.csv")
+        .expect("reads as a flow-error series");
     assert_eq!(series.t_s.len(), 6);
     for (k, s) in samples.iter().enumerate() {
         assert_eq!(series.t_s[k], s["t_unix_s"].as_f64().unwrap() - 1_796_104_800.0);

@@ -1,8 +1,9 @@
 //! Engine benchmarks (`cargo bench -p clpt_engine`): one scenario end to end,
 //! and the ensemble workload of docs/benchmark.md on one thread.
 
-use clpt_engine::ensemble::{self, benchmark};
+use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::presets::preset;
+use clpt_engine::simulation::simulate;
 use clpt_engine::{Scenario, simulate};
 use divan::counter::ItemsCount;
 
@@ -45,7 +46,7 @@ fn ensemble_one_thread(b: divan::Bencher, vehicles: usize) {
 /// Harmonic fit of 7 days of hourly data for 4 constituents.
 #[divan::bench]
 fn harmonic_fit_7_days_4_constituents(b: divan::Bencher) {
-    use clpt_engine::harmonics::{Series, fit};
+    use clpt_engine::estimation::harmonics::{Series, fit};
     let mut s = Series::default();
     for k in 0..=168 {
         let t = k as f64 * 3600.0;
@@ -60,15 +61,23 @@ fn harmonic_fit_7_days_4_constituents(b: divan::Bencher) {
 /// A 10,000-member Monte Carlo ensemble of the field preset (sampled control, 28 h at 30 s).
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn field_case_ensemble_10k(b: divan::Bencher) {
-    use clpt_engine::geom::{Mat2, Vec2};
+    use clpt_engine::base::geom::{Mat2, Vec2};
     let s = preset("field-case").expect("preset");
     let p = s.prepare().expect("valid");
     let run = simulate(&s).expect("runs");
     let last = run.len() - 1;
     let cov = Mat2::identity() * 0.02 * 0.02;
     b.bench(|| {
-        clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::new(-0.0764, -0.0083), &cov, 1, &[last])
-            .map(|m| m.members)
+        clpt_engine::estimation::uncertainty::monte_carlo(
+            &p,
+            &run,
+            10_000,
+            Vec2::new(-0.0764, -0.0083),
+            &cov,
+            1,
+            &[last],
+        )
+        .map(|m| m.members)
     });
 }
 
@@ -76,14 +85,15 @@ fn field_case_ensemble_10k(b: divan::Bencher) {
 /// members (on the vectorised kernel; before, member by member through the scalar integrator).
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn transect_monte_carlo_100(b: divan::Bencher) {
-    use clpt_engine::geom::{Mat2, Vec2};
+    use clpt_engine::base::geom::{Mat2, Vec2};
     let s = preset("transect").expect("preset");
     let p = s.prepare().expect("valid");
     let run = simulate(&s).expect("runs");
     let last = run.len() - 1;
     let cov = Mat2::identity() * 0.01 * 0.01;
     b.counter(ItemsCount::new(100 * last)).bench(|| {
-        clpt_engine::uncertainty::monte_carlo(&p, &run, 100, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, &run, 100, Vec2::zeros(), &cov, 1, &[last])
+            .map(|m| m.members)
     });
 }
 
@@ -100,14 +110,14 @@ fn scenario_simulation_1_48h_with_land(b: divan::Bencher) {
     let s = scenario_48h("simulation-1");
     let res = clpt_engine::scenario::Resources::with_land(land_10m());
     let p = s.prepare_with(&res).expect("in the water");
-    b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
+    b.bench(|| clpt_engine::simulation::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
 }
 
 /// Simulation I, 48 h at 30 s, without land, from the same prepared form.
 #[divan::bench]
 fn scenario_simulation_1_48h_prepared(b: divan::Bencher) {
     let p = scenario_48h("simulation-1").prepare().expect("valid");
-    b.bench(|| clpt_engine::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
+    b.bench(|| clpt_engine::simulation::simulate::simulate_prepared(divan::black_box(&p)).map(|r| r.len()));
 }
 
 /// `prepare_with` land: projecting and indexing 1:10m land about the origin
@@ -138,7 +148,7 @@ fn decode_land_10m(b: divan::Bencher) {
 /// 1000 `contains` and 1000 `first_crossing` queries of 10 m steps near the Long Bay coast.
 #[divan::bench]
 fn land_queries_near_coast_1000(b: divan::Bencher) {
-    use clpt_engine::geom::Vec2;
+    use clpt_engine::base::geom::Vec2;
     let origin = clpt_engine::presets::LONG_BAY;
     let local = clpt_engine::land::LocalLand::new(land_10m(), origin, [-150e3, -150e3, 150e3, 150e3]);
     // Points on a line crossing the coast near Myrtle Beach.
@@ -160,14 +170,15 @@ fn land_queries_near_coast_1000(b: divan::Bencher) {
 /// 10,000 members on the vectorised kernel, one thread; divan reports vehicle-steps per second.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn transect_monte_carlo_10k(b: divan::Bencher) {
-    use clpt_engine::geom::{Mat2, Vec2};
+    use clpt_engine::base::geom::{Mat2, Vec2};
     let s = preset("transect").expect("preset");
     let p = s.prepare().expect("valid");
     let run = simulate(&s).expect("runs");
     let last = run.len() - 1;
     let cov = Mat2::identity() * 0.01 * 0.01;
     b.counter(ItemsCount::new(10_000 * last)).bench(|| {
-        clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last])
+            .map(|m| m.members)
     });
 }
 
@@ -177,8 +188,8 @@ fn transect_monte_carlo_10k(b: divan::Bencher) {
 /// do not; divan reports vehicle-steps per second, arrived members counted.
 #[divan::bench(args = ["simulation-1", "simulation-2"], sample_count = 3, sample_size = 1)]
 fn station_keeping_monte_carlo_10k(b: divan::Bencher, preset_name: &str) {
-    use clpt_engine::bias::BiasField;
-    use clpt_engine::geom::{Mat2, Vec2};
+    use clpt_engine::base::geom::{Mat2, Vec2};
+    use clpt_engine::flows::bias::BiasField;
     let s = preset(preset_name).expect("preset");
     let p = s.prepare().expect("valid");
     let run = simulate(&s).expect("runs");
@@ -188,8 +199,9 @@ fn station_keeping_monte_carlo_10k(b: divan::Bencher, preset_name: &str) {
         _ => Vec2::zeros(),
     };
     let cov = Mat2::identity() * 0.02 * 0.02;
-    b.counter(ItemsCount::new(10_000 * last))
-        .bench(|| clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, mean, &cov, 1, &[last]).map(|m| m.members));
+    b.counter(ItemsCount::new(10_000 * last)).bench(|| {
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, &run, 10_000, mean, &cov, 1, &[last]).map(|m| m.members)
+    });
 }
 
 /// The same Monte Carlo with the 1:10m coastline about the preset's origin:
@@ -197,16 +209,17 @@ fn station_keeping_monte_carlo_10k(b: divan::Bencher, preset_name: &str) {
 /// `transect_monte_carlo_10k`).
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn transect_monte_carlo_10k_with_land(b: divan::Bencher) {
-    use clpt_engine::geom::{Mat2, Vec2};
+    use clpt_engine::base::geom::{Mat2, Vec2};
     let s = preset("transect").expect("preset");
     let res = clpt_engine::scenario::Resources::with_land(land_10m());
     let p = s.prepare_with(&res).expect("valid");
     assert!(p.land.is_some(), "the preset has an origin");
-    let run = clpt_engine::simulate::simulate_prepared(&p).expect("runs");
+    let run = clpt_engine::simulation::simulate::simulate_prepared(&p).expect("runs");
     let last = run.len() - 1;
     let cov = Mat2::identity() * 0.01 * 0.01;
     b.counter(ItemsCount::new(10_000 * last)).bench(|| {
-        clpt_engine::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last]).map(|m| m.members)
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, &run, 10_000, Vec2::zeros(), &cov, 1, &[last])
+            .map(|m| m.members)
     });
 }
 
@@ -214,10 +227,10 @@ fn transect_monte_carlo_10k_with_land(b: divan::Bencher) {
 /// (61 × 61 nodes, 49 slices; bilinear × linear), 10,000 vehicles, one thread.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn gridded_ensemble_10k(b: divan::Bencher) {
-    use clpt_engine::bias::BiasField;
-    use clpt_engine::fleet::{Fleet, FleetPlan};
-    use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
-    use clpt_engine::geom::Vec2;
+    use clpt_engine::base::geom::Vec2;
+    use clpt_engine::fleet::plan::{Fleet, FleetPlan};
+    use clpt_engine::flows::bias::BiasField;
+    use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
     use clpt_engine::scenario::Prepared;
     let tidal = benchmark::model_flow().field("model_flow", 86_400.0).expect("valid");
     let axis: Vec<f64> = (-30..=30).map(|i| 1000.0 * f64::from(i)).collect();

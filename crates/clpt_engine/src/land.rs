@@ -19,7 +19,7 @@
 //! coast segments of one cell). Outside the window both queries fall back to
 //! exact tests over every ring whose bounding box is involved (correct, slower).
 
-use crate::geom::{GeoOrigin, Vec2};
+use crate::base::geom::{GeoOrigin, Vec2};
 use std::sync::Arc;
 
 /// The magic bytes at the start of a coastline asset.

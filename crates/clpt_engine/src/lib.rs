@@ -11,46 +11,27 @@
 //! Units are SI throughout: metres in a local east/north frame, seconds, m/s.
 //! The mathematics is in `docs/model.md`; module docs cite its sections.
 
-pub mod bias;
-pub mod closed_form;
-pub mod controller;
-pub mod dive;
-pub mod ensemble;
-pub mod error;
-pub mod estimate;
-pub mod field;
-pub mod field_data;
+// The layers, lowest first: a module imports only from its own layer or the
+// layers before it, and no two modules import each other (tests/layering.rs
+// in the app's package checks both; README "How it is built").
+pub mod base;
+pub mod control;
+pub mod estimation;
+pub mod export;
 pub mod fleet;
-pub mod flow;
-pub mod gauss_newton;
-pub mod geom;
-pub mod gis;
-mod grid_kernel;
-pub mod harmonics;
-pub mod kalman;
-mod kernel;
+pub mod flows;
 pub mod land;
-mod lanes;
-pub mod output;
-pub mod predictability;
 pub mod presets;
-pub mod resources;
 pub mod scenario;
-pub mod share;
-mod shore;
-pub mod simulate;
-pub mod table;
-pub mod tide;
-pub mod track;
-pub mod uncertainty;
-pub mod validate;
+pub mod simulation;
+pub mod studies;
 
-pub use bias::{Bias, BiasField};
-pub use closed_form::ClosedForm;
-pub use controller::StationKeeping;
-pub use error::{EngineError, ScenarioError};
-pub use flow::{FlowSample, ModelFlow, ModelFlowField};
-pub use geom::{Mat2, Vec2};
-pub use resources::{LandIndexes, NetcdfSource, Resources};
+pub use base::error::{EngineError, ScenarioError};
+pub use base::geom::{Mat2, Vec2};
+pub use control::closed_form::ClosedForm;
+pub use control::controller::StationKeeping;
+pub use flows::bias::{Bias, BiasField};
+pub use flows::flow::{FlowSample, ModelFlow, ModelFlowField, NetcdfSource};
 pub use scenario::Scenario;
-pub use simulate::{Run, simulate};
+pub use scenario::resources::{LandIndexes, Resources};
+pub use simulation::simulate::{Run, simulate};

@@ -3,27 +3,11 @@
 //! deployment, far enough offshore that every preset starts, ends and travels
 //! in the water (checked against the 1:10m land in `tests/presets_water.rs`).
 
-use crate::bias::Bias;
-use crate::flow::ModelFlow;
-use crate::geom::GeoOrigin;
-use crate::scenario::{DEFAULT_ARRIVAL_RADIUS_M, Scenario};
-use crate::tide::Constituent;
-
-/// Geographic origin of the presets: 33.4° N, 78.55° W, in Long Bay about
-/// 45 km south-east of Myrtle Beach, SC (44.6 km from the nearest 1:10m
-/// coast, so the 30 km disk around it is water). The presets' local geometry
-/// (metres from this origin) is the paper's.
-pub const LONG_BAY: GeoOrigin = GeoOrigin {
-    lat_deg: 33.4,
-    lon_deg: -78.55,
-};
-
-/// The paper's mean flow bias, m/s.
-pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
-
-/// The transect preset's bias is the paper's divided by this (small enough
-/// for the linearization to hold across the goal switches; `tests/transect_gap.rs`).
-pub const TRANSECT_BIAS_DIVISOR: f64 = 16.0;
+use crate::flows::bias::Bias;
+use crate::flows::flow::ModelFlow;
+use crate::scenario::Scenario;
+use crate::scenario::paper;
+pub use crate::scenario::paper::{LONG_BAY, PAPER_BIAS_M_S, TRANSECT_BIAS_DIVISOR};
 
 /// A built-in scenario. Its kebab-case [`name`](PresetId::name) is how the
 /// CLI, links, stored state and files refer to it.
@@ -93,7 +77,7 @@ impl PresetId {
         match self {
             Self::Simulation1 => "Simulation I",
             Self::Simulation2 => "Simulation II",
-            Self::FieldCase => "Field case",
+            Self::FieldCase => crate::studies::field::TITLE,
             Self::StrongCrossFlow => "Strong cross flow",
             Self::Transect => "Transect",
         }
@@ -116,44 +100,13 @@ impl std::str::FromStr for PresetId {
 /// Seed of the synthetic flow-error record of the `field-case` preset.
 pub const FIELD_CASE_SEED: u64 = 1;
 
-fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
-    Constituent {
-        name: name.into(),
-        major,
-        minor,
-        inclination_deg,
-        phase_deg,
-        period_h: None,
-    }
-}
-
 /// A built-in scenario by its kebab-case name, or `None` if there is none of that name.
 pub fn preset(name: &str) -> Option<Scenario> {
     PresetId::from_name(name).ok().map(PresetId::scenario)
 }
 
 fn build(id: PresetId) -> Scenario {
-    let base = Scenario {
-        name: None,
-        description: None,
-        speed: 0.24,
-        goal: [0.0, 0.0],
-        start: [-20_000.0, 8_000.0],
-        transect_end: None,
-        model_flow: ModelFlow::Constant { velocity: [0.15, 0.03] },
-        bias: Bias::Constant {
-            velocity: PAPER_BIAS_M_S,
-        },
-        duration_s: 20.0 * 3600.0,
-        dt_s: 30.0,
-        arrival_radius_m: DEFAULT_ARRIVAL_RADIUS_M,
-        origin: Some(LONG_BAY),
-        surfacing_period_s: None,
-        gps_noise_m: 0.0,
-        gps_seed: 1,
-        real_steering: Default::default(),
-        start_time: None,
-    };
+    let base = paper::base();
     match id {
         PresetId::Simulation1 => Scenario {
             name: Some(PresetId::Simulation1.title().into()),
@@ -171,11 +124,7 @@ fn build(id: PresetId) -> Scenario {
                  The linearized error is integrated along the virtual path; no closed form applies."
                     .into(),
             ),
-            model_flow: ModelFlow::Tidal {
-                mean: [0.10, 0.02],
-                amplitude_gradient_per_m: [1.0e-5, 0.0],
-                constituents: vec![constituent("M2", 0.08, 0.015, 30.0, 40.0), constituent("K1", 0.03, -0.005, 120.0, 10.0)],
-            },
+            model_flow: paper::simulation_2_flow(),
             duration_s: 48.0 * 3600.0,
             ..base
         },
@@ -216,7 +165,7 @@ fn build(id: PresetId) -> Scenario {
             duration_s: 48.0 * 3600.0,
             ..base
         },
-        PresetId::FieldCase => crate::field::truth_scenario(FIELD_CASE_SEED).1,
+        PresetId::FieldCase => crate::studies::field::truth_scenario(FIELD_CASE_SEED).1,
     }
 }
 

@@ -2,7 +2,7 @@
 //! error, its lemma, its check values, and the second-order gap to the
 //! nonlinear simulation.
 
-use clpt_engine::geom::{Mat2, Vec2};
+use clpt_engine::base::geom::{Mat2, Vec2};
 use clpt_engine::presets::preset;
 use clpt_engine::{ClosedForm, Scenario, simulate};
 
@@ -127,7 +127,7 @@ fn paper_sign_typo_changes_the_answer() {
     // sign (P T = 0), so only the error itself tells them apart: the printed
     // sign misses the integrated linearization by several per cent.
     let cf = paper_cf();
-    let j = clpt_engine::geom::rot90();
+    let j = clpt_engine::base::geom::rot90();
     let p = Mat2::identity() - cf.t * cf.t.transpose();
     let tf = cf.t * cf.flow.transpose();
     let wrong_a = (tf + cf.alpha * tf * j + cf.beta_m_s * Mat2::identity()) * p;

@@ -6,10 +6,10 @@
 //! constant-bias GLS, whose covariance counts GPS noise only, far below 95 %
 //! when the bias varies.
 
-use clpt_engine::dive::{Dive, dive_bias, dive_by_dive, dives_from_run};
-use clpt_engine::estimate::estimate_constant_bias;
-use clpt_engine::geom::{Mat2, Vec2};
-use clpt_engine::kalman::{GaussMarkovKalman, GaussMarkovModel, filter_dives};
+use clpt_engine::base::geom::{Mat2, Vec2};
+use clpt_engine::estimation::dive::{Dive, dive_bias, dive_by_dive, dives_from_run};
+use clpt_engine::estimation::estimate::estimate_constant_bias;
+use clpt_engine::estimation::kalman::{GaussMarkovKalman, GaussMarkovModel, filter_dives};
 use clpt_engine::presets::{PAPER_BIAS_M_S, preset};
 use clpt_engine::{Bias, Scenario, simulate};
 
@@ -85,7 +85,9 @@ fn noise_free_dives_recover_a_constant_bias_exactly() {
 
 #[test]
 fn in_a_uniform_flow_the_estimate_is_displacement_minus_dead_reckoning_minus_drift() {
-    let flow = clpt_engine::flow::constant([0.15, 0.03]).field("f", 1e4).unwrap();
+    let flow = clpt_engine::flows::flow::constant([0.15, 0.03])
+        .field("f", 1e4)
+        .unwrap();
     let dive = Dive {
         t0_s: 100.0,
         t1_s: 12_700.0,

@@ -1,11 +1,11 @@
 //! The structure-of-arrays ensemble against the single-vehicle integrator of
 //! `simulate` (an independent, nalgebra-based RK4 of the same definition).
 
-use clpt_engine::bias::BiasField;
-use clpt_engine::ensemble::{self, Simd, benchmark};
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::fleet::ensemble::{self, Simd, benchmark};
+use clpt_engine::flows::bias::BiasField;
 use clpt_engine::scenario::Prepared;
-use clpt_engine::simulate::simulate_prepared;
+use clpt_engine::simulation::simulate::simulate_prepared;
 use clpt_engine::{StationKeeping, presets};
 
 /// Final position of one benchmark vehicle by the clear single-vehicle path.

@@ -3,13 +3,13 @@
 //! glider far from its goal inside the presets' frame, and RMS figures as a
 //! distribution over seeds.
 
-use clpt_engine::field::{
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::estimation::harmonics::rayleigh_length_s;
+use clpt_engine::flows::tide::{rad_per_s_from_deg_per_h, speed_deg_per_h};
+use clpt_engine::presets::{FIELD_CASE_SEED, preset};
+use clpt_engine::studies::field::{
     self, DIVE_S, FLOW_ERROR_NOISE_M_S, Quartiles, WINDOW_S, field_case, field_statistics, truth_constituents,
 };
-use clpt_engine::geom::Vec2;
-use clpt_engine::harmonics::rayleigh_length_s;
-use clpt_engine::presets::{FIELD_CASE_SEED, preset};
-use clpt_engine::tide::{rad_per_s_from_deg_per_h, speed_deg_per_h};
 
 fn omega(name: &str) -> f64 {
     rad_per_s_from_deg_per_h(speed_deg_per_h(name).unwrap())

@@ -1,13 +1,15 @@
 //! Sampled control, bias estimation from fixes, uncertainty (linear,
 //! Gauss–Markov Lyapunov, Monte Carlo) and the field case.
 
-use clpt_engine::estimate::{estimate_constant_bias, progressive_estimates, refine_constant_bias, rms_difference};
-use clpt_engine::geom::{Mat2, Vec2};
-use clpt_engine::presets::preset;
-use clpt_engine::uncertainty::{
+use clpt_engine::base::geom::{Mat2, Vec2};
+use clpt_engine::estimation::estimate::{estimate_constant_bias, progressive_estimates, rms_difference};
+use clpt_engine::estimation::gauss_newton::refine_constant_bias;
+use clpt_engine::estimation::uncertainty::{
     CovEllipse, error_mean_cov, gauss_markov_covariance, member_bias, monte_carlo, monte_carlo_members,
 };
-use clpt_engine::{Bias, Scenario, field, simulate};
+use clpt_engine::presets::preset;
+use clpt_engine::studies::field;
+use clpt_engine::{Bias, Scenario, simulate};
 
 fn sampled(bias: [f64; 2]) -> Scenario {
     let mut s = preset("simulation-1").unwrap();
@@ -298,7 +300,7 @@ fn gauss_markov_lyapunov_matches_sampled_realisations() {
 
 #[test]
 fn covariance_ellipse_axes_are_the_eigenvalues() {
-    let r = clpt_engine::geom::rotation(0.6);
+    let r = clpt_engine::base::geom::rotation(0.6);
     let cov = r * Mat2::from_diagonal(&Vec2::new(9.0, 4.0)) * r.transpose();
     let e = CovEllipse::from_cov(&cov, 2.0);
     assert!((e.semi_major_m - 6.0).abs() < 1e-12 && (e.semi_minor_m - 4.0).abs() < 1e-12);
@@ -349,7 +351,7 @@ fn many_surfacings_fall_back_to_ordinary_least_squares() {
     s.surfacing_period_s = Some(1800.0);
     s.gps_noise_m = 10.0;
     let run = simulate(&s).unwrap();
-    assert!(run.fixes.len() > clpt_engine::simulate::MAX_GAIN_FIXES);
+    assert!(run.fixes.len() > clpt_engine::simulation::simulate::MAX_GAIN_FIXES);
     assert!(run.fixes.iter().all(|f| f.noise_gain.is_empty()));
     let est = estimate_constant_bias(&run, &run.fixes, 10.0).unwrap();
     assert!(est.bias_m_s.iter().all(|x| x.is_finite()));

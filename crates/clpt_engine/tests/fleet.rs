@@ -7,15 +7,15 @@
 mod common;
 
 use clpt_engine::Scenario;
-use clpt_engine::bias::BiasField;
-use clpt_engine::ensemble::Simd;
-use clpt_engine::fleet::{Fleet, FleetPlan};
-use clpt_engine::flow::tidal;
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::fleet::ensemble::Simd;
+use clpt_engine::fleet::plan::{Fleet, FleetPlan};
+use clpt_engine::flows::bias::BiasField;
+use clpt_engine::flows::flow::tidal;
+use clpt_engine::flows::tide::Constituent;
 use clpt_engine::presets::preset;
 use clpt_engine::scenario::{Prepared, Resources};
-use clpt_engine::simulate::simulate_real_positions;
-use clpt_engine::tide::Constituent;
+use clpt_engine::simulation::simulate::simulate_real_positions;
 
 /// Biases around `mean` (a deterministic spread, so some members switch earlier than others).
 fn biases(n: usize, mean: [f64; 2], spread: f64) -> Vec<Vec2> {
@@ -176,8 +176,8 @@ fn members_switch_at_different_times() {
 /// The tidal flow of `simulation-2` sampled on a 2 km grid every 30 min (48 h):
 /// a gridded flow whose interpolant differs from the analytic one, so the
 /// kernel's gathers and weights are what is checked.
-fn gridded_from_tidal(s: &Scenario, policy: clpt_engine::flow::OutsidePolicy, half_m: f64) -> Scenario {
-    use clpt_engine::flow::{GriddedFlow, ModelFlow};
+fn gridded_from_tidal(s: &Scenario, policy: clpt_engine::flows::flow::OutsidePolicy, half_m: f64) -> Scenario {
+    use clpt_engine::flows::flow::{GriddedFlow, ModelFlow};
     let p = s.prepare().unwrap();
     let xs: Vec<f64> = (0..=((2.0 * half_m / 2000.0) as usize))
         .map(|i| -half_m + 2000.0 * i as f64)
@@ -217,7 +217,7 @@ fn gridded_from_tidal(s: &Scenario, policy: clpt_engine::flow::OutsidePolicy, ha
 
 #[test]
 fn gridded_station_keeping_and_transect_match_the_reference() {
-    use clpt_engine::flow::OutsidePolicy;
+    use clpt_engine::flows::flow::OutsidePolicy;
     let s = preset("simulation-2").expect("preset");
     check(&gridded_from_tidal(&s, OutsidePolicy::Error, 30_000.0), 13, 0.02);
     let mut t = transect();
@@ -230,7 +230,7 @@ fn gridded_station_keeping_and_transect_match_the_reference() {
 
 #[test]
 fn gridded_flow_on_irregular_axes_matches_the_reference() {
-    use clpt_engine::flow::{ModelFlow, OutsidePolicy};
+    use clpt_engine::flows::flow::{ModelFlow, OutsidePolicy};
     // The same field on axes moved off uniform spacing (by up to 300 m): the
     // kernel's lane-by-lane interpolant, not its vector cell search, is checked.
     let s = preset("simulation-2").expect("preset");
@@ -253,7 +253,7 @@ fn gridded_flow_on_irregular_axes_matches_the_reference() {
 #[test]
 fn gridded_edges_clamp_or_fail_as_the_reference_does() {
     use clpt_engine::EngineError;
-    use clpt_engine::flow::OutsidePolicy;
+    use clpt_engine::flows::flow::OutsidePolicy;
     // A 12 km grid: the start (-20 km, 8 km) is outside it.
     let s = preset("simulation-2").expect("preset");
     check(&gridded_from_tidal(&s, OutsidePolicy::Clamp, 12_000.0), 9, 0.02);
@@ -289,7 +289,7 @@ fn fates(p: &Prepared, bs: &[Vec2]) -> (usize, usize, usize) {
         let mut m = p.clone();
         m.bias = BiasField::Constant(*b);
         m.gps_noise_m = 0.0;
-        let run = clpt_engine::simulate::simulate_prepared(&m).expect("runs");
+        let run = clpt_engine::simulation::simulate::simulate_prepared(&m).expect("runs");
         let (st, sw) = (run.stranded_real.is_some(), !run.switches_real_s.is_empty());
         stranded += usize::from(st);
         switched += usize::from(sw);
@@ -337,7 +337,7 @@ fn members_strand_on_a_coastline_where_the_reference_does() {
 /// The gridded flow clamped at its edges (members with a north bias leave its 10 km of y).
 fn clamped(mut s: Scenario) -> Scenario {
     if let clpt_engine::ModelFlow::Gridded(g) = &mut s.model_flow {
-        g.outside = clpt_engine::flow::OutsidePolicy::Clamp;
+        g.outside = clpt_engine::flows::flow::OutsidePolicy::Clamp;
     }
     s
 }
@@ -535,7 +535,7 @@ fn a_run_stopped_at_a_snapshot_leaves_the_fleet_there() {
 #[test]
 fn a_run_stopped_early_still_fails_where_a_vehicle_leaves_a_failing_grid() {
     use clpt_engine::EngineError;
-    use clpt_engine::flow::OutsidePolicy;
+    use clpt_engine::flows::flow::OutsidePolicy;
     use std::ops::ControlFlow;
     // A bias of 1 m/s to the west carries the real vehicle off the 30 km grid hours after the start.
     let s = preset("simulation-2").expect("preset");

@@ -1,8 +1,8 @@
 //! The Gauss–Markov bias: its realisation has the mean, variance and
 //! autocorrelation its parameters say, and the same seed gives the same bias.
 
-use clpt_engine::bias::gauss_markov_series;
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::flows::bias::gauss_markov_series;
 use clpt_engine::{Bias, BiasField};
 
 #[test]

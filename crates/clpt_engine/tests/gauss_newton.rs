@@ -4,9 +4,10 @@
 //! converges linearly, and its covariance — the linearization at `f̂` —
 //! matches the scatter of estimates over noisy repeats.
 
-use clpt_engine::estimate::{chord_refine_constant_bias, estimate_constant_bias, refine_constant_bias};
-use clpt_engine::gauss_newton::{gauss_newton_constant_bias, positions_and_jacobian};
-use clpt_engine::geom::{Mat2, Vec2};
+use clpt_engine::base::geom::{Mat2, Vec2};
+use clpt_engine::estimation::estimate::{chord_refine_constant_bias, estimate_constant_bias};
+use clpt_engine::estimation::gauss_newton::refine_constant_bias;
+use clpt_engine::estimation::gauss_newton::{gauss_newton_constant_bias, positions_and_jacobian};
 use clpt_engine::presets::preset;
 use clpt_engine::{Bias, Scenario, simulate};
 
@@ -130,7 +131,7 @@ fn noise_feedback_at_zero_bias_equals_the_simulations_gains() {
     s.gps_noise_m = 0.0;
     let clean = simulate(&s).unwrap();
     let idx: Vec<usize> = noisy.fixes.iter().map(|f| f.index).collect();
-    let gains = clpt_engine::gauss_newton::noise_gains(&s.prepare().unwrap(), &clean, Vec2::zeros(), &idx);
+    let gains = clpt_engine::estimation::gauss_newton::noise_gains(&s.prepare().unwrap(), &clean, Vec2::zeros(), &idx);
     assert_eq!(gains.len(), noisy.fixes.len());
     let mut largest = 0.0f64;
     for (k, (row, fix)) in gains.iter().zip(&noisy.fixes).enumerate() {

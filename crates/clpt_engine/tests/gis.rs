@@ -3,9 +3,9 @@
 //! metres) and every timestamp (against `start_time + t_s`); the Slocum
 //! waypoint file against the goal and transect end; `start_time` validation.
 
-use clpt_engine::geom::Vec2;
-use clpt_engine::gis::{self, RELATIVE_TIME_NOTE, ddmm};
-use clpt_engine::simulate::{Run, simulate};
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::export::gis::{self, RELATIVE_TIME_NOTE, ddmm};
+use clpt_engine::simulation::simulate::{Run, simulate};
 use clpt_engine::{Scenario, presets};
 use quick_xml::events::Event;
 use time::OffsetDateTime;

@@ -2,8 +2,8 @@
 //! layout equals the JSON layout, and leaving the domain is an error or a
 //! flagged clamp, never garbage.
 
-use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
 use clpt_engine::presets::preset;
 use clpt_engine::{EngineError, simulate};
 

@@ -3,9 +3,9 @@
 //! malformed CSV refused by line.
 
 use clpt_engine::EngineError;
-use clpt_engine::geom::Vec2;
-use clpt_engine::harmonics::{Series, auto_constituents, fit};
-use clpt_engine::tide::{Constituent, HarmonicSeries};
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::estimation::harmonics::{Series, auto_constituents, fit};
+use clpt_engine::flows::tide::{Constituent, HarmonicSeries};
 
 fn constituent(name: &str, major: f64, minor: f64, inc: f64, phase: f64) -> Constituent {
     Constituent {

@@ -1,7 +1,7 @@
 //! The `no_headway_*` flags: the cross flow is canceled but `β = F_M·T + w ≤ 0`
 //! (docs/model.md §2), so the glider loses ground; distinct from the infeasible flags.
 
-use clpt_engine::output::{CSV_COLUMNS, run_summary, run_to_csv};
+use clpt_engine::simulation::output::{CSV_COLUMNS, run_summary, run_to_csv};
 use clpt_engine::{Scenario, presets, simulate};
 
 fn head_on(flow: [f64; 2]) -> Scenario {

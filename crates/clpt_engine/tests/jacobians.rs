@@ -1,9 +1,9 @@
 //! Analytic Jacobians (of every flow kind and of the net velocity V) against
 //! central finite differences.
 
-use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
-use clpt_engine::geom::{Mat2, Vec2};
-use clpt_engine::tide::Constituent;
+use clpt_engine::base::geom::{Mat2, Vec2};
+use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
+use clpt_engine::flows::tide::Constituent;
 use clpt_engine::{ModelFlowField, StationKeeping};
 
 fn fd_jacobian(f: impl Fn(Vec2) -> Vec2, p: Vec2, h: f64) -> Mat2 {

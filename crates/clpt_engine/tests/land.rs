@@ -5,11 +5,11 @@
 //! against the exact unindexed tests, and stranding on a synthetic straight
 //! coast against the constant-velocity crossing time.
 
-use clpt_engine::geom::{GeoOrigin, Vec2};
+use clpt_engine::base::geom::{GeoOrigin, Vec2};
 use clpt_engine::land::{Land, LandError, LocalLand};
-use clpt_engine::output::{CSV_COLUMNS, run_summary, run_to_csv};
 use clpt_engine::scenario::{Resources, Scenario};
-use clpt_engine::simulate::simulate_with_resources;
+use clpt_engine::simulation::output::{CSV_COLUMNS, run_summary, run_to_csv};
+use clpt_engine::simulation::simulate::simulate_with_resources;
 use rand::{Rng, SeedableRng};
 use std::sync::Arc;
 

@@ -2,9 +2,9 @@
 //! outside the engine into `Resources`), and a spatially varying bias
 //! (truth − model).
 
-use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
-use clpt_engine::geom::Vec2;
-use clpt_engine::simulate::simulate_prepared;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
+use clpt_engine::simulation::simulate::simulate_prepared;
 use clpt_engine::{Bias, BiasField, NetcdfSource, Resources, Scenario};
 
 fn grid(u: f64, v: f64, land: Option<Vec<Vec<bool>>>) -> GriddedFlow {

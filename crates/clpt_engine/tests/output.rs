@@ -3,8 +3,8 @@
 //! came from: values, empty cells where a value does not exist, the flags,
 //! and the fix columns only at surfacings.
 
-use clpt_engine::output::{CSV_COLUMNS, run_to_csv};
 use clpt_engine::presets::PresetId;
+use clpt_engine::simulation::output::{CSV_COLUMNS, run_to_csv};
 use clpt_engine::{Run, Scenario, Vec2, simulate};
 use std::collections::HashMap;
 
@@ -146,7 +146,7 @@ fn stranding_is_flagged_from_the_sample_it_happens() {
     let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/coast/land-10m.bin")).unwrap();
     let land = clpt_engine::land::Land::from_bytes(&bytes).unwrap();
     let resources = clpt_engine::Resources::with_land(std::sync::Arc::new(land));
-    let run = check_run(clpt_engine::simulate::simulate_with_resources(&s, &resources).unwrap());
+    let run = check_run(clpt_engine::simulation::simulate::simulate_with_resources(&s, &resources).unwrap());
     let stranded = run.stranded_real.expect("the real glider strands");
     let (_, rows) = parse(&run_to_csv(&run));
     let first = rows.iter().position(|r| r["stranded_real"] == "1").unwrap();

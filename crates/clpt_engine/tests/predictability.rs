@@ -6,10 +6,10 @@
 //! the progressive and the parallel computations agree (slices counted in
 //! runs, cells on land left out of the count).
 
-use clpt_engine::closed_form::ClosedForm;
-use clpt_engine::geom::Vec2;
-use clpt_engine::predictability::{Map, MapSpec, Metric, Vary, two_sigma};
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::control::closed_form::ClosedForm;
 use clpt_engine::presets::preset;
+use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary, two_sigma};
 use clpt_engine::{Scenario, simulate};
 
 fn spec(metric: Metric, vary: Vary) -> MapSpec {
@@ -162,7 +162,9 @@ fn progressive_slices_equal_one_pass_and_report_progress() {
     assert_eq!(sliced.values, whole.values);
     #[cfg(feature = "parallel")]
     assert_eq!(
-        clpt_engine::predictability::compute_parallel(&s, sp).unwrap().values,
+        clpt_engine::studies::predictability::compute_parallel(&s, sp)
+            .unwrap()
+            .values,
         whole.values
     );
 }
@@ -188,7 +190,9 @@ fn slices_count_the_runs_and_not_the_cells_on_land() {
         let runs = sliced.compute_runs(4);
         // Each run is a cell the single-run path gives a value (error at 10 h: every start in the water).
         let with_run = (first..sliced.values.len())
-            .filter(|&i| clpt_engine::predictability::cell_value_with(&s, &sp, i % sp.nx, i / sp.nx, &coast).is_some())
+            .filter(|&i| {
+                clpt_engine::studies::predictability::cell_value_with(&s, &sp, i % sp.nx, i / sp.nx, &coast).is_some()
+            })
             .count();
         assert_eq!(runs, with_run, "cells {first}..{}", sliced.values.len());
         assert!(runs == 4 || sliced.is_done(), "{runs} runs before the end");
@@ -263,7 +267,7 @@ fn kernel_equals_cell_by_cell(s: &Scenario, sp: MapSpec, res: &clpt_engine::Reso
     let mut with_value = 0;
     for iy in 0..sp.ny {
         for ix in 0..sp.nx {
-            let want = clpt_engine::predictability::cell_value_with(s, &sp, ix, iy, res);
+            let want = clpt_engine::studies::predictability::cell_value_with(s, &sp, ix, iy, res);
             let got = map.values[iy * sp.nx + ix];
             match (got, want) {
                 (Some(g), Some(w)) => assert!((g - w).abs() < 1e-6, "cell ({ix}, {iy}): kernel {g} m, run {w} m"),

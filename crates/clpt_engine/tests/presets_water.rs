@@ -3,11 +3,11 @@
 //! trajectories of both vehicles, with a margin from the coast (1:10m has
 //! vertices a few km apart near Long Bay, where finer masks may differ).
 
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
 use clpt_engine::land::{Land, LocalLand};
 use clpt_engine::presets::{self, LONG_BAY};
 use clpt_engine::scenario::Resources;
-use clpt_engine::simulate::simulate_with_resources;
+use clpt_engine::simulation::simulate::simulate_with_resources;
 use std::sync::Arc;
 
 /// Closest a preset's glider may come to the 1:10m coast, m.

@@ -3,7 +3,7 @@
 //! vehicle 0's end in the ensemble workload, and the closed-form check values.
 //! If one of these fails, the README (or the code) is no longer true.
 
-use clpt_engine::ensemble::{self, benchmark};
+use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::presets::PresetId;
 use clpt_engine::{Vec2, simulate};
 
@@ -17,7 +17,7 @@ fn prints_as(got: f64, printed: f64, step: f64, what: &str) {
 
 #[test]
 fn field_case_rms_over_40_seeds_is_the_readmes() {
-    let st = clpt_engine::field::field_statistics(1..=40).unwrap();
+    let st = clpt_engine::studies::field::field_statistics(1..=40).unwrap();
     for (q, printed, what) in [
         (st.constant_m, [637.0, 544.0, 853.0], "(a) window mean"),
         (st.forecast_m, [3236.0, 2094.0, 4622.0], "(b) harmonic forecast"),

@@ -3,9 +3,9 @@
 //! depth-averaged current of the dive that just ended, computed from the two
 //! fixes and the velocity held; scenarios refuse it without sampled control.
 
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
 use clpt_engine::scenario::RealSteering;
-use clpt_engine::simulate::simulate;
+use clpt_engine::simulation::simulate::simulate;
 use clpt_engine::{Bias, Scenario, StationKeeping, presets};
 
 fn sampled(steering: RealSteering, gps_noise_m: f64) -> Scenario {

@@ -234,7 +234,7 @@ proptest! {
         // The closed form, where it applies, agrees with the integrated
         // linearization well inside its horizon.
         if let Some(cf) = run.closed_form {
-            let f = clpt_engine::geom::vec2(match s.bias { clpt_engine::Bias::Constant { velocity } => velocity, _ => unreachable!() });
+            let f = clpt_engine::base::geom::vec2(match s.bias { clpt_engine::Bias::Constant { velocity } => velocity, _ => unreachable!() });
             let limit = cf.horizon_s().map_or(f64::INFINITY, |h| 0.8 * h);
             for k in 1..run.len() {
                 if run.times_s[k] > limit { break; }

@@ -1,8 +1,8 @@
 //! Scenario links: round trips (property test), compactness, and every
 //! malformed or old form refused with a message.
 
+use clpt_engine::export::share::{ShareError, fragment_from_scenario, scenario_from_fragment};
 use clpt_engine::presets::{PresetId, preset};
-use clpt_engine::share::{ShareError, fragment_from_scenario, scenario_from_fragment};
 use clpt_engine::{Bias, ModelFlow};
 use proptest::prelude::*;
 

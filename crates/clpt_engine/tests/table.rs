@@ -3,7 +3,7 @@
 //! quoted fields are accepted, and non-finite numbers are refused by name.
 
 use clpt_engine::EngineError;
-use clpt_engine::table::read_numeric;
+use clpt_engine::base::table::read_numeric;
 
 fn read(text: &str) -> Result<Vec<(usize, Vec<f64>)>, EngineError> {
     read_numeric(text, "f.csv", &["t_s", "u"], "t_s,u")

@@ -3,10 +3,10 @@
 //! observed error and the bias.
 
 use clpt_engine::EngineError;
-use clpt_engine::geom::Vec2;
+use clpt_engine::base::geom::Vec2;
+use clpt_engine::estimation::track::{compare_track, read_track};
 use clpt_engine::presets::preset;
 use clpt_engine::simulate;
-use clpt_engine::track::{compare_track, read_track};
 
 #[test]
 fn both_layouts_load_and_agree() {

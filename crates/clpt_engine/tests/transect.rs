@@ -4,10 +4,10 @@
 //! the bias (the saltation of `M` at each switch), the second-order residual
 //! of the linearization, sampled-control switching, and Monte Carlo.
 
-use clpt_engine::bias::Bias;
-use clpt_engine::geom::{Mat2, Vec2};
-use clpt_engine::simulate::simulate;
-use clpt_engine::uncertainty::monte_carlo;
+use clpt_engine::base::geom::{Mat2, Vec2};
+use clpt_engine::estimation::uncertainty::monte_carlo;
+use clpt_engine::flows::bias::Bias;
+use clpt_engine::simulation::simulate::simulate;
 use clpt_engine::{Scenario, presets};
 
 fn transect() -> Scenario {
@@ -217,8 +217,8 @@ fn real_only_positions_equal_the_full_simulation() {
     let cases = [transect(), sampled, presets::preset("simulation-2").unwrap()];
     for s in cases {
         let p = s.prepare().unwrap();
-        let full = clpt_engine::simulate::simulate_prepared(&p).unwrap().real_m;
-        let real = clpt_engine::simulate::simulate_real_positions(&p).unwrap();
+        let full = clpt_engine::simulation::simulate::simulate_prepared(&p).unwrap().real_m;
+        let real = clpt_engine::simulation::simulate::simulate_real_positions(&p).unwrap();
         assert_eq!(full, real, "{:?}", s.name);
     }
 }

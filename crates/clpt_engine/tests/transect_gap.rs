@@ -3,9 +3,9 @@
 //! after each of its goal switches (not only the first), with its bias (1/16
 //! of the paper's) and with a quarter of the paper's.
 
-use clpt_engine::bias::Bias;
+use clpt_engine::flows::bias::Bias;
 use clpt_engine::presets::{self, PAPER_BIAS_M_S, TRANSECT_BIAS_DIVISOR};
-use clpt_engine::simulate::{Run, simulate};
+use clpt_engine::simulation::simulate::{Run, simulate};
 
 /// For each switch `i`: the largest relative gap from an hour after both
 /// gliders have made switch `i` until either makes switch `i + 1` (or the end).

@@ -4,10 +4,12 @@
 //! parsed value (a round trip that changes it, times out of order, a value
 //! that is not finite); a refusal is fine, a panic is a bug.
 
-use clpt_engine::flow::{GriddedFlow, ModelFlow, ModelFlowField, OutsidePolicy};
-use clpt_engine::geom::{GeoOrigin, Vec2};
-use clpt_engine::harmonics::{self, Series};
-use clpt_engine::{Scenario, presets, share, track};
+use clpt_engine::base::geom::{GeoOrigin, Vec2};
+use clpt_engine::estimation::harmonics::{self, Series};
+use clpt_engine::estimation::track;
+use clpt_engine::export::share;
+use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, ModelFlowField, OutsidePolicy};
+use clpt_engine::{Scenario, presets};
 use clpt_ocean::load::{LoadOptions, OceanFile};
 use std::path::Path;
 

@@ -8,9 +8,9 @@
 //!   1:10m coastline), and a Monte Carlo of 100 members on it.
 
 use clpt_engine::Scenario;
-use clpt_engine::flow::OutsidePolicy;
-use clpt_engine::geom::GeoOrigin;
-use clpt_engine::simulate::simulate_prepared;
+use clpt_engine::base::geom::GeoOrigin;
+use clpt_engine::flows::flow::OutsidePolicy;
+use clpt_engine::simulation::simulate::simulate_prepared;
 use clpt_ocean::{Layer, LoadOptions, LonLatBox, OceanFile, resolve, to_gridded};
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -131,6 +131,7 @@ fn monte_carlo_100_on_projected_cmems(b: divan::Bencher) {
     let cov = clpt_engine::Mat2::identity() * 0.02 * 0.02;
     let mean = clpt_engine::Vec2::new(0.03, -0.02);
     b.bench(|| {
-        clpt_engine::uncertainty::monte_carlo(&p, &run, 100, mean, &cov, 1, &[run.len() - 1]).map(|m| m.members)
+        clpt_engine::estimation::uncertainty::monte_carlo(&p, &run, 100, mean, &cov, 1, &[run.len() - 1])
+            .map(|m| m.members)
     });
 }

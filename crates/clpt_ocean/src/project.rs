@@ -22,9 +22,9 @@ use crate::describe::{Layer, unwrap_lon};
 use crate::error::OceanError;
 use crate::field::{Horizontal, OceanField};
 use crate::load::{LoadOptions, LonLatBox, OceanFile};
-use clpt_engine::bias::Bias;
-use clpt_engine::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
-use clpt_engine::geom::{EARTH_RADIUS_M, GeoOrigin, Vec2};
+use clpt_engine::base::geom::{EARTH_RADIUS_M, GeoOrigin, Vec2};
+use clpt_engine::flows::bias::Bias;
+use clpt_engine::flows::flow::{GriddedFlow, ModelFlow, OutsidePolicy};
 use clpt_engine::{NetcdfSource, Resources, Scenario, ScenarioError};
 
 /// Most nodes of one resampled time slice (the spacing grows beyond it).

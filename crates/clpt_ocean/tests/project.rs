@@ -2,9 +2,10 @@
 //! resampled at about the native resolution for curvilinear ones; and the
 //! resolving of a scenario's NetCDF references with refusals that name the field.
 
-use clpt_engine::flow::{ModelFlow, OutsidePolicy};
-use clpt_engine::geom::{GeoOrigin, Vec2};
-use clpt_engine::{Scenario, simulate::simulate_prepared};
+use clpt_engine::Scenario;
+use clpt_engine::base::geom::{GeoOrigin, Vec2};
+use clpt_engine::flows::flow::{ModelFlow, OutsidePolicy};
+use clpt_engine::simulation::simulate::simulate_prepared;
 use clpt_ocean::{LoadOptions, OceanFile, resolve, to_gridded};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;

@@ -5,7 +5,7 @@
 #![allow(dead_code)] // each test binary uses some of them
 
 use clpt_engine::Scenario;
-use clpt_engine::geom::{GeoOrigin, Vec2};
+use clpt_engine::base::geom::{GeoOrigin, Vec2};
 use clpt_engine::land::Land;
 use clpt_engine::presets::PresetId;
 use std::sync::Arc;

@@ -1,0 +1,126 @@
+//! A glider's own track: a CSV of surfacing fixes (time and position, as
+//! latitude/longitude about the scenario's origin or as east/north metres),
+//! compared with a run — the observed error at the fixes against the
+//! predicted error, and the constant bias they imply.
+
+use crate::base::error::EngineError;
+use crate::base::geom::{GeoOrigin, Vec2};
+use crate::estimation::estimate::{BiasEstimate, estimate_constant_bias};
+use crate::simulation::simulate::{Fix, Run};
+
+/// One fix of a glider track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackFix {
+    /// Time from the start of the run, s.
+    pub t_s: f64,
+    /// Position in the local frame, m.
+    pub position_m: Vec2,
+}
+
+/// Reads a track: header `t_s,x_m,y_m` (east/north metres) or
+/// `t_s,lat_deg,lon_deg` (degrees, needs the scenario's `origin`); times
+/// strictly increasing. Errors name the line.
+pub fn read_track(text: &str, source_name: &str, origin: Option<GeoOrigin>) -> Result<Vec<TrackFix>, EngineError> {
+    let err = |line: usize, message: String| EngineError::Input {
+        source_name: source_name.to_string(),
+        line,
+        message,
+    };
+    let header = text.lines().next().unwrap_or("");
+    let geographic = header.split(',').any(|h| h.trim() == "lat_deg");
+    let rows = if geographic {
+        let o = origin.ok_or_else(|| err(1, "a track in lat_deg,lon_deg needs a scenario with an origin".into()))?;
+        crate::base::table::read_numeric(
+            text,
+            source_name,
+            &["t_s", "lat_deg", "lon_deg"],
+            "t_s,lat_deg,lon_deg or t_s,x_m,y_m",
+        )?
+        .into_iter()
+        .map(|(line, v)| {
+            // Out-of-range degrees would project to huge or infinite metres.
+            if !(-90.0..=90.0).contains(&v[1]) {
+                return Err(err(line, format!("lat_deg must be in [-90, 90], got {:?}", v[1])));
+            }
+            if !(-180.0..=360.0).contains(&v[2]) {
+                return Err(err(line, format!("lon_deg must be in [-180, 360], got {:?}", v[2])));
+            }
+            Ok((line, v[0], o.local_from_lat_lon(v[1], v[2])))
+        })
+        .collect::<Result<Vec<_>, _>>()?
+    } else {
+        crate::base::table::read_numeric(
+            text,
+            source_name,
+            &["t_s", "x_m", "y_m"],
+            "t_s,x_m,y_m or t_s,lat_deg,lon_deg",
+        )?
+        .into_iter()
+        .map(|(line, v)| (line, v[0], Vec2::new(v[1], v[2])))
+        .collect()
+    };
+    let mut out: Vec<TrackFix> = Vec::with_capacity(rows.len());
+    for (line, t, p) in rows {
+        if let Some(prev) = out.last().filter(|prev| t <= prev.t_s) {
+            return Err(err(line, format!("times must increase: t_s = {t} after {}", prev.t_s)));
+        }
+        out.push(TrackFix { t_s: t, position_m: p });
+    }
+    if out.is_empty() {
+        return Err(err(2, "no fixes after the header".into()));
+    }
+    Ok(out)
+}
+
+/// A track compared with a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackComparison {
+    /// The fixes inside the run, at the nearest sample.
+    pub fixes: Vec<Fix>,
+    /// Observed error `fix − z`, m, per fix.
+    pub observed_m: Vec<Vec2>,
+    /// Linearized (predicted) error at the fix, m, where it exists.
+    pub predicted_m: Vec<Option<Vec2>>,
+    /// The constant bias the fixes imply (least squares on `e = M f`).
+    pub bias: Option<BiasEstimate>,
+    /// Fixes outside the run's time span (ignored).
+    pub outside: usize,
+}
+
+/// Compares a track with a run: each fix is matched to the run's nearest
+/// sample (so the run's `dt_s` should be small next to the fix spacing).
+pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackComparison {
+    let t_end = run.times_s.last().copied().unwrap_or(0.0);
+    let mut fixes = Vec::new();
+    let mut outside = 0;
+    for f in track {
+        if f.t_s < 0.0 || f.t_s > t_end {
+            outside += 1;
+            continue;
+        }
+        let k = run.times_s.partition_point(|&t| t < f.t_s);
+        let k = if k > 0 && (k == run.len() || f.t_s - run.times_s[k - 1] < run.times_s[k] - f.t_s) {
+            k - 1
+        } else {
+            k
+        };
+        fixes.push(Fix {
+            index: k,
+            t_s: run.times_s[k],
+            position_m: f.position_m,
+            noise_gain: Vec::new(),
+        });
+    }
+    let observed_m = fixes.iter().map(|f| f.observed_error(run)).collect();
+    let predicted_m = fixes.iter().map(|f| run.err_lin_m[f.index]).collect();
+    // The track's fixes carry no feedback gains: ordinary least squares, with
+    // the GPS noise as the residual's standard deviation when it is given.
+    let bias = estimate_constant_bias(run, &fixes, gps_noise_m);
+    TrackComparison {
+        fixes,
+        observed_m,
+        predicted_m,
+        bias,
+        outside,
+    }
+}
