@@ -5,29 +5,32 @@
 //! the centre and the error plots below it. It builds for the desktop
 //! (`cargo run --release`) and for the browser (Trunk → WASM).
 //!
-//! The shape: `model` (no egui) owns the scenario, its run and everything
-//! derived, and is the only caller of the engine; `action` is the only way
-//! it changes; the panels in `ui` draw from the model read-only and push
-//! actions; `app` runs a frame and hands the actions' effects to `platform`.
-//! `persist` is the stored state, `hook` what browser tests read.
+//! The shape, in four layers: `state` holds plain values and pure functions
+//! (lessons and their judging, files, the map worker's protocol and work);
+//! `model` (no egui) owns the scenario, its run and everything derived, is
+//! the only caller of the engine and changes only through
+//! [`Model::apply`](model::update) with an [`Action`]; the panels in `ui` draw
+//! from the model read-only and push actions; `shell` runs a frame, hands the
+//! actions' effects to the platform, keeps the stored state and the browser
+//! test hook.
 
-mod action;
-mod app;
-pub mod hook;
-mod import;
-pub mod lessons;
-pub mod map_worker;
-mod model;
-pub mod ocean;
-mod persist;
-mod platform;
+// The layers, lowest first: a module imports only from its own layer or the
+// layers before it, and no two modules import each other (tests/layering.rs;
+// README "How it is built").
+pub mod model;
+pub mod shell;
+pub mod state;
 pub mod ui;
 
-pub use action::{Action, Actions, Effect, GisFormat, LandAsset, LinkOutcome};
-pub use app::{ClptApp, View};
+pub use model::action::{Action, Actions, Effect, GisFormat, LinkOutcome};
+pub use model::persist::{Restore, STATE_VERSION, to_text as stored_state_text};
 pub use model::{
-    Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, MAP_SLICE_BUDGET_MS, Marker, Messages, Model, Source,
-    Uncertainty, next_run_ms, next_slice_cells,
+    Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty,
 };
-pub use persist::{Restore, STATE_VERSION, to_text as stored_state_text};
-pub use platform::{Platform, encode_png};
+pub use shell::app::ClptApp;
+pub use shell::hook;
+pub use shell::platform::{Platform, encode_png};
+pub use state::jobs::{MAP_SLICE_BUDGET_MS, next_run_ms, next_slice_cells};
+pub use state::land_asset::LandAsset;
+pub use state::{lessons, map_worker, ocean};
+pub use ui::View;

@@ -293,8 +293,19 @@ fn load_crate(dir: &Path) -> BTreeMap<Vec<String>, Module> {
     let mut files = Vec::new();
     rust_files(dir, &mut files);
     // A binary beside a library is a crate of its own, which uses the library by name.
-    if files.iter().any(|f| f == &dir.join("lib.rs")) {
-        files.retain(|f| f != &dir.join("main.rs"));
+    if files.iter().any(|f| f == &dir.join("lib.rs"))
+        && let Ok(main) = std::fs::read_to_string(dir.join("main.rs"))
+    {
+        let own: Vec<PathBuf> = main
+            .lines()
+            .filter_map(|l| {
+                l.trim()
+                    .strip_prefix("mod ")?
+                    .strip_suffix(';')
+                    .map(|m| dir.join(format!("{m}.rs")))
+            })
+            .collect();
+        files.retain(|f| f != &dir.join("main.rs") && !own.contains(f));
     }
     let mut modules = BTreeMap::new();
     for f in files {
@@ -344,11 +355,14 @@ fn use_statements(code: &str) -> Vec<(bool, String)> {
         }
         let line_start = code[..start].rfind(['\n', ';', '{', '}']).map_or(0, |j| j + 1);
         let before = code[line_start..start].trim();
-        if !(before.is_empty() || before.starts_with("pub")) && !before.starts_with("#[") {
+        if !(before.is_empty() || before.starts_with("pub") || before.starts_with("#[")) {
             continue;
         }
         let Some(end) = code[start..].find(';') else { break };
-        out.push((before.starts_with("pub"), code[start + 4..start + end].trim().to_string()));
+        out.push((
+            before.starts_with("pub"),
+            code[start + 4..start + end].trim().to_string(),
+        ));
         at = start + end;
     }
     out
@@ -479,7 +493,11 @@ fn circles(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<Vec<Vec<
 }
 
 fn name(p: &[String]) -> String {
-    if p.is_empty() { "(crate root)".into() } else { p.join("::") }
+    if p.is_empty() {
+        "(crate root)".into()
+    } else {
+        p.join("::")
+    }
 }
 
 /// The import graph of a crate (the crate root, a facade of re-exports, left out as a source).
@@ -497,7 +515,10 @@ fn violations(layers: &[&str], graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String
     for (from, tos) in graph {
         for to in tos {
             if to.is_empty() {
-                out.push(format!("{} imports from the crate root (import the module itself)", name(from)));
+                out.push(format!(
+                    "{} imports from the crate root (import the module itself)",
+                    name(from)
+                ));
                 continue;
             }
             if layers.is_empty() {
@@ -518,7 +539,10 @@ fn violations(layers: &[&str], graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String
         }
     }
     for c in circles(graph) {
-        out.push(format!("import circle: {}", c.iter().map(|p| name(p)).collect::<Vec<_>>().join(" ↔ ")));
+        out.push(format!(
+            "import circle: {}",
+            c.iter().map(|p| name(p)).collect::<Vec<_>>().join(" ↔ ")
+        ));
     }
     out
 }
@@ -532,7 +556,11 @@ fn every_crate_keeps_its_layers_and_has_no_import_circle() {
     let mut all = Vec::new();
     for (krate, dir, layers) in CRATES {
         let graph = graph_of(&root().join(dir));
-        assert!(graph.len() >= 2, "{krate}: only {} modules found under {dir}", graph.len());
+        assert!(
+            graph.len() >= 2,
+            "{krate}: only {} modules found under {dir}",
+            graph.len()
+        );
         all.extend(violations(layers, &graph).into_iter().map(|v| format!("{krate}: {v}")));
     }
     assert!(all.is_empty(), "layering violations:\n{}", all.join("\n"));
@@ -542,8 +570,15 @@ fn every_crate_keeps_its_layers_and_has_no_import_circle() {
 fn the_readme_shows_the_layers_the_test_checks() {
     let readme = std::fs::read_to_string(root().join("README.md")).expect("README.md");
     for (krate, _, layers) in CRATES.iter().filter(|c| !c.2.is_empty()) {
-        let line = layers.iter().map(|l| l.replace('|', ", ")).collect::<Vec<_>>().join(" ← ");
-        assert!(readme.contains(&line), "README does not show {krate}'s layers as `{line}`");
+        let line = layers
+            .iter()
+            .map(|l| l.replace('|', ", "))
+            .collect::<Vec<_>>()
+            .join(" ← ");
+        assert!(
+            readme.contains(&line),
+            "README does not show {krate}'s layers as `{line}`"
+        );
     }
 }
 
@@ -582,7 +617,9 @@ fn the_checker_sees_upward_imports_and_circles_and_ignores_comments_strings_and_
     write("low/b.rs", "use super::a::Thing;\nuse crate::low::mod_less;\n");
     let found = violations(&layers, &graph_of(&dir));
     assert!(
-        found.iter().any(|v| v.contains("low::a (layer low) imports high::c from the layer above, high")),
+        found
+            .iter()
+            .any(|v| v.contains("low::a (layer low) imports high::c from the layer above, high")),
         "{found:?}"
     );
     assert!(
@@ -592,4 +629,29 @@ fn the_checker_sees_upward_imports_and_circles_and_ignores_comments_strings_and_
         "{found:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The model has one folder: no `impl Model` (methods or traits) anywhere else in the app.
+#[test]
+fn every_impl_of_the_model_is_in_its_own_folder() {
+    let dir = root().join("src");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    let outside: Vec<String> = files
+        .iter()
+        .filter(|f| !f.starts_with(dir.join("model")))
+        .filter(|f| {
+            let code = strip_comments_and_strings(&std::fs::read_to_string(f).expect("a source file"));
+            code.lines().any(|l| {
+                let l = l.trim_start();
+                l.starts_with("impl") && (l.contains(" Model {") || l.contains(" Model<") || l.ends_with(" Model"))
+            })
+        })
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(outside.is_empty(), "impl Model outside src/model/: {outside:?}");
+    assert!(
+        files.iter().filter(|f| f.starts_with(dir.join("model"))).count() >= 2,
+        "the model's folder holds its impls"
+    );
 }

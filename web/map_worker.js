@@ -1,4 +1,4 @@
-// CLPT Lab's map worker (src/map_worker.rs): a module Web Worker that runs
+// CLPT Lab's map worker (src/state/map_worker.rs): a module Web Worker that runs
 // the app's own wasm and computes predictability maps off the page's main
 // thread. The page's first message is its compiled wasm module ({ module });
 // then it posts { json, bytes? } requests, and the worker posts JSON answers,

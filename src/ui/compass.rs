@@ -4,8 +4,8 @@
 
 use super::form::{bias_vector, flow_vector, set_bias_vector, set_flow_vector};
 use super::theme;
-use crate::action::{Action, Actions};
 use crate::model::Model;
+use crate::model::action::{Action, Actions};
 use egui::{Color32, Sense, Stroke, Vec2 as V2};
 
 /// Which arrow the compass is dragging.

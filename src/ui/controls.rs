@@ -6,7 +6,7 @@
 use super::compass::{CompassArrow, compass_ui};
 use super::fields::{FieldBuffers, FieldOutcome};
 use super::form::{self, Tides, bias_vector, flow_vector, rows_ui};
-use crate::action::{Action, Actions};
+use crate::model::action::{Action, Actions};
 use crate::model::{BIAS_STD_RANGE, MAX_ENSEMBLE_MEMBERS, Model};
 use clpt_engine::base::validate::Range;
 use clpt_engine::presets::{PAPER_BIAS_M_S, PresetId};

@@ -2,8 +2,8 @@
 //! time, and "use it as the model flow"), a scenario waiting for a model file,
 //! the glider deployment opened, and the GIS exports of the run.
 
-use crate::action::{Action, Actions, GisFormat};
 use crate::model::Model;
+use crate::model::action::{Action, Actions, GisFormat};
 
 /// What the data section remembers between frames.
 #[derive(Default)]
@@ -186,7 +186,7 @@ pub fn datafiles_ui(
 
 /// The flow error at the glider, `DAC − F_M`: its numbers, a plot of both
 /// components over time, and what can be done with it.
-fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::ocean::GliderFlowError, actions: &mut Actions) {
+fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::state::ocean::GliderFlowError, actions: &mut Actions) {
     let (Some(mean), Some(rms)) = (fe.mean_m_s, fe.rms_m_s) else {
         ui.label(format!(
             "flow error at the glider: none of the {} currents is where F_M has a value (its land, outside its grid or times)",

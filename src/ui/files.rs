@@ -3,8 +3,8 @@
 //! window); save the scenario, the series, the ensemble and a PNG; and what
 //! an imported series or track says.
 
-use crate::action::{Action, Actions};
 use crate::model::Model;
+use crate::model::action::{Action, Actions};
 
 /// Draws the files section.
 pub fn files_ui(

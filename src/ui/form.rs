@@ -4,7 +4,7 @@
 //! any row and turns a commit into an action.
 
 use super::fields::{FieldBuffers, FieldOutcome};
-use crate::action::{Action, Actions};
+use crate::model::action::{Action, Actions};
 use clpt_engine::base::validate::{self, Range};
 use clpt_engine::flows::tide::Constituent;
 use clpt_engine::{Bias, ModelFlow, Scenario};

@@ -4,9 +4,9 @@
 //! the map in presentation mode.
 
 use super::fields::parse_in_range;
-use crate::action::{Action, Actions};
-use crate::lessons::{CHALLENGE_BIAS, fill};
 use crate::model::Model;
+use crate::model::action::{Action, Actions};
+use crate::state::lessons::{CHALLENGE_BIAS, fill};
 
 /// What the lessons section remembers between frames.
 pub struct LessonsView {

@@ -5,7 +5,7 @@
 
 use super::theme::{self, radius, width};
 use super::units::{fmt_lat, fmt_lat_lon, fmt_lon, km, km_of};
-use crate::action::{Action, Actions};
+use crate::model::action::{Action, Actions};
 use crate::model::{Marker, Model};
 use clpt_engine::base::geom::Vec2;
 use clpt_engine::scenario::Prepared;

@@ -40,3 +40,22 @@ pub mod teach;
 pub mod theme;
 pub mod top_bar;
 pub mod units;
+
+/// What only the UI remembers: edit buffers, drags, the narrow layout's choice.
+#[derive(Default)]
+pub struct View {
+    /// The controls panel's state (field buffers, compass drag, path field).
+    pub controls: controls::ControlsView,
+    /// The map's state (drag, fit, marker positions).
+    pub map: map::MapView,
+    /// On a narrow window: show the controls (true) or the map (false).
+    pub narrow_controls: bool,
+    /// Presentation mode: no controls panel, the app zoomed for a projector.
+    pub presentation: bool,
+    /// The zoom factor presentation mode last set (None: it never did).
+    pub(crate) presented_zoom: Option<bool>,
+    /// Named places on screen this frame (for the test hook).
+    pub landmarks: Landmarks,
+    /// The model's load count the view last adjusted to.
+    pub(crate) seen_loads: Option<u64>,
+}

@@ -6,8 +6,8 @@
 
 use super::theme::{self, radius, width};
 use super::units::hours;
-use crate::action::{Action, Actions};
 use crate::model::Model;
+use crate::model::action::{Action, Actions};
 use egui_plot::{HoverPosition, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, VLine};
 
 /// The sample indices drawn for a series of `n` samples: evenly strided, always with the last.

@@ -3,8 +3,8 @@
 //! named metric in metres; computed over the map's view by the map worker (or,
 //! without one, a slice of cells per frame), drawn under the trajectories with a colour bar and a hover read-out.
 
-use crate::action::{Action, Actions};
 use crate::model::Model;
+use crate::model::action::{Action, Actions};
 use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary};
 use egui::{Color32, Shape, epaint::Mesh};
 use egui_plot::{PlotBounds, PlotGeometry, PlotItem, PlotItemBase, PlotPoint, PlotTransform};

@@ -4,7 +4,7 @@
 
 use super::theme;
 use super::units::{S_PER_H, hours};
-use crate::action::{Action, Actions};
+use crate::model::action::{Action, Actions};
 use crate::model::{Model, PLAY_RATE_H_PER_S};
 
 /// Draws the top bar. `narrow_controls` is the phone layout's Map/Controls choice.

@@ -166,7 +166,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
             dir.join("scenario.json").display().to_string(),
         )
     } else {
-        let s = crate::load_scenario(&a.model)?;
+        let s = crate::io::load_scenario(&a.model)?;
         let flow = match s.model_flow {
             ModelFlow::Constant { .. } => s.model_flow,
             ModelFlow::Netcdf(mut src) => {

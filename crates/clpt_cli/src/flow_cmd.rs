@@ -73,9 +73,9 @@ pub fn run(cmd: Flow) -> Result<(), String> {
             match format {
                 InspectFormat::Json => {
                     let text = serde_json::to_string_pretty(&info).map_err(|e| e.to_string())?;
-                    crate::emit(&format!("{text}\n"))
+                    crate::io::emit(&format!("{text}\n"))
                 }
-                InspectFormat::Text => crate::emit(&inspection_text(&file, &info)),
+                InspectFormat::Text => crate::io::emit(&inspection_text(&file, &info)),
             }
         }
         Flow::Sample {
@@ -156,7 +156,7 @@ fn inspection_text(file: &str, i: &Inspection) -> String {
 
 fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<String>) -> Result<(), String> {
     let layer: Layer = layer.parse().map_err(|e: OceanError| e.to_string())?;
-    let text = crate::read_input(points)?;
+    let text = crate::io::read_input(points)?;
     let rows = clpt_engine::base::table::read_numeric(
         &text,
         points,
@@ -208,7 +208,7 @@ fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<St
             None => format!("{},{},{},,\n", r[0], r[1], r[2]),
         };
     }
-    crate::emit(&out)
+    crate::io::emit(&out)
 }
 
 /// The smallest longitude interval holding every point (longitudes in any

@@ -257,7 +257,7 @@ fn against_scenario(
     currents: &[clpt_glider::Current],
     start_unix_s: Option<f64>,
 ) -> Result<(clpt_glider::FlowError, f64), String> {
-    let s = crate::load_scenario(path)?;
+    let s = crate::io::load_scenario(path)?;
     let origin = s
         .origin
         .ok_or_else(|| format!("{path}: origin: the scenario needs one to place the glider's lat/lon currents"))?;

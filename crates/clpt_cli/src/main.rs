@@ -7,14 +7,15 @@ use clap::{Parser, Subcommand, ValueEnum};
 use clpt_engine::estimation::harmonics;
 use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::simulation::output;
-use clpt_engine::{Scenario, presets, simulate};
-use std::io::{Read, Write};
+use clpt_engine::{presets, simulate};
+use io::{emit, load_scenario, read_input};
 use std::process::ExitCode;
 use std::time::Instant;
 
 mod export_cmd;
 mod field_cmd;
 mod glider_cmd;
+mod io;
 mod map_cmd;
 
 #[derive(Parser)]
@@ -207,37 +208,11 @@ enum Bench {
     },
 }
 
-fn read_input(path: &str) -> Result<String, String> {
-    let mut text = String::new();
-    if path == "-" {
-        std::io::stdin()
-            .read_to_string(&mut text)
-            .map_err(|e| format!("standard input: {e}"))?;
-    } else {
-        text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    }
-    Ok(text)
-}
-
-fn load_scenario(path: &str) -> Result<Scenario, String> {
-    let text = read_input(path)?;
-    Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))
-}
-
 /// Output formats of `clpt field`.
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum FieldFormat {
     /// Pretty JSON.
     Json,
-}
-
-/// Writes to stdout; a closed pipe (`clpt run … | head`) is not an error.
-fn emit(text: &str) -> Result<(), String> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("writing output: {e}")),
-        _ => Ok(()),
-    }
 }
 
 fn run(cli: Cli) -> Result<(), String> {

@@ -3,7 +3,6 @@
 
 use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::presets::preset;
-use clpt_engine::simulation::simulate;
 use clpt_engine::{Scenario, simulate};
 use divan::counter::ItemsCount;
 

@@ -2,33 +2,15 @@
 //! become actions, the panels draw (reading the model, pushing actions), the
 //! actions are applied once, and their effects go to `platform`.
 
-use crate::action::{Action, Actions, LinkOutcome};
-use crate::hook;
 use crate::model::Model;
-use crate::persist::{self, Restore};
-use crate::platform::{self, Platform};
+use crate::model::action::{Action, Actions, LinkOutcome};
+use crate::model::persist::{self, Restore};
+use crate::shell::hook;
+use crate::shell::platform::{self, Platform};
+use crate::ui::View;
 use crate::ui::controls::{ControlsView, controls_ui};
-use crate::ui::map::{MapView, map_ui};
+use crate::ui::map::map_ui;
 use crate::ui::{Landmarks, plots, theme, top_bar};
-
-/// What only the UI remembers: edit buffers, drags, the narrow layout's choice.
-#[derive(Default)]
-pub struct View {
-    /// The controls panel's state (field buffers, compass drag, path field).
-    pub controls: ControlsView,
-    /// The map's state (drag, fit, marker positions).
-    pub map: MapView,
-    /// On a narrow window: show the controls (true) or the map (false).
-    pub narrow_controls: bool,
-    /// Presentation mode: no controls panel, the app zoomed for a projector.
-    pub presentation: bool,
-    /// The zoom factor presentation mode last set (None: it never did).
-    presented_zoom: Option<bool>,
-    /// Named places on screen this frame (for the test hook).
-    pub landmarks: crate::ui::Landmarks,
-    /// The model's load count the view last adjusted to.
-    seen_loads: Option<u64>,
-}
 
 /// The whole app: the model, the view state and the platform plumbing.
 pub struct ClptApp {

@@ -7,14 +7,14 @@
 //! the real glider's fixes, and scores the student's guess by the RMS
 //! distance between the predicted and the observed positions at the fixes.
 
-use crate::model::Model;
-use clpt_engine::Vec2;
 use clpt_engine::estimation::track::TrackFix;
+use clpt_engine::scenario::Prepared;
+use clpt_engine::{Run, Scenario, Vec2};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 /// The lessons built into the app.
-pub const BUILT_IN: &str = include_str!("../assets/lessons.json");
+pub const BUILT_IN: &str = include_str!("../../assets/lessons.json");
 
 /// A file of lessons: `{"lessons": [...]}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -236,12 +236,43 @@ fn placeholders_in(text: &str) -> Vec<&str> {
     out
 }
 
-fn index_at(model: &Model, t_s: f64) -> usize {
+/// What a lesson's task and text are judged on: the scenario shown, its
+/// prepared form, its run and the time cursor (plain values, not the model).
+#[derive(Debug, Clone, Copy)]
+pub struct Shown<'a> {
+    /// The scenario shown.
+    pub scenario: &'a Scenario,
+    /// Its prepared form (the flow and bias as the run uses them).
+    pub prepared: &'a Prepared,
+    /// Its run.
+    pub run: &'a Run,
+    /// The time cursor, s from the start of the run.
+    pub time_s: f64,
+}
+
+impl<'a> Shown<'a> {
+    /// The scenario shown.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.scenario
+    }
+
+    /// Its prepared form.
+    pub fn prepared(&self) -> &'a Prepared {
+        self.prepared
+    }
+
+    /// Its run.
+    pub fn run(&self) -> &'a Run {
+        self.run
+    }
+}
+
+fn index_at(model: &Shown, t_s: f64) -> usize {
     let times = &model.run().times_s;
     times.partition_point(|&t| t < t_s).min(times.len() - 1)
 }
 
-fn error_at(model: &Model, t_s: f64, component: Component) -> (f64, f64) {
+fn error_at(model: &Shown, t_s: f64, component: Component) -> (f64, f64) {
     let k = index_at(model, t_s);
     let run = model.run();
     let e = run.err_obs(k);
@@ -255,7 +286,7 @@ fn error_at(model: &Model, t_s: f64, component: Component) -> (f64, f64) {
 }
 
 /// When the virtual and the real glider first switch goals, s.
-fn first_switches(model: &Model) -> (Option<f64>, Option<f64>) {
+fn first_switches(model: &Shown) -> (Option<f64>, Option<f64>) {
     let run = model.run();
     (
         run.switches_virtual_s.first().copied(),
@@ -263,7 +294,7 @@ fn first_switches(model: &Model) -> (Option<f64>, Option<f64>) {
     )
 }
 
-fn bias_now(model: &Model) -> Vec2 {
+fn bias_now(model: &Shown) -> Vec2 {
     model.prepared().bias.velocity(model.run().virtual_m[0], 0.0)
 }
 
@@ -353,7 +384,7 @@ impl Task {
     }
 
     /// Whether the task holds for the model now.
-    pub fn status(&self, model: &Model) -> TaskStatus {
+    pub fn status(&self, model: &Shown) -> TaskStatus {
         let run = model.run();
         match *self {
             Task::ErrorAbove { t_s, min_m, component } => {
@@ -403,7 +434,7 @@ impl Task {
                 },
             },
             Task::TimeReached { t_s } => {
-                let now = model.clock().time_s;
+                let now = model.time_s;
                 TaskStatus {
                     solved: now + 1e-6 >= t_s,
                     now: format!("the cursor is at {}", hours(now)),
@@ -443,7 +474,9 @@ impl Task {
 }
 
 /// A lesson's text with its placeholders replaced by the model's values.
-pub fn fill(text: &str, model: &Model) -> String {
+pub fn fill<'a>(text: &str, shown: impl Into<Shown<'a>>) -> String {
+    let shown = shown.into();
+    let model = &shown;
     let run = model.run();
     let s = model.scenario();
     let last = run.len() - 1;
@@ -579,207 +612,5 @@ impl Challenge {
             revealed: false,
             scenario: scenario.clone(),
         })
-    }
-}
-
-impl Model {
-    /// The lessons (built in, or from a lessons file the user opened).
-    pub fn lessons(&self) -> &LessonBook {
-        &self.lessons
-    }
-
-    /// Which lesson is open and which are solved.
-    pub fn lesson_progress(&self) -> &LessonProgress {
-        &self.progress
-    }
-
-    /// The open lesson and its index.
-    pub fn current_lesson(&self) -> Option<(usize, &Lesson)> {
-        let id = self.progress.current.as_deref()?;
-        let i = self.lessons.position(id)?;
-        Some((i, &self.lessons.lessons[i]))
-    }
-
-    /// The open lesson's task now.
-    pub fn lesson_status(&self) -> Option<TaskStatus> {
-        if self.lesson_waiting() {
-            return None;
-        }
-        self.current_lesson().map(|(_, l)| l.task.status(self))
-    }
-
-    /// The challenge being played, if one is.
-    pub fn challenge(&self) -> Option<&Challenge> {
-        self.challenge.as_ref()
-    }
-
-    /// How many of the track's fixes are shown: while a challenge is not
-    /// revealed, the fixes that have arrived by the time cursor (they arrive
-    /// as the run plays); otherwise all of them.
-    pub fn fixes_shown(&self) -> usize {
-        let Some(track) = self.track() else { return 0 };
-        let fixes = &track.comparison.fixes;
-        match &self.challenge {
-            Some(c) if !c.revealed => {
-                let now_s = self.clock.time_s + 1e-6;
-                fixes.iter().filter(|f| f.t_s <= now_s).count()
-            }
-            _ => fixes.len(),
-        }
-    }
-
-    /// The challenge's score: the RMS distance between the real glider
-    /// predicted with the student's f and the fixes that have arrived, m
-    /// (`None` before the first fix).
-    pub fn challenge_rms_m(&self) -> Option<f64> {
-        self.challenge.as_ref()?;
-        let shown = self.fixes_shown();
-        let cmp = &self.track()?.comparison;
-        let run = self.run();
-        let (pred, obs): (Vec<Vec2>, Vec<Vec2>) = cmp.fixes[..shown]
-            .iter()
-            .map(|f| (run.real_m[f.index], f.position_m))
-            .unzip();
-        clpt_engine::estimation::estimate::rms_difference(&pred, &obs)
-    }
-
-    /// Opens the lesson `id`: its scenario, the cursor at 0, the challenge
-    /// ended. A lesson whose scenario needs a model file waits for it (a
-    /// sample file is fetched by the app, [`Model::take_sample_requests`]).
-    pub(crate) fn open_lesson(&mut self, id: &str) -> bool {
-        let Some(i) = self.lessons.position(id) else {
-            let ids: Vec<&str> = self.lessons.lessons.iter().map(|l| l.id.as_str()).collect();
-            self.messages.error = Some(format!("no lesson '{id}'; the lessons are {}", ids.join(", ")));
-            return false;
-        };
-        let lesson = self.lessons.lessons[i].clone();
-        if self.challenge.take().is_some() {
-            self.clear_track();
-        }
-        let source = crate::model::Source::Lesson { id: lesson.id.clone() };
-        if !self.load_or_wait(source, lesson.scenario) && !self.lesson_waiting_for(&lesson.id) {
-            return false;
-        }
-        self.progress.current = Some(lesson.id);
-        self.mark_changed();
-        true
-    }
-
-    fn lesson_waiting_for(&self, id: &str) -> bool {
-        matches!(&self.pending, Some((crate::model::Source::Lesson { id: p }, _)) if p == id)
-    }
-
-    /// Whether the open lesson's scenario is waiting for a model file (its
-    /// text and task then wait too).
-    pub fn lesson_waiting(&self) -> bool {
-        self.progress
-            .current
-            .as_deref()
-            .is_some_and(|id| self.lesson_waiting_for(id))
-    }
-
-    /// Opens the lesson `delta` places from the open one (the first when none is open).
-    pub(crate) fn step_lesson(&mut self, delta: isize) -> bool {
-        let n = self.lessons.lessons.len() as isize;
-        let next = match self.current_lesson() {
-            Some((i, _)) => (i as isize + delta).clamp(0, n - 1),
-            None => 0,
-        };
-        let id = self.lessons.lessons[next as usize].id.clone();
-        self.open_lesson(&id)
-    }
-
-    /// Closes the lesson (its scenario stays).
-    pub(crate) fn close_lesson(&mut self) {
-        self.progress.current = None;
-        self.mark_changed();
-    }
-
-    /// Replaces the lessons by a lessons file's and opens its first.
-    pub(crate) fn set_lessons(&mut self, book: LessonBook) -> bool {
-        let first = book.lessons[0].id.clone();
-        self.lessons = std::sync::Arc::new(book);
-        self.progress = LessonProgress::default();
-        self.open_lesson(&first)
-    }
-
-    /// Records the open lesson as solved when its task holds (after every action).
-    pub(crate) fn check_lesson(&mut self) {
-        let Some((_, lesson)) = self.current_lesson().filter(|_| !self.lesson_waiting()) else {
-            return;
-        };
-        let (id, title) = (lesson.id.clone(), lesson.title.clone());
-        if self.progress.solved.contains(&id) || !lesson.task.status(self).solved {
-            return;
-        }
-        self.progress.solved.push(id);
-        self.messages.notice = Some(format!("Solved: {title}."));
-        self.mark_changed();
-    }
-
-    /// Starts the challenge of `seed` on the current scenario: the bias is
-    /// hidden, the student's guess starts at zero, the fixes are the track
-    /// and arrive as the run plays from t = 0.
-    pub(crate) fn start_challenge(&mut self, seed: u64, max_bias_m_s: f64) -> bool {
-        let mut s = self.scenario().clone();
-        s.bias = clpt_engine::Bias::Constant { velocity: [0.0, 0.0] };
-        s.surfacing_period_s = None;
-        s.gps_noise_m = 0.0;
-        let challenge = match Challenge::new(&s, seed, max_bias_m_s) {
-            Ok(c) => c,
-            Err(e) => {
-                self.messages.error = Some(e);
-                return false;
-            }
-        };
-        if !self.set_scenario(s) {
-            return false;
-        }
-        self.set_track(challenge.fixes.clone());
-        self.messages.notice = Some(format!(
-            "Challenge {seed}: the ocean has a hidden constant bias (|f| ≤ {max_bias_m_s} m/s). The real glider's \
-             fixes arrive once an hour as the run plays; drag f on the compass until the orange track passes \
-             through them."
-        ));
-        self.challenge = Some(challenge);
-        self.clock.time_s = 0.0;
-        self.clock.playing = true;
-        true
-    }
-
-    /// Makes the challenge of a stored state again (the same seed, range and
-    /// scenario give the same hidden bias and fixes); the scenario shown
-    /// keeps the student's guess.
-    pub(crate) fn resume_challenge(
-        &mut self,
-        scenario: &clpt_engine::Scenario,
-        seed: u64,
-        max_bias_m_s: f64,
-        revealed: bool,
-    ) {
-        match Challenge::new(scenario, seed, max_bias_m_s) {
-            Ok(mut c) => {
-                c.revealed = revealed;
-                self.set_track(c.fixes.clone());
-                self.challenge = Some(c);
-            }
-            Err(e) => self.messages.notice = Some(format!("The saved challenge could not be made again: {e}")),
-        }
-    }
-
-    /// Shows the hidden bias (and the least-squares estimate from the fixes beside it).
-    pub(crate) fn reveal_challenge(&mut self) {
-        if let Some(c) = &mut self.challenge {
-            c.revealed = true;
-            self.mark_changed();
-        }
-    }
-
-    /// Ends the challenge and drops its fixes.
-    pub(crate) fn end_challenge(&mut self) {
-        if self.challenge.take().is_some() {
-            self.clear_track();
-            self.mark_changed();
-        }
     }
 }

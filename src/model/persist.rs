@@ -21,7 +21,7 @@ struct StoredState {
     dark_mode: bool,
     /// The lesson open and those solved (absent in states saved before lessons existed).
     #[serde(default)]
-    lessons: crate::lessons::LessonProgress,
+    lessons: crate::state::lessons::LessonProgress,
     /// The challenge being played: made again from these on restore.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     challenge: Option<StoredChallenge>,
@@ -77,7 +77,7 @@ impl Model {
         #[derive(serde::Deserialize)]
         struct Partial {
             #[serde(default)]
-            lessons: crate::lessons::LessonProgress,
+            lessons: crate::state::lessons::LessonProgress,
             scenario: Option<serde_json::Value>,
         }
         let Ok(stored) = serde_json::from_str::<Partial>(text) else {

@@ -242,7 +242,7 @@ impl FromWorker {
 
 /// The resolved model grids of a worker and the scenario they were resolved for.
 type Flows = (
-    crate::ocean::FlowsKey,
+    crate::state::ocean::FlowsKey,
     BTreeMap<NetcdfSource, clpt_engine::flows::flow::GriddedFlow>,
 );
 
@@ -274,7 +274,7 @@ pub struct WorkerState {
     pending: Option<(u64, Box<Scenario>, MapSpec, bool)>,
     /// The map being computed.
     job: Option<(u64, Map)>,
-    /// The time a run is expected to take, ms (the slices' [`crate::next_run_ms`]).
+    /// The time a run is expected to take, ms (the slices' [`crate::state::jobs::next_run_ms`]).
     run_ms: Option<f64>,
     /// The latest ensemble request, not yet begun, and the ensemble being computed.
     ensemble_pending: Option<(u64, Box<Scenario>, bool, EnsembleSpec)>,
@@ -395,7 +395,7 @@ impl WorkerState {
             work.seed,
             &work.snapshots,
         );
-        work.batch = crate::next_slice_cells(n, started.elapsed().as_secs_f64() * 1000.0, budget_ms);
+        work.batch = crate::state::jobs::next_slice_cells(n, started.elapsed().as_secs_f64() * 1000.0, budget_ms);
         let generation = work.generation;
         let answer = match result {
             Ok(mc) => {
@@ -431,7 +431,7 @@ impl WorkerState {
         if spec.members == 0 {
             return Err("an ensemble of 0 members".into());
         }
-        let mean = crate::model::bias_mean(scenario).ok_or("the scenario's bias has no mean")?;
+        let mean = crate::state::jobs::bias_mean(scenario).ok_or("the scenario's bias has no mean")?;
         let resources = self.resources(scenario, with_land)?;
         let prepared = scenario.prepare_with(&resources).map_err(|e| e.to_string())?;
         let run = clpt_engine::simulation::simulate::simulate_prepared(&prepared).map_err(|e| e.to_string())?;
@@ -467,7 +467,7 @@ impl WorkerState {
             let runs = self.run_ms.map_or(1.0, |ms| (0.2 * budget_ms / ms).clamp(1.0, 1e9)) as usize;
             let t0 = web_time::Instant::now();
             let done = map.compute_runs(runs);
-            self.run_ms = crate::next_run_ms(self.run_ms, done, t0.elapsed().as_secs_f64() * 1000.0);
+            self.run_ms = crate::state::jobs::next_run_ms(self.run_ms, done, t0.elapsed().as_secs_f64() * 1000.0);
             if map.is_done() || started.elapsed().as_secs_f64() * 1000.0 >= budget_ms {
                 break;
             }
@@ -498,10 +498,10 @@ impl WorkerState {
             (Some(Err(e)), true) => return Err(format!("the coastline: {e}")),
             (None, true) => return Err("the coastline was not sent to the map worker".into()),
         };
-        let key = crate::ocean::flows_key(scenario);
+        let key = crate::state::ocean::flows_key(scenario);
         let flows = match self.flows.take() {
             Some((k, flows)) if k == key => flows,
-            _ if crate::ocean::netcdf_sources(scenario).is_empty() => BTreeMap::new(),
+            _ if crate::state::ocean::netcdf_sources(scenario).is_empty() => BTreeMap::new(),
             _ => {
                 let files = &self.files;
                 clpt_ocean::resolve(scenario, &mut |path: &str| {

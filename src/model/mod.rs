@@ -4,15 +4,23 @@
 //! scenario came from, the time cursor and the messages. It is the only
 //! caller of the engine, and it keeps the rule that a refused input leaves
 //! the last good scenario in place. It changes only through
-//! [`Model::apply`](crate::action) and the per-frame [`Model::step_ensemble`].
+//! [`Model::apply`](crate::model::action) and the per-frame [`Model::step_ensemble`].
 
+pub mod action;
+mod files;
+mod import;
+mod lessons;
+pub mod persist;
+pub mod update;
+
+use crate::state::jobs::{bias_mean, next_run_ms, next_slice_cells, work_budget_ms};
 use clpt_engine::estimation::estimate::BiasEstimate;
 use clpt_engine::estimation::harmonics::HarmonicFit;
 use clpt_engine::estimation::track::{TrackComparison, TrackFix};
 use clpt_engine::land::Land;
 use clpt_engine::presets::{FIELD_CASE_SEED, PresetId};
 use clpt_engine::scenario::Prepared;
-use clpt_engine::{Bias, Mat2, Resources, Run, Scenario, Vec2};
+use clpt_engine::{Mat2, Resources, Run, Scenario};
 use std::sync::Arc;
 
 /// A draggable marker on the map.
@@ -203,9 +211,9 @@ pub struct Model {
     /// Ocean-model files the user opened, by name (scenarios refer to them by it).
     pub(crate) files: std::collections::BTreeMap<String, Arc<Vec<u8>>>,
     /// What the resolved model grids were resolved for.
-    pub(crate) flows_key: Option<crate::ocean::FlowsKey>,
+    pub(crate) flows_key: Option<crate::state::ocean::FlowsKey>,
     /// The last ocean-model file opened, for its panel.
-    pub(crate) ocean: Option<crate::ocean::OceanModelFile>,
+    pub(crate) ocean: Option<crate::state::ocean::OceanModelFile>,
     /// A scenario waiting for model files the user has not opened yet.
     pub(crate) pending: Option<(Source, Scenario)>,
     /// The sample files asked for already (each is asked for once).
@@ -213,7 +221,7 @@ pub struct Model {
     /// The glider files opened so far (read together as one deployment).
     pub(crate) glider_files: Vec<(String, Vec<u8>)>,
     /// The glider deployment read from them.
-    pub(crate) glider: Option<crate::ocean::GliderDeployment>,
+    pub(crate) glider: Option<crate::state::ocean::GliderDeployment>,
     /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
     pub(crate) fix_comparison: Option<Result<clpt_engine::studies::field_data::FixComparison, String>>,
     /// The predictability map being computed (by the map worker, or a slice of cells per frame) or done.
@@ -245,11 +253,11 @@ pub struct Model {
     /// The coastline asset's bytes (for the map worker).
     land_bytes: Option<Arc<Vec<u8>>>,
     /// The lessons (built in or opened).
-    pub(crate) lessons: Arc<crate::lessons::LessonBook>,
+    pub(crate) lessons: Arc<crate::state::lessons::LessonBook>,
     /// The open lesson and those solved.
-    pub(crate) progress: crate::lessons::LessonProgress,
+    pub(crate) progress: crate::state::lessons::LessonProgress,
     /// The "find the bias" challenge being played.
-    pub(crate) challenge: Option<crate::lessons::Challenge>,
+    pub(crate) challenge: Option<crate::state::lessons::Challenge>,
 }
 
 /// Where the predictability map computes.
@@ -257,9 +265,9 @@ enum MapWorkerSlot {
     /// In the frames' slices.
     Off,
     /// In a worker, started with the first map, that wakes the app on each answer.
-    Spawn(crate::map_worker::SpawnMapWorker, crate::map_worker::Wake),
+    Spawn(crate::state::map_worker::SpawnMapWorker, crate::state::map_worker::Wake),
     /// In this worker.
-    Running(Box<dyn crate::map_worker::MapWorker>),
+    Running(Box<dyn crate::state::map_worker::MapWorker>),
 }
 
 /// Vehicle-steps of map cells per frame when each cell is one run of the
@@ -269,57 +277,6 @@ enum MapWorkerSlot {
 const MAP_STEPS_PER_FRAME: usize = 4_000;
 #[cfg(not(target_arch = "wasm32"))]
 const MAP_STEPS_PER_FRAME: usize = 12_000;
-
-/// The time a frame's slice of the map aims at, ms: the rest of a frame takes
-/// ~6.5 ms of the main thread in headless Chromium (median, README), so a
-/// frame stays within 16 ms.
-pub const MAP_SLICE_BUDGET_MS: f64 = 5.0;
-
-/// The part of [`MAP_SLICE_BUDGET_MS`] one job gets in a frame: all of it, or
-/// half when the map and the Monte Carlo both compute.
-fn work_budget_ms(other_job_pending: bool) -> f64 {
-    if other_job_pending {
-        0.5 * MAP_SLICE_BUDGET_MS
-    } else {
-        MAP_SLICE_BUDGET_MS
-    }
-}
-
-/// The cells of the next slice after `cells` took `took_ms`: as many as fit in
-/// `budget_ms` at that speed, but at most twice as many (one fast slice — or a
-/// clock too coarse to see it — does not jump far) and at least one.
-pub fn next_slice_cells(cells: usize, took_ms: f64, budget_ms: f64) -> usize {
-    let most = cells.max(1).saturating_mul(2);
-    if took_ms.is_nan() || took_ms <= 0.0 {
-        return most;
-    }
-    let fit = cells as f64 * budget_ms / took_ms;
-    if fit >= most as f64 {
-        most
-    } else {
-        (fit as usize).max(1)
-    }
-}
-
-/// How much an estimate of a map run's time may fall per slice: a slice that
-/// ran cheaper (its runs stopped early, all arrived) lowers it by at most this
-/// factor, so the next slice, of runs that may go the whole duration, grows by
-/// at most 1/0.85 ≈ 1.18 times instead of doubling.
-const RUN_ESTIMATE_FALL: f64 = 0.85;
-
-/// The time one map run is expected to take, ms, after `runs` took `took_ms`,
-/// from `previous_ms` (none before the first slice): that slice's time per
-/// run if higher, else the previous estimate lowered by at most
-/// [`RUN_ESTIMATE_FALL`]. A slice of no runs, or a clock too coarse to see
-/// it, lowers the estimate by that factor.
-pub fn next_run_ms(previous_ms: Option<f64>, runs: usize, took_ms: f64) -> Option<f64> {
-    let per_run = (runs > 0 && took_ms > 0.0).then(|| took_ms / runs as f64);
-    match (previous_ms, per_run) {
-        (None, per_run) => per_run,
-        (Some(p), None) => Some(RUN_ESTIMATE_FALL * p),
-        (Some(p), Some(r)) => Some(r.max(RUN_ESTIMATE_FALL * p)),
-    }
-}
 
 impl Default for Model {
     fn default() -> Self {
@@ -387,7 +344,7 @@ impl Model {
             worker_land: None,
             worker_files: Default::default(),
             land_bytes: None,
-            lessons: Arc::new(crate::lessons::LessonBook::built_in()),
+            lessons: Arc::new(crate::state::lessons::LessonBook::built_in()),
             progress: Default::default(),
             challenge: None,
         };
@@ -474,12 +431,12 @@ impl Model {
     }
 
     /// The last ocean-model file opened, and what it holds.
-    pub fn ocean_file(&self) -> Option<&crate::ocean::OceanModelFile> {
+    pub fn ocean_file(&self) -> Option<&crate::state::ocean::OceanModelFile> {
         self.ocean.as_ref()
     }
 
     /// The glider deployment opened, if any.
-    pub fn glider(&self) -> Option<&crate::ocean::GliderDeployment> {
+    pub fn glider(&self) -> Option<&crate::state::ocean::GliderDeployment> {
         self.glider.as_ref()
     }
 
@@ -503,7 +460,11 @@ impl Model {
     /// app: a Web Worker in the browser, a thread on the desktop) and that
     /// calls `wake` when values arrive; if it cannot start or stops working,
     /// maps compute in the frames' slices.
-    pub fn use_map_worker(&mut self, spawn: crate::map_worker::SpawnMapWorker, wake: crate::map_worker::Wake) {
+    pub fn use_map_worker(
+        &mut self,
+        spawn: crate::state::map_worker::SpawnMapWorker,
+        wake: crate::state::map_worker::Wake,
+    ) {
         self.map_worker = MapWorkerSlot::Spawn(spawn, wake);
     }
 
@@ -528,11 +489,13 @@ impl Model {
         let Some((scenario, spec)) = self.map.as_ref().map(|m| (m.scenario.clone(), m.spec)) else {
             return false;
         };
-        let sent = self.post_to_worker(&scenario, |generation, with_land| crate::map_worker::ToWorker::Start {
-            generation,
-            scenario: Box::new(scenario.clone()),
-            spec,
-            with_land,
+        let sent = self.post_to_worker(&scenario, |generation, with_land| {
+            crate::state::map_worker::ToWorker::Start {
+                generation,
+                scenario: Box::new(scenario.clone()),
+                spec,
+                with_land,
+            }
         });
         sent.inspect(|&g| self.map_generation = g).is_some()
     }
@@ -543,7 +506,7 @@ impl Model {
         let Some(job) = self.ensemble.as_ref().filter(|_| bias_mean(&self.scenario).is_some()) else {
             return false;
         };
-        let spec = crate::map_worker::EnsembleSpec {
+        let spec = crate::state::map_worker::EnsembleSpec {
             members: job.total,
             bias_std_m_s: self.uncertainty.bias_std_m_s,
             seed: job.seed,
@@ -551,7 +514,7 @@ impl Model {
         };
         let scenario = self.scenario.clone();
         let sent = self.post_to_worker(&scenario, |generation, with_land| {
-            crate::map_worker::ToWorker::StartEnsemble {
+            crate::state::map_worker::ToWorker::StartEnsemble {
                 generation,
                 scenario: Box::new(scenario.clone()),
                 with_land,
@@ -569,9 +532,9 @@ impl Model {
     fn post_to_worker(
         &mut self,
         scenario: &Scenario,
-        make: impl FnOnce(u64, bool) -> crate::map_worker::ToWorker,
+        make: impl FnOnce(u64, bool) -> crate::state::map_worker::ToWorker,
     ) -> Option<u64> {
-        use crate::map_worker::ToWorker;
+        use crate::state::map_worker::ToWorker;
         let with_land = self.resources.land.is_some();
         if with_land && self.land_bytes.is_none() {
             return None;
@@ -595,7 +558,7 @@ impl Model {
                 worker.post(ToWorker::Land(bytes.clone()))?;
                 self.worker_land = Some(bytes.clone());
             }
-            for source in crate::ocean::netcdf_sources(scenario) {
+            for source in crate::state::ocean::netcdf_sources(scenario) {
                 if let Some(bytes) = self.files.get(&source.path)
                     && !self
                         .worker_files
@@ -633,7 +596,7 @@ impl Model {
     /// leaves either to this thread if the worker failed on it, and both if
     /// the worker stopped.
     fn merge_from_worker(&mut self) {
-        use crate::map_worker::FromWorker;
+        use crate::state::map_worker::FromWorker;
         let MapWorkerSlot::Running(worker) = &mut self.map_worker else {
             self.map_in_worker = false;
             self.ensemble_in_worker = false;
@@ -746,7 +709,7 @@ impl Model {
     pub(crate) fn cancel_map(&mut self) {
         if let (true, MapWorkerSlot::Running(worker)) = (self.map_in_worker, &mut self.map_worker) {
             // A worker that is gone computes nothing either.
-            let _ = worker.post(crate::map_worker::ToWorker::Cancel);
+            let _ = worker.post(crate::state::map_worker::ToWorker::Cancel);
         }
         self.map = None;
         self.map_error = None;
@@ -808,7 +771,7 @@ impl Model {
     /// The names of the model files a waiting scenario needs, if one waits.
     pub fn waiting_for(&self) -> Vec<String> {
         self.pending.as_ref().map_or(Vec::new(), |(_, s)| {
-            crate::ocean::netcdf_sources(s)
+            crate::state::ocean::netcdf_sources(s)
                 .into_iter()
                 .map(|src| src.path)
                 .filter(|p| !self.files.contains_key(p))
@@ -953,7 +916,7 @@ impl Model {
     /// (its start, goal and transect end must be in the water; vehicles
     /// strand at the coast). If it is refused the scenario stays as it was,
     /// without land, until an edit puts it in the water, and a notice says so.
-    pub(crate) fn set_land(&mut self, asset: crate::LandAsset) {
+    pub(crate) fn set_land(&mut self, asset: crate::state::land_asset::LandAsset) {
         self.resources.land = Some(asset.land);
         self.land_bytes = Some(asset.bytes);
         let scale = self.resources.land.as_ref().map_or(String::new(), |l| l.scale_name());
@@ -1020,7 +983,7 @@ impl Model {
     pub(crate) fn restart_ensemble(&mut self) {
         if let (true, MapWorkerSlot::Running(worker)) = (self.ensemble_in_worker, &mut self.map_worker) {
             // A newer request replaces it anyway; a worker that is gone computes nothing either.
-            let _ = worker.post(crate::map_worker::ToWorker::CancelEnsemble);
+            let _ = worker.post(crate::state::map_worker::ToWorker::CancelEnsemble);
         }
         self.ensemble_in_worker = false;
         if self.uncertainty.ensemble_members == 0 {
@@ -1111,18 +1074,4 @@ fn next_revision() -> u64 {
 /// Index of the sample at or before `t_s` in increasing `times_s`.
 pub fn sample_index(times_s: &[f64], t_s: f64) -> usize {
     times_s.partition_point(|&t| t <= t_s).saturating_sub(1)
-}
-
-/// The mean of a scenario's bias, m/s (the record's average for a series);
-/// none for a truth − model (netcdf) bias, which varies in space.
-pub fn bias_mean(s: &Scenario) -> Option<Vec2> {
-    match &s.bias {
-        Bias::Constant { velocity } => Some(clpt_engine::base::geom::vec2(*velocity)),
-        Bias::Harmonic { mean, .. } | Bias::GaussMarkov { mean, .. } => Some(clpt_engine::base::geom::vec2(*mean)),
-        Bias::Series { u, v, .. } => {
-            let n = u.len().max(1) as f64;
-            Some(Vec2::new(u.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n))
-        }
-        Bias::Netcdf(_) => None,
-    }
 }

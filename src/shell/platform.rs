@@ -2,7 +2,7 @@
 //! comes from and goes to, where the state is kept, how files come in and go
 //! out, the clipboard — and carrying out the model's [`Effect`]s.
 
-use crate::action::{Action, Effect};
+use crate::model::action::{Action, Effect};
 
 /// A platform outcome as the action that reports it.
 pub fn report(outcome: Result<String, String>) -> Action {
@@ -297,16 +297,18 @@ fn asset_dir() -> Option<std::path::PathBuf> {
 }
 
 /// Starts the app's map worker: a Web Worker in the browser, a thread on the desktop.
-pub fn spawn_map_worker(wake: crate::map_worker::Wake) -> Result<Box<dyn crate::map_worker::MapWorker>, String> {
+pub fn spawn_map_worker(
+    wake: crate::state::map_worker::Wake,
+) -> Result<Box<dyn crate::state::map_worker::MapWorker>, String> {
     #[cfg(target_arch = "wasm32")]
-    return crate::map_worker::web::WebWorker::spawn(wake);
+    return crate::state::map_worker::web::WebWorker::spawn(wake);
     #[cfg(not(target_arch = "wasm32"))]
-    crate::map_worker::ThreadWorker::spawn(wake)
+    crate::state::map_worker::ThreadWorker::spawn(wake)
 }
 
 /// Decodes the coastline asset's bytes.
-fn decode_land(bytes: Vec<u8>) -> Result<crate::LandAsset, String> {
-    crate::LandAsset::decode(bytes).map_err(|e| format!("{LAND_ASSET}: {e}"))
+fn decode_land(bytes: Vec<u8>) -> Result<crate::state::land_asset::LandAsset, String> {
+    crate::state::land_asset::LandAsset::decode(bytes).map_err(|e| format!("{LAND_ASSET}: {e}"))
 }
 
 impl Platform {
@@ -399,7 +401,7 @@ impl Platform {
     }
 
     /// The coastline, once it has arrived (taken once), decoded now.
-    pub fn take_land(&self) -> Option<Result<crate::LandAsset, String>> {
+    pub fn take_land(&self) -> Option<Result<crate::state::land_asset::LandAsset, String>> {
         let bytes = self.land.lock().ok().and_then(|mut slot| slot.take())?;
         Some(bytes.and_then(decode_land))
     }

@@ -46,7 +46,7 @@ fn kind_of(name: &str, text: &str) -> Option<Kind> {
 impl Model {
     /// Imports a file by its name and contents. Returns whether it was used.
     pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
-        if crate::ocean::looks_like_netcdf(bytes) {
+        if crate::state::ocean::looks_like_netcdf(bytes) {
             return self.import_netcdf(name, bytes);
         }
         let Ok(text) = std::str::from_utf8(bytes) else {
@@ -54,7 +54,7 @@ impl Model {
             return false;
         };
         let result = match kind_of(name, text) {
-            Some(Kind::Scenario) if is_lessons_file(text) => crate::lessons::LessonBook::from_json(text)
+            Some(Kind::Scenario) if is_lessons_file(text) => crate::state::lessons::LessonBook::from_json(text)
                 .map_err(|e| format!("{name}: {e}"))
                 .map(|book| {
                     let n = book.lessons.len();

@@ -6,8 +6,8 @@
 //! positions of the map's markers and of named controls). The scenario is
 //! serialised only when it changes, not every frame.
 
-use crate::app::View;
 use crate::model::Model;
+use crate::ui::View;
 use crate::ui::map::MarkerScreen;
 use std::cell::{Cell, RefCell};
 
