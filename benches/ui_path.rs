@@ -102,3 +102,72 @@ fn map_slice_per_frame(b: divan::Bencher, preset: &str) {
         }
     });
 }
+
+/// The cases of the drag recompute by stage: a constant flow (Simulation I),
+/// a model file as F_M (the sample file's surface layer) and the transect with
+/// the 1:10m coastline.
+const STAGED: [&str; 3] = ["constant-flow", "model-file", "transect-with-coastline"];
+
+fn staged_app(case: &str, ctx: &egui::Context) -> ClptApp {
+    let mut app = app_with(
+        if case == "transect-with-coastline" {
+            "transect"
+        } else {
+            "simulation-1"
+        },
+        ctx,
+    );
+    match case {
+        "model-file" => app.apply(
+            ctx,
+            [
+                Action::Import {
+                    name: "cmems-like-uovo.nc".into(),
+                    bytes: include_bytes!("../assets/samples/cmems-like-uovo.nc").to_vec(),
+                },
+                Action::UseOceanModel {
+                    layer: "surface".into(),
+                    start_time: None,
+                    velocity: None,
+                },
+            ],
+        ),
+        "transect-with-coastline" => {
+            let land =
+                clpt_lab::LandAsset::decode(include_bytes!("../assets/coast/land-10m.bin").to_vec()).expect("asset");
+            app.apply(ctx, [Action::LandLoaded(land)]);
+        }
+        _ => {}
+    }
+    assert_eq!(app.model.messages().error, None, "{case}");
+    app
+}
+
+/// A goal drag's recompute (the `MoveMarker` action) in each case, and the
+/// stages it ran again, per drag (printed once the bench is done): a drag
+/// inside the model file's load window reads no file.
+#[divan::bench(args = STAGED)]
+fn drag_recompute_by_stage(b: divan::Bencher, case: &str) {
+    let ctx = egui::Context::default();
+    let mut app = staged_app(case, &ctx);
+    let goal = app.model.scenario().goal;
+    let before = app.model.stage_runs();
+    let mut drags = 0u64;
+    b.bench_local(|| {
+        drags += 1;
+        let i = (drags % 50) as f64;
+        app.model.apply(Action::MoveMarker(
+            Marker::Goal,
+            [goal[0] + 10.0 * i, goal[1] - 5.0 * i],
+        ))
+    });
+    let after = app.model.stage_runs();
+    let per = |a: u64, b: u64| (a - b) as f64 / drags.max(1) as f64;
+    eprintln!(
+        "{case}: per drag {:.2} file reads, {:.2} prepares, {:.2} simulations, {:.2} derivations ({drags} drags)",
+        per(after.resolves, before.resolves),
+        per(after.prepares, before.prepares),
+        per(after.simulations, before.simulations),
+        per(after.derives, before.derives),
+    );
+}

@@ -33,5 +33,17 @@ step "web build (trunk, release)"
 trunk build --release
 scripts/wasm-size.sh
 
+step "the drag bench's 100 MB model file (a Python venv with netCDF4 from PyPI; made once)"
+bench_nc="$PWD/target/bench/bench-360h.nc"
+if [ ! -s "$bench_nc" ]; then
+  [ -x target/py-bench/bin/python ] || python3 -m venv target/py-bench
+  target/py-bench/bin/python -c "import netCDF4, numpy" 2>/dev/null \
+    || target/py-bench/bin/pip install --quiet --disable-pip-version-check netCDF4 numpy
+  mkdir -p target/bench
+  target/py-bench/bin/python crates/clpt_ocean/scripts/make_bench_file.py "$bench_nc.part" 360
+  mv "$bench_nc.part" "$bench_nc"
+fi
+export CLPT_BENCH_NC="$bench_nc"
+
 step "browser tests (headless Chromium)"
 node --test tests/browser/

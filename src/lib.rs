@@ -25,7 +25,7 @@ pub mod ui;
 pub use model::action::{Action, Actions, Effect, GisFormat, LinkOutcome};
 pub use model::persist::{Restore, STATE_VERSION, to_text as stored_state_text};
 pub use model::{
-    Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, Uncertainty,
+    Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, StageRuns, Uncertainty,
 };
 pub use shell::app::ClptApp;
 pub use shell::hook;

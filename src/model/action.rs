@@ -1,6 +1,6 @@
 //! Actions: the only way the model changes. Panels push them while they draw
 //! (they see the model read-only); the shell applies them once, after every
-//! panel has drawn, with [`Model::apply`]. What an action needs from the
+//! panel has drawn, with [`Model::apply`](crate::model::Model::apply). What an action needs from the
 //! platform (the address bar, a download, the clipboard, a screenshot) comes
 //! back as [`Effect`]s for `platform` to carry out.
 

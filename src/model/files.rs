@@ -12,9 +12,10 @@ use std::sync::Arc;
 
 impl Model {
     /// Makes sure the model grids a candidate scenario references are
-    /// resolved (projected about its origin, over its region and time). The
-    /// grids are reused while the scenario's origin, duration, sources and
-    /// points stay the same; a missing file is an error naming it.
+    /// resolved (projected about its origin, over its load window and time).
+    /// The grids are reused while the scenario's origin, duration, sources and
+    /// load window ([`clpt_ocean::load_window_m`]) stay the same, so a drag
+    /// inside the window reads nothing; a missing file is an error naming it.
     pub(crate) fn resolve_flows(&mut self, candidate: &Scenario) -> Result<(), String> {
         let sources = netcdf_sources(candidate);
         if sources.is_empty() {
@@ -24,6 +25,7 @@ impl Model {
         if self.flows_key.as_ref() == Some(&key) {
             return Ok(());
         }
+        self.stage_runs.resolves += 1;
         let files = &self.files;
         let resolved = clpt_ocean::resolve(candidate, &mut |path: &str| {
             files.get(path).map(|b| b.to_vec()).ok_or_else(|| {
@@ -239,6 +241,7 @@ impl Model {
             return false;
         };
         let name = ocean.name.clone();
+        let coast = self.resources.land.clone();
         let placed = self
             .files
             .get(&name)
@@ -250,6 +253,7 @@ impl Model {
                     start_time.as_deref(),
                     velocity.as_ref(),
                     &ocean.inspection,
+                    coast.as_deref(),
                 )
             });
         let placement = match placed {

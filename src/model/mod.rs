@@ -4,7 +4,10 @@
 //! scenario came from, the time cursor and the messages. It is the only
 //! caller of the engine, and it keeps the rule that a refused input leaves
 //! the last good scenario in place. It changes only through
-//! [`Model::apply`](crate::model::action) and the per-frame [`Model::step_ensemble`].
+//! [`Model::apply`](update) and the per-frame [`Model::step_map`] and
+//! [`Model::step_ensemble`]. Every `impl Model` is in this folder: `files`
+//! (ocean-model and glider files), `lessons`, `import`, `persist` (the stored
+//! state) and `update` (the actions); [`StageRuns`] counts its stages.
 
 pub mod action;
 mod files;
@@ -187,6 +190,21 @@ const ENSEMBLE_STEPS_PER_FRAME: usize = 60_000;
 #[cfg(not(target_arch = "wasm32"))]
 const ENSEMBLE_STEPS_PER_FRAME: usize = 400_000;
 
+/// How many times each stage of the model's pipeline has run: a stage runs
+/// again only when its own inputs change (tests count them; none is timed).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StageRuns {
+    /// Ocean-model files read and projected onto the scenario's frame
+    /// (`clpt_ocean::resolve`): once per file, origin, duration and load window.
+    pub resolves: u64,
+    /// Scenarios prepared (validated, flows realised, land indexed).
+    pub prepares: u64,
+    /// Runs simulated.
+    pub simulations: u64,
+    /// What depends on a run derived again (bias estimate, track comparison, jobs restarted).
+    pub derives: u64,
+}
+
 /// The scenario, its run and everything derived from them.
 pub struct Model {
     scenario: Scenario,
@@ -252,6 +270,8 @@ pub struct Model {
     worker_files: std::collections::BTreeMap<String, Arc<Vec<u8>>>,
     /// The coastline asset's bytes (for the map worker).
     land_bytes: Option<Arc<Vec<u8>>>,
+    /// How often each stage ran.
+    pub(crate) stage_runs: StageRuns,
     /// The lessons (built in or opened).
     pub(crate) lessons: Arc<crate::state::lessons::LessonBook>,
     /// The open lesson and those solved.
@@ -344,6 +364,7 @@ impl Model {
             worker_land: None,
             worker_files: Default::default(),
             land_bytes: None,
+            stage_runs: StageRuns::default(),
             lessons: Arc::new(crate::state::lessons::LessonBook::built_in()),
             progress: Default::default(),
             challenge: None,
@@ -351,6 +372,11 @@ impl Model {
         model.derive();
         model.clock.time_s = model.scenario.duration_s * 0.5;
         model
+    }
+
+    /// How many times each stage of the pipeline has run.
+    pub fn stage_runs(&self) -> StageRuns {
+        self.stage_runs
     }
 
     /// The scenario being shown (always a valid one).
@@ -832,10 +858,14 @@ impl Model {
             self.messages.error = Some(e);
             return false;
         }
+        self.stage_runs.prepares += 1;
         let computed = candidate
             .prepare_with(&self.resources)
             .map_err(clpt_engine::EngineError::from)
-            .and_then(|p| clpt_engine::simulation::simulate::simulate_prepared(&p).map(|run| (p, run)));
+            .and_then(|p| {
+                self.stage_runs.simulations += 1;
+                clpt_engine::simulation::simulate::simulate_prepared(&p).map(|run| (p, run))
+            });
         match computed {
             Ok((prepared, run)) => {
                 self.scenario = candidate;
@@ -953,6 +983,7 @@ impl Model {
     /// What depends on the run: the bias estimate, the track comparison, the
     /// time cursor's range and the ensemble.
     fn derive(&mut self) {
+        self.stage_runs.derives += 1;
         self.fix_comparison = None;
         // The estimate's model, e = M f, is of a real glider that steers with F_M.
         self.bias_estimate = self

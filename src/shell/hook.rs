@@ -185,6 +185,13 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
                 "last_sum_m": [sum(last.map(|p| &p.0)), sum(last.map(|p| &p.1))],
             })
         }));
+        let stages = model.stage_runs();
+        p.view["stages"] = serde_json::json!({
+            "resolves": stages.resolves,
+            "prepares": stages.prepares,
+            "simulations": stages.simulations,
+            "derives": stages.derives,
+        });
         p.view["map_worker_error"] = serde_json::json!(model.map_worker_error());
         p.view["map_error"] = serde_json::json!(model.map_error());
         if p.last_error != messages.error {
@@ -217,7 +224,9 @@ pub fn state_json() -> String {
 /// the map worker stopped or could not start (`map_worker_error`), and the
 /// Monte Carlo cloud (`ensemble`: `done`, `total`, `error`, `in_worker`, the
 /// sums of its members' east and north positions at the last snapshot
-/// `last_sum_m`; or null) as JSON.
+/// `last_sum_m`; or null), and how often each stage of the model's pipeline
+/// has run (`stages`: `resolves` — model files read —, `prepares`,
+/// `simulations`, `derives`) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())
 }

@@ -15,10 +15,10 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+use clpt_engine::Resources;
 use clpt_engine::land::Land;
 use clpt_engine::scenario::Scenario;
 use clpt_engine::studies::predictability::{Map, MapSpec};
-use clpt_engine::{NetcdfSource, Resources};
 
 /// The time a worker computes before it reports the values and looks for a
 /// newer request, ms.
@@ -241,10 +241,7 @@ impl FromWorker {
 }
 
 /// The resolved model grids of a worker and the scenario they were resolved for.
-type Flows = (
-    crate::state::ocean::FlowsKey,
-    BTreeMap<NetcdfSource, clpt_engine::flows::flow::GriddedFlow>,
-);
+type Flows = (crate::state::ocean::FlowsKey, clpt_engine::flows::flow::FlowGrids);
 
 /// A Monte Carlo ensemble being computed by a worker.
 struct EnsembleWork {
@@ -501,7 +498,7 @@ impl WorkerState {
         let key = crate::state::ocean::flows_key(scenario);
         let flows = match self.flows.take() {
             Some((k, flows)) if k == key => flows,
-            _ if crate::state::ocean::netcdf_sources(scenario).is_empty() => BTreeMap::new(),
+            _ if crate::state::ocean::netcdf_sources(scenario).is_empty() => Default::default(),
             _ => {
                 let files = &self.files;
                 clpt_ocean::resolve(scenario, &mut |path: &str| {

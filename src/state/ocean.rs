@@ -84,17 +84,18 @@ pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
         || bytes.starts_with(b"\x89HDF\r\n\x1a\n")
 }
 
-/// The key of the grids resolved for a scenario: what `clpt_ocean::resolve` depends on.
-pub(crate) type FlowsKey = (Option<GeoOrigin>, u64, Vec<NetcdfSource>, Vec<[u64; 2]>);
+/// The key of the grids resolved for a scenario: what `clpt_ocean::resolve`
+/// depends on — the origin, the duration, the sources, and the window the
+/// grids are loaded over ([`clpt_ocean::load_window_m`], which stays the same
+/// while the start or the goal moves inside it).
+pub(crate) type FlowsKey = (Option<GeoOrigin>, u64, Vec<NetcdfSource>, [u64; 4]);
 
 pub(crate) fn flows_key(s: &Scenario) -> FlowsKey {
-    let mut pts = vec![s.start, s.goal];
-    pts.extend(s.transect_end);
     (
         s.origin,
         s.duration_s.to_bits(),
         netcdf_sources(s),
-        pts.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect(),
+        clpt_ocean::load_window_m(s).map(f64::to_bits),
     )
 }
 
@@ -107,14 +108,17 @@ pub(crate) struct Placement {
     pub(crate) span_s: f64,
 }
 
-/// The middle of the file's grid as the origin, and water points near it
-/// (sampled from the layer at the run's first time) for the start and the goal.
+/// The middle of the file's grid as the origin, and water points near it for
+/// the start and the goal: water in the layer at the run's first time (the
+/// model's own land mask) and, with `coast`, off the coastline too — the two
+/// sources of land compose, so the scenario placed is one the engine accepts.
 pub(crate) fn place_in_water(
     bytes: &[u8],
     layer: &str,
     start_time: Option<&str>,
     velocity: Option<&(String, String)>,
     inspection: &clpt_ocean::Inspection,
+    coast: Option<&clpt_engine::land::Land>,
 ) -> Result<Placement, String> {
     let times = &inspection.times;
     let t0 = match start_time {
@@ -149,9 +153,16 @@ pub(crate) fn place_in_water(
         lon_deg: 0.5 * (g.lon_min_deg + g.lon_max_deg),
     };
     // Water points on rings around the middle, nearest first.
-    let water = |p: Vec2| {
+    // Water by the model's own mask (a velocity there) and, when the coastline is loaded, by it too.
+    let in_mask = |p: Vec2| {
         let (lat, lon) = origin.lat_lon_from_local(p);
         field.velocity(t0, lat, lon).is_some()
+    };
+    let off_coast = |p: Vec2| {
+        coast.is_none_or(|land| {
+            let (lat, lon) = origin.lat_lon_from_local(p);
+            !land.contains_lat_lon(lat, lon)
+        })
     };
     let half_x = (g.lon_max_deg - g.lon_min_deg).to_radians()
         * clpt_engine::base::geom::EARTH_RADIUS_M
@@ -166,10 +177,21 @@ pub(crate) fn place_in_water(
             Vec2::new(r * a.cos(), r * a.sin())
         })
     });
-    let water_points: Vec<Vec2> = candidates.filter(|&p| water(p)).collect();
-    let goal = *water_points
-        .first()
-        .ok_or("no water found in the grid at the start time")?;
+    let candidates: Vec<Vec2> = candidates.collect();
+    let mask_water: Vec<Vec2> = candidates.iter().copied().filter(|&p| in_mask(p)).collect();
+    let water_points: Vec<Vec2> = mask_water.iter().copied().filter(|&p| off_coast(p)).collect();
+    let coast_name = coast.map_or(String::new(), |l| format!("Natural Earth {} coastline", l.scale_name()));
+    let goal = match (water_points.first(), mask_water.len()) {
+        (Some(&p), _) => p,
+        (None, 0) => return Err("no water found in the grid at the start time".into()),
+        (None, n) => {
+            return Err(format!(
+                "no water found for the goal by both sources: the model's land mask has water at {n} of the {} \
+                 points tried about the grid's middle, and the {coast_name} puts every one of them on land",
+                candidates.len()
+            ));
+        }
+    };
     let apart = 15_000.0_f64.min(reach);
     let start = water_points
         .iter()
@@ -180,7 +202,15 @@ pub(crate) fn place_in_water(
                 .abs()
                 .total_cmp(&((b - goal).norm() - apart).abs())
         })
-        .ok_or("no second water point found in the grid for the start")?;
+        .ok_or_else(|| {
+            if coast.is_some() {
+                format!(
+                    "no second point found for the start that is water by both the model's land mask and the {coast_name}"
+                )
+            } else {
+                "no second water point found in the grid for the start".to_string()
+            }
+        })?;
     Ok(Placement {
         origin,
         start_m: [start.x, start.y],

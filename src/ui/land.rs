@@ -77,9 +77,10 @@ impl LandMesh {
         self.land.as_ref().is_some_and(|l| Arc::ptr_eq(l, land)) && self.origin == origin
     }
 
-    /// The land nodes of a gridded model flow as squares (each node's cell,
+    /// The land nodes of a gridded model flow as rectangles (each node's cell,
     /// between the midpoints to its neighbours: the mask's coast lies halfway
-    /// between a land and a water node).
+    /// between a land and a water node; the cells of a row's run of land
+    /// nodes as one rectangle).
     pub fn from_mask(g: &clpt_engine::flows::flow::GriddedFlow) -> Self {
         let mut mesh = Self {
             land: None,
@@ -98,12 +99,23 @@ impl LandMesh {
             let hi = axis.get(i + 1).map_or(axis[i], |&n| 0.5 * (axis[i] + n));
             (lo / M_PER_KM, hi / M_PER_KM)
         };
-        for (iy, row) in land.iter().enumerate() {
-            for (ix, &is_land) in row.iter().enumerate() {
-                if !is_land || ix >= g.x_m.len() || iy >= g.y_m.len() {
+        // One rectangle per run of land nodes along a row (their cells tile it
+        // exactly): a model file's coast is a few hundred rectangles to draw
+        // each frame instead of a square per land node.
+        let nx = g.x_m.len();
+        for (iy, row) in land.iter().enumerate().take(g.y_m.len()) {
+            let row = &row[..row.len().min(nx)];
+            let mut ix = 0;
+            while ix < row.len() {
+                if !row[ix] {
+                    ix += 1;
                     continue;
                 }
-                let ((x0, x1), (y0, y1)) = (edges(&g.x_m, ix), edges(&g.y_m, iy));
+                let first = ix;
+                while ix < row.len() && row[ix] {
+                    ix += 1;
+                }
+                let ((x0, _), (_, x1), (y0, y1)) = (edges(&g.x_m, first), edges(&g.x_m, ix - 1), edges(&g.y_m, iy));
                 let base = mesh.vertices_km.len() as u32;
                 mesh.vertices_km.extend([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
                 mesh.triangles
@@ -254,7 +266,59 @@ impl PlotItem for LandItem {
 
 #[cfg(test)]
 mod tests {
-    use super::clip_to_window;
+    use super::{LandMesh, clip_to_window};
+
+    /// A model grid's mask drawn as one rectangle per run of land nodes covers
+    /// exactly the land nodes' cells (the sum of each cell's own area, computed
+    /// independently), with one rectangle per run.
+    #[test]
+    fn a_mask_is_a_rectangle_per_run_covering_exactly_its_land_cells() {
+        let x_m = vec![0.0, 1000.0, 2500.0, 3000.0, 5000.0];
+        let y_m = vec![0.0, 2000.0, 3000.0];
+        let land = vec![
+            vec![true, true, false, true, true],
+            vec![false, false, false, false, false],
+            vec![true, true, true, true, true],
+        ];
+        let g = clpt_engine::flows::flow::GriddedFlow {
+            x_m: x_m.clone(),
+            y_m: y_m.clone(),
+            t_s: vec![0.0],
+            u: vec![vec![vec![0.0; 5]; 3]],
+            v: vec![vec![vec![0.0; 5]; 3]],
+            outside: Default::default(),
+            land: Some(land.clone()),
+        };
+        let mesh = LandMesh::from_mask(&g);
+        assert_eq!(
+            mesh.triangle_count(),
+            2 * 3,
+            "runs: two in the first row, one in the last"
+        );
+        let cell = |axis: &[f64], i: usize| {
+            let lo = if i > 0 { 0.5 * (axis[i - 1] + axis[i]) } else { axis[i] };
+            let hi = if i + 1 < axis.len() {
+                0.5 * (axis[i] + axis[i + 1])
+            } else {
+                axis[i]
+            };
+            (hi - lo) / 1000.0
+        };
+        let want: f64 = (0..3)
+            .flat_map(|iy| (0..5).map(move |ix| (iy, ix)))
+            .filter(|&(iy, ix)| land[iy][ix])
+            .map(|(iy, ix)| cell(&x_m, ix) * cell(&y_m, iy))
+            .sum();
+        let got: f64 = mesh
+            .triangles
+            .chunks(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| mesh.vertices_km[t[k] as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])).abs()
+            })
+            .sum();
+        assert!((got - want).abs() < 1e-12, "{got} km² against {want} km²");
+    }
 
     /// The shoelace area of a ring.
     fn area(r: &[[f64; 2]]) -> f64 {

@@ -29,6 +29,10 @@ pub struct MapView {
     land: Option<std::sync::Arc<super::land::LandMesh>>,
     /// A gridded model flow's land mask, as squares (rebuilt when the grid changes).
     mask: Option<std::sync::Arc<super::land::LandMesh>>,
+    /// The grid the mask was last checked against: the same shared grid needs
+    /// no check (a model file's mask is large; hashing it every frame cost a
+    /// drag's frames about a millisecond in the browser).
+    mask_grid: std::sync::Weak<clpt_engine::flows::flow::GriddedFlow>,
     /// The marker being dragged, if any.
     pub dragging: Option<Marker>,
     /// A marker was under the pointer last frame (the map must not pan then).
@@ -89,14 +93,17 @@ fn land_mesh(
 fn mask_mesh(
     model: &Model,
     cache: &mut Option<std::sync::Arc<super::land::LandMesh>>,
+    checked: &mut std::sync::Weak<clpt_engine::flows::flow::GriddedFlow>,
 ) -> Option<std::sync::Arc<super::land::LandMesh>> {
     let clpt_engine::ModelFlowField::Gridded(g) = &model.prepared().flow else {
         return None;
     };
     g.land.as_ref()?;
-    if !cache.as_ref().is_some_and(|m| m.is_mask_of(g)) {
+    let same_grid = std::ptr::eq(checked.as_ptr(), std::sync::Arc::as_ptr(g));
+    if !same_grid && !cache.as_ref().is_some_and(|m| m.is_mask_of(g)) {
         *cache = Some(std::sync::Arc::new(super::land::LandMesh::from_mask(g)));
     }
+    *checked = std::sync::Arc::downgrade(g);
     cache.clone()
 }
 
@@ -356,7 +363,7 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     let dragging = view.dragging;
     let land = land_mesh(model, &mut view.land);
     let mut view_bounds = None;
-    let mask = mask_mesh(model, &mut view.mask);
+    let mask = mask_mesh(model, &mut view.mask, &mut view.mask_grid);
     let dark = ui.visuals().dark_mode;
     let response = map_plot(model, lock_pan, narrow).show(ui, |plot_ui| {
         // The view fits the data only when asked (new scenario, double click), so

@@ -23,32 +23,12 @@ import {
   traceAppFrames,
   traceMainThread,
   waitForApp,
+  withApp,
 } from './util.mjs';
 
 const CLPT_BIN = process.env.CLPT_BIN || path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const VEHICLES = Number(process.env.CLPT_BENCH_VEHICLES || 10000);
 const RUNS = Math.max(1, Number(process.env.CLPT_BENCH_RUNS || 5));
-
-/**
- * Serves the build (or `dist`), opens the app in headless Chromium, runs
- * `body(page)`, then checks the page raised no errors (but those `ignore` matches).
- */
-async function withApp(body, { dist = DIST_DIR, ignore = [] } = {}) {
-  const server = await startServer(dist);
-  let browser;
-  try {
-    browser = await launchBrowser();
-    const { page } = await newAppPage(browser);
-    const errors = collectErrors(page, { ignore });
-    await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
-    await waitForApp(page);
-    await body(page, browser);
-    assert.deepEqual(errors.list, [], errors.summary());
-  } finally {
-    if (browser) await browser.close();
-    await server.close();
-  }
-}
 
 test('wasm ensemble matches native and reports its throughput', { timeout: 300_000 }, async () => {
   assert.ok(fs.existsSync(CLPT_BIN), `no native clpt at ${CLPT_BIN} — run cargo test --workspace or set CLPT_BIN`);

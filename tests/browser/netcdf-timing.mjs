@@ -12,7 +12,16 @@
 import fs from 'node:fs';
 import path from 'node:path';
 
-import { DIST_DIR, launchBrowser, newAppPage, readState, screenPos, startServer, waitForApp } from './util.mjs';
+import {
+  DIST_DIR,
+  launchBrowser,
+  newAppPage,
+  readState,
+  servedFileTransfer,
+  startServer,
+  useModelFlowButton,
+  waitForApp,
+} from './util.mjs';
 
 const file = process.argv[2];
 if (!file || !fs.existsSync(file)) {
@@ -40,36 +49,14 @@ try {
   await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
   await waitForApp(page);
   await until(page, (v) => v.land === '1:10m', 'the coastline');
-  // The page fetches the file from the test server (a 100 MB file does not
-  // pass through the DevTools protocol as base64); the clock starts at the drop.
-  const served = path.join(DIST_DIR, 'timing');
-  fs.mkdirSync(served, { recursive: true });
-  fs.copyFileSync(file, path.join(served, name));
-  const transfer = await page.evaluateHandle(async ([url, n]) => {
-    const raw = new Uint8Array(await (await fetch(url)).arrayBuffer());
-    const dt = new DataTransfer();
-    dt.items.add(new File([raw], n, { type: 'application/x-netcdf' }));
-    return dt;
-  }, [`timing/${name}`, name]);
-  fs.rmSync(served, { recursive: true, force: true });
+  // The clock starts at the drop.
+  const transfer = await servedFileTransfer(page, file);
   const t0 = Date.now();
   await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
   const opened = await until(page, (v) => v.ocean_file === name || v.last_error, 'the file to open');
   const afterOpen = await view(page);
   if (afterOpen.last_error) throw new Error(afterOpen.last_error);
-  const onScreen = (pos) => pos && pos[1] > 40 && pos[1] < 680;
-  for (let i = 0; i < 80 && !onScreen(await screenPos(page, 'use_model_flow')); i++) {
-    await page.mouse.move(150, 400);
-    await page.mouse.wheel(0, 300);
-    await page.waitForTimeout(60);
-  }
-  // Let the scroll settle: the button's place must hold still before the click.
-  let button = await screenPos(page, 'use_model_flow');
-  for (let last = null; button && JSON.stringify(button) !== JSON.stringify(last); ) {
-    last = button;
-    await page.waitForTimeout(300);
-    button = await screenPos(page, 'use_model_flow');
-  }
+  const button = await useModelFlowButton(page);
   if (!button) throw new Error('the "Use as the model flow" button is not on screen');
   const t1 = Date.now();
   await page.mouse.click(button[0], button[1]);

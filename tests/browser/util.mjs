@@ -509,3 +509,67 @@ export function imageStats(img) {
     dominantShare: n ? topCount / n : 0,
   };
 }
+
+/**
+ * A DataTransfer holding the file at `file` as the page fetched it from the
+ * test server (a 100 MB file does not pass through the DevTools protocol as
+ * base64): dispatch it as a `drop` on `#clpt_canvas` to drop it as a person would.
+ */
+export async function servedFileTransfer(page, file) {
+  const name = path.basename(file);
+  const served = path.join(DIST_DIR, 'served-files');
+  fs.mkdirSync(served, { recursive: true });
+  fs.copyFileSync(file, path.join(served, name));
+  try {
+    return await page.evaluateHandle(async ([url, n]) => {
+      const raw = new Uint8Array(await (await fetch(url)).arrayBuffer());
+      const dt = new DataTransfer();
+      dt.items.add(new File([raw], n, { type: 'application/x-netcdf' }));
+      return dt;
+    }, [`served-files/${name}`, name]);
+  } finally {
+    fs.rmSync(served, { recursive: true, force: true });
+  }
+}
+
+/**
+ * Scrolls the controls until the "Use as the model flow" button is on screen
+ * and holds still, and returns its position (null if it never shows).
+ */
+export async function useModelFlowButton(page) {
+  const onScreen = (pos) => pos && pos[1] > 40 && pos[1] < 680;
+  for (let i = 0; i < 80 && !onScreen(await screenPos(page, 'use_model_flow')); i++) {
+    await page.mouse.move(150, 400);
+    await page.mouse.wheel(0, 300);
+    await page.waitForTimeout(60);
+  }
+  // Let the scroll settle: the button's place must hold still before the click.
+  let button = await screenPos(page, 'use_model_flow');
+  for (let last = null; button && JSON.stringify(button) !== JSON.stringify(last); ) {
+    last = button;
+    await page.waitForTimeout(300);
+    button = await screenPos(page, 'use_model_flow');
+  }
+  return button;
+}
+
+/**
+ * Serves the build (or `dist`), opens the app in headless Chromium, runs
+ * `body(page)`, then checks the page raised no errors (but those `ignore` matches).
+ */
+export async function withApp(body, { dist = DIST_DIR, ignore = [] } = {}) {
+  const server = await startServer(dist);
+  let browser;
+  try {
+    browser = await launchBrowser();
+    const { page } = await newAppPage(browser);
+    const errors = collectErrors(page, { ignore });
+    await page.goto(`${server.url}/index.html#dev`, { waitUntil: 'load' });
+    await waitForApp(page);
+    await body(page, browser);
+    if (errors.list.length) throw new Error(errors.summary());
+  } finally {
+    if (browser) await browser.close();
+    await server.close();
+  }
+}

@@ -463,7 +463,7 @@ fn netcdf_model(input: &[u8]) -> Result<String, String> {
     let t0 = field.times_unix_s.first().copied().unwrap_or(0.0);
     match clpt_ocean::project::to_gridded(&field, &origin, t0, OutsidePolicy::Clamp) {
         Ok(grid) => {
-            let flow = ModelFlowField::Gridded(grid);
+            let flow = ModelFlowField::Gridded(std::sync::Arc::new(grid));
             let centre = Vec2::new(0.0, 0.0);
             let sample = flow.velocity(centre, 0.0);
             if !flow.is_land(centre) {

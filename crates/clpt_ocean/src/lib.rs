@@ -25,4 +25,4 @@ pub use error::OceanError;
 pub use field::{Horizontal, OceanField};
 pub use inspect::Inspection;
 pub use load::{LoadOptions, LonLatBox, OceanFile};
-pub use project::{resolve, to_gridded};
+pub use project::{load_window_m, region_margin_m, resolve, to_gridded};

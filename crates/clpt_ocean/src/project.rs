@@ -207,6 +207,29 @@ pub fn region_margin_m(scenario: &Scenario) -> f64 {
     ((scenario.speed.abs() + 1.0) * scenario.duration_s.abs()).clamp(10_000.0, 2_000_000.0)
 }
 
+/// The local window `[x0, x1, y0, y1]` (m) a scenario's NetCDF grids are
+/// loaded over: the box of its start, goal and transect end grown by
+/// [`region_margin_m`] on every side, then out to the next multiples of that
+/// margin (edges at odd multiples of half the margin). The snapping makes it the same window for every placement of the
+/// points inside it, so the app keeps the grids it loaded while the start or
+/// the goal is dragged, and the CLI loads the same grids for the same scenario.
+pub fn load_window_m(scenario: &Scenario) -> [f64; 4] {
+    let mut pts = vec![scenario.start, scenario.goal];
+    pts.extend(scenario.transect_end);
+    let m = region_margin_m(scenario);
+    let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p[0]), b.max(p[0]))
+    });
+    let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p[1]), b.max(p[1]))
+    });
+    // Edges on the lattice (k + ½)·m: a point on a round coordinate (a goal at
+    // the origin) sits in the middle of a cell, not on an edge.
+    let down = |v: f64| (((v - m) / m - 0.5).floor() + 0.5) * m;
+    let up = |v: f64| (((v + m) / m - 0.5).ceil() + 0.5) * m;
+    [down(x0), up(x1), down(y0), up(y1)]
+}
+
 /// Loads one NetCDF source of a scenario and projects it; `field` is its JSON path.
 pub fn resolve_source(
     scenario: &Scenario,
@@ -254,18 +277,10 @@ pub fn resolve_source(
             ));
         }
     }
-    let mut pts = vec![scenario.start, scenario.goal];
-    pts.extend(scenario.transect_end);
-    let m = region_margin_m(scenario);
-    let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-        (a.min(p[0]), b.max(p[0]))
-    });
-    let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-        (a.min(p[1]), b.max(p[1]))
-    });
+    let [x0, x1, y0, y1] = load_window_m(scenario);
     // Past ±85° of latitude the equirectangular frame is meaningless; keep the box inside.
     let cap = (85.0 - origin.lat_deg.abs()).max(0.0).to_radians() * EARTH_RADIUS_M;
-    let region = box_of_local(&origin, x0 - m, x1 + m, (y0 - m).max(-cap), (y1 + m).min(cap));
+    let region = box_of_local(&origin, x0, x1, y0.max(-cap), y1.min(cap));
     let loaded = file
         .load(&LoadOptions {
             layer,

@@ -93,7 +93,7 @@ pub enum BiasField {
     /// zero at its land) minus the model flow, at the vehicle's position.
     Truth {
         /// The real flow, m/s.
-        truth: Box<GriddedFlow>,
+        truth: std::sync::Arc<GriddedFlow>,
         /// The model flow `F_M`.
         model: Box<ModelFlowField>,
     },
@@ -195,12 +195,17 @@ impl Bias {
                         ModelFlowField::Gridded(g) => g,
                         _ => return Ok(BiasField::Constant(Vec2::zeros())),
                     };
-                let truth = GriddedFlow {
-                    outside: crate::flows::flow::OutsidePolicy::Clamp,
-                    ..truth
+                // Edge values outside the truth's grid: a copy only when its policy differs.
+                let truth = if truth.outside == crate::flows::flow::OutsidePolicy::Clamp {
+                    truth
+                } else {
+                    std::sync::Arc::new(GriddedFlow {
+                        outside: crate::flows::flow::OutsidePolicy::Clamp,
+                        ..(*truth).clone()
+                    })
                 };
                 Ok(BiasField::Truth {
-                    truth: Box::new(truth),
+                    truth,
                     model: Box::new(model.clone()),
                 })
             }

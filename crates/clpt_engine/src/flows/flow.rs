@@ -10,6 +10,7 @@ use crate::base::validate::{MAX_AMPLITUDE_GRADIENT_PER_M, MAX_FLOW_SPEED_M_S, ch
 use crate::flows::tide::{Constituent, HarmonicSeries};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// A model flow as written in a scenario file (`"kind"` selects the variant).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,7 +138,15 @@ impl GriddedFlow {
         })
     }
 
+    /// Checks the grid for a run of `duration_s`; `field` is its JSON path.
     fn validate(&self, field: &str, duration_s: f64) -> Result<(), ScenarioError> {
+        self.check_axes(field)?;
+        self.check_cover(field, duration_s)?;
+        self.check_data(field)
+    }
+
+    /// The axes: at least two nodes in x and y, a time, finite and strictly increasing.
+    fn check_axes(&self, field: &str) -> Result<(), ScenarioError> {
         for (name, axis) in [("x_m", &self.x_m), ("y_m", &self.y_m)] {
             if axis.len() < 2 {
                 return Err(ScenarioError::invalid(
@@ -160,6 +169,11 @@ impl GriddedFlow {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The times cover the run (a steady grid, one time, covers any).
+    fn check_cover(&self, field: &str, duration_s: f64) -> Result<(), ScenarioError> {
         if self.t_s.len() > 1 && (self.t_s[0] > 0.0 || *self.t_s.last().unwrap_or(&0.0) < duration_s) {
             return Err(ScenarioError::invalid(
                 format!("{field}.t_s"),
@@ -170,6 +184,11 @@ impl GriddedFlow {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The velocities and the land mask have the axes' shape; every velocity is finite and in range.
+    fn check_data(&self, field: &str) -> Result<(), ScenarioError> {
         let (nt, ny, nx) = (self.t_s.len(), self.y_m.len(), self.x_m.len());
         for (name, data) in [("u", &self.u), ("v", &self.v)] {
             if data.len() != nt {
@@ -220,11 +239,16 @@ impl GriddedFlow {
 
     /// The grid with zero velocity at its land nodes (the documented meaning of land).
     fn with_land_zeroed(&self) -> Self {
-        let mut g = self.clone();
-        if let Some(land) = &self.land {
+        self.clone().into_land_zeroed()
+    }
+
+    /// As [`GriddedFlow::with_land_zeroed`], in place.
+    fn into_land_zeroed(self) -> Self {
+        let mut g = self;
+        if let Some(land) = g.land.take() {
             for data in [&mut g.u, &mut g.v] {
                 for slice in data.iter_mut() {
-                    for (row, land_row) in slice.iter_mut().zip(land) {
+                    for (row, land_row) in slice.iter_mut().zip(&land) {
                         for (value, &is_land) in row.iter_mut().zip(land_row) {
                             if is_land {
                                 *value = 0.0;
@@ -233,6 +257,7 @@ impl GriddedFlow {
                     }
                 }
             }
+            g.land = Some(land);
         }
         g
     }
@@ -275,8 +300,9 @@ pub enum ModelFlowField {
         /// The tidal terms.
         series: HarmonicSeries,
     },
-    /// Gridded, bilinear × linear.
-    Gridded(GriddedFlow),
+    /// Gridded, bilinear × linear, with zero velocity at its land nodes
+    /// (shared: a model file's grid is not copied for each scenario prepared on it).
+    Gridded(Arc<GriddedFlow>),
 }
 
 impl ModelFlow {
@@ -326,16 +352,14 @@ impl ModelFlow {
             }
             Self::Gridded(g) => {
                 g.validate(field, duration_s)?;
-                Ok(ModelFlowField::Gridded(g.with_land_zeroed()))
+                Ok(ModelFlowField::Gridded(Arc::new(g.with_land_zeroed())))
             }
             Self::Netcdf(source) => {
                 source.check(field)?;
                 let Some(grids) = grids else {
                     return Ok(ModelFlowField::Constant(Vec2::zeros()));
                 };
-                let g = grid(grids, source, field)?;
-                g.validate(field, duration_s)?;
-                Ok(ModelFlowField::Gridded(g.with_land_zeroed()))
+                grids.checked(source, field, duration_s).map(ModelFlowField::Gridded)
             }
         }
     }
@@ -556,17 +580,89 @@ impl NetcdfSource {
 
 /// The projected grid of each NetCDF source a scenario names, keyed by the
 /// source as written (what [`crate::scenario::resources::Resources`] holds).
-pub type FlowGrids = BTreeMap<NetcdfSource, GriddedFlow>;
+/// A grid is kept with zero velocity at its land nodes and checked once when
+/// it is inserted, so a scenario prepared on it shares it (an `Arc`) and only
+/// its times are checked against the run: preparing the scenario again after
+/// a drag neither copies nor re-reads the grid.
+#[derive(Debug, Clone, Default)]
+pub struct FlowGrids(BTreeMap<NetcdfSource, KeptGrid>);
+
+/// A grid as [`FlowGrids`] keeps it.
+#[derive(Debug, Clone)]
+struct KeptGrid {
+    /// The grid, land nodes zeroed.
+    grid: Arc<GriddedFlow>,
+    /// Whether its axes and data passed the checks that do not depend on the run.
+    well_formed: bool,
+}
+
+impl FlowGrids {
+    /// No grids.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Keeps `grid` for `source` (its land nodes zeroed, its shape checked once).
+    pub fn insert(&mut self, source: NetcdfSource, grid: GriddedFlow) {
+        let well_formed = grid.check_axes("").is_ok() && grid.check_data("").is_ok();
+        let grid = Arc::new(grid.into_land_zeroed());
+        self.0.insert(source, KeptGrid { grid, well_formed });
+    }
+
+    /// The grid kept for `source`.
+    pub fn get(&self, source: &NetcdfSource) -> Option<&Arc<GriddedFlow>> {
+        self.0.get(source).map(|k| &k.grid)
+    }
+
+    /// Whether a grid is kept for `source`.
+    pub fn contains_key(&self, source: &NetcdfSource) -> bool {
+        self.0.contains_key(source)
+    }
+
+    /// The grids, by source.
+    pub fn values(&self) -> impl Iterator<Item = &Arc<GriddedFlow>> {
+        self.0.values().map(|k| &k.grid)
+    }
+
+    /// The grids, by source, taken.
+    pub fn into_values(self) -> impl Iterator<Item = Arc<GriddedFlow>> {
+        self.0.into_values().map(|k| k.grid)
+    }
+
+    /// How many grids are kept.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether no grid is kept.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The grid of `source` checked for a run of `duration_s` (the refusal
+    /// names `field`, as for an inline grid): shared, not copied.
+    fn checked(&self, source: &NetcdfSource, field: &str, duration_s: f64) -> Result<Arc<GriddedFlow>, ScenarioError> {
+        let kept = self.0.get(source).ok_or_else(|| not_loaded(source, field))?;
+        if kept.well_formed {
+            kept.grid.check_cover(field, duration_s)?;
+        } else {
+            kept.grid.validate(field, duration_s)?;
+        }
+        Ok(Arc::clone(&kept.grid))
+    }
+}
 
 /// The grid of `source` in `grids`, or the refusal naming `field` when it was not loaded.
 pub fn grid<'a>(grids: &'a FlowGrids, source: &NetcdfSource, field: &str) -> Result<&'a GriddedFlow, ScenarioError> {
-    grids.get(source).ok_or_else(|| {
-        ScenarioError::invalid(
-            field,
-            format!(
-                "the NetCDF file {:?} must be loaded first (the CLI and the app read it and pass its grid to the engine)",
-                source.path
-            ),
-        )
-    })
+    grids.get(source).map(|g| &**g).ok_or_else(|| not_loaded(source, field))
+}
+
+fn not_loaded(source: &NetcdfSource, field: &str) -> ScenarioError {
+    ScenarioError::invalid(
+        field,
+        format!(
+            "the NetCDF file {:?} must be loaded first (the CLI and the app read it and pass its grid to the engine)",
+            source.path
+        ),
+    )
 }
