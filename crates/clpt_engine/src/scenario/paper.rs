@@ -25,7 +25,9 @@ pub const PAPER_BIAS_M_S: [f64; 2] = [-0.0764, -0.0083];
 /// for the linearization to hold across the goal switches; `tests/transect_gap.rs`).
 pub const TRANSECT_BIAS_DIVISOR: f64 = 16.0;
 
-fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
+/// A tidal constituent by its ellipse (major and minor axes, m/s; inclination and phase, degrees)
+/// with its standard period.
+pub fn constituent(name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64) -> Constituent {
     Constituent {
         name: name.into(),
         major,

@@ -106,14 +106,7 @@ pub struct FieldCase {
 
 /// The tidal residual of the truth (the model's tidal error): M2, S2, N2, K1, O1.
 pub fn truth_constituents() -> Vec<Constituent> {
-    let c = |name: &str, major: f64, minor: f64, inclination_deg: f64, phase_deg: f64| Constituent {
-        name: name.into(),
-        major,
-        minor,
-        inclination_deg,
-        phase_deg,
-        period_h: None,
-    };
+    let c = paper::constituent;
     vec![
         c("M2", 0.035, 0.012, 20.0, 40.0),
         c("S2", 0.014, 0.004, 35.0, 100.0),
