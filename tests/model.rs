@@ -1791,3 +1791,76 @@ fn a_map_worker_refuses_a_request_whose_scenario_it_cannot_read_for_that_request
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn slocum_binary_files_wait_for_their_cache_and_read_as_the_library_does() {
+    let dir = format!("{}/crates/clpt_glider/tests/data/slocum", env!("CARGO_MANIFEST_DIR"));
+    let read = |n: &str| std::fs::read(format!("{dir}/{n}")).unwrap();
+    let mut m = Model::new();
+    let before = m.scenario().clone();
+    let sbd = "amadeus-2014-204-05-000.sbd";
+    let _ = m.apply(Action::Import {
+        name: sbd.into(),
+        bytes: read(sbd),
+    });
+    let e = m.messages().error.clone().expect("the cache is missing");
+    assert!(e.contains("093bd5ed.cac") && e.starts_with(sbd), "{e}");
+    assert!(m.glider().is_none());
+    assert_eq!(m.scenario(), &before, "a refused file keeps the scenario");
+    // The cache, opened after the file: the waiting file is read.
+    let _ = m.apply(Action::Import {
+        name: "093bd5ed.cac".into(),
+        bytes: read("cache/093bd5ed.cac"),
+    });
+    assert_eq!(m.messages().error, None);
+    let g = m.glider().expect("read once its cache is open");
+    let mut cache = clpt_glider::SensorCache::new();
+    cache.add("093bd5ed.cac", &read("cache/093bd5ed.cac")).unwrap();
+    let want = clpt_glider::read_files_with([(sbd, read(sbd).as_slice())], &cache).unwrap();
+    assert_eq!(
+        g.fix_times_unix_s,
+        want.fixes.iter().map(|f| f.t_unix_s).collect::<Vec<_>>()
+    );
+    assert_eq!(g.currents.len(), want.currents.len());
+    assert!(!want.fixes.is_empty() && !want.currents.is_empty());
+    // The cache stays for the session: cleared and opened again, the file reads at once.
+    let _ = m.apply(Action::ClearGlider);
+    assert!(m.glider().is_none());
+    let _ = m.apply(Action::Import {
+        name: sbd.into(),
+        bytes: read(sbd),
+    });
+    assert_eq!(m.messages().error, None);
+    assert_eq!(m.glider().unwrap().fix_times_unix_s, g_times(&want));
+    // A compressed flight file with its compressed cache, the cache first.
+    let _ = m.apply(Action::ClearGlider);
+    let _ = m.apply(Action::Import {
+        name: "06a36d4e.ccc".into(),
+        bytes: read("cache/06a36d4e.ccc"),
+    });
+    let _ = m.apply(Action::Import {
+        name: "01600001.dcd".into(),
+        bytes: read("01600001.dcd"),
+    });
+    assert_eq!(m.messages().error, None);
+    let plain = clpt_glider::read_files([
+        ("01600001.dbd", read("01600001.dbd").as_slice()),
+        ("06a36d4e.cac", read("cache/06a36d4e.cac").as_slice()),
+    ])
+    .unwrap();
+    assert_eq!(m.glider().unwrap().fix_times_unix_s, g_times(&plain));
+    // A corrupted compressed file is refused by name and the deployment stays.
+    let mut broken = read("01600001.dcd");
+    broken.truncate(broken.len() / 2);
+    let _ = m.apply(Action::Import {
+        name: "cut.dcd".into(),
+        bytes: broken,
+    });
+    let e = m.messages().error.clone().expect("refused");
+    assert!(e.starts_with("cut.dcd:") && e.contains("truncated"), "{e}");
+    assert_eq!(m.glider().unwrap().fix_times_unix_s, g_times(&plain));
+}
+
+fn g_times(d: &clpt_glider::Deployment) -> Vec<f64> {
+    d.fixes.iter().map(|f| f.t_unix_s).collect()
+}

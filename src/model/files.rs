@@ -65,15 +65,18 @@ impl Model {
     /// deployment compared again from then on.
     pub(crate) fn start_at_glider_fix(&mut self, k: usize) {
         let files = self.glider_files.clone();
-        let fix = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice())))
-            .map_err(|e| e.to_string())
-            .and_then(|d| {
-                let n = d.fixes.len();
-                d.fixes
-                    .get(k)
-                    .copied()
-                    .ok_or_else(|| format!("fix {}: the deployment has fixes 1 to {n}", k + 1))
-            });
+        let fix = clpt_glider::read_files_with(
+            files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
+            &self.sensor_caches,
+        )
+        .map_err(|e| e.to_string())
+        .and_then(|d| {
+            let n = d.fixes.len();
+            d.fixes
+                .get(k)
+                .copied()
+                .ok_or_else(|| format!("fix {}: the deployment has fixes 1 to {n}", k + 1))
+        });
         let (fix, Some(origin)) = (fix, self.scenario().origin) else {
             self.messages.error = Some("a glider deployment needs a scenario with an origin".into());
             return;
@@ -292,8 +295,11 @@ impl Model {
             .scenario()
             .origin
             .ok_or("a glider deployment (latitude/longitude) needs a scenario with an origin")?;
-        let deployment = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice())))
-            .map_err(|e| e.to_string())?;
+        let deployment = clpt_glider::read_files_with(
+            files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
+            &self.sensor_caches,
+        )
+        .map_err(|e| e.to_string())?;
         let first = deployment
             .fixes
             .first()

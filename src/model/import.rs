@@ -1,6 +1,7 @@
 //! Files in: a scenario JSON, a glider track CSV, a flow-error CSV, an
 //! ocean-model NetCDF file, or glider files (NGDAC NetCDF, ERDDAP CSV, Slocum
-//! `.dba`), told apart by their first bytes, name and header. A refused file
+//! `.dba`, Slocum binary files and their sensor-list caches), told apart by
+//! their first bytes, name and header. A refused file
 //! names the problem (its line, field or variable) and keeps the current
 //! scenario.
 
@@ -48,6 +49,27 @@ impl Model {
     pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
         if crate::state::ocean::looks_like_netcdf(bytes) {
             return self.import_netcdf(name, bytes);
+        }
+        match clpt_glider::detect_format(name, bytes) {
+            Ok(clpt_glider::Format::SensorCache) => return self.add_sensor_cache(name, bytes),
+            Ok(clpt_glider::Format::SlocumBinary) => {
+                if let Some(crc) = clpt_glider::slocum::missing_cache(bytes, &self.sensor_caches) {
+                    self.waiting_for_cache.retain(|(n, _)| n != name);
+                    self.waiting_for_cache.push((name.to_string(), bytes.to_vec()));
+                    self.messages.error = Some(format!(
+                        "{name}: its sensor list is in the cache file {crc}.cac (or {crc}.ccc), from the glider's cache/ folder: open it too, and {name} will be read"
+                    ));
+                    return false;
+                }
+                return self.add_glider_file(name, bytes).map_or_else(
+                    |e| {
+                        self.messages.error = Some(e);
+                        false
+                    },
+                    |()| true,
+                );
+            }
+            _ => {}
         }
         let Ok(text) = std::str::from_utf8(bytes) else {
             self.messages.error = Some(format!("{name}: not a text file (UTF-8)"));
@@ -123,10 +145,45 @@ impl Model {
         )
     }
 
+    /// Keeps a Slocum sensor-list cache for the binary files that name it
+    /// (opened with it, before or after), and reads the deployment again if one is open.
+    fn add_sensor_cache(&mut self, name: &str, bytes: &[u8]) -> bool {
+        let crc = match self.sensor_caches.add(name, bytes) {
+            Ok(crc) => crc,
+            Err(e) => {
+                self.messages.error = Some(e.to_string());
+                return false;
+            }
+        };
+        self.messages.notice = Some(format!(
+            "{name}: sensor list {crc} kept for the Slocum files that name it"
+        ));
+        let (ready, waiting): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting_for_cache)
+            .into_iter()
+            .partition(|(_, b)| clpt_glider::slocum::missing_cache(b, &self.sensor_caches).is_none());
+        self.waiting_for_cache = waiting;
+        if ready.is_empty() {
+            if !self.glider_files.is_empty() {
+                let files = self.glider_files.clone();
+                if let Err(e) = self.import_glider(&files) {
+                    self.messages.error = Some(e);
+                }
+            }
+            return true;
+        }
+        self.messages.error = None;
+        for (n, b) in ready {
+            if let Err(e) = self.add_glider_file(&n, &b) {
+                self.messages.error = Some(e);
+            }
+        }
+        true
+    }
+
     /// Adds a glider file to those opened so far and reads them together;
     /// a file the reader refuses is dropped again.
     fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
-        clpt_glider::read_file(name, bytes).map_err(|e| e.to_string())?;
+        clpt_glider::read_files_with([(name, bytes)], &self.sensor_caches).map_err(|e| e.to_string())?;
         self.glider_files.retain(|(n, _)| n != name);
         self.glider_files.push((name.to_string(), bytes.to_vec()));
         let files = self.glider_files.clone();

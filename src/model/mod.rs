@@ -238,6 +238,10 @@ pub struct Model {
     pub(crate) samples_requested: Vec<String>,
     /// The glider files opened so far (read together as one deployment).
     pub(crate) glider_files: Vec<(String, Vec<u8>)>,
+    /// The Slocum sensor-list caches opened this session, by crc (kept when the deployment is cleared).
+    pub(crate) sensor_caches: clpt_glider::SensorCache,
+    /// Slocum binary files waiting for the sensor-list cache they name (read when it is opened).
+    pub(crate) waiting_for_cache: Vec<(String, Vec<u8>)>,
     /// The glider deployment read from them.
     pub(crate) glider: Option<crate::state::ocean::GliderDeployment>,
     /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
@@ -347,6 +351,8 @@ impl Model {
             pending: None,
             samples_requested: Vec::new(),
             glider_files: Vec::new(),
+            sensor_caches: clpt_glider::SensorCache::new(),
+            waiting_for_cache: Vec::new(),
             glider: None,
             fix_comparison: None,
             map: None,

@@ -153,7 +153,10 @@ fn pick_file(ctx: &egui::Context) {
         };
         input.set_type("file");
         input.set_multiple(true);
-        input.set_accept(".json,.csv,.nc,.nc4,.dba,application/json,text/csv,application/x-netcdf");
+        input.set_accept(concat!(
+            ".json,.csv,.nc,.nc4,.dba,.sbd,.tbd,.dbd,.ebd,.mbd,.nbd,.scd,.tcd,.dcd,.ecd,.mcd,.ncd,.cac,.ccc,",
+            "application/json,text/csv,application/x-netcdf"
+        ));
         let (chosen, ctx) = (input.clone(), ctx.clone());
         let on_change = wasm_bindgen::closure::Closure::once_into_js(move || {
             let Some(files) = chosen.files() else { return };

@@ -18,7 +18,8 @@ pub fn files_ui(
     ui.label(
         egui::RichText::new(
             "Open a scenario (.json), a glider track or a flow-error series (.csv), an ocean-model file (.nc) or \
-             glider files (NGDAC .nc, ERDDAP .csv, Slocum .dba) — or drop them on the window.",
+             glider files (NGDAC .nc, ERDDAP .csv, Slocum .dba, or Slocum .sbd/.tbd/.dbd/… and compressed .scd/.tcd/… \
+             with their cache/*.cac) — or drop them on the window.",
         )
         .small(),
     );

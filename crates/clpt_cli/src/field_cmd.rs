@@ -121,7 +121,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
             a.start
         )
     })?;
-    let d = crate::glider_cmd::read_deployment(&a.glider)?;
+    let d = crate::glider_cmd::read_deployment(&a.glider, None)?;
     let first = d
         .fixes
         .iter()

@@ -1,5 +1,5 @@
 //! `clpt glider …`: read real glider deployments (IOOS glider DAC NetCDF,
-//! ERDDAP CSV, Slocum `.dba`) and print their fixes and depth-averaged
+//! ERDDAP CSV, Slocum `.dba` and binary files with their sensor-list caches) and print their fixes and depth-averaged
 //! currents, or the flow error of those currents against a model
 //! (`DAC − F_M`). The formats and rules are in `docs/glider-files.md`.
 
@@ -9,13 +9,22 @@ use std::path::{Path, PathBuf};
 /// The `glider` subcommands.
 #[derive(Subcommand)]
 pub enum GliderCommand {
-    /// Read glider files (NGDAC NetCDF, ERDDAP CSV, Slocum .dba) as one deployment:
-    /// fixes and depth-averaged currents sorted by time, duplicates across files removed.
+    /// Read glider files (NGDAC NetCDF, ERDDAP CSV, Slocum .dba, Slocum binary .sbd/.tbd/.dbd/…
+    /// and compressed .scd/.tcd/.dcd/…) as one deployment: fixes and depth-averaged currents
+    /// sorted by time, duplicates across files removed, unreadable files skipped with a warning.
     Read {
-        /// Files, or directories whose glider files are read: by name .nc, .nc4, .cdf, .csv, .dba
-        /// (and binary Slocum .dbd/.sbd/.tbd, refused with a message); not recursively.
+        /// Files, or directories whose glider files are read (by name: .nc, .nc4, .cdf, .csv,
+        /// .dba, the Slocum binary endings and .cac/.ccc caches); not recursively.
         #[arg(required = true)]
         files: Vec<String>,
+        /// The folder of the Slocum sensor-list caches (<crc>.cac, .ccc) that factored binary
+        /// files name (default: a cache/ folder in or beside the files' folder, then that folder).
+        #[arg(long)]
+        cache: Option<String>,
+        /// Write the Slocum binary files as .dba text instead (each segment's flight and science
+        /// files merged by time), as dbd2asc would.
+        #[arg(long)]
+        dba: bool,
         /// Output format.
         #[arg(long, value_enum, default_value = "json")]
         format: GliderFormat,
@@ -68,9 +77,63 @@ pub enum GliderFormat {
 }
 
 /// File-name endings read from a directory.
-const GLIDER_ENDINGS: [&str; 11] = [
-    ".nc", ".nc4", ".cdf", ".csv", ".dba", ".dbd", ".sbd", ".tbd", ".dcd", ".scd", ".tcd",
+const GLIDER_ENDINGS: [&str; 19] = [
+    ".nc", ".nc4", ".cdf", ".csv", ".dba", ".sbd", ".tbd", ".dbd", ".ebd", ".mbd", ".nbd", ".scd", ".tcd", ".dcd",
+    ".ecd", ".mcd", ".ncd", ".cac", ".ccc",
 ];
+
+/// The caches of a folder: its `.cac`/`.ccc` files, read into `cache`; how many.
+fn add_caches(dir: &Path, cache: &mut clpt_glider::SensorCache) -> Result<usize, String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut n = 0;
+    for p in entries.filter_map(|e| e.ok().map(|e| e.path())) {
+        let name = p.display().to_string();
+        if p.is_file() && clpt_glider::slocum::is_cache_name(&name) {
+            let bytes = std::fs::read(&p).map_err(|e| format!("{name}: {e}"))?;
+            cache.add(&name, &bytes).map_err(|e| e.to_string())?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// The sensor-list caches for `paths`: those of `dir` when given, else of a
+/// `cache/` folder in each file's folder, of one beside that folder (a
+/// dockserver's `from-glider/` and `cache/`), and of the file's own folder.
+fn caches_for(paths: &[PathBuf], dir: Option<&str>) -> Result<clpt_glider::SensorCache, String> {
+    let mut cache = clpt_glider::SensorCache::new();
+    if let Some(d) = dir {
+        if add_caches(Path::new(d), &mut cache)? == 0 {
+            return Err(format!(
+                "{d}: --cache names a folder without sensor-list caches (.cac, .ccc)"
+            ));
+        }
+        return Ok(cache);
+    }
+    let mut folders: Vec<PathBuf> = paths
+        .iter()
+        .map(|p| p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf))
+        .map(|p| {
+            if p.as_os_str().is_empty() {
+                PathBuf::from(".")
+            } else {
+                p
+            }
+        })
+        .collect();
+    folders.sort();
+    folders.dedup();
+    for f in folders {
+        let beside = f.parent().map(|p| p.join("cache"));
+        for d in [Some(f.join("cache")), beside, Some(f)].into_iter().flatten() {
+            if d.is_dir() {
+                // A folder that cannot be listed only loses its caches: a file that needs one says so.
+                let _ = add_caches(&d, &mut cache);
+            }
+        }
+    }
+    Ok(cache)
+}
 
 /// The files to read — each file argument, and the glider files of each
 /// directory argument (sorted by name) — and a warning per directory with skipped files.
@@ -117,8 +180,11 @@ fn expand(args: &[String]) -> Result<(Vec<PathBuf>, Vec<String>), String> {
     Ok((out, warnings))
 }
 
-/// Reads the glider files of `args` as one deployment; the warnings include the directories'.
-pub(crate) fn read_deployment(args: &[String]) -> Result<clpt_glider::Deployment, String> {
+/// Files read: their paths, their names and bytes, and the directories' warnings.
+type Loaded = (Vec<PathBuf>, Vec<(String, Vec<u8>)>, Vec<String>);
+
+/// The files of `args` (each file, and the glider files of each directory), read.
+fn load(args: &[String]) -> Result<Loaded, String> {
     let (paths, warnings) = expand(args)?;
     let mut loaded = Vec::with_capacity(paths.len());
     for p in &paths {
@@ -126,12 +192,53 @@ pub(crate) fn read_deployment(args: &[String]) -> Result<clpt_glider::Deployment
         let bytes = std::fs::read(p).map_err(|e| format!("{name}: {e}"))?;
         loaded.push((name, bytes));
     }
-    let mut d =
-        clpt_glider::read_files(loaded.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).map_err(|e| e.to_string())?;
+    Ok((paths, loaded, warnings))
+}
+
+/// Reads the glider files of `args` as one deployment, with the sensor-list
+/// caches of `cache_dir` (default: beside the files); the warnings include the directories'.
+pub(crate) fn read_deployment(args: &[String], cache_dir: Option<&str>) -> Result<clpt_glider::Deployment, String> {
+    let (paths, loaded, warnings) = load(args)?;
+    let cache = caches_for(&paths, cache_dir)?;
+    let mut d = clpt_glider::read_files_with(loaded.iter().map(|(n, b)| (n.as_str(), b.as_slice())), &cache)
+        .map_err(|e| e.to_string())?;
     let mut all = warnings;
     all.append(&mut d.warnings);
     d.warnings = all;
     Ok(d)
+}
+
+/// The Slocum binary files of `args` as `.dba` text: one block per segment,
+/// its flight and science files merged by time, in the order of the files.
+fn slocum_dba(args: &[String], cache_dir: Option<&str>) -> Result<String, String> {
+    use clpt_glider::slocum;
+    let (paths, loaded, _) = load(args)?;
+    let cache = caches_for(&paths, cache_dir)?;
+    let mut decoded = Vec::new();
+    for (name, bytes) in &loaded {
+        if slocum::is_cache_name(name) {
+            continue;
+        }
+        if !(slocum::is_plain_binary(bytes) || slocum::is_compressed_binary(bytes)) {
+            return Err(format!(
+                "{name}: --dba writes Slocum binary files only (this is not one)"
+            ));
+        }
+        let b = slocum::read_binary(name, bytes, &cache).map_err(|e| e.to_string())?;
+        decoded.push((name.clone(), b));
+    }
+    let segments = slocum::segments(decoded);
+    if segments.is_empty() {
+        return Err("no Slocum binary files to write as .dba".into());
+    }
+    let mut out = String::new();
+    for segment in segments {
+        for w in segment.warnings() {
+            eprintln!("warning: {w}");
+        }
+        out.push_str(&segment.table().to_dba(&segment.name));
+    }
+    Ok(out)
 }
 
 /// Runs a `glider` subcommand; returns the text to print.
@@ -139,10 +246,18 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
     match cmd {
         GliderCommand::Read {
             files,
+            cache,
+            dba: true,
+            ..
+        } => slocum_dba(&files, cache.as_deref()),
+        GliderCommand::Read {
+            files,
             format: GliderFormat::Json,
             positions,
+            cache,
+            dba: false,
         } => {
-            let d = read_deployment(&files)?;
+            let d = read_deployment(&files, cache.as_deref())?;
             let mut out = serde_json::json!({
                 "fixes": d.fixes,
                 "currents": d.currents,
@@ -162,7 +277,7 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
             start,
             format,
         } => {
-            let d = read_deployment(&files)?;
+            let d = read_deployment(&files, None)?;
             if d.currents.is_empty() {
                 return Err(
                     "the glider files hold no depth-averaged currents (u, v with time_uv, lat_uv, lon_uv)".into(),

@@ -124,9 +124,116 @@ fn bad_input_is_one_line_and_a_failure() {
     one_line_error(&["glider", "read", &empty], "has no glider files");
     let sbd = format!("{}/unit_541.sbd", env!("CARGO_TARGET_TMPDIR"));
     std::fs::write(&sbd, b"dbd_label:    DBD(dinkum_binary_data)file\n\x00\x01").unwrap();
-    one_line_error(&["glider", "read", &sbd], "dbd2asc");
+    one_line_error(&["glider", "read", &sbd], "unit_541.sbd: header line 2 has no end");
     let out = clpt(&["glider", "read"]);
     assert!(!out.status.success(), "FILES is required");
+}
+
+// ---- Slocum binary files -----------------------------------------------------
+
+const SLOCUM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../clpt_glider/tests/data/slocum");
+
+fn fixes(v: &Value) -> Vec<(f64, f64, f64)> {
+    v["fixes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["t_unix_s"].as_f64().unwrap(),
+                f["lat_deg"].as_f64().unwrap(),
+                f["lon_deg"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn every_slocum_file_reads_with_the_cache_folder_beside_it() {
+    let v = ok_json(&["glider", "read", SLOCUM]);
+    let w: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    assert!(
+        !w.iter().any(|x| x.starts_with(&format!("skipped {SLOCUM}"))),
+        "every file read: {w:?}"
+    );
+    // The three amadeus segments, 01600001 (plain and compressed: the same fixes once) and ammonite.
+    let n = fixes(&v).len();
+    let mut each = 0;
+    for f in [
+        "amadeus-2014-204-05-000.sbd",
+        "amadeus-2014-204-05-002.sbd",
+        "01600001.dbd",
+        "ammonite-2008-028-01-000.mbd",
+    ] {
+        each += fixes(&ok_json(&["glider", "read", &format!("{SLOCUM}/{f}")])).len();
+    }
+    assert!(n > 0 && n <= each, "{n} fixes of {each}");
+    let both = ok_json(&[
+        "glider",
+        "read",
+        &format!("{SLOCUM}/01600001.dbd"),
+        &format!("{SLOCUM}/01600001.dcd"),
+    ]);
+    assert_eq!(
+        fixes(&both),
+        fixes(&ok_json(&["glider", "read", &format!("{SLOCUM}/01600001.dcd")]))
+    );
+}
+
+#[test]
+fn a_cache_folder_elsewhere_is_named_with_cache() {
+    let dir = format!("{}/slocum-no-cache", env!("CARGO_TARGET_TMPDIR"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sbd = format!("{dir}/amadeus-2014-204-05-000.sbd");
+    std::fs::copy(format!("{SLOCUM}/amadeus-2014-204-05-000.sbd"), &sbd).unwrap();
+    one_line_error(&["glider", "read", &sbd], "093bd5ed.cac");
+    let with = ok_json(&["glider", "read", &sbd, "--cache", &format!("{SLOCUM}/cache")]);
+    let beside = ok_json(&["glider", "read", &format!("{SLOCUM}/amadeus-2014-204-05-000.sbd")]);
+    assert_eq!(fixes(&with), fixes(&beside));
+    assert!(!fixes(&with).is_empty());
+    one_line_error(&["glider", "read", &sbd, "--cache", &dir], "without sensor-list caches");
+    // A dockserver's layout: from-glider/ and cache/ side by side.
+    let dock = format!("{}/dockserver", env!("CARGO_TARGET_TMPDIR"));
+    std::fs::create_dir_all(format!("{dock}/from-glider")).unwrap();
+    std::fs::create_dir_all(format!("{dock}/cache")).unwrap();
+    std::fs::copy(
+        format!("{SLOCUM}/amadeus-2014-204-05-000.sbd"),
+        format!("{dock}/from-glider/a.sbd"),
+    )
+    .unwrap();
+    std::fs::copy(
+        format!("{SLOCUM}/cache/093bd5ed.cac"),
+        format!("{dock}/cache/093bd5ed.cac"),
+    )
+    .unwrap();
+    let docked = ok_json(&["glider", "read", &format!("{dock}/from-glider")]);
+    assert_eq!(fixes(&docked), fixes(&beside));
+}
+
+#[test]
+fn dba_output_reads_back_as_the_binary_files_do() {
+    let (sbd, tbd) = (
+        format!("{SLOCUM}/amadeus-2014-204-05-000.sbd"),
+        format!("{SLOCUM}/amadeus-2014-204-05-000.tbd"),
+    );
+    let out = clpt(&["glider", "read", &sbd, &tbd, "--dba"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let names = text.lines().nth(6).unwrap();
+    assert!(
+        names.contains("m_gps_lat") && names.contains("sci_m_present_time"),
+        "flight and science merged: {names}"
+    );
+    let path = format!("{}/amadeus-000.dba", env!("CARGO_TARGET_TMPDIR"));
+    std::fs::write(&path, &text).unwrap();
+    let (a, b) = (ok_json(&["glider", "read", &path]), ok_json(&["glider", "read", &sbd]));
+    assert_eq!(fixes(&a), fixes(&b));
+    assert_eq!(a["currents"], b["currents"]);
 }
 
 // ---- clpt glider flow-error --------------------------------------------------

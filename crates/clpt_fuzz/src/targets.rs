@@ -82,6 +82,27 @@ const CSV_TOKENS: &[&[u8]] = &[
     b"2026-12-01T06:00:00Z",
     b"UTC",
 ];
+const SLOCUM_TOKENS: &[&[u8]] = &[
+    b"dbd_label:    DBD(dinkum_binary_data)file\n",
+    b"encoding_ver:    5\n",
+    b"num_ascii_tags:    14\n",
+    b"sensors_per_cycle:    ",
+    b"state_bytes_per_cycle:    ",
+    b"total_num_sensors:    ",
+    b"sensor_list_factored:    0\n",
+    b"sensor_list_factored:    1\n",
+    b"sensor_list_crc:    093bd5ed\n",
+    b"s: T    0    0 8 m_present_time timestamp\n",
+    b"s: F    1   -1 4 m_depth m\n",
+    b"sa\x12\x34\x42\xf6\xe9\x79\x41\x9d\x6f\x34\x54\x7e\x69\xad",
+    b"d",
+    b"X",
+    b"\xaa\xaa",
+    b"\x55",
+    b"\x00\x00",
+    b"\xff\xff",
+];
+
 const GLIDER_TEXT_TOKENS: &[&[u8]] = &[
     b",",
     b"\n",
@@ -201,6 +222,19 @@ pub fn all() -> Vec<Target> {
             extra_seeds: Vec::new,
             dictionary: GLIDER_TEXT_TOKENS,
             check: glider_text,
+        },
+        Target {
+            name: "glider_slocum",
+            about: "clpt_glider: Slocum binary files (plain and LZ4-compressed) and their sensor-list caches",
+            seed_paths: &[
+                "crates/clpt_glider/tests/data/slocum/amadeus-2014-204-05-000.sbd",
+                "crates/clpt_glider/tests/data/slocum/amadeus-2014-204-05-001.tbd",
+                "crates/clpt_glider/tests/data/slocum/hal_1002-2024-183-4-6.tbd",
+                "crates/clpt_glider/tests/data/slocum/02450133.tcd",
+            ],
+            extra_seeds: Vec::new,
+            dictionary: SLOCUM_TOKENS,
+            check: glider_slocum,
         },
     ]
 }
@@ -476,7 +510,7 @@ fn netcdf_model(input: &[u8]) -> Result<String, String> {
 }
 
 fn deployment(name: &str, input: &[u8]) -> Result<String, String> {
-    let d = match clpt_glider::read_file(name, input) {
+    let d = match clpt_glider::read_files_with([(name, input)], slocum_cache()) {
         Ok(d) => d,
         Err(e) => return Ok(e.to_string()),
     };
@@ -523,4 +557,65 @@ fn glider_text(input: &[u8]) -> Result<String, String> {
         deployment("fuzz.csv", input)?,
         deployment("fuzz.dba", input)?
     ))
+}
+
+/// The sensor-list caches the `glider_slocum` seeds name.
+fn slocum_cache() -> &'static clpt_glider::SensorCache {
+    static CACHE: std::sync::OnceLock<clpt_glider::SensorCache> = std::sync::OnceLock::new();
+    CACHE.get_or_init(|| {
+        let mut cache = clpt_glider::SensorCache::new();
+        for (name, bytes) in [
+            (
+                "093bd5ed.cac",
+                &include_bytes!("../../clpt_glider/tests/data/slocum/cache/093bd5ed.cac")[..],
+            ),
+            (
+                "39b2c12e.cac",
+                &include_bytes!("../../clpt_glider/tests/data/slocum/cache/39b2c12e.cac")[..],
+            ),
+            (
+                "6f9a08d3.cac",
+                &include_bytes!("../../clpt_glider/tests/data/slocum/cache/6f9a08d3.cac")[..],
+            ),
+        ] {
+            // The test data's caches read; a failure here would fail every input alike.
+            let _ = cache.add(name, bytes);
+        }
+        cache
+    })
+}
+
+/// A Slocum binary file: its table is rectangular; a compressed input reads
+/// as its decompressed bytes do; the deployment keeps the invariants of [`deployment`];
+/// and the same input as a cache file is refused or kept, never a panic.
+fn glider_slocum(input: &[u8]) -> Result<String, String> {
+    use clpt_glider::slocum;
+    let cache = slocum_cache();
+    let outcome = match slocum::read_binary("fuzz.sbd", input, cache) {
+        Ok(b) => {
+            if let Some(r) = b.table.rows.iter().find(|r| r.len() != b.table.sensors.len()) {
+                return Err(format!(
+                    "a row of {} values for {} sensors",
+                    r.len(),
+                    b.table.sensors.len()
+                ));
+            }
+            if !input.starts_with(b"dbd_label:") {
+                let plain = slocum::compressed::decompress("fuzz.scd", input)
+                    .map_err(|e| format!("read as compressed, but decompressing alone fails: {e}"))?;
+                let again = slocum::read_binary("fuzz.sbd", &plain, cache)
+                    .map_err(|e| format!("the compressed form reads, its plain bytes do not: {e}"))?;
+                if again.table.rows.len() != b.table.rows.len() {
+                    return Err("plain and compressed forms read differently".into());
+                }
+            }
+            format!("{ACCEPTED}, {} sensors", b.table.sensors.len().min(3))
+        }
+        Err(e) => e.to_string(),
+    };
+    let mut scratch = clpt_glider::SensorCache::new();
+    let as_cache = scratch
+        .add("0badcafe.ccc", input)
+        .map_or_else(|e| e.to_string(), |_| ACCEPTED.to_string());
+    Ok(format!("{outcome}|{as_cache}|{}", deployment("fuzz.sbd", input)?))
 }

@@ -19,7 +19,8 @@
 //! - `m_gps_lat`/`m_gps_lon` in NMEA `±DDMM.mmm` (degrees × 100 + minutes): a row
 //!   where both are valid is a surfacing fix (dbd2asc writes a sensor only when it
 //!   was updated, NaN otherwise); consecutive rows with the same fix are one fix;
-//!   Slocum's "no fix" value 69696969 is skipped.
+//!   Slocum's "no fix" value 69696969 (69697000 when older firmware rounded it
+//!   to single precision) is skipped.
 //! - Positions along the segment: the dead-reckoned `m_lat`/`m_lon` (NMEA too)
 //!   when present, with the fixes.
 //! - `m_water_vx`/`m_water_vy` (m/s east/north): the glider's depth-averaged
@@ -29,16 +30,23 @@
 //!   surfacing whose first fix is the latest at or before the report (fixes
 //!   more than [`SURFACING_GAP_S`] apart belong to different surfacings), and
 //!   referred to that segment's middle time and the midpoint of its two fixes
-//!   (as NGDAC's `time_uv`, `lat_uv`, `lon_uv`).
+//!   (as NGDAC's `time_uv`, `lat_uv`, `lon_uv`). When the glider reports
+//!   again in the same surfacing (real files show a second report about a
+//!   minute after the first, once more fixes came in), the first report is
+//!   kept and a warning says by how much the later ones differ.
 
 use crate::error::GliderError;
 use crate::record::{Current, FileRecord, Position};
+use crate::table::{RowOrigin, Sensor, SensorTable};
 use crate::times::iso8601_from_unix;
 
 /// Fixes further apart than this belong to different surfacings, s.
 pub const SURFACING_GAP_S: f64 = 1800.0;
 /// Slocum's value for "no valid GPS fix" in `m_gps_lat`/`m_gps_lon`.
 const NO_FIX: f64 = 69_696_969.0;
+/// The same value rounded to single precision, as older firmware writes it
+/// (a 2008 `.mbd` of the test data has 69697000).
+const NO_FIX_F32: f64 = 69_697_000.0;
 /// Most header lines accepted (real files have 14–16).
 const MAX_TAGS: usize = 1000;
 /// Most sensors per row accepted (a full Slocum sensor list is under 2000).
@@ -65,6 +73,11 @@ pub fn degrees_from_nmea(ddmm: f64) -> Option<f64> {
 
 /// Reads a `.dba` file from its bytes; `name` is used in messages.
 pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> {
+    records(name, &parse(name, bytes)?, false)
+}
+
+/// Parses `.dba` text into its sensor table (every row's values checked to be numbers).
+pub fn parse(name: &str, bytes: &[u8]) -> Result<SensorTable, GliderError> {
     let text = std::str::from_utf8(bytes).map_err(|e| GliderError::file(name, format!("not UTF-8 text: {e}")))?;
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
     let err = |line: usize, m: String| GliderError::line(name, line, m);
@@ -104,13 +117,15 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
     let (ln_names, names_line) = lines
         .next()
         .ok_or_else(|| err(tags.len() + 1, "no sensor-name line after the header".into()))?;
+    let mut label_lines = Vec::new();
     for _ in 1..labels {
-        lines.next().ok_or_else(|| {
+        let (_, l) = lines.next().ok_or_else(|| {
             err(
                 ln_names,
                 "the units and bytes lines are missing (truncated file?)".into(),
             )
         })?;
+        label_lines.push(l);
     }
     let sensors: Vec<&str> = names_line.split_whitespace().collect();
     if sensors.is_empty() || sensors.len() > MAX_SENSORS {
@@ -130,12 +145,61 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
             ),
         ));
     }
-    let col = |s: &str| sensors.iter().position(|x| *x == s);
+    let units: Vec<&str> = label_lines
+        .first()
+        .map(|l| l.split_whitespace().collect())
+        .unwrap_or_default();
+    let sizes: Vec<&str> = label_lines
+        .get(1)
+        .map(|l| l.split_whitespace().collect())
+        .unwrap_or_default();
+    let table_sensors = sensors
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Sensor {
+            name: s.to_string(),
+            units: units.get(i).map_or_else(String::new, |u| u.to_string()),
+            bytes: sizes.get(i).and_then(|b| b.parse().ok()).unwrap_or(8),
+        })
+        .collect();
+    let mut rows = Vec::new();
+    let mut row_lines = Vec::new();
+    for (ln, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let vals: Vec<f64> = l
+            .split_whitespace()
+            .map(|s| s.parse::<f64>().map_err(|_| err(ln, format!("{s:?} is not a number"))))
+            .collect::<Result<_, _>>()?;
+        if vals.len() != sensors.len() {
+            return Err(err(ln, format!("{} values for {} sensors", vals.len(), sensors.len())));
+        }
+        rows.push(vals);
+        row_lines.push(ln);
+    }
+    Ok(SensorTable {
+        sensors: table_sensors,
+        rows,
+        origin: RowOrigin::Lines {
+            rows: row_lines,
+            names: ln_names,
+        },
+    })
+}
+
+/// Turns a sensor table (of a `.dba` or a binary file) into fixes, positions
+/// and currents. A table without any valid position is refused, or, with
+/// `empty_ok` (a segment of a binary deployment, spent under water), gives no
+/// records and a warning.
+pub(crate) fn records(name: &str, table: &SensorTable, empty_ok: bool) -> Result<FileRecord, GliderError> {
+    let err = |row: usize, m: String| table.row_error(name, row, m);
+    let col = |s: &str| table.column(s);
     let need = |s: &str| {
         col(s).ok_or_else(|| {
-            err(
-                ln_names,
-                format!("missing sensor {s}: a .dba glider file needs m_present_time, m_gps_lat, m_gps_lon (and m_water_vx, m_water_vy for currents)"),
+            table.sensor_error(
+                name,
+                format!("missing sensor {s}: a Slocum flight file needs m_present_time, m_gps_lat, m_gps_lon (and m_water_vx, m_water_vy for currents)"),
             )
         })
     };
@@ -144,10 +208,7 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
         (Some(x), Some(y)) => Some((x, y)),
         (None, None) => None,
         _ => {
-            return Err(err(
-                ln_names,
-                "m_water_vx and m_water_vy must both be present or both absent".into(),
-            ));
+            return Err(table.sensor_error(name, "m_water_vx and m_water_vy must both be present or both absent"));
         }
     };
     let dr = col("m_lat").zip(col("m_lon"));
@@ -157,18 +218,8 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
     let mut reports: Vec<(f64, f64, f64)> = Vec::new();
     let mut prev_t: Option<f64> = None;
     let mut rows = 0usize;
-    for (ln, l) in lines {
-        if l.trim().is_empty() {
-            continue;
-        }
+    for (ln, vals) in table.rows.iter().enumerate() {
         rows += 1;
-        let vals: Vec<f64> = l
-            .split_whitespace()
-            .map(|s| s.parse::<f64>().map_err(|_| err(ln, format!("{s:?} is not a number"))))
-            .collect::<Result<_, _>>()?;
-        if vals.len() != sensors.len() {
-            return Err(err(ln, format!("{} values for {} sensors", vals.len(), sensors.len())));
-        }
         let t = vals[it];
         if !t.is_finite() {
             continue;
@@ -187,7 +238,7 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
         prev_t = Some(t);
         let nmea = |i: usize, s: &str, limit: f64| -> Result<Option<f64>, GliderError> {
             let x = vals[i];
-            if !x.is_finite() || x == NO_FIX {
+            if !x.is_finite() || x == NO_FIX || x == NO_FIX_F32 {
                 return Ok(None);
             }
             degrees_from_nmea(x)
@@ -238,10 +289,15 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
         }
     }
     if rec.fixes.is_empty() && dr_positions.is_empty() {
-        return Err(GliderError::file(
-            name,
-            format!("no valid position: none of the {rows} rows has m_gps_lat and m_gps_lon (or m_lat and m_lon)"),
-        ));
+        let m = format!("no valid position: none of the {rows} rows has m_gps_lat and m_gps_lon (or m_lat and m_lon)");
+        if !empty_ok {
+            return Err(GliderError::file(name, m));
+        }
+        rec.warnings.push(m);
+        return Ok(FileRecord {
+            warnings: rec.warnings,
+            ..FileRecord::default()
+        });
     }
 
     // Surfacings: runs of fixes with gaps of at most SURFACING_GAP_S.
@@ -253,6 +309,9 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
         }
     }
     let mut unattributed = 0;
+    // (surfacing, reports after the first, largest difference from the first, m/s)
+    let mut revised: Vec<(usize, usize, f64)> = Vec::new();
+    let mut last_k = None;
     for (t, u, v) in reports {
         let k = surfacings.partition_point(|(first, _)| first.t_unix_s <= t);
         // Surfacing k − 1 is the one whose first fix is the latest at or before the report.
@@ -263,6 +322,20 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
             unattributed += 1;
             continue;
         };
+        if last_k == Some(k)
+            && let Some(first) = rec.currents.last()
+        {
+            let d = (u - first.u_m_s).hypot(v - first.v_m_s);
+            match revised.last_mut() {
+                Some((rk, n, most)) if *rk == k => {
+                    *n += 1;
+                    *most = most.max(d);
+                }
+                _ => revised.push((k, 1, d)),
+            }
+            continue;
+        }
+        last_k = Some(k);
         rec.currents.push(Current {
             t_unix_s: 0.5 * (prev.t_unix_s + this.t_unix_s),
             lat_deg: 0.5 * (prev.lat_deg + this.lat_deg),
@@ -274,6 +347,15 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
     if unattributed > 0 {
         rec.warnings.push(format!(
             "skipped {unattributed} depth-averaged currents (m_water_vx/vy) reported before a second surfacing: no segment to refer them to"
+        ));
+    }
+    for (k, n, most) in revised {
+        let at = surfacings.get(k - 1).map_or(f64::NAN, |s| s.0.t_unix_s);
+        rec.warnings.push(format!(
+            "kept the first of {} reports of the depth-averaged current in the surfacing of {} (the later {} from it by up to {most:.4} m/s)",
+            n + 1,
+            iso8601_from_unix(at),
+            if n == 1 { "one differs" } else { "ones differ" },
         ));
     }
     // Fixes first, so that at a shared time the fix is kept over the dead-reckoned position.

@@ -5,14 +5,17 @@
 //!
 //! - IOOS glider DAC NetCDF profile files (NGDAC v2 and v3) — [`ngdac`];
 //! - ERDDAP-style CSV exports of a deployment — [`erddap`];
-//! - Slocum ASCII `.dba` files (`dbd2asc` output) — [`dba`]. The binary
-//!   `.dbd/.sbd/.tbd` forms are recognised and refused with a message saying
-//!   to convert them with `dbd2asc`.
+//! - Slocum ASCII `.dba` files (`dbd2asc` output) — [`dba`];
+//! - Slocum binary files (`.sbd/.tbd/.dbd/.ebd/.mbd/.nbd`), their compressed
+//!   forms (`.scd/.tcd/.dcd/.ecd/.mcd/.ncd`) and the sensor-list caches they
+//!   name (`.cac/.ccc`) — [`slocum`]; each decodes to the table its `.dba`
+//!   text holds ([`table`]) and is read by the same rules.
 //!
 //! Each gives positions along the segments, the surfacing fixes and each
 //! segment's depth-averaged current ([`Deployment`]); [`read_files`] combines
 //! many files: sorted by time, duplicates across files removed, disagreements
-//! reported as warnings; [`flow_error`] turns the currents into the flow
+//! reported as warnings, a file that cannot be read skipped with a warning
+//! naming it when others of the deployment read; [`flow_error`] turns the currents into the flow
 //! error against a model (`DAC − F_M`). Bad input is a [`GliderError`] whose message is one
 //! line naming the file and the variable, column or line; nothing a file holds
 //! makes the readers panic. How each format marks a surfacing fix is in the
@@ -24,11 +27,14 @@ pub mod error;
 pub mod flow_error;
 pub mod ngdac;
 pub mod record;
+pub mod slocum;
+pub mod table;
 pub mod times;
 
 pub use error::GliderError;
 pub use flow_error::{FlowError, FlowErrorSample, flow_error};
 pub use record::{Current, Deployment, Position};
+pub use slocum::SensorCache;
 
 /// A glider file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,6 +45,10 @@ pub enum Format {
     ErddapCsv,
     /// Slocum ASCII `.dba`.
     SlocumAscii,
+    /// Slocum binary (`.sbd`, `.dbd`, `.tbd`, …), plain or LZ4-compressed.
+    SlocumBinary,
+    /// A Slocum sensor-list cache (`<crc>.cac`, or `.ccc` compressed).
+    SensorCache,
 }
 
 /// File-name endings of the binary Slocum files (and their compressed forms).
@@ -46,7 +56,7 @@ const SLOCUM_BINARY: [&str; 14] = [
     ".dbd", ".sbd", ".tbd", ".ebd", ".mbd", ".nbd", ".mlg", ".dcd", ".scd", ".tcd", ".ecd", ".mcd", ".ncd", ".mcg",
 ];
 
-/// Tells the format of a file from its first bytes (and, for binary Slocum files, its name).
+/// Tells the format of a file from its first bytes (and, for binary Slocum files and caches, its name).
 pub fn detect_format(name: &str, bytes: &[u8]) -> Result<Format, GliderError> {
     if ngdac::looks_like_netcdf(bytes) {
         return Ok(Format::Ngdac);
@@ -61,41 +71,41 @@ pub fn detect_format(name: &str, bytes: &[u8]) -> Result<Format, GliderError> {
             ),
         ));
     }
-    let binary_name = SLOCUM_BINARY.iter().any(|e| lower.ends_with(e));
-    if dba::looks_like_slocum(bytes) {
-        return if dba::is_ascii_slocum(bytes) {
-            Ok(Format::SlocumAscii)
-        } else {
-            Err(GliderError::file(
-                name,
-                "a binary Slocum file (.dbd/.sbd/.tbd): this reader takes the ASCII form; convert it with dbd2asc to a .dba file",
-            ))
-        };
-    }
-    if binary_name {
-        return Err(GliderError::file(
-            name,
-            "a binary (or compressed) Slocum file by its name: this reader takes the ASCII form; convert it with dbd2asc to a .dba file",
-        ));
+    if slocum::is_cache_name(name) {
+        return Ok(Format::SensorCache);
     }
     if bytes.is_empty() {
         return Err(GliderError::file(name, "the file is empty"));
+    }
+    if dba::looks_like_slocum(bytes) {
+        return Ok(if dba::is_ascii_slocum(bytes) {
+            Format::SlocumAscii
+        } else {
+            Format::SlocumBinary
+        });
+    }
+    if slocum::is_compressed_binary(bytes) {
+        return Ok(Format::SlocumBinary);
+    }
+    if SLOCUM_BINARY.iter().any(|e| lower.ends_with(e)) {
+        return Err(GliderError::file(
+            name,
+            "a Slocum binary file by its name, but it neither begins with the `dbd_label:` header nor decompresses to one (corrupted or truncated?)",
+        ));
     }
     if std::str::from_utf8(bytes).is_ok() {
         return Ok(Format::ErddapCsv);
     }
     Err(GliderError::file(
         name,
-        "not a glider file this reader knows: neither NetCDF (NGDAC), an ERDDAP CSV (UTF-8 text) nor a Slocum .dba",
+        "not a glider file this reader knows: neither NetCDF (NGDAC), an ERDDAP CSV (UTF-8 text) nor a Slocum .dba or binary file",
     ))
 }
 
-fn read_record(name: &str, bytes: &[u8]) -> Result<record::FileRecord, GliderError> {
-    match detect_format(name, bytes)? {
-        Format::Ngdac => ngdac::read(name, bytes),
-        Format::ErddapCsv => erddap::read(name, bytes),
-        Format::SlocumAscii => dba::read(name, bytes),
-    }
+/// One data file, decoded.
+enum Decoded {
+    Record(record::FileRecord),
+    Slocum(Box<slocum::BinaryFile>),
 }
 
 /// Reads one glider file of any known format; `name` is used in messages.
@@ -103,19 +113,101 @@ pub fn read_file(name: &str, bytes: &[u8]) -> Result<Deployment, GliderError> {
     read_files([(name, bytes)])
 }
 
-/// Reads several glider files (any mix of formats) as one deployment: the
-/// records are sorted by time, records repeated across files are kept once,
-/// and where files disagree at the same time the first file's record is kept
-/// and a warning says so. The first unreadable file stops the reading with its error.
+/// Reads several glider files (any mix of formats) as one deployment; see
+/// [`read_files_with`]. Sensor-list caches among the files are used for the
+/// Slocum binary files.
 pub fn read_files<'a>(files: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> Result<Deployment, GliderError> {
-    let mut names = Vec::new();
-    let mut records = Vec::new();
-    for (name, bytes) in files {
-        records.push(read_record(name, bytes)?);
-        names.push(name);
-    }
-    if names.is_empty() {
+    read_files_with(files, &SensorCache::new())
+}
+
+/// Reads several glider files as one deployment, with the sensor lists of
+/// `cache` and of the caches among the files: the records are sorted by time,
+/// records repeated across files are kept once, and where files disagree at
+/// the same time the first file's record is kept and a warning says so. The
+/// Slocum binary files of one segment (flight and science, plain and
+/// compressed) are merged by time into one table first. A file that cannot
+/// be read is skipped with a warning naming it when other files read; when
+/// none reads, the first one's error is returned.
+pub fn read_files_with<'a>(
+    files: impl IntoIterator<Item = (&'a str, &'a [u8])>,
+    cache: &SensorCache,
+) -> Result<Deployment, GliderError> {
+    let files: Vec<(&str, &[u8])> = files.into_iter().collect();
+    if files.is_empty() {
         return Err(GliderError::NoFiles);
     }
-    Ok(record::merge(&names, records))
+    let mut cache = cache.clone();
+    let mut errors: Vec<GliderError> = Vec::new();
+    let mut data = Vec::new();
+    for (name, bytes) in files {
+        if slocum::is_cache_name(name) {
+            if let Err(e) = cache.add(name, bytes) {
+                errors.push(e);
+            }
+        } else {
+            data.push((name, bytes));
+        }
+    }
+    if data.is_empty() {
+        return Err(errors.into_iter().next().unwrap_or_else(|| {
+            GliderError::file(
+                "(caches)",
+                "only sensor-list caches (.cac/.ccc): open the glider's data files with them",
+            )
+        }));
+    }
+    let mut decoded: Vec<(&str, Decoded)> = Vec::new();
+    for (name, bytes) in data {
+        let one = match detect_format(name, bytes) {
+            Ok(Format::Ngdac) => ngdac::read(name, bytes).map(Decoded::Record),
+            Ok(Format::ErddapCsv) => erddap::read(name, bytes).map(Decoded::Record),
+            Ok(Format::SlocumAscii) => dba::read(name, bytes).map(Decoded::Record),
+            Ok(Format::SlocumBinary) => slocum::read_binary(name, bytes, &cache).map(|b| Decoded::Slocum(Box::new(b))),
+            Ok(Format::SensorCache) => Err(GliderError::file(name, "a sensor-list cache, not a data file")),
+            Err(e) => Err(e),
+        };
+        match one {
+            Ok(d) => decoded.push((name, d)),
+            Err(e) => errors.push(e),
+        }
+    }
+    let (mut names, mut records) = (Vec::new(), Vec::new());
+    let mut binary = Vec::new();
+    for (name, d) in decoded {
+        match d {
+            Decoded::Record(r) => {
+                names.push(name.to_string());
+                records.push(r);
+            }
+            Decoded::Slocum(b) => binary.push((name.to_string(), *b)),
+        }
+    }
+    for segment in slocum::segments(binary) {
+        let joined = segment.file_names();
+        let mut warnings = segment.warnings();
+        let result = if segment.science_only() {
+            warnings.push(format!(
+                "segment {} has only science files: no fixes or currents (they are in its flight file, .sbd or .dbd)",
+                segment.name
+            ));
+            Ok(record::FileRecord::default())
+        } else {
+            dba::records(&joined, &segment.table(), true)
+        };
+        match result {
+            Ok(mut r) => {
+                r.warnings.extend(warnings);
+                names.push(joined);
+                records.push(r);
+            }
+            Err(e) => errors.push(e),
+        }
+    }
+    if records.is_empty() {
+        return Err(errors.into_iter().next().unwrap_or(GliderError::NoFiles));
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut d = record::merge(&names, records);
+    d.warnings.extend(errors.into_iter().map(|e| format!("skipped {e}")));
+    Ok(d)
 }

@@ -172,12 +172,13 @@ fn slocum_dba_refusals() {
 }
 
 #[test]
-fn binary_slocum_files_are_refused_with_the_way_out() {
+fn broken_binary_slocum_files_are_refused_by_name() {
     let bin = b"dbd_label:    DBD(dinkum_binary_data)file\nencoding_ver:    5\n\x00\x01\x02";
+    assert_eq!(detect_format("01230000.sbd", bin).unwrap(), Format::SlocumBinary);
     let e = read_file("01230000.sbd", bin).unwrap_err();
-    assert!(e.to_string().contains("dbd2asc"), "{e}");
+    assert!(e.to_string().starts_with("01230000.sbd: header line 3"), "{e}");
     let e = read_file("01230000.tcd", b"\x10\x20\xff\xfe").unwrap_err();
-    assert!(e.to_string().contains("dbd2asc"), "{e}");
+    assert!(e.to_string().contains("Slocum binary file by its name"), "{e}");
     assert!(matches!(
         read_file("x.bin", &[0xff, 0xfe, 0x00]),
         Err(GliderError::File { .. })
