@@ -32,7 +32,8 @@ fn data_files() -> Vec<String> {
         .unwrap()
         .filter_map(|e| {
             let p = e.unwrap().path();
-            p.is_file()
+            // The folder's README (the files' attribution) is not a data file.
+            (p.is_file() && p.extension().is_some_and(|x| x != "md"))
                 .then(|| p.file_name().unwrap().to_string_lossy().to_string())
         })
         .collect();
