@@ -944,13 +944,19 @@ fn the_real_glider_can_steer_with_its_own_dive_current() {
         s.real_steering,
         clpt_engine::scenario::RealSteering::PreviousDiveCurrent
     );
-    h.get_by_label_contains(
-        "the linearized error, the ellipse and the bias estimate model a glider that steers with F_M",
-    );
+    h.get_by_label_contains("so does the constant-bias estimate, which is not shown");
     assert!(
-        h.query_by_label_contains("bias from the fixes:").is_none(),
-        "the estimate is not shown"
+        h.query_by_label_contains("bias from the fixes").is_none(),
+        "the constant-bias estimate is not shown"
     );
+    // The time-varying one takes the dives as flown: it is shown, at the last dive's end.
+    h.get_by_label("varies in time (Kalman)").click();
+    h.run_steps(4);
+    h.get_by_label_contains("bias from the fixes at ");
+    h.get_by_label_contains("± is 1σ of the Kalman filter of");
+    h.get_by_label("constant (Gauss–Newton)").click();
+    h.run_steps(4);
+    assert!(h.query_by_label_contains("bias from the fixes").is_none());
     // Turning sampled control off turns the glider's own steering off with it (it needs surfacings).
     h.get_by_label("surface every").click();
     h.run_steps(4);

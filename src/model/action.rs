@@ -72,6 +72,8 @@ pub enum Action {
     SetShowEllipse(bool),
     /// Number of Monte Carlo members (0: none).
     SetEnsembleMembers(usize),
+    /// The bias model the estimate from the fixes assumes.
+    SetEstimator(clpt_engine::estimation::shown::Estimator),
     /// Put the imported harmonic fit in the scenario as its bias.
     UseFitAsBias,
     /// Download/save the scenario JSON.

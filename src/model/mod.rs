@@ -17,8 +17,8 @@ pub mod persist;
 pub mod update;
 
 use crate::state::jobs::{bias_mean, next_run_ms, next_slice_cells, work_budget_ms};
-use clpt_engine::estimation::estimate::BiasEstimate;
 use clpt_engine::estimation::harmonics::HarmonicFit;
+use clpt_engine::estimation::shown::ShownEstimate;
 use clpt_engine::estimation::track::{TrackComparison, TrackFix};
 use clpt_engine::land::Land;
 use clpt_engine::presets::{FIELD_CASE_SEED, PresetId};
@@ -108,6 +108,8 @@ pub struct Uncertainty {
     pub show_ellipse: bool,
     /// Members of the Monte Carlo ensemble (0: none).
     pub ensemble_members: usize,
+    /// The bias model the estimate from the fixes assumes.
+    pub estimator: clpt_engine::estimation::shown::Estimator,
 }
 
 /// Allowed standard deviation of each bias component in the app, m/s.
@@ -203,6 +205,19 @@ pub struct StageRuns {
     pub simulations: u64,
     /// What depends on a run derived again (bias estimate, track comparison, jobs restarted).
     pub derives: u64,
+    /// Bias estimates by the chosen estimator (Gauss–Newton or Kalman).
+    pub estimates: u64,
+}
+
+/// Where the Gauss–Newton of the shown estimate is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refine {
+    /// Nothing to do.
+    Done,
+    /// The run changed this frame.
+    Changed,
+    /// A frame passed: it runs at the next step.
+    Settling,
 }
 
 /// The scenario, its run and everything derived from them.
@@ -220,7 +235,12 @@ pub struct Model {
     pub(crate) messages: Messages,
     pub(crate) clock: Clock,
     pub(crate) uncertainty: Uncertainty,
-    bias_estimate: Option<BiasEstimate>,
+    bias_estimate: Option<ShownEstimate>,
+    /// Gauss–Newton still to run on the shown linear fit: it waits for a frame
+    /// without a change (a drag shows the linear fit; the estimate settles when it stops).
+    estimate_refine: Refine,
+    /// Why the estimate could not be computed, when it could not.
+    estimate_error: Option<String>,
     track: Option<ImportedTrack>,
     imported_fit: Option<ImportedFit>,
     field_rms_m: Option<FieldRms>,
@@ -338,8 +358,11 @@ impl Model {
                 bias_std_m_s: 0.02,
                 show_ellipse: true,
                 ensemble_members: 0,
+                estimator: Default::default(),
             },
             bias_estimate: None,
+            estimate_refine: Refine::Done,
+            estimate_error: None,
             track: None,
             imported_fit: None,
             field_rms_m: None,
@@ -438,8 +461,50 @@ impl Model {
     }
 
     /// The constant bias estimated from the fixes (sampled control).
-    pub fn bias_estimate(&self) -> Option<&BiasEstimate> {
+    pub fn bias_estimate(&self) -> Option<&ShownEstimate> {
         self.bias_estimate.as_ref()
+    }
+
+    /// Why the bias estimate failed, when it did.
+    pub fn estimate_error(&self) -> Option<&str> {
+        self.estimate_error.as_deref()
+    }
+
+    /// Whether the shown estimate is the linear fit waiting for Gauss–Newton.
+    pub fn estimate_refining(&self) -> bool {
+        self.estimate_refine != Refine::Done
+    }
+
+    /// Runs the estimate's Gauss–Newton once a frame has passed without a
+    /// change; returns whether another frame is needed for it.
+    pub fn step_estimate(&mut self) -> bool {
+        match self.estimate_refine {
+            Refine::Done => false,
+            Refine::Changed => {
+                self.estimate_refine = Refine::Settling;
+                true
+            }
+            Refine::Settling => {
+                self.refine_estimate();
+                false
+            }
+        }
+    }
+
+    /// The shown estimate by the chosen estimator, now.
+    pub fn refine_estimate(&mut self) {
+        self.estimate_refine = Refine::Done;
+        self.stage_runs.estimates += 1;
+        match clpt_engine::estimation::shown::estimate_bias(&self.prepared, &self.run, self.uncertainty.estimator) {
+            Ok(est) => {
+                self.bias_estimate = est;
+                self.estimate_error = None;
+            }
+            Err(e) => {
+                // The linear fit (if any) stays, and says it is one.
+                self.estimate_error = Some(format!("the bias estimate: {e}"));
+            }
+        }
     }
 
     /// The imported glider track, if any.
@@ -991,19 +1056,7 @@ impl Model {
     fn derive(&mut self) {
         self.stage_runs.derives += 1;
         self.fix_comparison = None;
-        // The estimate's model, e = M f, is of a real glider that steers with F_M.
-        self.bias_estimate = self
-            .scenario
-            .real_steering
-            .is_model()
-            .then(|| {
-                clpt_engine::estimation::estimate::estimate_constant_bias(
-                    &self.run,
-                    &self.run.fixes,
-                    self.scenario.gps_noise_m,
-                )
-            })
-            .flatten();
+        self.start_estimate();
         if let Some(t) = &mut self.track {
             t.comparison =
                 clpt_engine::estimation::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
@@ -1013,6 +1066,31 @@ impl Model {
         // A map of the old scenario would be stale: start it again for this one.
         if let Some(spec) = self.map.as_ref().map(|m| m.spec) {
             self.start_map(spec);
+        }
+    }
+
+    /// The bias estimate for a new run or estimator. The constant bias's model
+    /// (Gauss–Newton's whitening of GPS noise by the F_M-trusting controller) is
+    /// of a real glider that steers with F_M; the Kalman filter's dives take
+    /// whatever the glider held. Gauss–Newton waits for a settled frame
+    /// ([`Self::step_estimate`]); until then the linear fit shows.
+    pub(crate) fn start_estimate(&mut self) {
+        use clpt_engine::estimation::shown::{Estimator, linear_estimate};
+        self.estimate_error = None;
+        self.estimate_refine = Refine::Done;
+        self.bias_estimate = None;
+        if self.scenario.surfacing_period_s.is_none() {
+            return;
+        }
+        match self.uncertainty.estimator {
+            Estimator::Constant if self.scenario.real_steering.is_model() => {
+                self.bias_estimate = linear_estimate(&self.run, self.scenario.gps_noise_m);
+                if self.bias_estimate.is_some() {
+                    self.estimate_refine = Refine::Changed;
+                }
+            }
+            Estimator::Constant => {}
+            Estimator::GaussMarkov { .. } => self.refine_estimate(),
         }
     }
 

@@ -69,6 +69,14 @@ impl Model {
                 self.uncertainty.ensemble_members = n.min(MAX_ENSEMBLE_MEMBERS);
                 self.restart_ensemble();
             }
+            Action::SetEstimator(e) => {
+                if let Err(msg) = e.check() {
+                    self.messages.error = Some(msg.to_string());
+                } else if e != self.uncertainty.estimator {
+                    self.uncertainty.estimator = e;
+                    self.start_estimate();
+                }
+            }
             Action::UseFitAsBias => {
                 if let Some(fit) = self.imported_fit() {
                     let mut s = self.scenario().clone();

@@ -304,7 +304,7 @@ impl ClptApp {
             busy_ui(ui.ctx(), &self.held);
             self.held_shown = true;
         }
-        let pending = self.model.step_ensemble() | self.model.step_map();
+        let pending = self.model.step_ensemble() | self.model.step_map() | self.model.step_estimate();
         if changed || pending || self.held_shown || self.model.clock().playing {
             ui.ctx().request_repaint();
         }

@@ -112,7 +112,7 @@ pub struct TaskStatus {
 }
 
 /// The names a lesson's text may use in braces, and what they show.
-pub const PLACEHOLDERS: [(&str, &str); 12] = [
+pub const PLACEHOLDERS: [(&str, &str); 13] = [
     ("speed_m_s", "the glider's speed through the water s, m/s"),
     ("bias_m_s", "|f| at t = 0, m/s"),
     ("flow_m_s", "|F_M| at the start at t = 0, m/s"),
@@ -123,6 +123,10 @@ pub const PLACEHOLDERS: [(&str, &str); 12] = [
     (
         "horizon_h",
         "the closed form's horizon r₀/β, h (— when it does not apply)",
+    ),
+    (
+        "arrival_virtual_h",
+        "when the virtual glider reaches the arrival circle, h (— if it does not)",
     ),
     ("surfacing_h", "the surfacing period, h (— for continuous control)"),
     (
@@ -497,6 +501,9 @@ pub fn fill<'a>(text: &str, shown: impl Into<Shown<'a>>) -> String {
             }
             "beta_m_s" => cf.map_or("—".into(), |c| format!("{:.3} m/s", c.beta_m_s)),
             "horizon_h" => cf.map_or("—".into(), |c| format!("{:.1} h", c.r0_m / c.beta_m_s / 3600.0)),
+            "arrival_virtual_h" => run
+                .arrival_virtual_s
+                .map_or("—".into(), |t| format!("{:.2} h", t / 3600.0)),
             "surfacing_h" => s
                 .surfacing_period_s
                 .map_or("—".into(), |p| format!("{:.1} h", p / 3600.0)),

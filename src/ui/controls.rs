@@ -257,22 +257,74 @@ fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, acti
         if own {
             ui.label(
                 egui::RichText::new(
-                    "Its steering now uses f: the linearized error, the ellipse and the bias estimate model a \
-                     glider that steers with F_M, so they are not predictions of this run (the estimate is not shown).",
+                    "Its steering now uses f: the linearized error and the ellipse model a glider that steers \
+                     with F_M, so they are not predictions of this run; so does the constant-bias estimate, \
+                     which is not shown; the time-varying one (bias model: varies in time (Kalman)) takes the dives as \
+                     they were flown.",
                 )
                 .small(),
             );
         }
+        estimate_ui(ui, model, fields, actions);
     }
-    if let (Some(_), Some(est)) = (s.surfacing_period_s, model.bias_estimate()) {
-        let sd = |i: usize| est.covariance[(i, i)].max(0.0).sqrt();
+}
+
+/// The Gauss–Markov σ the app offers, m/s.
+const GM_STD: Range = clpt_engine::estimation::shown::GAUSS_MARKOV_STD_RANGE;
+/// The Gauss–Markov τ the app offers, in hours.
+const GM_TAU_H: Range = clpt_engine::estimation::shown::GAUSS_MARKOV_TAU_RANGE.scaled(3600.0, "h");
+
+/// The bias estimated from the fixes: the estimator, the estimate, and what its ± assumes.
+fn estimate_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, actions: &mut Actions) {
+    use clpt_engine::estimation::shown::{Estimator, Method};
+    let s = model.scenario();
+    let current = model.uncertainty().estimator;
+    ui.horizontal(|ui| {
+        ui.label("bias model of the estimate:");
+        let mut varies = matches!(current, Estimator::GaussMarkov { .. });
+        let before = varies;
+        ui.radio_value(&mut varies, false, "constant (Gauss–Newton)")
+            .on_hover_text("Gauss–Newton on the simulation, from the linear fit e = M f");
+        ui.radio_value(&mut varies, true, "varies in time (Kalman)")
+            .on_hover_text("Kalman filter of the dive-by-dive estimates, for a Gauss–Markov bias (σ, τ)");
+        if varies != before {
+            actions.push(Action::SetEstimator(if varies {
+                Estimator::gauss_markov_default()
+            } else {
+                Estimator::Constant
+            }));
+        }
+    });
+    if let Estimator::GaussMarkov { std_m_s, tau_s } = current {
+        match fields.number_ui(ui, "estimator_std", "Gauss–Markov σ", std_m_s, &GM_STD) {
+            FieldOutcome::Value(v) => actions.push(Action::SetEstimator(Estimator::GaussMarkov { std_m_s: v, tau_s })),
+            FieldOutcome::Refused(msg) => actions.push(Action::Refuse(msg)),
+            FieldOutcome::Idle => {}
+        }
+        match fields.number_ui(ui, "estimator_tau", "Gauss–Markov τ", tau_s / 3600.0, &GM_TAU_H) {
+            FieldOutcome::Value(v) => actions.push(Action::SetEstimator(Estimator::GaussMarkov {
+                std_m_s,
+                tau_s: v * 3600.0,
+            })),
+            FieldOutcome::Refused(msg) => actions.push(Action::Refuse(msg)),
+            FieldOutcome::Idle => {}
+        }
+    }
+    if let Some(err) = model.estimate_error() {
+        ui.colored_label(ui.visuals().warn_fg_color, err);
+    }
+    if let Some(est) = model.bias_estimate() {
+        let [sx, sy] = est.std_m_s();
+        let at = est.at_s.map(|t| format!(" at {:.2} h", t / 3600.0)).unwrap_or_default();
         ui.label(format!(
-            "bias from the fixes: ({:.4} ± {:.4}, {:.4} ± {:.4}) m/s",
-            est.bias_m_s.x,
-            sd(0),
-            est.bias_m_s.y,
-            sd(1)
+            "bias from the fixes{at}: ({:.4} ± {sx:.4}, {:.4} ± {sy:.4}) m/s",
+            est.bias_m_s.x, est.bias_m_s.y
         ));
+        let mut text = est.assumption(s.gps_noise_m);
+        if est.method == Method::LinearFit && model.estimate_refining() {
+            text.push_str(" — Gauss–Newton follows when the change stops");
+        }
+        ui.label(egui::RichText::new(text).small());
     }
 }
 
@@ -288,7 +340,14 @@ fn uncertainty_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, a
         FieldOutcome::Idle => {}
     }
     let mut show = u.show_ellipse;
-    if ui.checkbox(&mut show, "2σ error ellipse (linear: M Σ_f M^T)").changed() {
+    if ui
+        .checkbox(&mut show, "2σ error ellipse (linear: M Σ_f M^T)")
+        .on_hover_text(
+            "The ellipse of Mahalanobis radius 2 about the predicted real position: it holds 86.5 % of a 2-D \
+             Gaussian (1 − e^−2), where ±2σ on one axis holds 95.4 %",
+        )
+        .changed()
+    {
         actions.push(Action::SetShowEllipse(show));
     }
     match fields.number_ui(ui, "members", "ensemble members", u.ensemble_members as f64, &MEMBERS) {

@@ -87,7 +87,7 @@ pub fn files_ui(
     let hidden = model.challenge().is_some_and(|c| !c.revealed);
     if let Some(b) = model.track().and_then(|t| t.comparison.bias).filter(|_| !hidden) {
         ui.label(format!(
-            "bias from the track: ({:.4}, {:.4}) m/s from {} fixes",
+            "bias from the track: ({:.4}, {:.4}) m/s from {} fixes (the linear fit e = M f along this run)",
             b.bias_m_s.x, b.bias_m_s.y, b.fixes_used
         ));
     }

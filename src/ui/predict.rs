@@ -48,7 +48,7 @@ pub fn predict_ui(
     let names = [
         "|x − z| at the virtual arrival",
         "|x − z| at the time cursor",
-        "linear 2σ radius at the arrival",
+        "linear 2σ ellipse semi-major axis at the arrival",
     ];
     egui::ComboBox::from_label("metric")
         .selected_text(names[view.metric])

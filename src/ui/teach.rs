@@ -20,11 +20,15 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
              but the real ocean also has the bias f that the model misses. Their separation e = x − z is the \
              prediction error: how wrong a plan made with the model would be.",
             );
-            ui.label(
+            ui.label(if model.scenario().real_steering.is_model() {
                 "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
              virtual path; the gap to the orange curve is second order in f, so it grows with the bias (and near the \
-             goal, where the controller's steering changes fast).",
-            );
+             goal, where the controller's steering changes fast)."
+            } else {
+                "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
+             virtual path, for a real glider that steers with F_M. This one steers with its own dive currents, \
+             which that linearization leaves out, so here the gap to the orange curve is first order in f."
+            });
             ui.label(linearization_gap(model));
             ui.separator();
             let run = model.run();
@@ -35,14 +39,13 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                     ui.monospace("β = F_M·T + √(s² − (F_M·N)²)");
                     ui.monospace("A = (T F_M^T − α T F_M^T J + β I) P");
                     ui.monospace("e(t) = [t (I − A/β) − (ρ ln(ρ/r₀) / β²) A] f,  ρ = r₀ − β t");
-                    ui.label(format!(
-                        "Now: α = {}, β = {} m/s (the virtual glider's speed toward the goal), r₀ = {:.2} km, \
-                     so the formula holds until r₀/β = {:.2} h.",
+                    let now = format!(
+                        "Now: α = {}, β = {} m/s (the virtual glider's speed toward the goal), r₀ = {:.2} km.",
                         fmt_value(cf.alpha),
                         fmt_value(cf.beta_m_s),
                         cf.r0_m / 1000.0,
-                        cf.horizon_s().map_or(f64::INFINITY, |h| h / 3600.0)
-                    ));
+                    );
+                    ui.label(format!("{now} {}", horizon_sentence(model, &cf)));
                     ui.monospace(format!(
                         "A = [[{}, {}], [{}, {}]] m/s",
                         fmt_value(cf.a[(0, 0)]),
@@ -80,9 +83,9 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                  directions. The linearized error accounts for that to first order by a jump at each virtual switch \
                  (the dashed lines): e_after = S e_before with S = I + (V_new − V_old) n^T / (n·V_old), where \
                  V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
-                 the arrival circle. Between the two switches the real glider has not turned yet, so the curves \
-                 disagree there by design; after both, the gap is again second order in f.",
+                 the arrival circle.",
                 );
+                ui.label(switch_order(model.run(), model.scenario().real_steering.is_model()));
             }
             if !run.fixes.is_empty() {
                 ui.label(
@@ -91,6 +94,71 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                 );
             }
         });
+}
+
+/// Which glider turned first on the transect, and when, from the run.
+fn switch_order(run: &clpt_engine::Run, steers_with_model: bool) -> String {
+    let h = |t: &f64| t / 3600.0;
+    match (run.switches_virtual_s.first(), run.switches_real_s.first()) {
+        (Some(v), Some(r)) => {
+            let (first, t1, second, t2) = if r < v {
+                ("real", h(r), "virtual", h(v))
+            } else {
+                ("virtual", h(v), "real", h(r))
+            };
+            let after = if steers_with_model {
+                "after both, the gap is again second order in f"
+            } else {
+                "after both, it stays first order in f (the real glider's own steering)"
+            };
+            format!(
+                "Here the {first} glider turns first, at {t1:.3} h, and the {second} one at {t2:.3} h: between the two \
+                 they head for different ends, so the curves disagree there by design; {after}."
+            )
+        }
+        (Some(v), None) => format!(
+            "Here the virtual glider turns at {:.2} h and the real one not in this run, so from then on the curves \
+             disagree by design.",
+            h(v)
+        ),
+        (None, Some(r)) => format!(
+            "Here the real glider turns at {:.2} h and the virtual one not in this run, so from then on the curves \
+             disagree by design.",
+            h(r)
+        ),
+        (None, None) => "Neither glider reaches its first end in this run.".to_string(),
+    }
+}
+
+/// Where the closed form's curve ends, from the run: the virtual glider's
+/// arrival on its circle, `(r₀ − r_a)/β`, before the formula's own horizon `r₀/β`.
+fn horizon_sentence(model: &Model, cf: &clpt_engine::ClosedForm) -> String {
+    let Some(horizon_s) = cf.horizon_s() else {
+        return "β ≤ 0: the virtual glider makes no headway toward the goal, so the formula holds for the whole run."
+            .to_string();
+    };
+    let r_a = model.prepared().arrival_radius_m;
+    let reach_h = (cf.r0_m - r_a).max(0.0) / cf.beta_m_s / 3600.0;
+    let run = model.run();
+    // On a transect the virtual glider turns on its circle instead of holding station.
+    let reached = match (run.arrival_virtual_s, run.switches_virtual_s.first()) {
+        (Some(t), _) => Some((t, "holds station there")),
+        (None, Some(&t)) => Some((t, "turns for the transect's other end")),
+        (None, None) => None,
+    };
+    match reached {
+        Some((t, then)) => format!(
+            "The virtual glider reaches its {r_a:.0} m arrival circle at {:.2} h ((r₀ − r_a)/β = {reach_h:.2} h) and \
+             {then}, so the curve ends then; the formula itself would run to ρ = 0 at r₀/β = {:.2} h.",
+            t / 3600.0,
+            horizon_s / 3600.0
+        ),
+        None => format!(
+            "The virtual glider does not reach its {r_a:.0} m arrival circle in this run ((r₀ − r_a)/β = \
+             {reach_h:.2} h; ρ = 0 at r₀/β = {:.2} h).",
+            horizon_s / 3600.0
+        ),
+    }
 }
 
 /// The two terms of e·T at the time cursor, with their sizes, while the
@@ -136,5 +204,61 @@ fn linearization_gap(model: &Model) -> String {
         None => format!(
             "At t = {t_h:.2} h there is no linearized error: it ends when the virtual glider arrives or a glider strands."
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::action::Action;
+    use clpt_engine::presets::PresetId;
+
+    fn model(id: PresetId) -> Model {
+        let mut m = Model::new();
+        let _ = m.apply(Action::LoadPreset(id));
+        m
+    }
+
+    #[test]
+    fn the_transect_text_names_the_glider_that_turns_first() {
+        let m = model(PresetId::Transect);
+        let run = m.run();
+        let (v, r) = (run.switches_virtual_s[0], run.switches_real_s[0]);
+        let text = switch_order(run, true);
+        let (first, t1, t2) = if r < v { ("real", r, v) } else { ("virtual", v, r) };
+        assert!(
+            text.starts_with(&format!("Here the {first} glider turns first, at {:.3} h", t1 / 3600.0)),
+            "{text}"
+        );
+        assert!(text.contains(&format!("at {:.3} h: between", t2 / 3600.0)), "{text}");
+        assert!(switch_order(run, false).contains("stays first order"));
+    }
+
+    #[test]
+    fn the_horizon_text_ends_the_curve_at_the_virtual_arrival() {
+        for id in [PresetId::Simulation1, PresetId::Transect] {
+            let m = model(id);
+            let cf = m.run().closed_form.expect("constant flow and bias, continuous control");
+            let text = horizon_sentence(&m, &cf);
+            let reached = m
+                .run()
+                .arrival_virtual_s
+                .or(m.run().switches_virtual_s.first().copied())
+                .unwrap();
+            assert!(
+                text.contains(&format!("circle at {:.2} h", reached / 3600.0)),
+                "{id:?}: {text}"
+            );
+            // The run's arrival is the straight-line (r₀ − r_a)/β to within a step.
+            let r_a = m.prepared().arrival_radius_m;
+            let reach_s = (cf.r0_m - r_a) / cf.beta_m_s;
+            assert!(
+                (reached - reach_s).abs() <= m.scenario().dt_s,
+                "{id:?}: {reached} vs {reach_s}"
+            );
+            // And the curve of the closed form ends there.
+            let k_last = m.run().err_analytic_m.iter().rposition(|e| e.is_some()).unwrap();
+            assert!(m.run().times_s[k_last] <= reached, "{id:?}");
+        }
     }
 }

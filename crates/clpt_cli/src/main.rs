@@ -6,8 +6,8 @@ mod flow_cmd;
 use clap::{Parser, Subcommand, ValueEnum};
 use clpt_engine::estimation::harmonics;
 use clpt_engine::fleet::ensemble::{self, benchmark};
+use clpt_engine::presets;
 use clpt_engine::simulation::output;
-use clpt_engine::{presets, simulate};
 use io::{emit, load_scenario, read_input};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -103,10 +103,20 @@ enum Command {
         #[arg(long, value_enum, default_value = "json")]
         format: FieldFormat,
     },
-    /// Estimate a constant bias from the fixes of a sampled-control scenario.
+    /// Estimate the bias from the fixes of a sampled-control scenario: Gauss–Newton
+    /// for a constant bias (default) or the Kalman filter for a Gauss–Markov one.
     Estimate {
         /// Scenario JSON file with `surfacing_period_s` (`-` reads standard input).
         scenario: String,
+        /// The bias model the estimate assumes.
+        #[arg(long, value_enum, default_value = "constant")]
+        estimator: EstimatorKind,
+        /// Gauss–Markov: stationary standard deviation of each component, m/s.
+        #[arg(long, default_value_t = clpt_engine::estimation::shown::DEFAULT_GAUSS_MARKOV_STD_M_S)]
+        gm_std_m_s: f64,
+        /// Gauss–Markov: correlation time, hours.
+        #[arg(long, default_value_t = clpt_engine::estimation::shown::DEFAULT_GAUSS_MARKOV_TAU_S / 3600.0)]
+        gm_tau_h: f64,
     },
     /// Harmonic analysis of a flow-error series.
     Harmonics {
@@ -327,7 +337,21 @@ fn run(cli: Cli) -> Result<(), String> {
                 (None, _) => Ok(()),
             }
         }
-        Command::Estimate { scenario } => estimate_report(&scenario),
+        Command::Estimate {
+            scenario,
+            estimator,
+            gm_std_m_s,
+            gm_tau_h,
+        } => {
+            let estimator = match estimator {
+                EstimatorKind::Constant => clpt_engine::estimation::shown::Estimator::Constant,
+                EstimatorKind::GaussMarkov => clpt_engine::estimation::shown::Estimator::GaussMarkov {
+                    std_m_s: gm_std_m_s,
+                    tau_s: gm_tau_h * 3600.0,
+                },
+            };
+            estimate_report(&scenario, estimator)
+        }
         Command::Harmonics {
             which:
                 Harmonics::Fit {
@@ -349,14 +373,55 @@ fn run(cli: Cli) -> Result<(), String> {
     }
 }
 
-fn estimate_report(path: &str) -> Result<(), String> {
+/// The bias models `clpt estimate` offers.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum EstimatorKind {
+    /// A constant bias: Gauss–Newton on the simulation.
+    Constant,
+    /// A Gauss–Markov bias (`--gm-std-m-s`, `--gm-tau-h`): the Kalman filter of the dives.
+    GaussMarkov,
+}
+
+fn estimate_report(path: &str, estimator: clpt_engine::estimation::shown::Estimator) -> Result<(), String> {
     let s = load_scenario(path)?;
     if s.surfacing_period_s.is_none() {
         return Err(format!(
             "{path}: surfacing_period_s: bias estimation needs fixes, so a sampled-control scenario"
         ));
     }
-    let run = simulate(&s).map_err(|e| e.to_string())?;
+    estimator
+        .check()
+        .map_err(|e| format!("{e} (--gm-std-m-s in [0, 1] m/s, --gm-tau-h in [0.1, 1000] h)"))?;
+    let p = s.prepare().map_err(|e| format!("{path}: {e}"))?;
+    let run = clpt_engine::simulation::simulate::simulate_prepared(&p).map_err(|e| e.to_string())?;
+    if estimator == clpt_engine::estimation::shown::Estimator::Constant && !s.real_steering.is_model() {
+        return Err(format!(
+            "{path}: real_steering: the constant-bias estimate models a glider that steers with F_M; \
+             use --estimator gauss-markov for one that steers with its dive currents"
+        ));
+    }
+    let best = clpt_engine::estimation::shown::estimate_bias(&p, &run, estimator)
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("{path}: no fix carries information on the bias (the run is too short?)"))?;
+    let c = best.covariance;
+    let method = match best.method {
+        clpt_engine::estimation::shown::Method::GaussNewton => "gauss_newton",
+        clpt_engine::estimation::shown::Method::LinearFit => "linear_fit",
+        clpt_engine::estimation::shown::Method::Kalman => "kalman",
+    };
+    let estimate = serde_json::json!({
+        "method": method,
+        "bias_m_s": [best.bias_m_s.x, best.bias_m_s.y],
+        "std_m_s": best.std_m_s(),
+        "covariance_m2_s2": [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]],
+        "at_s": best.at_s,
+        "fixes_used": best.fixes_used,
+        "residual_rms_m": best.residual_rms_m,
+        "chi2_per_dof": best.chi2_per_dof,
+        "covariance_scale": best.covariance_scale,
+        "iterations": best.iterations,
+        "assumes": best.assumption(s.gps_noise_m),
+    });
     let steps: Vec<serde_json::Value> = clpt_engine::estimation::estimate::progressive_estimates(&run, s.gps_noise_m)
         .into_iter()
         .map(|p| {
@@ -370,7 +435,12 @@ fn estimate_report(path: &str) -> Result<(), String> {
             })
         })
         .collect();
-    let out = serde_json::json!({ "fixes": run.fixes.len(), "gps_noise_m": s.gps_noise_m, "estimates": steps });
+    let out = serde_json::json!({
+        "fixes": run.fixes.len(),
+        "gps_noise_m": s.gps_noise_m,
+        "estimate": estimate,
+        "linear_fit_after_each_fix": steps,
+    });
     emit(&format!(
         "{}\n",
         serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?

@@ -243,9 +243,15 @@ fn field_and_estimate_report_their_figures() {
     let out = clpt(&["estimate", "-"], Some(&s.to_string()));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let est = v["estimates"].as_array().unwrap();
+    let est = v["linear_fit_after_each_fix"].as_array().unwrap();
     let last = &est[est.len() - 1]["bias_m_s"];
     assert!((last[0].as_f64().unwrap() + 0.0764).abs() < 0.01, "{last}");
+    // The shown estimate is Gauss–Newton's, and says what its ± assumes.
+    assert_eq!(v["estimate"]["method"], "gauss_newton");
+    assert!(
+        v["estimate"]["assumes"].as_str().unwrap().contains("GPS noise 15 m"),
+        "{v}"
+    );
     assert_one_line_error(&clpt(&["estimate", "-"], Some(MINIMAL)), "surfacing_period_s");
 }
 
@@ -313,4 +319,61 @@ fn map_refuses_bad_arguments_in_one_line() {
         args.extend(extra);
         assert_one_line_error(&clpt(&args, Some(&scenario)), needle);
     }
+}
+
+#[test]
+fn estimate_is_gauss_newton_or_kalman_and_refuses_a_bad_model() {
+    // Without GPS noise Gauss–Newton recovers the scenario's constant bias to round-off,
+    // where the linear fit it starts from is off by its linearization.
+    let mut s: serde_json::Value = serde_json::from_str(MINIMAL).unwrap();
+    s["surfacing_period_s"] = serde_json::json!(10800);
+    let truth = s["bias"]["velocity"].clone();
+    let out = clpt(&["estimate", "-"], Some(&s.to_string()));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let est = &v["estimate"];
+    let lin = v["linear_fit_after_each_fix"].as_array().unwrap().last().unwrap()["bias_m_s"].clone();
+    for c in 0..2 {
+        let t = truth[c].as_f64().unwrap();
+        assert!(
+            (est["bias_m_s"][c].as_f64().unwrap() - t).abs() < 1e-8,
+            "{est} vs {truth}"
+        );
+        assert!(
+            (lin[c].as_f64().unwrap() - t).abs() > 1e-7,
+            "the linear fit is not exact: {lin}"
+        );
+    }
+    assert!(est["assumes"].as_str().unwrap().contains("no GPS noise set"), "{est}");
+    // The Kalman filter for a time-varying bias: f at the last dive's end.
+    s["gps_noise_m"] = serde_json::json!(10);
+    let out = clpt(
+        &[
+            "estimate",
+            "-",
+            "--estimator",
+            "gauss-markov",
+            "--gm-std-m-s",
+            "0.02",
+            "--gm-tau-h",
+            "12",
+        ],
+        Some(&s.to_string()),
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["estimate"]["method"], "kalman");
+    assert!(v["estimate"]["at_s"].as_f64().unwrap() > 0.0);
+    assert!(
+        v["estimate"]["assumes"]
+            .as_str()
+            .unwrap()
+            .contains("σ 0.02 m/s, τ 12.0 h"),
+        "{v}"
+    );
+    let bad = clpt(
+        &["estimate", "-", "--estimator", "gauss-markov", "--gm-tau-h", "0"],
+        Some(&s.to_string()),
+    );
+    assert_one_line_error(&bad, "estimator.tau_s");
 }

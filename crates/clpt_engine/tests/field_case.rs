@@ -87,11 +87,12 @@ fn the_constant_bias_is_the_window_mean_of_the_samples() {
 
 #[test]
 fn the_glider_stays_far_from_its_goal_and_inside_the_frame() {
-    for seed in 1..=20 {
+    // README and docs/estimation.md: "more than 13 km from its goal for the whole window", seeds 1–60.
+    for seed in 1..=60 {
         let fc = field_case(seed).unwrap();
         assert!(fc.run.arrival_real_s.is_none() && fc.run.arrival_virtual_s.is_none());
         let nearest = fc.distance_to_goal_m.iter().copied().fold(f64::INFINITY, f64::min);
-        assert!(nearest > 10_000.0, "seed {seed}: {nearest} m from the goal");
+        assert!(nearest > 13_000.0, "seed {seed}: {nearest} m from the goal");
         // Far from the goal the linearization holds: with the true f(t) the
         // prediction misses by a small fraction of the error itself.
         let worst_error = fc.observed_m.iter().map(|e| e.norm()).fold(0.0, f64::max);

@@ -10,8 +10,8 @@ use clpt_engine::scenario::Resources;
 use clpt_engine::simulation::simulate::simulate_with_resources;
 use std::sync::Arc;
 
-/// Closest a preset's glider may come to the 1:10m coast, m.
-const MARGIN_M: f64 = 5_000.0;
+/// Closest a preset's glider may come to the 1:10m coast, m (README: "at least 13 km").
+const MARGIN_M: f64 = 13_000.0;
 
 fn land() -> Arc<Land> {
     Arc::new(Land::from_bytes(include_bytes!("../../../assets/coast/land-10m.bin")).unwrap())

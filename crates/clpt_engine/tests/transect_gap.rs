@@ -55,9 +55,15 @@ fn preset_bias_keeps_the_linearization_within_ten_percent_after_every_switch() {
     for (i, g) in gaps.iter().enumerate() {
         assert!(*g < 0.10, "after switch {}: gap {:.3}", i + 1, g);
     }
-    // The description's figure: at most 9.2 %.
-    let worst = gaps.iter().copied().fold(0.0, f64::max);
-    assert!((0.087..=0.092).contains(&worst), "largest gap {worst:.4}");
+    // README's three figures, each to its printed digit: 9.2 %, 8.0 % and 6.0 %.
+    for (i, (g, want)) in gaps.iter().zip([9.2, 8.0, 6.0]).enumerate() {
+        assert!(
+            (g * 100.0 - want).abs() <= 0.05,
+            "after switch {}: gap {:.2} % (README: {want} %)",
+            i + 1,
+            g * 100.0
+        );
+    }
     // "arrives up to 0.9 h early".
     let early = run
         .switches_virtual_s

@@ -19,10 +19,10 @@ use crate::base::geom::{Mat2, Vec2};
 use crate::control::controller::StationKeeping;
 use crate::estimation::dive::{Dive, path_end};
 use crate::estimation::estimate::BiasEstimate;
-use crate::flows::bias::Bias;
+use crate::flows::bias::BiasField;
 use crate::scenario::Prepared;
 use crate::scenario::Scenario;
-use crate::simulation::simulate::{Fix, Run, simulate};
+use crate::simulation::simulate::{Fix, Run, simulate_real, simulate_real_positions};
 use nalgebra::{DMatrix, DVector};
 
 /// Step of the central differences, m/s (positions move ~1 m per 1e-5 m/s over a day).
@@ -48,13 +48,20 @@ pub struct GaussNewton {
     pub iterations: Vec<Iteration>,
     /// The Jacobian `∂x(t_k)/∂f` at the final `f̂`, per fix used, s.
     pub jacobian_s: Vec<Mat2>,
+    /// With GPS noise: `χ²`, the squared norm of the residuals at the final
+    /// `f̂` whitened by the noise feedback, over `σ²` (its expectation is
+    /// [`Self::dof`] when the bias is constant and the noise is as stated).
+    pub chi2: Option<f64>,
+    /// Degrees of freedom of `χ²`: 2 per fix used (the one at `t = 0` too) minus the 2 of `f`.
+    pub dof: usize,
 }
 
-fn with_bias(scenario: &Scenario, f: Vec2) -> Scenario {
-    let mut s = scenario.clone();
-    s.bias = Bias::Constant { velocity: [f.x, f.y] };
-    s.gps_noise_m = 0.0;
-    s
+/// `p` with a constant bias `f` and no GPS noise.
+fn with_bias(p: &Prepared, f: Vec2) -> Prepared {
+    let mut q = p.clone();
+    q.bias = BiasField::Constant(f);
+    q.gps_noise_m = 0.0;
+    q
 }
 
 /// The real vehicle's positions at sample `indices` under a constant bias `f`
@@ -64,32 +71,33 @@ pub fn positions_and_jacobian(
     f: Vec2,
     indices: &[usize],
 ) -> Result<(Vec<Vec2>, Vec<Mat2>), EngineError> {
-    let (pos, jac, _) = positions_jacobian_run(scenario, f, indices)?;
+    let (pos, jac, _) = positions_jacobian_run(&scenario.prepare()?, f, indices)?;
     Ok((pos, jac))
 }
 
-/// [`positions_and_jacobian`] and the simulation at `f` itself.
+/// [`positions_and_jacobian`] on a prepared scenario (its flow, land and
+/// steering), and the real vehicle's run at `f` itself.
 fn positions_jacobian_run(
-    scenario: &Scenario,
+    p: &Prepared,
     f: Vec2,
     indices: &[usize],
 ) -> Result<(Vec<Vec2>, Vec<Mat2>, Run), EngineError> {
-    let pick = |run: &Run| -> Result<Vec<Vec2>, EngineError> {
+    let pick = |real_m: &[Vec2]| -> Result<Vec<Vec2>, EngineError> {
         indices
             .iter()
             .map(|&k| {
-                run.real_m.get(k).copied().ok_or_else(|| EngineError::Input {
+                real_m.get(k).copied().ok_or_else(|| EngineError::Input {
                     source_name: "Gauss–Newton".into(),
                     line: 0,
-                    message: format!("sample {k} is outside the run ({} samples)", run.len()),
+                    message: format!("sample {k} is outside the run ({} samples)", real_m.len()),
                 })
             })
             .collect()
     };
-    let at = |g: Vec2| -> Result<Vec<Vec2>, EngineError> { pick(&simulate(&with_bias(scenario, g))?) };
+    let at = |g: Vec2| -> Result<Vec<Vec2>, EngineError> { pick(&simulate_real_positions(&with_bias(p, g))?) };
     let h = JACOBIAN_STEP_M_S;
-    let base_run = simulate(&with_bias(scenario, f))?;
-    let base = pick(&base_run)?;
+    let base_run = simulate_real(&with_bias(p, f))?;
+    let base = pick(&base_run.real_m)?;
     let (xp, xm) = (at(f + Vec2::new(h, 0.0))?, at(f - Vec2::new(h, 0.0))?);
     let (yp, ym) = (at(f + Vec2::new(0.0, h))?, at(f - Vec2::new(0.0, h))?);
     let jac = (0..indices.len())
@@ -151,8 +159,8 @@ pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<V
     gains
 }
 
-/// Normal matrix and right-hand side of the (whitened, when `b` is given) least squares `J δ ≈ r`.
-fn normal_equations(jac: &[Mat2], res: &[Vec2], b: Option<&DMatrix<f64>>) -> Option<(Mat2, Vec2)> {
+/// Normal matrix, right-hand side and `|r|²` of the (whitened, when `b` is given) least squares `J δ ≈ r`.
+fn normal_equations(jac: &[Mat2], res: &[Vec2], b: Option<&DMatrix<f64>>) -> Option<(Mat2, Vec2, f64)> {
     let n = jac.len();
     let mut h = DMatrix::<f64>::zeros(2 * n, 2);
     let mut y = DVector::<f64>::zeros(2 * n);
@@ -166,7 +174,7 @@ fn normal_equations(jac: &[Mat2], res: &[Vec2], b: Option<&DMatrix<f64>>) -> Opt
     };
     let normal: Mat2 = (h.transpose() * &h).fixed_view::<2, 2>(0, 0).into_owned();
     let rhs: Vec2 = (h.transpose() * &y).fixed_rows::<2>(0).into_owned();
-    Some((normal, rhs))
+    Some((normal, rhs, y.norm_squared()))
 }
 
 /// Gauss–Newton from `start` for at most `max_iterations`, stopping when a
@@ -179,6 +187,28 @@ pub fn gauss_newton_constant_bias(
     start: Vec2,
     gps_noise_m: f64,
     max_iterations: usize,
+) -> Result<GaussNewton, EngineError> {
+    gauss_newton_to(
+        &scenario.prepare()?,
+        run,
+        fixes,
+        start,
+        gps_noise_m,
+        max_iterations,
+        1e-12,
+    )
+}
+
+/// [`gauss_newton_constant_bias`] on a prepared scenario (a model file's grids
+/// and the land as the app holds them), stopping when a step is below `tolerance_m_s`.
+pub fn gauss_newton_to(
+    prepared: &Prepared,
+    run: &Run,
+    fixes: &[Fix],
+    start: Vec2,
+    gps_noise_m: f64,
+    max_iterations: usize,
+    tolerance_m_s: f64,
 ) -> Result<GaussNewton, EngineError> {
     // The rows of the constant-bias GLS: the fixes in order while `M` exists
     // (the fix at t = 0 is a row too: it carries no information on `f`, but its
@@ -207,12 +237,11 @@ pub fn gauss_newton_constant_bias(
     }
     let indices: Vec<usize> = used.iter().map(|f| f.index).collect();
     let n = used.len();
-    let prepared = scenario.prepare()?;
     // Whitening by the noise feedback B = I + Γ (block lower triangular), Γ at the current f̂.
     let whitening = |run: &Run, f: Vec2| -> Option<DMatrix<f64>> {
         (gps_noise_m > 0.0).then(|| {
             let mut b = DMatrix::<f64>::identity(2 * n, 2 * n);
-            for (k, row) in noise_gains(&prepared, run, f, &indices).iter().enumerate() {
+            for (k, row) in noise_gains(prepared, run, f, &indices).iter().enumerate() {
                 for (j, g) in row.iter().enumerate() {
                     b.view_mut((2 * k, 2 * j), (2, 2)).copy_from(g);
                 }
@@ -225,10 +254,10 @@ pub fn gauss_newton_constant_bias(
     let residuals = |pos: &[Vec2]| -> Vec<Vec2> { used.iter().zip(pos).map(|(fx, p)| fx.position_m - p).collect() };
     let rms = |r: &[Vec2]| (r.iter().map(|v| v.norm_squared()).sum::<f64>() / r.len() as f64).sqrt();
     for _ in 0..max_iterations {
-        let (pos, jac, base) = positions_jacobian_run(scenario, f, &indices)?;
+        let (pos, jac, base) = positions_jacobian_run(prepared, f, &indices)?;
         let r = residuals(&pos);
         let b = whitening(&base, f);
-        let (normal, rhs) = normal_equations(&jac, &r, b.as_ref()).ok_or_else(none)?;
+        let (normal, rhs, _) = normal_equations(&jac, &r, b.as_ref()).ok_or_else(none)?;
         let step = normal.try_inverse().ok_or_else(none)? * rhs;
         f += step;
         iterations.push(Iteration {
@@ -236,14 +265,14 @@ pub fn gauss_newton_constant_bias(
             step_m_s: step.norm(),
             residual_rms_m: rms(&r),
         });
-        if step.norm() < 1e-12 {
+        if step.norm() < tolerance_m_s {
             break;
         }
     }
-    let (pos, jac, base) = positions_jacobian_run(scenario, f, &indices)?;
+    let (pos, jac, base) = positions_jacobian_run(prepared, f, &indices)?;
     let r = residuals(&pos);
     let b = whitening(&base, f);
-    let (normal, _) = normal_equations(&jac, &r, b.as_ref()).ok_or_else(none)?;
+    let (normal, _, whitened_ss) = normal_equations(&jac, &r, b.as_ref()).ok_or_else(none)?;
     let inv = normal.try_inverse().ok_or_else(none)?;
     let ss: f64 = r.iter().map(|v| v.norm_squared()).sum();
     let dof = (2 * informative).saturating_sub(2);
@@ -263,6 +292,8 @@ pub fn gauss_newton_constant_bias(
         },
         iterations,
         jacobian_s: jac,
+        chi2: (gps_noise_m > 0.0).then(|| whitened_ss / (gps_noise_m * gps_noise_m)),
+        dof: (2 * n).saturating_sub(2),
     })
 }
 

@@ -388,6 +388,13 @@ pub fn simulate_real_positions(p: &Prepared) -> Result<Vec<Vec2>, EngineError> {
     Ok(integrate(p, false)?.real_m)
 }
 
+/// The real vehicle alone: its positions, arrival, switches and commands
+/// (the virtual vehicle's series, the linearization and `M` are left empty or
+/// meaningless). What Gauss–Newton needs of each re-simulation.
+pub fn simulate_real(p: &Prepared) -> Result<Run, EngineError> {
+    integrate(p, false)
+}
+
 /// The simulation; with `with_virtual` false the virtual vehicle stays at the
 /// start (its series are then meaningless) and only the real one is integrated.
 fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
@@ -487,7 +494,12 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         run.err_lin_m.push(lin_valid.then_some(e));
         run.sensitivity_s.push(lin_valid.then_some(m));
         run.err_analytic_m.push(match (&run.closed_form, bias0) {
-            (Some(cf), Some(f)) if run.switches_virtual_s.is_empty() => cf.error(t, f),
+            // The formula is of a travelling virtual glider: it ends where the run's stops, on the arrival circle.
+            (Some(cf), Some(f))
+                if run.switches_virtual_s.is_empty() && run.arrival_virtual_s.is_none_or(|ta| ta == t) =>
+            {
+                cf.error(t, f)
+            }
             _ => None,
         });
         run.tangent.push(tangent);

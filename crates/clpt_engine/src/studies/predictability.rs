@@ -87,10 +87,10 @@ impl Metric {
             Self::ErrorAt { t_s } => format!("|x - z| at t = {:.2} h (m)", t_s / 3600.0),
             Self::Linear2Sigma { t_s, bias_std_m_s } => match t_s {
                 Some(t) => format!(
-                    "linear 2-sigma radius at t = {:.2} h, bias std {bias_std_m_s} m/s (m)",
+                    "linear 2-sigma ellipse semi-major axis at t = {:.2} h, bias std {bias_std_m_s} m/s (m)",
                     t / 3600.0
                 ),
-                None => format!("linear 2-sigma radius at arrival, bias std {bias_std_m_s} m/s (m)"),
+                None => format!("linear 2-sigma ellipse semi-major axis at arrival, bias std {bias_std_m_s} m/s (m)"),
             },
             Self::MonteCarloP95 {
                 t_s,
