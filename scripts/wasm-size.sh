@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Print the size of the Trunk-built wasm module, raw and gzip -9, and fail
 # when the gzip size exceeds the budget (CLPT_WASM_BUDGET_GZIP_BYTES,
-# default 2,000,000 bytes = 2.0 MB, the README's budget).
+# default 1,800,000 bytes = 1.8 MB, the README's budget).
 #   scripts/wasm-size.sh [path/to/clpt_lab_bg.wasm]
 # Default: $CLPT_DIST/clpt_lab_bg.wasm, CLPT_DIST defaulting to <repo>/dist.
 # Assumes Trunk.toml `filehash = false` (otherwise the name carries a hash).
@@ -18,7 +18,7 @@ fi
 
 raw=$(wc -c < "$wasm" | tr -d ' ')
 gz=$(gzip -9 -c "$wasm" | wc -c | tr -d ' ')
-budget="${CLPT_WASM_BUDGET_GZIP_BYTES:-2000000}"
+budget="${CLPT_WASM_BUDGET_GZIP_BYTES:-1800000}"
 awk -v r="$raw" -v g="$gz" -v b="$budget" 'BEGIN {
   printf "wasm_size raw_bytes=%d gzip_bytes=%d budget_gzip_bytes=%d (raw %.2f MB, gzip %.2f MB of %.2f MB)\n", r, g, b, r / 1e6, g / 1e6, b / 1e6
 }'

@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v4';
+const CACHE_VERSION = 'clpt-lab-v5';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -29,6 +29,9 @@ const APP_SHELL = [
   './icons/icon-maskable-512.png',
   // The coastline the app fetches after it starts (docs/coast.md).
   './coast/land-10m.bin',
+  // The full fonts the app fetches after it starts (src/shell/fonts.rs).
+  './fonts/Ubuntu-Light.ttf',
+  './fonts/Hack-Regular.ttf',
   // The sample model file a lesson fetches (assets/samples/README.md).
   './samples/cmems-like-uovo.nc',
 ];

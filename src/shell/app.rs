@@ -50,6 +50,7 @@ impl ClptApp {
     /// The app as eframe creates it: the defaults, or the scenario of the link it was opened with.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let mut app = Self::default();
+        crate::shell::fonts::install(&cc.egui_ctx);
         app.platform.start_land_load(&cc.egui_ctx);
         if let Some(fragment) = platform::initial_fragment() {
             app.model.open_link(&fragment);
@@ -65,6 +66,7 @@ impl ClptApp {
             persist: true,
             ..Self::default()
         };
+        crate::shell::fonts::install(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         app.model.use_map_worker(
             platform::spawn_map_worker,

@@ -3,5 +3,6 @@
 //! the map worker) and the browser test hook.
 
 pub mod app;
+pub mod fonts;
 pub mod hook;
 pub mod platform;

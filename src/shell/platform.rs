@@ -309,6 +309,28 @@ pub fn spawn_map_worker(
     crate::state::map_worker::ThreadWorker::spawn(wake)
 }
 
+/// Fetches a file beside the page (web); the error names it.
+#[cfg(target_arch = "wasm32")]
+pub async fn fetch_bytes(path: &str) -> Result<Vec<u8>, String> {
+    use wasm_bindgen::JsCast as _;
+    let fetched = async {
+        let window = web_sys::window().ok_or("no window")?;
+        let response = wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(path))
+            .await
+            .map_err(|_| "the request failed")?
+            .dyn_into::<web_sys::Response>()
+            .map_err(|_| "not a response")?;
+        if !response.ok() {
+            return Err(format!("HTTP {}", response.status()));
+        }
+        let buf = wasm_bindgen_futures::JsFuture::from(response.array_buffer().map_err(|_| "no body")?)
+            .await
+            .map_err(|_| "the body could not be read")?;
+        Ok::<_, String>(js_sys::Uint8Array::new(&buf).to_vec())
+    };
+    fetched.await.map_err(|e| format!("{path}: {e}"))
+}
+
 /// Decodes the coastline asset's bytes.
 fn decode_land(bytes: Vec<u8>) -> Result<crate::state::land_asset::LandAsset, String> {
     crate::state::land_asset::LandAsset::decode(bytes).map_err(|e| format!("{LAND_ASSET}: {e}"))
@@ -330,25 +352,9 @@ impl Platform {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            use wasm_bindgen::JsCast as _;
             let (slot, ctx) = (self.land.clone(), ctx.clone());
             wasm_bindgen_futures::spawn_local(async move {
-                let fetched = async {
-                    let window = web_sys::window().ok_or("no window")?;
-                    let response = wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(LAND_ASSET))
-                        .await
-                        .map_err(|_| "the request failed")?
-                        .dyn_into::<web_sys::Response>()
-                        .map_err(|_| "not a response")?;
-                    if !response.ok() {
-                        return Err(format!("HTTP {}", response.status()));
-                    }
-                    let buf = wasm_bindgen_futures::JsFuture::from(response.array_buffer().map_err(|_| "no body")?)
-                        .await
-                        .map_err(|_| "the body could not be read")?;
-                    Ok::<_, String>(js_sys::Uint8Array::new(&buf).to_vec())
-                };
-                let result = fetched.await.map_err(|e| format!("{LAND_ASSET}: {e}"));
+                let result = fetch_bytes(LAND_ASSET).await;
                 if let Ok(mut s) = slot.lock() {
                     *s = Some(result);
                 }
