@@ -59,6 +59,16 @@ fn presets_load_with_their_source_and_the_cursor_at_mid_run() {
         assert_eq!(m.clock().time_s, m.scenario().duration_s * 0.5);
         assert_eq!(m.source().label(), id.title());
         assert_eq!(m.field_rms_m().is_some(), id == PresetId::FieldCase, "{id}");
+        if let Some(f) = m.field_rms_m() {
+            // The distribution is over seeds 1..=20, and its seed 1 is the run shown.
+            let seeds = &f.over_seeds.seeds;
+            assert_eq!(
+                seeds.iter().map(|r| r.seed).collect::<Vec<_>>(),
+                (1..=20).collect::<Vec<_>>()
+            );
+            assert_eq!(seeds[0].constant_m, f.window_mean_m);
+            assert_eq!(seeds[0].forecast_m, f.forecast_m);
+        }
     }
 }
 

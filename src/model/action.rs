@@ -190,6 +190,10 @@ impl Action {
             Action::UseOceanModel { layer, .. } => Some(format!(
                 "Reading the {layer} layer of the model file and projecting it onto the map…"
             )),
+            Action::LoadPreset(clpt_engine::presets::PresetId::FieldCase) => Some(format!(
+                "Running the field case over seeds 1–{}…",
+                clpt_engine::studies::field::DEFAULT_SEEDS
+            )),
             Action::Import { name, bytes } if bytes.len() >= SLOW_FILE_BYTES => {
                 Some(format!("Opening {name} ({:.1} MB)…", bytes.len() as f64 / 1e6))
             }

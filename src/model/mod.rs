@@ -120,9 +120,9 @@ pub const MAX_ENSEMBLE_MEMBERS: usize = 100_000;
 /// Allowed play rate, simulated hours per wall-clock second.
 pub const PLAY_RATE_H_PER_S: std::ops::RangeInclusive<f64> = 0.25..=12.0;
 
-/// The field case's RMS of predicted − observed error at the fixes (the
-/// preset's seed), m.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The field case's RMS of predicted − observed error at the fixes: the
+/// preset's seed (the run shown), and the distribution over seeds 1..=20, m.
+#[derive(Debug, Clone, PartialEq)]
 pub struct FieldRms {
     /// Predicted with the mean of the window's flow error (the paper's constant f).
     pub window_mean_m: f64,
@@ -130,6 +130,8 @@ pub struct FieldRms {
     pub forecast_m: f64,
     /// Predicted with the true f(t): the floor (linearization and GPS noise).
     pub truth_m: f64,
+    /// Over seeds 1..=[`clpt_engine::studies::field::DEFAULT_SEEDS`]: quartiles of each, of the vectors and of the norms.
+    pub over_seeds: clpt_engine::studies::field::FieldStatistics,
 }
 
 /// A glider track the user imported and its comparison with the run.
@@ -518,8 +520,8 @@ impl Model {
     }
 
     /// The field case's RMS figures while the field-case preset is shown unchanged.
-    pub fn field_rms_m(&self) -> Option<FieldRms> {
-        self.field_rms_m
+    pub fn field_rms_m(&self) -> Option<&FieldRms> {
+        self.field_rms_m.as_ref()
     }
 
     /// The Monte Carlo ensemble being computed or done.
@@ -978,15 +980,15 @@ impl Model {
             self.clock.playing = false;
         }
         if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
-            self.field_rms_m = clpt_engine::studies::field::field_case(FIELD_CASE_SEED)
-                .ok()
-                .and_then(|fc| {
-                    Some(FieldRms {
-                        window_mean_m: fc.rms_constant_m?,
-                        forecast_m: fc.rms_forecast_m?,
-                        truth_m: fc.rms_truth_m?,
-                    })
-                });
+            use clpt_engine::studies::field::{DEFAULT_SEEDS, field_case, field_statistics};
+            self.field_rms_m = field_case(FIELD_CASE_SEED).ok().and_then(|fc| {
+                Some(FieldRms {
+                    window_mean_m: fc.rms_constant_m?,
+                    forecast_m: fc.rms_forecast_m?,
+                    truth_m: fc.rms_truth_m?,
+                    over_seeds: field_statistics(1..=DEFAULT_SEEDS).ok()?,
+                })
+            });
         }
         true
     }

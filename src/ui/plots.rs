@@ -35,13 +35,26 @@ pub fn error_plot_ui(ui: &mut egui::Ui, model: &Model, landmarks: &mut super::La
             model.run().fixes.len().saturating_sub(1)
         );
         if let Some(f) = model.field_rms_m() {
+            let st = &f.over_seeds;
+            let q = |q: &clpt_engine::studies::field::Quartiles| format!("{:.0} [{:.0}, {:.0}]", q.median, q.q1, q.q3);
             text += &format!(
-                "   ·   field case (seed {}): window-mean bias {:.0} m, harmonic forecast {:.0} m, true f(t) {:.0} m \
-                 (paper, real data: 7.6·10² and 1.3·10³)",
+                "   ·   field case, this run (seed {}): window-mean bias {:.0} m, harmonic forecast {:.0} m, true f(t) \
+                 {:.0} m; over seeds 1–{}, median [quartiles] of the vectors' RMS: {} m, {} m, {} m, and of the norms' \
+                 RMS (|predicted| − |observed|): {} m, {} m (the paper, real data, does not say which: 7.6·10² and \
+                 1.3·10³ m). The truth's subtidal part, σ {} m/s over τ {:.0} days, is assumed: it sets the forecast's \
+                 figure (clpt field --subtidal-sigma sweeps it).",
                 clpt_engine::presets::FIELD_CASE_SEED,
                 f.window_mean_m,
                 f.forecast_m,
-                f.truth_m
+                f.truth_m,
+                st.seeds.len(),
+                q(&st.constant_m),
+                q(&st.forecast_m),
+                q(&st.truth_m),
+                q(&st.constant_norm_m),
+                q(&st.forecast_norm_m),
+                st.subtidal_std_m_s,
+                clpt_engine::studies::field::SUBTIDAL_TAU_S / 86_400.0
             );
         }
         ui.label(egui::RichText::new(text).small());

@@ -1,9 +1,11 @@
-//! `clpt field`: the synthetic field case of `clpt_engine::field`, for one
-//! seed (every series) or as a distribution over many seeds (`--seeds N`:
-//! median and quartiles of each prediction's RMS).
+//! `clpt field`: the synthetic field case of `clpt_engine::field`, as a
+//! distribution over seeds (`--seeds N`, default 20: median and quartiles of
+//! each prediction's RMS, of the vectors and of the norms), for one seed
+//! (`--seed S`: every series), and swept over the truth's assumed subtidal
+//! standard deviation (`--subtidal-sigma A,B,…`).
 
 use clpt_engine::Vec2;
-use clpt_engine::studies::field::{self, field_case, field_statistics};
+use clpt_engine::studies::field::{self, SUBTIDAL_STD_RANGE, field_case_with, field_statistics_with};
 use serde_json::{Value, json};
 
 /// Most seeds `--seeds` accepts.
@@ -13,22 +15,48 @@ fn paper() -> Value {
     json!({"rms_constant_m": 760.0, "rms_forecast_m": 1300.0})
 }
 
-fn setup() -> Value {
+/// The subtidal σ values asked for (the default when none), each checked.
+fn sigmas(asked: &[f64]) -> Result<Vec<f64>, String> {
+    if asked.is_empty() {
+        return Ok(vec![field::SUBTIDAL_STD_M_S]);
+    }
+    asked
+        .iter()
+        .map(|&s| {
+            if SUBTIDAL_STD_RANGE.contains(s) {
+                Ok(s)
+            } else {
+                Err(format!(
+                    "--subtidal-sigma must be in {}, got {s}",
+                    SUBTIDAL_STD_RANGE.describe()
+                ))
+            }
+        })
+        .collect()
+}
+
+fn setup(subtidal_std_m_s: f64) -> Value {
     json!({
         "history_h": field::HISTORY_S / 3600.0,
         "window_h": field::WINDOW_S / 3600.0,
         "dive_h": field::DIVE_S / 3600.0,
         "flow_error_noise_m_s": field::FLOW_ERROR_NOISE_M_S,
-        "subtidal_std_m_s": field::SUBTIDAL_STD_M_S,
+        "subtidal_std_m_s": subtidal_std_m_s,
+        "assumption": "the subtidal part of the truth (a Gauss–Markov process, σ = subtidal_std_m_s, τ = subtidal_tau_h) is assumed, not the paper's: it sets how far the harmonic forecast (b) can see; --subtidal-sigma sweeps it",
+        "metrics": "rms_*: RMS over the fixes of |predicted − observed| (vectors); *_norm_*: of |predicted| − |observed| (norms) — the paper's figures may be either",
         "subtidal_tau_h": field::SUBTIDAL_TAU_S / 3600.0,
         "gps_noise_m": field::GPS_NOISE_M,
         "truth_constituents": field::truth_constituents().iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
     })
 }
 
-/// The field case for one seed, as pretty JSON.
-pub fn one_seed(seed: u64) -> Result<String, String> {
-    let fc = field_case(seed).map_err(|e| e.to_string())?;
+/// The field case for one seed, as pretty JSON (one subtidal σ at most).
+pub fn one_seed(seed: u64, subtidal_sigma: &[f64]) -> Result<String, String> {
+    let sigma = match sigmas(subtidal_sigma)?[..] {
+        [s] => s,
+        _ => return Err("--seed takes one --subtidal-sigma; sweep it over --seeds".into()),
+    };
+    let fc = field_case_with(seed, sigma).map_err(|e| e.to_string())?;
     let pts = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let out = json!({
         "seed": seed,
@@ -47,7 +75,9 @@ pub fn one_seed(seed: u64) -> Result<String, String> {
         "rms_forecast_m": fc.rms_forecast_m,
         "rms_dive_m": fc.rms_dive_m,
         "rms_truth_m": fc.rms_truth_m,
-        "setup": setup(),
+        "rms_norm_constant_m": fc.rms_norm_constant_m,
+        "rms_norm_forecast_m": fc.rms_norm_forecast_m,
+        "setup": setup(sigma),
         "paper": paper(),
     });
     serde_json::to_string_pretty(&out)
@@ -55,15 +85,27 @@ pub fn one_seed(seed: u64) -> Result<String, String> {
         .map_err(|e| e.to_string())
 }
 
-/// The field case over seeds `1..=n`, as pretty JSON.
-pub fn many_seeds(n: u64) -> Result<String, String> {
+/// The field case over seeds `1..=n`, as pretty JSON; several subtidal σ
+/// give a `sweep`, one distribution per σ.
+pub fn many_seeds(n: u64, subtidal_sigma: &[f64]) -> Result<String, String> {
     if !(1..=MAX_SEEDS).contains(&n) {
         return Err(format!("--seeds must be in [1, {MAX_SEEDS}], got {n}"));
     }
-    let st = field_statistics(1..=n).map_err(|e| e.to_string())?;
-    let mut out = serde_json::to_value(&st).map_err(|e| e.to_string())?;
-    out["setup"] = setup();
-    out["paper"] = paper();
+    let sigmas = sigmas(subtidal_sigma)?;
+    let stats = |sigma: f64| -> Result<Value, String> {
+        let st = field_statistics_with(1..=n, sigma).map_err(|e| e.to_string())?;
+        let mut out = serde_json::to_value(&st).map_err(|e| e.to_string())?;
+        out["setup"] = setup(sigma);
+        out["paper"] = paper();
+        Ok(out)
+    };
+    let out = match sigmas[..] {
+        [one] => stats(one)?,
+        _ => json!({
+            "sweep": sigmas.iter().map(|&s| stats(s)).collect::<Result<Vec<_>, _>>()?,
+            "paper": paper(),
+        }),
+    };
     serde_json::to_string_pretty(&out)
         .map(|s| s + "\n")
         .map_err(|e| e.to_string())

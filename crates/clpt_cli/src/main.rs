@@ -69,14 +69,19 @@ enum Command {
         name: String,
     },
     /// The paper's field case on synthetic data: fit 7 days of flow error, simulate
-    /// 28 h with sampled control, compare predictions at the fixes (RMS, m).
+    /// 28 h with sampled control, compare predictions at the fixes (RMS, m) —
+    /// by default over seeds 1..=20, as median and quartiles.
     Field {
-        /// Seed of the synthetic truth and noise.
-        #[arg(long, default_value_t = clpt_engine::presets::FIELD_CASE_SEED, conflicts_with = "seeds")]
-        seed: u64,
-        /// Run seeds 1..=N and print the RMS figures' median and quartiles.
+        /// One seed of the synthetic truth and noise, with every series.
+        #[arg(long, conflicts_with = "seeds")]
+        seed: Option<u64>,
+        /// Run seeds 1..=N and print the RMS figures' median and quartiles (default 20).
         #[arg(long)]
         seeds: Option<u64>,
+        /// The truth's subtidal standard deviation, m/s (an assumption; default 0.05):
+        /// several, comma-separated, sweep it.
+        #[arg(long, value_delimiter = ',', conflicts_with = "glider", allow_hyphen_values = true)]
+        subtidal_sigma: Vec<f64>,
         /// A real deployment instead of the synthetic case: glider files or directories
         /// (with --model, --start, --hours and --goal).
         #[arg(long, num_args = 1.., conflicts_with = "seeds", requires_all = ["model", "start", "hours", "goal"])]
@@ -275,6 +280,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Field {
             seed,
             seeds,
+            subtidal_sigma,
             glider,
             model,
             layer,
@@ -293,8 +299,13 @@ fn run(cli: Cli) -> Result<(), String> {
                 goal: goal.unwrap_or_default(),
                 speed_m_s,
             })?,
-            (Some(n), true) => field_cmd::many_seeds(n)?,
-            (None, true) => field_cmd::one_seed(seed)?,
+            (_, true) => match seed {
+                Some(seed) => field_cmd::one_seed(seed, &subtidal_sigma)?,
+                None => field_cmd::many_seeds(
+                    seeds.unwrap_or(clpt_engine::studies::field::DEFAULT_SEEDS),
+                    &subtidal_sigma,
+                )?,
+            },
         }),
         Command::Map {
             scenario,

@@ -226,7 +226,7 @@ fn harmonics_fit_prints_ellipses_and_a_pasteable_bias() {
 
 #[test]
 fn field_and_estimate_report_their_figures() {
-    let out = clpt(&["field"], None);
+    let out = clpt(&["field", "--seed", "1"], None);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let (a, b) = (

@@ -33,6 +33,48 @@ fn seeds_give_quartiles_of_each_prediction() {
 }
 
 #[test]
+fn by_default_twenty_seeds_of_vectors_and_norms_and_a_sweep_of_the_subtidal_sigma() {
+    let out = clpt(&["field"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v["seeds"].as_array().unwrap();
+    assert_eq!(rows.len(), 20, "the default is seeds 1..=20");
+    assert_eq!(v["subtidal_std_m_s"], 0.05);
+    assert!(v["setup"]["assumption"].as_str().unwrap().contains("assumed"));
+    for r in rows {
+        // | |p| − |o| | ≤ |p − o| at every fix, so the norms' RMS is at most the vectors'.
+        for (norm, vec) in [("constant_norm_m", "constant_m"), ("forecast_norm_m", "forecast_m")] {
+            assert!(r[norm].as_f64().unwrap() <= r[vec].as_f64().unwrap() + 1e-9, "{r}");
+        }
+    }
+    // One seed's norm figure is the distribution's row.
+    let one: serde_json::Value = serde_json::from_slice(&clpt(&["field", "--seed", "4"]).stdout).unwrap();
+    assert_eq!(rows[3]["forecast_norm_m"], one["rms_norm_forecast_m"]);
+    // The sweep: without a subtidal part the 7 days before forecast the window far better.
+    let out = clpt(&["field", "--seeds", "5", "--subtidal-sigma", "0,0.05"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let sweep = v["sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 2);
+    let median = |k: usize| sweep[k]["forecast_m"]["median"].as_f64().unwrap();
+    assert_eq!(
+        sweep[1]["forecast_m"],
+        serde_json::from_slice::<serde_json::Value>(&clpt(&["field", "--seeds", "5"]).stdout).unwrap()["forecast_m"]
+    );
+    assert!(
+        median(0) < 0.5 * median(1),
+        "σ 0: {} m, σ 0.05: {} m",
+        median(0),
+        median(1)
+    );
+    let bad = clpt(&["field", "--subtidal-sigma", "0.9"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("--subtidal-sigma must be in [0, 0.5] m/s"), "{err}");
+}
+
+#[test]
 fn bad_seed_counts_are_one_line_errors() {
     for args in [&["field", "--seeds", "0"][..], &["field", "--seeds", "1001"]] {
         let out = clpt(args);

@@ -184,14 +184,17 @@ pub fn progressive_estimates(run: &Run, gps_noise_m: f64) -> Vec<ProgressiveEsti
 /// RMS of the vector differences between predicted and observed errors, m
 /// (the paper's field metric, on vectors rather than norms).
 pub fn rms_difference(predicted: &[Vec2], observed: &[Vec2]) -> Option<f64> {
+    rms_of(predicted, observed, |p, o| (p - o).norm_squared())
+}
+
+/// RMS of the differences of the norms, `|predicted| − |observed|`, m: the
+/// paper's other possible reading of its field metric (it does not say which).
+pub fn rms_norm_difference(predicted: &[Vec2], observed: &[Vec2]) -> Option<f64> {
+    rms_of(predicted, observed, |p, o| (p.norm() - o.norm()).powi(2))
+}
+
+/// The square root of the mean of `sq(p, o)` over the pairs (`None` without one).
+fn rms_of(predicted: &[Vec2], observed: &[Vec2], sq: impl Fn(&Vec2, &Vec2) -> f64) -> Option<f64> {
     let n = predicted.len().min(observed.len());
-    (n > 0).then(|| {
-        (predicted
-            .iter()
-            .zip(observed)
-            .map(|(p, o)| (p - o).norm_squared())
-            .sum::<f64>()
-            / n as f64)
-            .sqrt()
-    })
+    (n > 0).then(|| (predicted.iter().zip(observed).map(|(p, o)| sq(p, o)).sum::<f64>() / n as f64).sqrt())
 }

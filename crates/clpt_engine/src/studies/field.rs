@@ -32,7 +32,7 @@
 use crate::base::error::EngineError;
 use crate::base::geom::Vec2;
 use crate::estimation::dive::dive_by_dive;
-use crate::estimation::estimate::rms_difference;
+use crate::estimation::estimate::{rms_difference, rms_norm_difference};
 use crate::estimation::harmonics::{self, HarmonicFit, Series};
 use crate::flows::bias::{Bias, gauss_markov_series};
 use crate::flows::tide::{Constituent, HarmonicSeries, speed_deg_per_h};
@@ -52,8 +52,14 @@ pub const DIVE_S: f64 = 3.5 * 3600.0;
 pub const RECORD_STEP_S: f64 = 1800.0;
 /// Measurement noise of a dive's flow-error sample, per component, m/s.
 pub const FLOW_ERROR_NOISE_M_S: f64 = 0.01;
-/// Standard deviation of the subtidal part of the truth, per component, m/s.
+/// Standard deviation of the subtidal part of the truth, per component, m/s:
+/// an assumption (the paper does not give it) that sets how far the harmonic
+/// forecast (b) can see; [`field_case_with`] takes another.
 pub const SUBTIDAL_STD_M_S: f64 = 0.05;
+/// The subtidal standard deviations `clpt field --subtidal-sigma` accepts, m/s.
+pub const SUBTIDAL_STD_RANGE: crate::base::validate::Range = crate::base::validate::Range::closed(0.0, 0.5, "m/s");
+/// Seeds the field case is reported over by default (median and quartiles).
+pub const DEFAULT_SEEDS: u64 = 20;
 /// Correlation time of the subtidal part, s (3 days).
 pub const SUBTIDAL_TAU_S: f64 = 3.0 * 86_400.0;
 /// Standard deviation of the fast part (internal waves, mixing), per component, m/s.
@@ -100,6 +106,12 @@ pub struct FieldCase {
     pub rms_dive_m: Option<f64>,
     /// RMS of predicted − observed, (d), m.
     pub rms_truth_m: Option<f64>,
+    /// RMS of |predicted| − |observed|, (a), m (the paper's metric read on norms).
+    pub rms_norm_constant_m: Option<f64>,
+    /// RMS of |predicted| − |observed|, (b), m.
+    pub rms_norm_forecast_m: Option<f64>,
+    /// The subtidal standard deviation of the truth, m/s.
+    pub subtidal_std_m_s: f64,
     /// Distance of the real glider from its goal at each fix, m.
     pub distance_to_goal_m: Vec<f64>,
 }
@@ -117,13 +129,13 @@ pub fn truth_constituents() -> Vec<Constituent> {
 }
 
 /// The true flow error, every [`RECORD_STEP_S`] from `−HISTORY_S` to `WINDOW_S`.
-fn truth_record(seed: u64) -> Series {
+fn truth_record(seed: u64, subtidal_std_m_s: f64) -> Series {
     let hs = HarmonicSeries::from_constituents(&truth_constituents(), "field").unwrap_or_default();
     let n = ((HISTORY_S + WINDOW_S) / RECORD_STEP_S).round() as usize + 1;
     let mix = |k: u64| seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(k);
     let slow = gauss_markov_series(
         Vec2::zeros(),
-        SUBTIDAL_STD_M_S,
+        subtidal_std_m_s,
         SUBTIDAL_TAU_S,
         RECORD_STEP_S,
         n,
@@ -200,8 +212,8 @@ pub fn base_scenario() -> Scenario {
 
 /// The truth record (from `−HISTORY_S` to `WINDOW_S`), the history's per-dive
 /// samples and the scenario whose bias is the truth over the window.
-fn truth_parts(seed: u64) -> (Series, Series, Scenario) {
-    let record = truth_record(seed);
+fn truth_parts(seed: u64, subtidal_std_m_s: f64) -> (Series, Series, Scenario) {
+    let record = truth_record(seed, subtidal_std_m_s);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed.wrapping_mul(0x2545_F491_4F6C_DD1D).wrapping_add(3));
     let history = dive_samples(&record, -HISTORY_S, 0.0, &mut rng);
     let split = record.t_s.partition_point(|&t| t < -1e-6);
@@ -217,7 +229,7 @@ fn truth_parts(seed: u64) -> (Series, Series, Scenario) {
 
 /// The history's flow-error samples (before t = 0) and the scenario whose bias is the truth after t = 0.
 pub fn truth_scenario(seed: u64) -> (Series, Scenario) {
-    let (_, history, scenario) = truth_parts(seed);
+    let (_, history, scenario) = truth_parts(seed, SUBTIDAL_STD_M_S);
     (history, scenario)
 }
 
@@ -233,7 +245,14 @@ pub fn fitted_constituents(history: &Series) -> Vec<String> {
 
 /// Computes the field case for a seed of the synthetic truth and noise.
 pub fn field_case(seed: u64) -> Result<FieldCase, EngineError> {
-    let (record, history, scenario) = truth_parts(seed);
+    field_case_with(seed, SUBTIDAL_STD_M_S)
+}
+
+/// [`field_case`] with another subtidal standard deviation of the truth, m/s
+/// (in [`SUBTIDAL_STD_RANGE`]).
+pub fn field_case_with(seed: u64, subtidal_std_m_s: f64) -> Result<FieldCase, EngineError> {
+    SUBTIDAL_STD_RANGE.check(subtidal_std_m_s, "subtidal_std_m_s")?;
+    let (record, history, scenario) = truth_parts(seed, subtidal_std_m_s);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed.wrapping_mul(0x2545_F491_4F6C_DD1D).wrapping_add(4));
     let window_samples = dive_samples(&record, 0.0, WINDOW_S, &mut rng);
     let n_w = window_samples.t_s.len().max(1) as f64;
@@ -283,6 +302,9 @@ pub fn field_case(seed: u64) -> Result<FieldCase, EngineError> {
         rms_forecast_m: None,
         rms_dive_m: None,
         rms_truth_m: None,
+        rms_norm_constant_m: None,
+        rms_norm_forecast_m: None,
+        subtidal_std_m_s,
         distance_to_goal_m: Vec::new(),
         run,
     };
@@ -310,6 +332,8 @@ pub fn field_case(seed: u64) -> Result<FieldCase, EngineError> {
     out.rms_constant_m = rms_difference(&out.predicted_constant_m, &out.observed_m);
     out.rms_forecast_m = rms_difference(&out.predicted_forecast_m, &out.observed_m);
     out.rms_truth_m = rms_difference(&out.predicted_truth_m, &out.observed_m);
+    out.rms_norm_constant_m = rms_norm_difference(&out.predicted_constant_m, &out.observed_m);
+    out.rms_norm_forecast_m = rms_norm_difference(&out.predicted_forecast_m, &out.observed_m);
     if out.predicted_dive_m.len() == out.observed_m.len() {
         out.rms_dive_m = rms_difference(&out.predicted_dive_m, &out.observed_m);
     }
@@ -362,6 +386,10 @@ pub struct SeedRms {
     pub dive_m: f64,
     /// (d) true `f(t)`: the floor.
     pub truth_m: f64,
+    /// (a) on norms: RMS of |predicted| − |observed|.
+    pub constant_norm_m: f64,
+    /// (b) on norms.
+    pub forecast_norm_m: f64,
 }
 
 /// The field case over many seeds.
@@ -377,15 +405,29 @@ pub struct FieldStatistics {
     pub dive_m: Quartiles,
     /// (d) true `f(t)`, m.
     pub truth_m: Quartiles,
+    /// (a) on norms, m.
+    pub constant_norm_m: Quartiles,
+    /// (b) on norms, m.
+    pub forecast_norm_m: Quartiles,
+    /// The subtidal standard deviation of the truth, m/s.
+    pub subtidal_std_m_s: f64,
     /// Share of seeds where the forecast's RMS is below the window mean's.
     pub forecast_beats_constant: f64,
 }
 
 /// The field case for each of `seeds`, and the distribution of its RMS figures.
 pub fn field_statistics(seeds: impl IntoIterator<Item = u64>) -> Result<FieldStatistics, EngineError> {
+    field_statistics_with(seeds, SUBTIDAL_STD_M_S)
+}
+
+/// [`field_statistics`] with another subtidal standard deviation of the truth, m/s.
+pub fn field_statistics_with(
+    seeds: impl IntoIterator<Item = u64>,
+    subtidal_std_m_s: f64,
+) -> Result<FieldStatistics, EngineError> {
     let mut rows = Vec::new();
     for seed in seeds {
-        let fc = field_case(seed)?;
+        let fc = field_case_with(seed, subtidal_std_m_s)?;
         let missing = || EngineError::Input {
             source_name: "field case".into(),
             line: 0,
@@ -397,6 +439,8 @@ pub fn field_statistics(seeds: impl IntoIterator<Item = u64>) -> Result<FieldSta
             forecast_m: fc.rms_forecast_m.ok_or_else(missing)?,
             dive_m: fc.rms_dive_m.ok_or_else(missing)?,
             truth_m: fc.rms_truth_m.ok_or_else(missing)?,
+            constant_norm_m: fc.rms_norm_constant_m.ok_or_else(missing)?,
+            forecast_norm_m: fc.rms_norm_forecast_m.ok_or_else(missing)?,
         });
     }
     let q = |f: fn(&SeedRms) -> f64| Quartiles::of(&rows.iter().map(f).collect::<Vec<_>>());
@@ -411,6 +455,9 @@ pub fn field_statistics(seeds: impl IntoIterator<Item = u64>) -> Result<FieldSta
         forecast_m: q(|r| r.forecast_m).ok_or_else(none)?,
         dive_m: q(|r| r.dive_m).ok_or_else(none)?,
         truth_m: q(|r| r.truth_m).ok_or_else(none)?,
+        constant_norm_m: q(|r| r.constant_norm_m).ok_or_else(none)?,
+        forecast_norm_m: q(|r| r.forecast_norm_m).ok_or_else(none)?,
+        subtidal_std_m_s,
         forecast_beats_constant: beats,
         seeds: rows,
     })
