@@ -123,8 +123,8 @@ pub struct RealField {
     pub start: String,
     /// The window, h.
     pub hours: f64,
-    /// The deployment's goal, `LAT,LON` in degrees.
-    pub goal: String,
+    /// The deployment's goal, `LAT,LON` in degrees (`None`: the waypoint the files hold).
+    pub goal: Option<String>,
     /// The glider's through-water speed, m/s (`None`: estimated from the dives).
     pub speed_m_s: Option<f64>,
 }
@@ -156,7 +156,6 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
     if !(a.hours.is_finite() && a.hours > 0.0 && a.hours <= MAX_HOURS) {
         return Err(format!("--hours must be in (0, {MAX_HOURS}], got {}", a.hours));
     }
-    let (goal_lat, goal_lon) = parse_lat_lon(&a.goal)?;
     let start_unix_s = clpt_glider::times::unix_from_iso8601(&a.start).ok_or_else(|| {
         format!(
             "--start: {:?} is not an ISO 8601 date-time such as 2026-12-01T06:00:00Z",
@@ -179,6 +178,42 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         })?;
     let f0 = d.fixes[first];
     let t0 = f0.t_unix_s;
+    // The goal: --goal, else the waypoint the glider steered to at the start fix (Slocum's c_wpt_lat/c_wpt_lon).
+    let (goal_lat, goal_lon, goal_from) = match &a.goal {
+        Some(text) => {
+            let (la, lo) = parse_lat_lon(text)?;
+            (la, lo, "--goal".to_string())
+        }
+        None => {
+            let w = d.waypoint_at(t0).ok_or_else(|| {
+                "--goal: the glider files do not say where the glider was going (no c_wpt_lat/c_wpt_lon); \
+                 give --goal LAT,LON"
+                    .to_string()
+            })?;
+            let when = clpt_glider::times::iso8601_from_unix(w.t_unix_s);
+            let from = if w.t_unix_s <= t0 {
+                format!("in effect at the start fix (shown from {when})")
+            } else {
+                format!(
+                    "the first they show, at {when}, {:.0} s after the start fix",
+                    w.t_unix_s - t0
+                )
+            };
+            (
+                w.lat_deg,
+                w.lon_deg,
+                format!("the files' waypoint (c_wpt_lat/c_wpt_lon): {from}"),
+            )
+        }
+    };
+    // Waypoints the glider switched to inside the window: the run keeps the one at the start.
+    let switches: Vec<serde_json::Value> = d
+        .waypoints
+        .iter()
+        .filter(|w| w.t_unix_s > t0 && w.t_unix_s <= t0 + a.hours * 3600.0)
+        .filter(|w| (w.lat_deg, w.lon_deg) != (goal_lat, goal_lon))
+        .map(|w| json!({"t_unix_s": w.t_unix_s, "time": clpt_glider::times::iso8601_from_unix(w.t_unix_s), "lat_deg": w.lat_deg, "lon_deg": w.lon_deg}))
+        .collect();
     let origin = clpt_engine::base::geom::GeoOrigin {
         lat_deg: f0.lat_deg,
         lon_deg: f0.lon_deg,
@@ -329,6 +364,8 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         "start_fix": {"t_unix_s": f0.t_unix_s, "lat_deg": f0.lat_deg, "lon_deg": f0.lon_deg},
         "start_time": start_time,
         "goal": {"lat_deg": goal_lat, "lon_deg": goal_lon, "x_m": goal_m.x, "y_m": goal_m.y},
+        "goal_from": goal_from,
+        "waypoint_switches_in_window": switches,
         "hours": a.hours,
         "speed_m_s": speed_m_s,
         "speed_from": speed_from,
@@ -343,7 +380,13 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         "virtual_distance_to_goal_m": cmp.virtual_distance_to_goal_m,
         "predictions": predictions,
         "control": "continuous: the run's virtual glider steers at every step (the real glider's surfacings are its fixes)",
-        "warnings": d.warnings,
+        "warnings": d.warnings.iter().cloned().chain(switches.iter().map(|w| format!(
+            "the glider switched waypoint at {} to {:.4}° N, {:.4}° E; the run keeps steering to the goal at the start, \
+             so the error after the switch measures the switch, not the model",
+            w["time"].as_str().unwrap_or("?"),
+            w["lat_deg"].as_f64().unwrap_or(f64::NAN),
+            w["lon_deg"].as_f64().unwrap_or(f64::NAN)
+        ))).collect::<Vec<_>>(),
     });
     serde_json::to_string_pretty(&out)
         .map(|s| s + "\n")

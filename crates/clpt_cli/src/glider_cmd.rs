@@ -72,7 +72,7 @@ pub enum FlowErrorFormat {
 /// Output formats of `clpt glider read`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum GliderFormat {
-    /// `{"fixes": [...], "currents": [...], "warnings": [...]}`.
+    /// `{"fixes": [...], "currents": [...], "waypoints": [...], "warnings": [...]}`.
     Json,
 }
 
@@ -261,6 +261,7 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
             let mut out = serde_json::json!({
                 "fixes": d.fixes,
                 "currents": d.currents,
+                "waypoints": d.waypoints,
                 "warnings": d.warnings,
             });
             if positions {

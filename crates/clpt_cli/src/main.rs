@@ -83,8 +83,8 @@ enum Command {
         #[arg(long, value_delimiter = ',', conflicts_with = "glider", allow_hyphen_values = true)]
         subtidal_sigma: Vec<f64>,
         /// A real deployment instead of the synthetic case: glider files or directories
-        /// (with --model, --start, --hours and --goal).
-        #[arg(long, num_args = 1.., conflicts_with = "seeds", requires_all = ["model", "start", "hours", "goal"])]
+        /// (with --model, --start and --hours; --goal where the files hold no waypoint).
+        #[arg(long, num_args = 1.., conflicts_with = "seeds", requires_all = ["model", "start", "hours"])]
         glider: Vec<String>,
         /// The model: an ocean-model NetCDF file, or a scenario JSON with a constant or NetCDF F_M.
         #[arg(long, requires = "glider")]
@@ -98,7 +98,8 @@ enum Command {
         /// The window after the start, h.
         #[arg(long, requires = "glider")]
         hours: Option<f64>,
-        /// The deployment's goal, LAT,LON in degrees.
+        /// The deployment's goal, LAT,LON in degrees (default: the waypoint the
+        /// files hold at the start, Slocum's c_wpt_lat/c_wpt_lon).
         #[arg(long, requires = "glider", allow_hyphen_values = true)]
         goal: Option<String>,
         /// The glider's through-water speed, m/s (default: estimated from its dives).
@@ -296,7 +297,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 layer,
                 start: start.unwrap_or_default(),
                 hours: hours.unwrap_or(f64::NAN),
-                goal: goal.unwrap_or_default(),
+                goal,
                 speed_m_s,
             })?,
             (_, true) => match seed {

@@ -251,3 +251,45 @@ fn a_real_deployment_is_compared_with_the_predictions_of_each_bias() {
         assert!(err.contains(needle) && !err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn a_slocum_deployment_gives_its_own_goal() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../clpt_glider/tests/data/slocum");
+    let files: Vec<String> = ["000", "001", "002"]
+        .iter()
+        .flat_map(|n| ["sbd", "tbd"].map(|e| format!("{dir}/amadeus-2014-204-05-{n}.{e}")))
+        .collect();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenario-simulation-1.json");
+    let mut args = vec!["field", "--glider"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--model", model, "--start", "2014-07-24T17:00:00Z", "--hours", "2"]);
+    let v = json_of(&args);
+    // The files' c_wpt_lat/c_wpt_lon: 54.28° N 7.575° E, then a switch to 54.288° N 7.467° E at 18:14 UTC.
+    assert_eq!(
+        (v["goal"]["lat_deg"].as_f64(), v["goal"]["lon_deg"].as_f64()),
+        (Some(54.28), Some(7.575))
+    );
+    assert!(
+        v["goal_from"].as_str().unwrap().contains("c_wpt_lat/c_wpt_lon"),
+        "{}",
+        v["goal_from"]
+    );
+    let sw = v["waypoint_switches_in_window"].as_array().unwrap();
+    assert_eq!(sw.len(), 1);
+    assert!(
+        sw[0]["time"].as_str().unwrap().starts_with("2014-07-24T18:14"),
+        "{sw:?}"
+    );
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("switched waypoint"))
+    );
+    // --goal overrides, and says so.
+    args.extend(["--goal", "54.3,7.5"]);
+    let v = json_of(&args);
+    assert_eq!(v["goal_from"], "--goal");
+    assert_eq!(v["goal"]["lat_deg"].as_f64(), Some(54.3));
+}

@@ -42,7 +42,8 @@ fn keys(v: &Value) -> Vec<String> {
 fn a_directory_of_ngdac_files_gives_the_contract() {
     let dir = format!("{DATA}/ngdac");
     let v = ok_json(&["glider", "read", &dir, "--format", "json"]);
-    assert_eq!(keys(&v), ["currents", "fixes", "warnings"]);
+    assert_eq!(keys(&v), ["currents", "fixes", "warnings", "waypoints"]);
+    assert_eq!(v["waypoints"], serde_json::json!([]), "NGDAC files do not say where the glider was going");
     let want: Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}/expected.json")).unwrap()).unwrap();
     assert_eq!(v["fixes"], want["fixes"]);
     assert_eq!(v["currents"], want["currents"]);
@@ -69,7 +70,7 @@ fn files_in_any_order_with_repeats_and_positions() {
     let f = |n: &str| format!("{DATA}/ngdac/synthglider-20261201T{n}Z.nc");
     let (a, b) = (f("130000"), f("060000"));
     let v = ok_json(&["glider", "read", &a, &b, &a, "--format", "json", "--positions"]);
-    assert_eq!(keys(&v), ["currents", "fixes", "positions", "warnings"]);
+    assert_eq!(keys(&v), ["currents", "fixes", "positions", "warnings", "waypoints"]);
     let t: Vec<f64> = v["fixes"]
         .as_array()
         .unwrap()

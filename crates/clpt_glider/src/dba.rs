@@ -23,6 +23,9 @@
 //!   to single precision) is skipped.
 //! - Positions along the segment: the dead-reckoned `m_lat`/`m_lon` (NMEA too)
 //!   when present, with the fixes.
+//! - `c_wpt_lat`/`c_wpt_lon` (NMEA, optional): the waypoint the glider steers
+//!   to, recorded each time it changes (first seen in a file: that row's time);
+//!   0, 0 is "not set yet", as a glider shows before its first goto.
 //! - `m_water_vx`/`m_water_vy` (m/s east/north): the glider's depth-averaged
 //!   current, computed at a surfacing for the segment that ended there;
 //!   consecutive repeats are one report. A report is attributed to the segment
@@ -212,6 +215,7 @@ pub(crate) fn records(name: &str, table: &SensorTable, empty_ok: bool) -> Result
         }
     };
     let dr = col("m_lat").zip(col("m_lon"));
+    let waypoint = col("c_wpt_lat").zip(col("c_wpt_lon"));
 
     let mut rec = FileRecord::default();
     let mut dr_positions: Vec<Position> = Vec::new();
@@ -268,6 +272,17 @@ pub(crate) fn records(name: &str, table: &SensorTable, empty_ok: bool) -> Result
             && let (Some(la), Some(lo)) = (nmea(ila, "m_lat", 90.0)?, nmea(ilo, "m_lon", 180.0)?)
         {
             dr_positions.push(Position {
+                t_unix_s: t,
+                lat_deg: la,
+                lon_deg: lo,
+            });
+        }
+        if let Some((ila, ilo)) = waypoint
+            && let (Some(la), Some(lo)) = (nmea(ila, "c_wpt_lat", 90.0)?, nmea(ilo, "c_wpt_lon", 180.0)?)
+            && (la, lo) != (0.0, 0.0)
+            && rec.waypoints.last().is_none_or(|q| (q.lat_deg, q.lon_deg) != (la, lo))
+        {
+            rec.waypoints.push(Position {
                 t_unix_s: t,
                 lat_deg: la,
                 lon_deg: lo,

@@ -41,8 +41,21 @@ pub struct Deployment {
     pub fixes: Vec<Position>,
     /// The depth-averaged currents, by time.
     pub currents: Vec<Current>,
+    /// The waypoints the glider steered to (Slocum's `c_wpt_lat`/`c_wpt_lon`),
+    /// each from the first time a file shows it, by time; empty when the files
+    /// do not say where the glider was going.
+    pub waypoints: Vec<Position>,
     /// What the readers skipped or resolved, one line each.
     pub warnings: Vec<String>,
+}
+
+impl Deployment {
+    /// The waypoint in effect at `t_unix_s`: the last one shown at or before
+    /// it, or the first one when the files show none before it.
+    pub fn waypoint_at(&self, t_unix_s: f64) -> Option<Position> {
+        let after = self.waypoints.partition_point(|w| w.t_unix_s <= t_unix_s);
+        self.waypoints.get(after.saturating_sub(1)).copied()
+    }
 }
 
 /// Two times closer than this are the same time, s.
@@ -81,6 +94,7 @@ pub(crate) struct FileRecord {
     pub positions: Vec<Position>,
     pub fixes: Vec<Position>,
     pub currents: Vec<Current>,
+    pub waypoints: Vec<Position>,
     /// Warnings about this file (without its name; the merge adds it).
     pub warnings: Vec<String>,
 }
@@ -126,7 +140,7 @@ pub(crate) fn merge(names: &[&str], files: Vec<FileRecord>) -> Deployment {
     let mut warnings = Vec::new();
     // The same warning from many files is reported once, with the files named.
     let mut grouped: Vec<(String, Vec<usize>)> = Vec::new();
-    let (mut positions, mut fixes, mut currents) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut positions, mut fixes, mut currents, mut waypoints) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (i, f) in files.into_iter().enumerate() {
         for w in f.warnings {
             match grouped.iter_mut().find(|(m, _)| *m == w) {
@@ -137,6 +151,7 @@ pub(crate) fn merge(names: &[&str], files: Vec<FileRecord>) -> Deployment {
         positions.extend(f.positions.into_iter().map(|p| (i, p)));
         fixes.extend(f.fixes.into_iter().map(|p| (i, p)));
         currents.extend(f.currents.into_iter().map(|c| (i, c)));
+        waypoints.extend(f.waypoints.into_iter().map(|w| (i, w)));
     }
     for (message, idx) in grouped {
         let shown: Vec<&str> = idx
@@ -175,6 +190,16 @@ pub(crate) fn merge(names: &[&str], files: Vec<FileRecord>) -> Deployment {
         names,
         "depth-averaged current",
     );
+    let (mut waypoints, _, conf_w) = merge_sorted(
+        waypoints,
+        |p| p.t_unix_s,
+        same_position,
+        pos_describe,
+        names,
+        "waypoint",
+    );
+    // Each file shows the waypoint at its first row: the same waypoint again is no change.
+    waypoints.dedup_by(|b, a| same_position(b, a));
     for (n, what) in [
         (dup_p, "positions"),
         (dup_f, "fixes"),
@@ -184,7 +209,7 @@ pub(crate) fn merge(names: &[&str], files: Vec<FileRecord>) -> Deployment {
             warnings.push(format!("removed {n} duplicate {what} found in more than one file"));
         }
     }
-    let conflicts: Vec<String> = conf_p.into_iter().chain(conf_f).chain(conf_c).collect();
+    let conflicts: Vec<String> = conf_p.into_iter().chain(conf_f).chain(conf_c).chain(conf_w).collect();
     if conflicts.len() > MAX_CONFLICT_LINES {
         let more = conflicts.len() - MAX_CONFLICT_LINES;
         warnings.extend(conflicts.into_iter().take(MAX_CONFLICT_LINES));
@@ -196,6 +221,7 @@ pub(crate) fn merge(names: &[&str], files: Vec<FileRecord>) -> Deployment {
         positions,
         fixes,
         currents,
+        waypoints,
         warnings,
     }
 }

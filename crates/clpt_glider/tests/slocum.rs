@@ -420,3 +420,51 @@ fn a_current_reported_twice_in_a_surfacing_keeps_the_first_report() {
         d.warnings
     );
 }
+
+#[test]
+fn flight_files_give_the_waypoints_the_glider_steered_to() {
+    let names = [
+        "amadeus-2014-204-05-000.sbd",
+        "amadeus-2014-204-05-000.tbd",
+        "amadeus-2014-204-05-001.sbd",
+        "amadeus-2014-204-05-001.tbd",
+        "amadeus-2014-204-05-002.sbd",
+        "amadeus-2014-204-05-002.tbd",
+    ];
+    let d = deployment(&names).unwrap();
+    // The independent reader's values: the distinct, set (non-zero) c_wpt_lat/lon of the flight files' reference .dba.
+    let mut want: Vec<(f64, f64)> = Vec::new();
+    for name in names.iter().filter(|n| n.ends_with(".sbd")) {
+        let t = reference(name);
+        let (la, lo) = (t.column("c_wpt_lat").unwrap(), t.column("c_wpt_lon").unwrap());
+        for row in &t.rows {
+            let p = (row[la], row[lo]);
+            if p.0.is_finite() && p.1.is_finite() && p != (0.0, 0.0) && want.last() != Some(&p) {
+                want.push(p);
+            }
+        }
+    }
+    let deg = |x: f64| x.signum() * ((x.abs() / 100.0).trunc() + (x.abs() % 100.0) / 60.0);
+    let got: Vec<(f64, f64)> = d.waypoints.iter().map(|w| (w.lat_deg, w.lon_deg)).collect();
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!(
+            (g.0 - deg(w.0)).abs() < 1e-12 && (g.1 - deg(w.1)).abs() < 1e-12,
+            "{g:?} vs {w:?}"
+        );
+    }
+    // 54.28° N 7.575° E, then 54.288° N 7.467° E.
+    assert_eq!(got.len(), 2);
+    assert!(
+        (got[0].0 - 54.28).abs() < 1e-9 && (got[0].1 - 7.575).abs() < 1e-9,
+        "{got:?}"
+    );
+    assert!(
+        (got[1].0 - 54.288).abs() < 1e-3 && (got[1].1 - 7.467).abs() < 1e-3,
+        "{got:?}"
+    );
+    // In effect at a time: the last shown at or before it.
+    let second = d.waypoints[1].t_unix_s;
+    assert_eq!(d.waypoint_at(second - 1.0), Some(d.waypoints[0]));
+    assert_eq!(d.waypoint_at(second), Some(d.waypoints[1]));
+}
