@@ -43,7 +43,11 @@ fn a_directory_of_ngdac_files_gives_the_contract() {
     let dir = format!("{DATA}/ngdac");
     let v = ok_json(&["glider", "read", &dir, "--format", "json"]);
     assert_eq!(keys(&v), ["currents", "fixes", "warnings", "waypoints"]);
-    assert_eq!(v["waypoints"], serde_json::json!([]), "NGDAC files do not say where the glider was going");
+    assert_eq!(
+        v["waypoints"],
+        serde_json::json!([]),
+        "NGDAC files do not say where the glider was going"
+    );
     let want: Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}/expected.json")).unwrap()).unwrap();
     assert_eq!(v["fixes"], want["fixes"]);
     assert_eq!(v["currents"], want["currents"]);
