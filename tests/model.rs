@@ -1874,3 +1874,42 @@ fn slocum_binary_files_wait_for_their_cache_and_read_as_the_library_does() {
 fn g_times(d: &clpt_glider::Deployment) -> Vec<f64> {
     d.fixes.iter().map(|f| f.t_unix_s).collect()
 }
+
+#[test]
+fn the_estimate_on_a_model_file_with_the_coast_is_gauss_newton_after_a_drag_settles() {
+    use clpt_engine::estimation::shown::{Estimator, Method, estimate_bias};
+    let mut m = Model::new();
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
+    use_the_cmems_surface(&mut m);
+    let mut s = m.scenario().clone();
+    s.surfacing_period_s = Some(3.0 * 3600.0);
+    s.gps_noise_m = 10.0;
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    assert_eq!(m.messages().error, None);
+    assert!(m.prepared().land.is_some(), "the coastline applies");
+    // Right after the change: the linear fit, waiting for a settled frame.
+    assert_eq!(m.bias_estimate().map(|e| e.method), Some(Method::LinearFit));
+    assert!(m.estimate_refining());
+    // A drag frame keeps it waiting; two frames without a change run Gauss–Newton.
+    let goal = m.scenario().goal;
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [goal[0] + 200.0, goal[1]]));
+    assert!(m.step_estimate(), "the frame of the change asks for another");
+    assert_eq!(m.bias_estimate().map(|e| e.method), Some(Method::LinearFit));
+    assert!(!m.step_estimate());
+    let shown = *m.bias_estimate().expect("an estimate");
+    assert_eq!(shown.method, Method::GaussNewton);
+    assert_eq!(m.estimate_error(), None);
+    // The same as the engine's on the model's own prepared scenario: the file's grids and the coast.
+    let engine = estimate_bias(m.prepared(), m.run(), Estimator::Constant)
+        .unwrap()
+        .unwrap();
+    assert_eq!(shown, engine);
+    let clpt_engine::Bias::Constant { velocity } = m.scenario().bias else {
+        panic!("a constant bias on the file: {:?}", m.scenario().bias)
+    };
+    let truth = clpt_engine::Vec2::from(velocity);
+    let sd = shown.std_m_s();
+    for c in 0..2 {
+        assert!((shown.bias_m_s[c] - truth[c]).abs() < 5.0 * sd[c], "{shown:?}");
+    }
+}
