@@ -462,7 +462,7 @@ impl Model {
         self.uncertainty
     }
 
-    /// The constant bias estimated from the fixes (sampled control).
+    /// The bias estimated from the fixes (sampled control), by the chosen estimator.
     pub fn bias_estimate(&self) -> Option<&ShownEstimate> {
         self.bias_estimate.as_ref()
     }
@@ -980,13 +980,15 @@ impl Model {
             self.clock.playing = false;
         }
         if self.source == Source::Preset(PresetId::FieldCase) && self.scenario == PresetId::FieldCase.scenario() {
-            use clpt_engine::studies::field::{DEFAULT_SEEDS, field_case, field_statistics};
-            self.field_rms_m = field_case(FIELD_CASE_SEED).ok().and_then(|fc| {
+            use clpt_engine::studies::field::{DEFAULT_SEEDS, field_statistics};
+            // The preset's seed is one of the distribution's: its row is the run shown, computed once.
+            self.field_rms_m = field_statistics(1..=DEFAULT_SEEDS).ok().and_then(|over_seeds| {
+                let row = *over_seeds.seeds.iter().find(|r| r.seed == FIELD_CASE_SEED)?;
                 Some(FieldRms {
-                    window_mean_m: fc.rms_constant_m?,
-                    forecast_m: fc.rms_forecast_m?,
-                    truth_m: fc.rms_truth_m?,
-                    over_seeds: field_statistics(1..=DEFAULT_SEEDS).ok()?,
+                    window_mean_m: row.constant_m,
+                    forecast_m: row.forecast_m,
+                    truth_m: row.truth_m,
+                    over_seeds,
                 })
             });
         }
