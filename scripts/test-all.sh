@@ -26,6 +26,20 @@ step "cargo test (native: engine, CLI, UI)"
 if [ "$(uname -m)" = x86_64 ]; then export CLPT_EXPECT_SIMD="${CLPT_EXPECT_SIMD-avx2}"; fi
 cargo test --workspace
 
+step "Python package: the wheel (maturin) into a venv, pytest, the example"
+# The venv is made once (packages from PyPI) and reused; the wheel is rebuilt each run.
+py="$PWD/target/py-clpt"
+[ -x "$py/bin/python" ] || python3 -m venv "$py"
+"$py/bin/python" -c "import maturin, numpy, xarray, dask, distributed, pytest, netCDF4" 2>/dev/null \
+  || "$py/bin/pip" install --quiet --disable-pip-version-check maturin numpy xarray "dask[array]" distributed pytest netCDF4
+py_start=$(date +%s)
+# maturin (the build backend) runs from the venv's bin.
+PATH="$py/bin:$PATH" "$py/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall .
+echo "wheel built and installed in $(( $(date +%s) - py_start )) s"
+CLPT_BIN="$PWD/target/debug/clpt" "$py/bin/python" -m pytest -q -p no:cacheprovider python/tests
+"$py/bin/python" examples/predictability_study.py --cells 48x48
+echo "Python step: $(( $(date +%s) - py_start )) s"
+
 step "fuzz every parser (bounded: 10 s per target)"
 scripts/fuzz.sh 10
 

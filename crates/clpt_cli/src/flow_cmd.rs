@@ -170,15 +170,36 @@ fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<St
         }
     }
     let f = open(file)?;
-    // Read only the box and the time window of the points.
+    let points: Vec<[f64; 3]> = rows.iter().map(|(_, r)| [r[0], r[1], r[2]]).collect();
+    let velocities = sample_points(&f, &points, layer, u, v).map_err(|e| format!("{file}: {e}"))?;
+    let mut out = String::from("t_unix_s,lat_deg,lon_deg,u_m_s,v_m_s\n");
+    for ((_, r), vel) in rows.iter().zip(velocities) {
+        out += &match vel {
+            Some((u, v)) => format!("{},{},{},{u},{v}\n", r[0], r[1], r[2]),
+            None => format!("{},{},{},,\n", r[0], r[1], r[2]),
+        };
+    }
+    crate::io::emit(&out)
+}
+
+/// The velocity (east, north, m/s) of a model at each point `[t_unix_s,
+/// lat_deg, lon_deg]`, `None` on land, outside the grid or outside the
+/// model's times; only the box and the time window of the points are read.
+pub fn sample_points(
+    f: &OceanFile,
+    points: &[[f64; 3]],
+    layer: Layer,
+    u: Option<String>,
+    v: Option<String>,
+) -> Result<Vec<Option<(f64, f64)>>, OceanError> {
     let fold = |k: usize| {
-        rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, r)| {
+        points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
             (a.min(r[k]), b.max(r[k]))
         })
     };
     let ((t0, t1), (la0, la1)) = (fold(0), fold(1));
-    let lons: Vec<f64> = rows.iter().map(|(_, r)| r[2]).collect();
-    let field = if rows.is_empty() {
+    let lons: Vec<f64> = points.iter().map(|r| r[2]).collect();
+    let field = if points.is_empty() {
         None
     } else {
         let opts = LoadOptions {
@@ -197,18 +218,13 @@ fn sample(file: &str, points: &str, layer: &str, u: Option<String>, v: Option<St
             Ok(field) => Some(field),
             // Points entirely outside the grid or the times: every row is empty.
             Err(OceanError::Option { option, .. }) if option == "region" || option == "time window" => None,
-            Err(e) => return Err(format!("{file}: {e}")),
+            Err(e) => return Err(e),
         }
     };
-    let mut out = String::from("t_unix_s,lat_deg,lon_deg,u_m_s,v_m_s\n");
-    for (_, r) in &rows {
-        let vel = field.as_ref().and_then(|f| f.velocity(r[0], r[1], r[2]));
-        out += &match vel {
-            Some((u, v)) => format!("{},{},{},{u},{v}\n", r[0], r[1], r[2]),
-            None => format!("{},{},{},,\n", r[0], r[1], r[2]),
-        };
-    }
-    crate::io::emit(&out)
+    Ok(points
+        .iter()
+        .map(|r| field.as_ref().and_then(|f| f.velocity(r[0], r[1], r[2])))
+        .collect())
 }
 
 /// The smallest longitude interval holding every point (longitudes in any

@@ -277,45 +277,67 @@ pub fn run(cmd: GliderCommand) -> Result<String, String> {
             v,
             start,
             format,
-        } => {
-            let d = read_deployment(&files, None)?;
-            if d.currents.is_empty() {
-                return Err(
-                    "the glider files hold no depth-averaged currents (u, v with time_uv, lat_uv, lon_uv)".into(),
-                );
-            }
-            let start_unix_s = match &start {
-                Some(t) => Some(clpt_glider::times::unix_from_iso8601(t).ok_or_else(|| {
-                    format!("--start: {t:?} is not an ISO 8601 date-time such as 2026-12-01T06:00:00Z")
-                })?),
-                None => None,
-            };
-            let bytes = std::fs::read(&model).map_err(|e| format!("{model}: {e}"))?;
-            let (fe, t0) = if clpt_glider::ngdac::looks_like_netcdf(&bytes) {
-                let fe = against_netcdf(&model, &bytes, &layer, u, v, &d.currents)?;
+        } => flow_error_report(&files, &model, None, &layer, u, v, start.as_deref(), format),
+    }
+}
+
+/// `glider flow-error`: the currents of `files` against the model — `open`
+/// when given (a model already open, `label` naming it), else the NetCDF file
+/// or scenario JSON at `label` — as the chosen format's text.
+#[allow(clippy::too_many_arguments)]
+pub fn flow_error_report(
+    files: &[String],
+    label: &str,
+    open: Option<&clpt_ocean::OceanFile>,
+    layer: &str,
+    u: Option<String>,
+    v: Option<String>,
+    start: Option<&str>,
+    format: FlowErrorFormat,
+) -> Result<String, String> {
+    let d = read_deployment(files, None)?;
+    if d.currents.is_empty() {
+        return Err("the glider files hold no depth-averaged currents (u, v with time_uv, lat_uv, lon_uv)".into());
+    }
+    let start_unix_s = match start {
+        Some(t) => Some(
+            clpt_glider::times::unix_from_iso8601(t)
+                .ok_or_else(|| format!("--start: {t:?} is not an ISO 8601 date-time such as 2026-12-01T06:00:00Z"))?,
+        ),
+        None => None,
+    };
+    let (fe, t0) = match open {
+        Some(file) => (
+            against_model(label, file, layer, u, v, &d.currents)?,
+            start_unix_s.unwrap_or(d.currents[0].t_unix_s),
+        ),
+        None => {
+            let bytes = std::fs::read(label).map_err(|e| format!("{label}: {e}"))?;
+            if clpt_glider::ngdac::looks_like_netcdf(&bytes) {
+                let fe = against_netcdf(label, &bytes, layer, u, v, &d.currents)?;
                 (fe, start_unix_s.unwrap_or(d.currents[0].t_unix_s))
             } else {
-                against_scenario(&model, &d.currents, start_unix_s)?
-            };
-            match format {
-                FlowErrorFormat::Csv => {
-                    for w in d.warnings.iter().chain(&fe.skipped) {
-                        eprintln!("warning: {w}");
-                    }
-                    Ok(fe.to_csv(t0))
-                }
-                FlowErrorFormat::Json => {
-                    let out = serde_json::json!({
-                        "start_time": clpt_glider::times::iso8601_from_unix(t0),
-                        "samples": fe.samples,
-                        "mean_m_s": fe.mean_m_s().map(|(u, v)| [u, v]),
-                        "rms_m_s": fe.rms_m_s(),
-                        "skipped": fe.skipped,
-                        "warnings": d.warnings,
-                    });
-                    Ok(format!("{out}\n"))
-                }
+                against_scenario(label, &d.currents, start_unix_s)?
             }
+        }
+    };
+    match format {
+        FlowErrorFormat::Csv => {
+            for w in d.warnings.iter().chain(&fe.skipped) {
+                eprintln!("warning: {w}");
+            }
+            Ok(fe.to_csv(t0))
+        }
+        FlowErrorFormat::Json => {
+            let out = serde_json::json!({
+                "start_time": clpt_glider::times::iso8601_from_unix(t0),
+                "samples": fe.samples,
+                "mean_m_s": fe.mean_m_s().map(|(u, v)| [u, v]),
+                "rms_m_s": fe.rms_m_s(),
+                "skipped": fe.skipped,
+                "warnings": d.warnings,
+            });
+            Ok(format!("{out}\n"))
         }
     }
 }
@@ -329,10 +351,22 @@ pub(crate) fn against_netcdf(
     v: Option<String>,
     currents: &[clpt_glider::Current],
 ) -> Result<clpt_glider::FlowError, String> {
+    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| format!("{path}: {e}"))?;
+    against_model(path, &file, layer, u, v, currents)
+}
+
+/// The flow error against an open model's layer, read over the currents' box and times only.
+fn against_model(
+    path: &str,
+    file: &clpt_ocean::OceanFile,
+    layer: &str,
+    u: Option<String>,
+    v: Option<String>,
+    currents: &[clpt_glider::Current],
+) -> Result<clpt_glider::FlowError, String> {
     let layer: clpt_ocean::Layer = layer
         .parse()
         .map_err(|e: clpt_ocean::OceanError| format!("--layer: {e}"))?;
-    let file = clpt_ocean::OceanFile::from_bytes(bytes).map_err(|e| format!("{path}: {e}"))?;
     let fold = |f: fn(&clpt_glider::Current) -> f64| {
         currents.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
             (a.min(f(c)), b.max(f(c)))

@@ -10,6 +10,7 @@
 //! rules (which variables, grids, layers, calendars, land, interpolation) and
 //! the choice of reader are in the repository's `docs/netcdf.md`.
 
+pub mod arrays;
 pub mod cftime;
 pub mod describe;
 pub mod error;
@@ -20,9 +21,12 @@ pub mod locate;
 mod nc;
 pub mod project;
 
+pub use arrays::{ArrayDataset, ArrayReader, ArrayVariable, AttrValue, StoredType};
 pub use describe::{GridKind, Layer, Pair, Relative};
 pub use error::OceanError;
 pub use field::{Horizontal, OceanField};
 pub use inspect::Inspection;
 pub use load::{LoadOptions, LonLatBox, OceanFile};
-pub use project::{load_window_m, region_margin_m, resolve, to_gridded};
+pub use project::{
+    Opened, load_window_m, region_margin_m, resolve, resolve_open_source, resolve_opened, resolve_source, to_gridded,
+};

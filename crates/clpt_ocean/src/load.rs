@@ -63,6 +63,14 @@ impl OceanFile {
         Ok(Self { nc, candidates })
     }
 
+    /// Opens a model given as arrays (e.g. an xarray Dataset), with the same
+    /// discovery and decoding rules as a file.
+    pub fn from_arrays(ds: crate::arrays::ArrayDataset) -> Result<Self, OceanError> {
+        let nc = Nc::from_arrays(ds)?;
+        let candidates = describe::candidate_pairs(&nc);
+        Ok(Self { nc, candidates })
+    }
+
     /// The file's format, in words.
     pub fn format_name(&self) -> &'static str {
         self.nc.format_name()

@@ -18,11 +18,22 @@ const HARD_READ_CAP_BYTES: u64 = 1 << 30;
 /// chunks never written, which are bounded by the same budget here).
 const NC4_EXPANSION: u64 = 1100;
 
-/// An open NetCDF file and the budget of its reads.
+/// An open NetCDF file (or a model's arrays) and the budget of its reads.
 pub struct Nc {
-    file: NcFile,
+    backend: Backend,
     byte_len: u64,
     read_budget_bytes: u64,
+}
+
+/// Where the values come from.
+enum Backend {
+    /// The bytes of a NetCDF file.
+    File(NcFile),
+    /// Arrays read on demand ([`crate::arrays`]).
+    Arrays {
+        variables: Vec<NcVariable>,
+        reader: Box<dyn crate::arrays::ArrayReader>,
+    },
 }
 
 /// Runs a reader call, turning a panic into an error (native only: the web
@@ -68,7 +79,7 @@ impl Nc {
         let file = guarded("opening the file", || NcFile::from_bytes_with_options(bytes, options))
             .map_err(OceanError::Unreadable)?;
         let nc = Self {
-            file,
+            backend: Backend::File(file),
             byte_len,
             read_budget_bytes,
         };
@@ -76,9 +87,26 @@ impl Nc {
         Ok(nc)
     }
 
+    /// A model's arrays ([`crate::arrays::ArrayDataset`]); reads are bounded only by the hard cap.
+    pub fn from_arrays(ds: crate::arrays::ArrayDataset) -> Result<Self, OceanError> {
+        let variables = crate::arrays::nc_variables(&ds.variables)?;
+        Ok(Self {
+            backend: Backend::Arrays {
+                variables,
+                reader: ds.reader,
+            },
+            byte_len: HARD_READ_CAP_BYTES,
+            read_budget_bytes: HARD_READ_CAP_BYTES,
+        })
+    }
+
     /// The file's format, in words.
     pub fn format_name(&self) -> &'static str {
-        match self.file.format() {
+        let file = match &self.backend {
+            Backend::File(file) => file,
+            Backend::Arrays { .. } => return "arrays (e.g. an xarray Dataset)",
+        };
+        match file.format() {
             NcFormat::Classic => "NetCDF-3 classic (CDF-1)",
             NcFormat::Offset64 => "NetCDF-3 64-bit offset (CDF-2)",
             NcFormat::Cdf5 => "NetCDF-3 64-bit data (CDF-5)",
@@ -89,7 +117,10 @@ impl Nc {
 
     /// The variables of the root group (none for an unreadable group table).
     pub fn variables(&self) -> &[NcVariable] {
-        self.file.variables().unwrap_or(&[])
+        match &self.backend {
+            Backend::File(file) => file.variables().unwrap_or(&[]),
+            Backend::Arrays { variables, .. } => variables,
+        }
     }
 
     /// A variable of the root group.
@@ -100,7 +131,10 @@ impl Nc {
     /// In a classic file every variable's data lies uncompressed in the file:
     /// refuse a header whose variables claim more bytes than there are.
     fn check_classic_sizes(&self) -> Result<(), OceanError> {
-        if matches!(self.file.format(), NcFormat::Nc4 | NcFormat::Nc4Classic) {
+        let Backend::File(file) = &self.backend else {
+            return Ok(());
+        };
+        if matches!(file.format(), NcFormat::Nc4 | NcFormat::Nc4Classic) {
             return Ok(());
         }
         // Records: the record dimension's length (the header's record count).
@@ -163,6 +197,10 @@ impl Nc {
         if n == 0 {
             return Ok(Vec::new());
         }
+        let file = match &self.backend {
+            Backend::File(file) => file,
+            Backend::Arrays { reader, .. } => return read_arrays(reader.as_ref(), var, start, count, n),
+        };
         let sel = NcSliceInfo {
             selections: start
                 .iter()
@@ -175,7 +213,7 @@ impl Nc {
                 .collect(),
         };
         let arr = guarded("reading a variable", || {
-            self.file.read_variable_slice_unpacked_masked(name, &sel)
+            file.read_variable_slice_unpacked_masked(name, &sel)
         })
         .map_err(|e| OceanError::variable(name, e))?;
         if arr.len() as u64 != n {
@@ -195,7 +233,13 @@ impl Nc {
         let shape = var.shape();
         if shape.is_empty() {
             // A scalar: the reader takes no selection for it.
-            let arr = guarded("reading a scalar", || self.file.read_variable_unpacked_masked(name))
+            let file = match &self.backend {
+                Backend::File(file) => file,
+                Backend::Arrays { reader, .. } => {
+                    return read_arrays(reader.as_ref(), var, &[], &[], 1);
+                }
+            };
+            let arr = guarded("reading a scalar", || file.read_variable_unpacked_masked(name))
                 .map_err(|e| OceanError::variable(name, e))?;
             return Ok(arr.iter().copied().take(1).collect());
         }
@@ -217,6 +261,26 @@ impl Nc {
         }
         Ok(())
     }
+}
+
+/// A hyperslab of `n` values from a model's arrays, CF-decoded as a file's would be.
+fn read_arrays(
+    reader: &dyn crate::arrays::ArrayReader,
+    var: &NcVariable,
+    start: &[u64],
+    count: &[u64],
+    n: u64,
+) -> Result<Vec<f64>, OceanError> {
+    let raw = reader
+        .read(&var.name, start, count)
+        .map_err(|e| OceanError::variable(&var.name, e))?;
+    if raw.len() as u64 != n {
+        return Err(OceanError::variable(
+            &var.name,
+            format!("the arrays gave {} values for a selection of {n}", raw.len()),
+        ));
+    }
+    Ok(crate::arrays::decode(var, raw))
 }
 
 /// Refuses an HDF5 file shorter than the end-of-file address its superblock

@@ -230,6 +230,16 @@ pub fn load_window_m(scenario: &Scenario) -> [f64; 4] {
     [down(x0), up(x1), down(y0), up(y1)]
 }
 
+/// The origin a NetCDF flow needs.
+fn origin_of(scenario: &Scenario) -> Result<GeoOrigin, ScenarioError> {
+    scenario.origin.ok_or_else(|| {
+        ScenarioError::invalid(
+            "origin",
+            "a netcdf flow needs the scenario's origin {\"lat_deg\", \"lon_deg\"}: it places the local frame on the file's grid",
+        )
+    })
+}
+
 /// Loads one NetCDF source of a scenario and projects it; `field` is its JSON path.
 pub fn resolve_source(
     scenario: &Scenario,
@@ -237,12 +247,22 @@ pub fn resolve_source(
     field: &str,
     bytes: &[u8],
 ) -> Result<GriddedFlow, ScenarioError> {
-    let origin = scenario.origin.ok_or_else(|| {
-        ScenarioError::invalid(
-            "origin",
-            "a netcdf flow needs the scenario's origin {\"lat_deg\", \"lon_deg\"}: it places the local frame on the file's grid",
-        )
-    })?;
+    origin_of(scenario)?;
+    source.check(field)?;
+    let file = OceanFile::from_bytes(bytes)
+        .map_err(|e| ScenarioError::invalid(format!("{field}.path"), format!("{}: {e}", source.path)))?;
+    resolve_open_source(scenario, source, field, &file)
+}
+
+/// As [`resolve_source`] for a source already open (a file, or a model's
+/// arrays through [`OceanFile::from_arrays`]).
+pub fn resolve_open_source(
+    scenario: &Scenario,
+    source: &NetcdfSource,
+    field: &str,
+    file: &OceanFile,
+) -> Result<GriddedFlow, ScenarioError> {
+    let origin = origin_of(scenario)?;
     source.check(field)?;
     let err = |sub: &str, e: OceanError| {
         let sub = match &e {
@@ -252,7 +272,6 @@ pub fn resolve_source(
         };
         ScenarioError::invalid(format!("{field}.{sub}"), format!("{}: {e}", source.path))
     };
-    let file = OceanFile::from_bytes(bytes).map_err(|e| err("path", e))?;
     let layer: Layer = source.layer.parse().map_err(|e| err("layer", e))?;
     let times = file
         .times_unix_s(layer, source.u.as_deref(), source.v.as_deref())
@@ -301,6 +320,22 @@ pub fn resolve(
     scenario: &Scenario,
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<Resources, ScenarioError> {
+    resolve_opened(scenario, &mut |path| read(path).map(Opened::Bytes))
+}
+
+/// A source as [`resolve_opened`]'s callback gives it.
+pub enum Opened<'a> {
+    /// A file's bytes.
+    Bytes(Vec<u8>),
+    /// A model already open (e.g. arrays from Python).
+    Open(&'a OceanFile),
+}
+
+/// As [`resolve`], `open` giving each path as bytes or as an open model.
+pub fn resolve_opened<'a>(
+    scenario: &Scenario,
+    open: &mut dyn FnMut(&str) -> Result<Opened<'a>, String>,
+) -> Result<Resources, ScenarioError> {
     let mut res = Resources::default();
     let mut sources: Vec<(&NetcdfSource, &str)> = Vec::new();
     if let ModelFlow::Netcdf(s) = &scenario.model_flow {
@@ -313,8 +348,11 @@ pub fn resolve(
         if res.flows.contains_key(source) {
             continue;
         }
-        let bytes = read(&source.path).map_err(|m| ScenarioError::invalid(format!("{field}.path"), m))?;
-        let grid = resolve_source(scenario, source, field, &bytes)?;
+        let opened = open(&source.path).map_err(|m| ScenarioError::invalid(format!("{field}.path"), m))?;
+        let grid = match opened {
+            Opened::Bytes(bytes) => resolve_source(scenario, source, field, &bytes)?,
+            Opened::Open(file) => resolve_open_source(scenario, source, field, file)?,
+        };
         res.flows.insert(source.clone(), grid);
     }
     Ok(res)

@@ -112,6 +112,19 @@ pub fn run_to_csv(run: &Run) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
+/// The run's columns ([`CSV_COLUMNS`] order) as numbers: NaN where a value
+/// does not exist, flags 0 or 1. The values are those of the CSV and JSON
+/// (each parsed from the same shortest round-trip text).
+pub fn run_columns(run: &Run) -> Vec<(&'static str, Vec<f64>)> {
+    let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(run.len()); CSV_COLUMNS.len()];
+    for k in 0..run.len() {
+        for (j, s) in row(run, k).into_iter().enumerate() {
+            cols[j].push(s.parse::<f64>().unwrap_or(f64::NAN));
+        }
+    }
+    CSV_COLUMNS.into_iter().zip(cols).collect()
+}
+
 /// Summary figures of a run (arrival times, closed-form constants), as JSON.
 pub fn run_summary(run: &Run) -> Value {
     let cf = run.closed_form.map(|cf| {

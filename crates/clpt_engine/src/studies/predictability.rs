@@ -554,6 +554,21 @@ impl Map {
         done
     }
 
+    /// The values of cells `first..end` (row order, clamped to the map),
+    /// computed as the whole map computes them: a map cut into tiles of
+    /// consecutive cells (the Python package's Dask tiles) equals the map
+    /// computed at once, value for value. `values` is left as it is.
+    pub fn values_range(&mut self, first: usize, end: usize) -> Vec<Option<f64>> {
+        self.index_land();
+        let end = end.min(self.cells());
+        let first = first.min(end);
+        let batch = if self.on_kernel() { 2048 } else { 1 };
+        (first..end)
+            .step_by(batch)
+            .flat_map(|b| self.values_of(b, (b + batch).min(end)))
+            .collect()
+    }
+
     /// Computes up to `max_cells` more cells; returns the progress.
     pub fn compute(&mut self, max_cells: usize) -> f64 {
         self.index_land();
