@@ -16,7 +16,7 @@
 
 // The layers, lowest first: a module imports only from its own layer or the
 // layers before it, and no two modules import each other (tests/layering.rs;
-// README "How it is built").
+// docs/architecture.md).
 pub mod model;
 pub mod shell;
 pub mod state;

@@ -1,4 +1,4 @@
-//! The layering rule of README "How it is built", read from the sources:
+//! The layering rule of docs/architecture.md, read from the sources:
 //! in each crate a module imports only from its own layer or the layers
 //! before it, and the modules' imports form no circle (no two modules import
 //! each other, directly or round a longer loop).
@@ -567,8 +567,8 @@ fn every_crate_keeps_its_layers_and_has_no_import_circle() {
 }
 
 #[test]
-fn the_readme_shows_the_layers_the_test_checks() {
-    let readme = std::fs::read_to_string(root().join("README.md")).expect("README.md");
+fn the_architecture_page_shows_the_layers_the_test_checks() {
+    let readme = std::fs::read_to_string(root().join("docs/architecture.md")).expect("docs/architecture.md");
     for (krate, _, layers) in CRATES.iter().filter(|c| !c.2.is_empty()) {
         let line = layers
             .iter()
@@ -577,7 +577,7 @@ fn the_readme_shows_the_layers_the_test_checks() {
             .join(" ← ");
         assert!(
             readme.contains(&line),
-            "README does not show {krate}'s layers as `{line}`"
+            "docs/architecture.md does not show {krate}'s layers as `{line}`"
         );
     }
 }

@@ -48,10 +48,16 @@ def predictability_map_graph(
     seed=1,
     tile_rows=None,
     land=None,
+    models=None,
 ):
     """The map as a lazy ``dask.array`` of shape (ny, nx), one task per tile
     of ``tile_rows`` rows (default: about 8192 cells a tile, see
     :data:`TILE_CELLS`), and the metric's label."""
+    if models:
+        raise ClptError(
+            "models: open models cannot be shipped to Dask workers; name the model file by its path in "
+            "the scenario (on a file system the workers share)"
+        )
     s, req = map_request(scenario, cells, extent_m, metric, at_h, vary, bias_std_m_s, members, seed)
     nx, ny = req[1], req[2]
     if tile_rows is None:

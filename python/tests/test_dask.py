@@ -49,6 +49,9 @@ def test_sweep_equals_simulate(client):
     assert out.final_err_obs_m.values[2] < out.final_err_obs_m.values[0]
 
 
-def test_bad_tiles_are_refused():
+def test_bad_tiles_and_open_models_are_refused():
+    s = clpt.preset("simulation-1")
     with pytest.raises(clpt.ClptError, match="tile_rows"):
-        cd.predictability_map_graph(clpt.preset("simulation-1"), cells=(4, 4), extent_m=EXTENT, tile_rows=0)
+        cd.predictability_map_graph(s, cells=(4, 4), extent_m=EXTENT, tile_rows=0)
+    with pytest.raises(clpt.ClptError, match="models"):
+        cd.predictability_map_graph(s, cells=(4, 4), extent_m=EXTENT, models={"m": object()})

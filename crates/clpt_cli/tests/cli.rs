@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-/// The minimal scenario of the README (the shipped example file).
+/// The minimal scenario of docs/scenario.md (the shipped example file).
 const MINIMAL: &str = include_str!("../../../assets/scenario-simulation-1.json");
 
 fn clpt(args: &[&str], stdin: Option<&str>) -> Output {

@@ -87,7 +87,7 @@ fn the_constant_bias_is_the_window_mean_of_the_samples() {
 
 #[test]
 fn the_glider_stays_far_from_its_goal_and_inside_the_frame() {
-    // README and docs/estimation.md: "more than 13 km from its goal for the whole window", seeds 1–60.
+    // docs/cli.md and docs/estimation.md: "more than 13 km from its goal for the whole window", seeds 1–60.
     for seed in 1..=60 {
         let fc = field_case(seed).unwrap();
         assert!(fc.run.arrival_real_s.is_none() && fc.run.arrival_virtual_s.is_none());

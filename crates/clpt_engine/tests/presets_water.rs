@@ -10,7 +10,7 @@ use clpt_engine::scenario::Resources;
 use clpt_engine::simulation::simulate::simulate_with_resources;
 use std::sync::Arc;
 
-/// Closest a preset's glider may come to the 1:10m coast, m (README: "at least 13 km").
+/// Closest a preset's glider may come to the 1:10m coast, m (docs/files.md: "at least 13 km").
 const MARGIN_M: f64 = 13_000.0;
 
 fn land() -> Arc<Land> {

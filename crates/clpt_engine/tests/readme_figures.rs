@@ -1,7 +1,8 @@
-//! The README's figures that are results, not speeds, asserted with the
-//! tolerance their printed digits give: the field case's RMS distribution,
-//! vehicle 0's end in the ensemble workload, and the closed-form check values.
-//! If one of these fails, the README (or the code) is no longer true.
+//! The printed figures that are results, not speeds, asserted with the
+//! tolerance their printed digits give: the field case's RMS distribution
+//! (docs/cli.md), vehicle 0's end in the ensemble workload (README), and the
+//! closed-form check values. If one of these fails, the docs (or the code)
+//! are no longer true.
 
 use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::presets::PresetId;
@@ -11,7 +12,7 @@ use clpt_engine::{Vec2, simulate};
 fn prints_as(got: f64, printed: f64, step: f64, what: &str) {
     assert!(
         (got - printed).abs() <= 0.5 * step + 1e-9,
-        "{what}: {got} does not print as {printed} (README)"
+        "{what}: {got} does not print as {printed} (as printed in the docs)"
     );
 }
 

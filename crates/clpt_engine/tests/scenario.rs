@@ -7,7 +7,7 @@ use clpt_engine::{Scenario, ScenarioError, simulate};
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-/// The minimal scenario of the README (the shipped example file).
+/// The minimal scenario of docs/scenario.md (the shipped example file).
 const MINIMAL: &str = include_str!("../../../assets/scenario-simulation-1.json");
 
 fn base() -> Value {

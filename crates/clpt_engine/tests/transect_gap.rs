@@ -55,11 +55,11 @@ fn preset_bias_keeps_the_linearization_within_ten_percent_after_every_switch() {
     for (i, g) in gaps.iter().enumerate() {
         assert!(*g < 0.10, "after switch {}: gap {:.3}", i + 1, g);
     }
-    // README's three figures, each to its printed digit: 9.2 %, 8.0 % and 6.0 %.
+    // docs/scenario.md's three figures, each to its printed digit: 9.2 %, 8.0 % and 6.0 %.
     for (i, (g, want)) in gaps.iter().zip([9.2, 8.0, 6.0]).enumerate() {
         assert!(
             (g * 100.0 - want).abs() <= 0.05,
-            "after switch {}: gap {:.2} % (README: {want} %)",
+            "after switch {}: gap {:.2} % (docs/scenario.md: {want} %)",
             i + 1,
             g * 100.0
         );
