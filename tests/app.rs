@@ -271,6 +271,9 @@ fn files_import_and_refuse_by_name() {
         "flow error at the glider (its current − F_M there and then): 6 samples, mean ({:.3}, {:.3}) m/s",
         mean.x, mean.y
     ));
+    // The preset's run starts far from the glider: the panel says its fixes are not this run's.
+    h.get_by_label_contains("The track's fixes are not this run's, so nothing is estimated from them");
+    assert!(h.state().model.track().unwrap().comparison.bias.is_none());
     // The run starts at the chosen fix (the first by default): its time is t = 0.
     let first = h.state().model.glider().unwrap().fix_times_unix_s[0];
     h.get_by_label_contains(&format!("of 12 ({})", clpt_glider::times::iso8601_from_unix(first)));

@@ -559,8 +559,33 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     // One depth-averaged current per profile file, each inside the data README's analytic field's range.
     assert_eq!(g.currents.len(), 6);
     assert!(g.currents.iter().all(|c| c.2.norm() < 0.5));
-    let track = m.track().expect("the fixes are compared as a track");
+    let track = m.track().expect("the fixes are kept as a track");
     assert!(!track.fixes.is_empty());
+    // The preset's run starts ~28 km from the glider: its fixes are not this run's, and nothing
+    // is estimated from them (the "bias from the track" of a run the glider never flew).
+    let why = track.comparison.not_this_run.expect("not this run's");
+    assert!(track.comparison.bias.is_none() && track.comparison.fixes.is_empty());
+    assert!(
+        m.messages()
+            .notice
+            .as_deref()
+            .unwrap_or("")
+            .contains("not compared with this run"),
+        "{:?}",
+        m.messages().notice
+    );
+    let _ = m.apply(Action::CompareAtFixes);
+    let refused = m.fix_comparison().expect("answered").clone().expect_err("refused");
+    assert!(
+        refused.contains(&why.to_string()) && refused.contains("Start the run here"),
+        "{refused}"
+    );
+    // Started at the first fix, the run is the glider's.
+    let _ = m.apply(Action::StartAtGliderFix(0));
+    assert_eq!(m.messages().error, None);
+    let track = m.track().unwrap();
+    assert_eq!(track.comparison.not_this_run, None);
+    assert!(track.comparison.bias.is_some() && !track.comparison.fixes.is_empty());
     // The flow error at the glider: each current minus F_M there and then (Simulation I's constant flow).
     let f_m = m.prepared().flow.as_constant().expect("a constant F_M");
     let currents = m.glider().unwrap().currents.clone();

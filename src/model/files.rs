@@ -119,6 +119,12 @@ impl Model {
             self.messages.error = Some("no glider fixes and currents to compare with: open glider files".into());
             return;
         };
+        if let Some(why) = track.comparison.not_this_run {
+            self.fix_comparison = Some(Err(format!(
+                "the glider's fixes are not this run's: {why}; Start the run here (at a fix) puts the run on the glider"
+            )));
+            return;
+        }
         let resources = self.resources.clone();
         let result =
             clpt_engine::studies::field_data::compare_at_fixes(self.scenario(), &resources, &track.fixes, &fe.samples)
@@ -331,10 +337,9 @@ impl Model {
         let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
         let cmp = &self.set_track(fixes).comparison;
         self.messages.notice = Some(format!(
-            "{}: {} fixes compared with the prediction ({} outside the run), {} depth-averaged currents{}",
+            "{}: {}; {} depth-averaged currents{}",
             names.join(", "),
-            cmp.fixes.len(),
-            cmp.outside,
+            super::track_summary(cmp),
             deployment.currents.len(),
             if deployment.warnings.is_empty() {
                 String::new()

@@ -5,7 +5,7 @@
 //! names the problem (its line, field or variable) and keeps the current
 //! scenario.
 
-use crate::model::{Model, Source};
+use crate::model::{Model, Source, track_summary};
 use clpt_engine::Scenario;
 use clpt_engine::estimation::harmonics::{self, Series};
 use clpt_engine::estimation::track::read_track;
@@ -107,12 +107,7 @@ impl Model {
                 .map_err(|e| e.to_string())
                 .map(|fixes| {
                     let cmp = &self.set_track(fixes).comparison;
-                    let notice = format!(
-                        "{name}: {} fixes compared with the prediction ({} outside the run)",
-                        cmp.fixes.len(),
-                        cmp.outside
-                    );
-                    self.messages.notice = Some(notice);
+                    self.messages.notice = Some(format!("{name}: {}", track_summary(cmp)));
                     true
                 }),
             None => Err(format!(

@@ -1194,3 +1194,16 @@ fn next_revision() -> u64 {
 pub fn sample_index(times_s: &[f64], t_s: f64) -> usize {
     times_s.partition_point(|&t| t <= t_s).saturating_sub(1)
 }
+
+/// What a track's comparison with the run came to, in one clause: how many
+/// fixes are compared, or why none is (they are not this run's).
+pub(crate) fn track_summary(cmp: &clpt_engine::estimation::track::TrackComparison) -> String {
+    match cmp.not_this_run {
+        Some(why) => format!("its {} fixes are not compared with this run: {why}", cmp.outside),
+        None => format!(
+            "{} fixes compared with the prediction ({} outside the run)",
+            cmp.fixes.len(),
+            cmp.outside
+        ),
+    }
+}

@@ -85,6 +85,17 @@ pub fn files_ui(
     }
     // During a challenge the estimate would give the answer away: it is shown when revealed.
     let hidden = model.challenge().is_some_and(|c| !c.revealed);
+    if let Some(why) = model.track().and_then(|t| t.comparison.not_this_run) {
+        let offer = if model.glider().is_some() {
+            "Start the run here (below, at a fix) puts the run on the glider."
+        } else {
+            "Move the start to where the glider was at the run's t = 0, or open a track whose t_s = 0 is the run's start."
+        };
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!("The track's fixes are not this run's, so nothing is estimated from them: {why}. {offer}"),
+        );
+    }
     if let Some(b) = model.track().and_then(|t| t.comparison.bias).filter(|_| !hidden) {
         ui.label(format!(
             "bias from the track: ({:.4}, {:.4}) m/s from {} fixes (the linear fit e = M f along this run)",

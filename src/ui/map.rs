@@ -272,12 +272,19 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
     }
     if let Some(track) = model.track() {
         let shown = model.fixes_shown();
-        let pts: Vec<[f64; 2]> = track.comparison.fixes[..shown]
-            .iter()
-            .map(|f| km(f.position_m))
-            .collect();
+        let (name, pts): (&str, Vec<[f64; 2]>) = if track.comparison.not_this_run.is_some() {
+            // Where the glider was, though its fixes are not compared with this run.
+            let pts = track.fixes.iter().map(|f| km(f.position_m)).collect();
+            ("your glider's fixes (not this run's)", pts)
+        } else {
+            let pts = track.comparison.fixes[..shown]
+                .iter()
+                .map(|f| km(f.position_m))
+                .collect();
+            ("your glider's fixes", pts)
+        };
         plot_ui.points(
-            Points::new("your glider's fixes", pts)
+            Points::new(name, pts)
                 .color(theme::REAL)
                 .radius(radius::SMALL)
                 .shape(MarkerShape::Asterisk),

@@ -88,3 +88,66 @@ fn the_real_vehicles_own_track_gives_back_the_observed_error_and_bias() {
     let b = cmp.bias.unwrap().bias_m_s;
     assert!((b - Vec2::new(-0.0015, 0.0008)).norm() < 1e-3 * 0.0017, "{b}");
 }
+
+/// The membership rule: the first fix in the run lies within 1 km + t × 0.5 m/s
+/// of the virtual glider; otherwise nothing is estimated from the track.
+#[test]
+fn a_track_is_the_runs_only_when_its_glider_started_with_the_run() {
+    use clpt_engine::estimation::track::{DRIFT_M_S, NotThisRun, START_TOLERANCE_M, TrackFix, belongs_to_run};
+    let s = preset("simulation-1").unwrap();
+    let run = simulate(&s).unwrap();
+    // The real glider's own positions every 3 h, shifted by `d` (east).
+    let shifted = |d: f64, from_k: usize| -> Vec<TrackFix> {
+        (from_k..run.len())
+            .step_by(360)
+            .map(|k| TrackFix {
+                t_s: run.times_s[k],
+                position_m: run.real_m[k] + Vec2::new(d, 0.0),
+            })
+            .collect()
+    };
+    assert_eq!(belongs_to_run(&run, &shifted(0.0, 0)), Ok(()));
+    assert_eq!(belongs_to_run(&run, &shifted(0.99 * START_TOLERANCE_M, 0)), Ok(()));
+    // 1.5 km away at t = 0: refused, with the distance and the allowance named.
+    let away = shifted(1500.0, 0);
+    match belongs_to_run(&run, &away) {
+        Err(NotThisRun::StartsAway { gap_m, allowed_m, t_s }) => {
+            assert!((gap_m - 1500.0).abs() < 1e-6, "{gap_m}");
+            assert_eq!((allowed_m, t_s), (START_TOLERANCE_M, 0.0));
+        }
+        other => panic!("{other:?}"),
+    }
+    let cmp = compare_track(&run, &away, 0.0);
+    assert!(cmp.fixes.is_empty() && cmp.bias.is_none() && cmp.observed_m.is_empty());
+    assert_eq!(cmp.outside, away.len());
+    assert!(
+        cmp.not_this_run
+            .unwrap()
+            .to_string()
+            .contains("1.5 km from the virtual glider")
+    );
+    // A first fix an hour in may be farther: by the drift the largest bias allows.
+    let k = 120; // t = 1 h at 30 s steps
+    let t = run.times_s[k];
+    let allowed = START_TOLERANCE_M + DRIFT_M_S * t;
+    let from_virtual = (run.real_m[k] - run.virtual_m[k]).norm();
+    let inside = shifted(allowed - from_virtual - 10.0, k);
+    assert_eq!(belongs_to_run(&run, &inside), Ok(()));
+    assert!(compare_track(&run, &inside, 0.0).bias.is_some());
+    assert!(belongs_to_run(&run, &shifted(allowed + from_virtual + 10.0, k)).is_err());
+    // Fixes before the run only.
+    let before: Vec<TrackFix> = [-7200.0, -3600.0]
+        .iter()
+        .map(|&t_s| TrackFix {
+            t_s,
+            position_m: run.real_m[0],
+        })
+        .collect();
+    assert_eq!(
+        belongs_to_run(&run, &before),
+        Err(NotThisRun::NoFixInRun {
+            first_s: -7200.0,
+            last_s: -3600.0
+        })
+    );
+}

@@ -85,12 +85,113 @@ pub struct TrackComparison {
     pub bias: Option<BiasEstimate>,
     /// Fixes outside the run's time span (ignored).
     pub outside: usize,
+    /// Why none of the fixes is this run's ([`belongs_to_run`]); then the
+    /// fields above are empty: nothing is estimated from them.
+    pub not_this_run: Option<NotThisRun>,
+}
+
+/// How far the first fix of a track may be from the virtual glider at its
+/// time `t` for the track to be the run's: this many metres …
+pub const START_TOLERANCE_M: f64 = 1000.0;
+/// … plus `t` times this speed, m/s: the largest bias the app's fields allow
+/// (|f| ≤ 0.5 m/s), which the real glider drifts from the virtual one at most.
+pub const DRIFT_M_S: f64 = 0.5;
+
+/// Why a track's fixes do not belong to a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NotThisRun {
+    /// The track's first fix in the run is farther from the virtual glider than the rule allows.
+    StartsAway {
+        /// The distance, m.
+        gap_m: f64,
+        /// What the rule allows there, m.
+        allowed_m: f64,
+        /// The fix's time, s from the run's `t = 0`.
+        t_s: f64,
+    },
+    /// No fix lies in the run's time span.
+    NoFixInRun {
+        /// The track's first fix, s from the run's `t = 0`.
+        first_s: f64,
+        /// Its last fix, s from the run's `t = 0`.
+        last_s: f64,
+    },
+}
+
+impl std::fmt::Display for NotThisRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Self::StartsAway { gap_m, allowed_m, t_s } => write!(
+                f,
+                "its first fix in the run (t = {:.2} h) is {:.1} km from the virtual glider, farther than the \
+                 {:.1} km a glider that started with it could be",
+                t_s / 3600.0,
+                gap_m / 1000.0,
+                allowed_m / 1000.0
+            ),
+            Self::NoFixInRun { first_s, last_s } => write!(
+                f,
+                "no fix lies in the run's time span (the fixes are from {:+.1} h to {:+.1} h of its t = 0)",
+                first_s / 3600.0,
+                last_s / 3600.0
+            ),
+        }
+    }
+}
+
+/// The rule for a track's fixes to be a run's (docs/files.md): the first fix
+/// at `t` in `[0, duration]` lies within [`START_TOLERANCE_M`] + `t` ×
+/// [`DRIFT_M_S`] of the virtual glider at `t` — the glider started where the
+/// run starts, at its `t = 0`. Then the fixes in `[0, duration]` count.
+pub fn belongs_to_run(run: &Run, track: &[TrackFix]) -> Result<(), NotThisRun> {
+    let t_end = run.times_s.last().copied().unwrap_or(0.0);
+    let (Some(first), Some(last)) = (track.first(), track.last()) else {
+        return Ok(());
+    };
+    let Some(f) = track.iter().find(|f| (0.0..=t_end).contains(&f.t_s)) else {
+        return Err(NotThisRun::NoFixInRun {
+            first_s: first.t_s,
+            last_s: last.t_s,
+        });
+    };
+    let k = nearest_sample(run, f.t_s);
+    let gap_m = (f.position_m - run.virtual_m[k]).norm();
+    let allowed_m = START_TOLERANCE_M + DRIFT_M_S * f.t_s;
+    if gap_m <= allowed_m {
+        Ok(())
+    } else {
+        Err(NotThisRun::StartsAway {
+            gap_m,
+            allowed_m,
+            t_s: f.t_s,
+        })
+    }
+}
+
+/// The run's sample nearest `t_s` (the earlier at a tie).
+fn nearest_sample(run: &Run, t_s: f64) -> usize {
+    let k = run.times_s.partition_point(|&t| t < t_s);
+    if k > 0 && (k == run.len() || t_s - run.times_s[k - 1] < run.times_s[k] - t_s) {
+        k - 1
+    } else {
+        k
+    }
 }
 
 /// Compares a track with a run: each fix is matched to the run's nearest
 /// sample (so the run's `dt_s` should be small next to the fix spacing).
 pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackComparison {
     let t_end = run.times_s.last().copied().unwrap_or(0.0);
+    if let Err(why) = belongs_to_run(run, track) {
+        return TrackComparison {
+            fixes: Vec::new(),
+            observed_m: Vec::new(),
+            predicted_m: Vec::new(),
+            bias: None,
+            outside: track.len(),
+            not_this_run: Some(why),
+        };
+    }
     let mut fixes = Vec::new();
     let mut outside = 0;
     for f in track {
@@ -98,12 +199,7 @@ pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackCo
             outside += 1;
             continue;
         }
-        let k = run.times_s.partition_point(|&t| t < f.t_s);
-        let k = if k > 0 && (k == run.len() || f.t_s - run.times_s[k - 1] < run.times_s[k] - f.t_s) {
-            k - 1
-        } else {
-            k
-        };
+        let k = nearest_sample(run, f.t_s);
         fixes.push(Fix {
             index: k,
             t_s: run.times_s[k],
@@ -122,5 +218,6 @@ pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackCo
         predicted_m,
         bias,
         outside,
+        not_this_run: None,
     }
 }
