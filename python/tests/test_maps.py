@@ -88,3 +88,18 @@ def test_ensemble_is_the_mc_p95_metric(tmp_path):
     assert abs(ens.bias_east_m_s.mean() - f[0]) < 4 * 0.02 / np.sqrt(300)
     assert abs(ens.bias_north_m_s.std() - 0.02) < 0.004
     close(ens.virtual_x_m.values, [run.virtual_x_m.values[k]])
+
+
+def test_with_the_coastline_equals_clpt_map_land(tmp_path):
+    """Cells on land have no value, in the package as in `clpt map --land`."""
+    from conftest import ROOT
+
+    land = ROOT / "assets" / "coast" / "land-10m.bin"
+    s = clpt.preset("simulation-1")
+    extent = (-70000.0, -20000.0, 0.0, 50000.0)  # reaches the coast north-west of Long Bay
+    _, _, want = cli_map(tmp_path, s, (12, 12), extent, "--metric", "error-at:5", "--land", land)
+    m = clpt.predictability_map(s, cells=(12, 12), extent_m=extent, metric="error-at:5", land=land)
+    close(m.values.ravel(), want, rel=1e-9)
+    without = clpt.predictability_map(s, cells=(12, 12), extent_m=extent, metric="error-at:5")
+    assert np.isfinite(without.values).all(), "every start has an error at 5 h without land"
+    assert 0 < np.isnan(m.values).sum() < m.size, "some starts are on land, some in the water"

@@ -97,3 +97,22 @@ def test_missing_model_is_named():
     with pytest.raises(clpt.ScenarioError) as e:
         clpt.simulate(clpt.Scenario.from_dict(d))
     assert e.value.field == "model_flow.path"
+
+
+def test_with_the_coastline_equals_clpt_run_land(tmp_path):
+    """A glider driven ashore strands, in the package as in `clpt run --land`."""
+    from conftest import ROOT
+
+    land = ROOT / "assets" / "coast" / "land-10m.bin"
+    # Simulation I with a strong onshore bias: the real glider reaches the coast.
+    s = clpt.preset("simulation-1").replace(bias={"kind": "constant", "velocity": [-0.35, 0.35]}, duration_s=172800.0)
+    p = tmp_path / "s.json"
+    p.write_text(s.to_json())
+    cli = clpt_json("run", p, "--format", "json", "--land", land)
+    ds = clpt.simulate(s, land=land)
+    assert ds.stranded_real.values.any(), "the real glider should strand"
+    assert list(ds.stranded_real.values) == cli["series"]["stranded_real"]
+    close(ds.real_x_m.values, np.array(cli["series"]["real_x_m"], dtype=float))
+    assert json.loads(ds.attrs["summary"])["stranded_real"] == cli["summary"]["stranded_real"]
+    # Without the coast it does not strand.
+    assert not clpt.simulate(s).stranded_real.values.any()

@@ -314,6 +314,7 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
         } => {
             let s = load_scenario(&scenario)?;
+            let resources = flow_cmd::resources_for(&s, &scenario, &land)?;
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             if !(1..=1024).contains(&threads) {
                 return Err(format!("--threads must be in [1, 1024], got {threads}"));
@@ -333,7 +334,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 png: format == MapFormat::Png,
                 output: output.clone(),
             };
-            let (csv, summary) = pool.install(|| map_cmd::run_map(&s, &args))?;
+            let (csv, summary) = pool.install(|| map_cmd::run_map(&s, &args, &resources))?;
             eprintln!("clpt map: {summary}");
             match (csv, output) {
                 (Some(text), Some(path)) => std::fs::write(&path, text).map_err(|e| format!("{path}: {e}")),

@@ -3,7 +3,7 @@
 //! as a PNG heatmap with a colour bar.
 
 use clpt_engine::Scenario;
-use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary, compute_parallel};
+use clpt_engine::studies::predictability::{Map, MapSpec, Metric, Vary, compute_parallel_with};
 
 /// Parses `NXxNY` (e.g. `128x128`).
 pub fn parse_cells(text: &str) -> Result<(usize, usize), String> {
@@ -70,8 +70,13 @@ pub struct MapArgs {
     pub output: Option<String>,
 }
 
-/// Builds and computes the map; returns the CSV text (or writes the PNG) and a one-line summary.
-pub fn run_map(s: &Scenario, a: &MapArgs) -> Result<(Option<String>, String), String> {
+/// Builds and computes the map, each cell prepared with `resources` (land,
+/// model grids); returns the CSV text (or writes the PNG) and a one-line summary.
+pub fn run_map(
+    s: &Scenario,
+    a: &MapArgs,
+    resources: &clpt_engine::Resources,
+) -> Result<(Option<String>, String), String> {
     let (nx, ny) = parse_cells(&a.cells)?;
     let spec = MapSpec {
         nx,
@@ -81,7 +86,7 @@ pub fn run_map(s: &Scenario, a: &MapArgs) -> Result<(Option<String>, String), St
         metric: parse_metric(&a.metric, a.bias_std_m_s, a.members, a.seed)?,
     };
     let start = std::time::Instant::now();
-    let map = compute_parallel(s, spec).map_err(|e| e.to_string())?;
+    let map = compute_parallel_with(s, spec, resources.clone()).map_err(|e| e.to_string())?;
     let wall_s = start.elapsed().as_secs_f64();
     let range = map.range();
     let summary = format!(

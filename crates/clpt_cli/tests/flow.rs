@@ -299,3 +299,82 @@ fn run_refusals_name_the_field() {
     assert_one_line_error(&clpt(&["validate", &path]), "origin");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `clpt map` prepares its cells with the scenario's model file and the
+/// `--land` coastline, as `clpt run` does: a cell is the run from its start.
+#[test]
+fn map_cells_run_on_the_model_file_and_the_coast() {
+    let (_dir, path) = scenario_dir("map", r#"{"kind": "constant", "velocity": [0.02, -0.01]}"#, true);
+    let extent = "--extent=-9000,-7000,-7000,-5000";
+    let out = clpt(&[
+        "map",
+        &path,
+        "--cells",
+        "2x2",
+        extent,
+        "--metric",
+        "error-at:5",
+        "--threads",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let first: Vec<f64> = text
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // The first cell (south-west) against the run from its centre.
+    let mut s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    s["start"] = serde_json::json!([first[0], first[1]]);
+    let cell_path = std::path::Path::new(&path).with_file_name("cell.json");
+    std::fs::write(&cell_path, s.to_string()).unwrap();
+    let run = clpt(&["run", cell_path.to_str().unwrap(), "--format", "json"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let t: Vec<f64> = serde_json::from_value(v["series"]["t_s"].clone()).unwrap();
+    let k = t.iter().position(|&t| t >= 18_000.0).unwrap();
+    let e = v["series"]["err_obs_m"][k].as_f64().unwrap();
+    assert!(
+        (first[2] - e).abs() <= 1e-6 * e.max(1.0),
+        "map {} m, run {e} m",
+        first[2]
+    );
+    // With the coast, starts on land have no value (the Simulation I preset's region reaches it).
+    let preset = clpt(&["preset", "simulation-1"]);
+    let p = std::env::temp_dir().join(format!("clpt-map-land-{}.json", std::process::id()));
+    std::fs::write(&p, &preset.stdout).unwrap();
+    let land = format!("{}/../../assets/coast/land-10m.bin", env!("CARGO_MANIFEST_DIR"));
+    let args = |with_land: bool| {
+        let mut a = vec![
+            "map".to_string(),
+            p.to_str().unwrap().to_string(),
+            "--cells".into(),
+            "4x4".into(),
+            "--extent=-70000,-20000,0,50000".into(),
+            "--metric".into(),
+            "error-at:5".into(),
+        ];
+        if with_land {
+            a.extend(["--land".to_string(), land.clone()]);
+        }
+        a
+    };
+    let empty = |with_land: bool| {
+        let a = args(with_land);
+        let out = clpt(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .skip(2)
+            .filter(|l| l.ends_with(','))
+            .count()
+    };
+    assert_eq!(empty(false), 0);
+    let on_land = empty(true);
+    assert!((1..16).contains(&on_land), "{on_land} of 16 cells on land");
+    let _ = std::fs::remove_file(p);
+}
