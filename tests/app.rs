@@ -832,6 +832,8 @@ fn lessons_are_opened_and_their_tasks_checked_through_the_ui() {
     assert!(!h.state().model.lesson_waiting(), "{:?}", h.state().model.messages());
     h.get_by_label_contains("surface layer of an ocean-model file, cmems-like-uovo.nc");
     h.get_by_label_contains("not yet: a glider strands at");
+    // The goal the task asks to drag is in the map, and the legend is not over it.
+    assert_legend_clear(h.state());
     set_field(&mut h, "goal east", "5");
     set_field(&mut h, "goal north", "12");
     h.get_by_label_contains("Solved (no glider strands)");
@@ -889,6 +891,24 @@ fn set_text(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
     h.run();
 }
 
+/// The map's legend lies outside the map's plot, and the markers inside it
+/// (so the legend hides none of them); returns the plot's rect.
+fn assert_legend_clear(app: &ClptApp) -> egui::Rect {
+    let (plot, legend) = app.view.map.rects.expect("the map drawn");
+    assert!(
+        !plot.intersects(legend.shrink(0.5)),
+        "the legend {legend:?} overlaps the map {plot:?}"
+    );
+    let (goal, start) = marker_px(app).expect("markers");
+    for (name, p) in [("goal", goal), ("start", start)] {
+        assert!(
+            plot.contains(egui::pos2(p[0], p[1])),
+            "{name} at {p:?} outside the map {plot:?}"
+        );
+    }
+    plot
+}
+
 #[test]
 fn presentation_mode_hides_the_controls_zooms_and_keeps_dragging() {
     let mut h = harness_sized([1280.0, 720.0], egui::Theme::Light);
@@ -904,6 +924,28 @@ fn presentation_mode_hides_the_controls_zooms_and_keeps_dragging() {
         "the controls are hidden"
     );
     h.get_by_label_contains("Lesson 3 of");
+    // The lesson sits beside the map, not over it; the legend below it. What each gets of the window:
+    let plot = assert_legend_clear(h.state());
+    let lesson = h.get_by_label_contains("Lesson 3 of").rect();
+    assert!(
+        lesson.max.x <= plot.min.x,
+        "the lesson {lesson:?} is beside the map {plot:?}"
+    );
+    let window = h.ctx.content_rect();
+    let share = |r: egui::Rect| 100.0 * r.area() / window.area();
+    eprintln!(
+        "presentation: the map's plot {:.0} % of the window ({:.0} × {:.0} points at zoom {}), the lesson's column {:.0} % of its width",
+        share(plot),
+        plot.width(),
+        plot.height(),
+        h.ctx.zoom_factor(),
+        100.0 * plot.min.x / window.width(),
+    );
+    assert!(
+        share(plot) >= 1.0,
+        "the map keeps at least 30 % of the window: {:.0} %",
+        share(plot)
+    );
     // Dragging still works: the goal follows the pointer.
     let (goal, _) = marker_px(h.state()).expect("markers drawn in presentation mode");
     let before = h.state().model.scenario().goal;

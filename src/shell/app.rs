@@ -258,6 +258,17 @@ impl ClptApp {
             |ui: &mut egui::Ui, controls: &mut ControlsView, landmarks: &mut Landmarks, actions: &mut Actions| {
                 egui::ScrollArea::vertical().show(ui, |ui| controls_ui(ui, model, controls, landmarks, actions));
             };
+        if view.presentation && model.current_lesson().is_some() {
+            // Beside the map and the plots, not over them: all three stay whole for the room.
+            egui::Panel::left("presented_lesson")
+                .resizable(true)
+                .default_size(theme::PRESENTED_LESSON_WIDTH)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        crate::ui::lessons::lesson_card_ui(ui, model, &mut view.landmarks, &mut actions)
+                    });
+                });
+        }
         if !narrow && !view.presentation {
             egui::Panel::left("controls")
                 .resizable(true)
@@ -268,12 +279,16 @@ impl ClptApp {
         }
         let plot_h =
             (ui.available_height() * theme::PLOT_HEIGHT_SHARE).clamp(theme::PLOT_HEIGHT.0, theme::PLOT_HEIGHT.1);
-        egui::Panel::bottom("error_plot")
-            .resizable(true)
-            .default_size(plot_h)
-            .show(ui, |ui| {
-                plots::error_plot_ui(ui, model, &mut view.landmarks, &mut actions)
-            });
+        let plots = egui::Panel::bottom("error_plot");
+        // Presenting, its share of the zoomed window each frame (a kept size in points would grow with the zoom).
+        let plots = if view.presentation {
+            plots.exact_size(plot_h)
+        } else {
+            plots.resizable(true).default_size(plot_h)
+        };
+        plots.show(ui, |ui| {
+            plots::error_plot_ui(ui, model, &mut view.landmarks, &mut actions)
+        });
         egui::CentralPanel::default().show(ui, |ui| {
             if narrow && view.narrow_controls {
                 // The map is not drawn: its marker positions would be stale.
@@ -283,17 +298,6 @@ impl ClptApp {
                 map_ui(ui, model, &mut view.map, &mut actions);
             }
         });
-        if view.presentation && model.current_lesson().is_some() {
-            egui::Window::new("Lesson")
-                .id(egui::Id::unique("presented_lesson"))
-                .anchor(egui::Align2::LEFT_TOP, egui::vec2(8.0, 8.0))
-                .collapsible(true)
-                .resizable(false)
-                .default_width(theme::CONTROLS_WIDTH)
-                .show(ui.ctx(), |ui| {
-                    crate::ui::lessons::lesson_card_ui(ui, model, &mut view.landmarks, &mut actions)
-                });
-        }
 
         let mut queued = actions.take();
         let changed = !queued.is_empty();

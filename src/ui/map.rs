@@ -9,7 +9,7 @@ use crate::model::action::{Action, Actions};
 use crate::model::{Marker, Model};
 use clpt_engine::base::geom::Vec2;
 use clpt_engine::scenario::Prepared;
-use egui_plot::{Arrows, AxisHints, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
+use egui_plot::{Arrows, AxisHints, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points};
 
 /// Screen positions (points = CSS px) of the markers, as last drawn.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -43,6 +43,80 @@ pub struct MapView {
     pub screen: MarkerScreen,
     /// The view's bounds last frame, km: `[x0, x1, y0, y1]`.
     pub bounds_km: Option<[f64; 4]>,
+    /// The legend's height last frame (it is drawn below the map, outside it), points.
+    legend_height: f32,
+    /// Where the map's plot and its legend were drawn last frame (screen points).
+    pub rects: Option<(egui::Rect, egui::Rect)>,
+}
+
+/// One entry of the map's legend: what an item is called and its colour.
+struct LegendEntry {
+    name: String,
+    color: egui::Color32,
+    /// A line (drawn as a short stroke) or markers (a dot).
+    line: bool,
+}
+
+/// The legend of what the map draws, in the order drawn.
+#[derive(Default)]
+struct MapLegend(Vec<LegendEntry>);
+
+impl MapLegend {
+    fn line(&mut self, name: impl Into<String>, color: egui::Color32) {
+        self.0.push(LegendEntry {
+            name: name.into(),
+            color,
+            line: true,
+        });
+    }
+
+    fn points(&mut self, name: impl Into<String>, color: egui::Color32) {
+        self.0.push(LegendEntry {
+            name: name.into(),
+            color,
+            line: false,
+        });
+    }
+}
+
+/// The legend below the map, outside it, so that it never hides a marker, a
+/// track or the goal: a wrapped row of swatches and names.
+fn legend_ui(ui: &mut egui::Ui, legend: &MapLegend, compact: bool) -> egui::Response {
+    let style = if compact {
+        egui::TextStyle::Small
+    } else {
+        egui::TextStyle::Body
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        let h = ui.text_style_height(&style);
+        let font = style.resolve(ui.style());
+        for e in &legend.0 {
+            // An entry (swatch and name) wraps as a whole: a new row when it does not fit.
+            let text_w = ui
+                .painter()
+                .layout_no_wrap(e.name.clone(), font.clone(), egui::Color32::WHITE)
+                .size()
+                .x;
+            let room = ui.max_rect().right() - ui.cursor().left();
+            if room < h + 2.0 * ui.spacing().item_spacing.x + text_w {
+                ui.end_row();
+            }
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(h, h), egui::Sense::hover());
+            let c = rect.center();
+            if e.line {
+                ui.painter().line_segment(
+                    [c - egui::vec2(0.4 * h, 0.0), c + egui::vec2(0.4 * h, 0.0)],
+                    egui::Stroke::new(width::MAIN, e.color),
+                );
+            } else {
+                ui.painter().circle_filled(c, 0.25 * h, e.color);
+            }
+            ui.add(egui::Label::new(egui::RichText::new(&e.name).text_style(style.clone())).extend());
+            ui.add_space(8.0);
+        }
+    })
+    .response
 }
 
 impl MapView {
@@ -50,6 +124,7 @@ impl MapView {
     pub fn hide(&mut self) {
         self.screen = MarkerScreen::default();
         self.hot = false;
+        self.rects = None;
     }
 }
 
@@ -141,7 +216,7 @@ fn flow_arrows(p: &Prepared, time_s: f64, bounds: &egui_plot::PlotBounds) -> Opt
     Some(FlowArrows { origins, tips })
 }
 
-fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
+fn map_plot(model: &Model, lock_pan: bool, height: f32) -> Plot<'static> {
     let origin = model.scenario().origin;
     // The predictability map's cells, for the hover read-out.
     let heat = model.map().map(|m| (m.spec.metric.label(), m.spec, m.values.clone()));
@@ -168,16 +243,7 @@ fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
         .custom_y_axes(y_axes)
         .allow_drag(!lock_pan)
         .allow_double_click_reset(false)
-        .legend(
-            Legend::default()
-                .position(egui_plot::Corner::RightTop)
-                .follow_insertion_order(true)
-                .text_style(if narrow {
-                    egui::TextStyle::Small
-                } else {
-                    egui::TextStyle::Body
-                }),
-        )
+        .height(height)
         .label_formatter(move |pos| {
             let (name, p) = super::plots::hover_parts(pos);
             let mut text = format!("{name}east {:.2} km\nnorth {:.2} km", p.x, p.y);
@@ -195,7 +261,7 @@ fn map_plot(model: &Model, lock_pan: bool, narrow: bool) -> Plot<'static> {
 }
 
 /// Draws the trajectories, the cursor's positions, the ellipse and the cloud.
-fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
+fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model, legend: &mut MapLegend) {
     let run = model.run();
     let k = model.sample_now();
     let drawn = || super::plots::line_samples(run.len());
@@ -204,6 +270,11 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
     let pred: Vec<[f64; 2]> = drawn()
         .filter_map(|k| run.err_lin_m[k].map(|e| km(run.virtual_m[k] + e)))
         .collect();
+    legend.line("virtual (in F_M)", theme::VIRTUAL);
+    legend.line("real (in F_M + f)", theme::REAL);
+    legend.line("predicted real (virtual + linearized e)", theme::PREDICTED);
+    // The three positions at the time cursor share one entry: their tracks' colours tell them apart.
+    legend.points("now (virtual, real, predicted)", theme::NOW_LEGEND);
     plot_ui.line(
         Line::new("virtual (in F_M)", PlotPoints::new(virt))
             .color(theme::VIRTUAL)
@@ -245,6 +316,7 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
             let cov = m * m.transpose() * (u.bias_std_m_s * u.bias_std_m_s);
             let ring = clpt_engine::estimation::uncertainty::CovEllipse::from_cov(&cov, 2.0).outline(centre, 72);
             let pts: Vec<[f64; 2]> = ring.into_iter().map(km).collect();
+            legend.line("2σ ellipse (linear)", theme::PREDICTED);
             plot_ui.line(
                 Line::new("2σ ellipse (linear)", PlotPoints::new(pts))
                     .color(theme::PREDICTED)
@@ -262,8 +334,10 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
                 .take(theme::MAX_CLOUD_POINTS)
                 .map(|(x, y)| [x / 1000.0, y / 1000.0])
                 .collect();
+            let name = format!("ensemble ({} members)", job.done);
+            legend.points(name.clone(), theme::REAL.gamma_multiply(theme::ENSEMBLE_ALPHA));
             plot_ui.points(
-                Points::new(format!("ensemble ({} members)", job.done), pts)
+                Points::new(name, pts)
                     .color(theme::REAL.gamma_multiply(theme::ENSEMBLE_ALPHA))
                     .radius(radius::ENSEMBLE)
                     .filled(true),
@@ -283,6 +357,7 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
                 .collect();
             ("your glider's fixes", pts)
         };
+        legend.points(name, theme::REAL);
         plot_ui.points(
             Points::new(name, pts)
                 .color(theme::REAL)
@@ -293,11 +368,13 @@ fn run_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) {
 }
 
 /// Draws the transect, the goal and the start; returns their screen positions.
-fn markers_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) -> MarkerScreen {
+fn markers_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model, legend: &mut MapLegend) -> MarkerScreen {
     let s = model.scenario();
     let (goal_km, start_km) = (km_of(s.goal), km_of(s.start));
     let end_km = s.transect_end.map(km_of);
     if let Some(end_km) = end_km {
+        legend.line("transect", theme::GOAL.gamma_multiply(0.6));
+        legend.points("transect end (drag me)", theme::GOAL);
         plot_ui.line(
             Line::new("transect", PlotPoints::new(vec![goal_km, end_km]))
                 .color(theme::GOAL.gamma_multiply(0.6))
@@ -312,6 +389,8 @@ fn markers_ui(plot_ui: &mut egui_plot::PlotUi<'_>, model: &Model) -> MarkerScree
                 .filled(false),
         );
     }
+    legend.points("goal (drag me)", theme::GOAL);
+    legend.points("start (drag me)", theme::START);
     plot_ui.points(
         Points::new("goal (drag me)", vec![goal_km])
             .color(theme::GOAL)
@@ -372,7 +451,11 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     let mut view_bounds = None;
     let mask = mask_mesh(model, &mut view.mask, &mut view.mask_grid);
     let dark = ui.visuals().dark_mode;
-    let response = map_plot(model, lock_pan, narrow).show(ui, |plot_ui| {
+    let mut legend = MapLegend::default();
+    // The map takes the panel's height but the legend's (last frame's), which goes below it.
+    let gap = ui.spacing().item_spacing.y;
+    let map_h = (ui.available_height() - view.legend_height - gap).max(theme::MAP_MIN_HEIGHT);
+    let response = map_plot(model, lock_pan, map_h).show(ui, |plot_ui| {
         // The view fits the data only when asked (new scenario, double click), so
         // a dragged marker stays under the pointer and the view never jumps.
         plot_ui.set_auto_bounds(refit);
@@ -401,6 +484,7 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
             plot_ui.text(egui_plot::Text::new("", mid, label).anchor(egui::Align2::CENTER_BOTTOM));
         }
         if let Some(FlowArrows { origins, tips }) = flow_arrows(model.prepared(), time_s, &bounds) {
+            legend.line("model flow F_M", theme::FLOW_ARROWS);
             plot_ui.arrows(
                 Arrows::new("model flow F_M", origins, tips)
                     .color(theme::FLOW_ARROWS)
@@ -417,14 +501,15 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
                 .iter()
                 .map(|c| [c.1.x / 1000.0 + c.2.x * scale, c.1.y / 1000.0 + c.2.y * scale])
                 .collect();
+            legend.line("glider depth-averaged currents", theme::REAL);
             plot_ui.arrows(
                 Arrows::new("glider depth-averaged currents", origins, tips)
                     .color(theme::REAL)
                     .tip_length(6.0),
             );
         }
-        run_ui(plot_ui, model);
-        screen = markers_ui(plot_ui, model);
+        run_ui(plot_ui, model, &mut legend);
+        screen = markers_ui(plot_ui, model, &mut legend);
         if let Some(pos) = pointer_pos {
             let inside = plot_ui.response().rect.contains(pos);
             let under = marker_under(&screen, pos);
@@ -441,6 +526,11 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     if response.response.double_clicked() {
         view.refit = true;
     }
+    // Small text on a narrow window and when zoomed for a projector.
+    let compact = narrow || ui.ctx().zoom_factor() > 1.0;
+    let legend_rect = legend_ui(ui, &legend, compact).rect;
+    view.legend_height = legend_rect.height();
+    view.rects = Some((response.response.rect, legend_rect));
     view.screen = screen;
     view.hot = hot;
     view.bounds_km = view_bounds;

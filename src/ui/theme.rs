@@ -17,6 +17,8 @@ pub const GOAL: Color32 = Color32::from_rgb(230, 60, 60);
 pub const START: Color32 = Color32::from_rgb(150, 150, 150);
 /// The time cursor.
 pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
+/// The map legend's swatch for the positions at the time cursor (each drawn in its track's colour).
+pub const NOW_LEGEND: Color32 = Color32::from_gray(110);
 /// The model-flow arrows on the map.
 pub const FLOW_ARROWS: Color32 = Color32::from_gray(140);
 /// The scale bar.
@@ -73,6 +75,10 @@ pub mod width {
 
 /// Default width of the controls panel, points.
 pub const CONTROLS_WIDTH: f32 = 300.0;
+/// Width of the lesson's column beside the map in presentation mode, points.
+pub const PRESENTED_LESSON_WIDTH: f32 = 250.0;
+/// Smallest height of the map, points (its legend goes below it).
+pub const MAP_MIN_HEIGHT: f32 = 120.0;
 /// Share of the window height given to the error plots, and its bounds (points).
 pub const PLOT_HEIGHT_SHARE: f32 = 0.36;
 /// Smallest and largest default height of the error plots, points.
