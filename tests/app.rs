@@ -1010,3 +1010,52 @@ fn the_real_glider_can_steer_with_its_own_dive_current() {
     assert_eq!(s.real_steering, clpt_engine::scenario::RealSteering::Model);
     assert_eq!(h.state().model.messages().error, None);
 }
+
+/// The keyboard moves the goal, the start and the transect end: `G`/`S`/`E`
+/// pick one, each arrow press moves it by the step (Shift: ten steps), as a
+/// drag would (the same action), and a typed field keeps its keys.
+#[test]
+fn the_goal_start_and_transect_end_move_with_the_keyboard() {
+    let mut h = harness();
+    act(&mut h, Action::LoadPreset(PresetId::Transect));
+    h.run_steps(2);
+    let step = clpt_lab::ui::controls::KEY_STEP_DEFAULT_M;
+    let s0 = h.state().model.scenario().clone();
+    let end0 = s0.transect_end.expect("a transect");
+    h.key_press(egui::Key::ArrowRight);
+    h.run();
+    h.key_press(egui::Key::ArrowRight);
+    h.run();
+    h.key_press(egui::Key::ArrowDown);
+    h.run();
+    let s = h.state().model.scenario().clone();
+    assert_eq!(
+        s.goal,
+        [s0.goal[0] + 2.0 * step, s0.goal[1] - step],
+        "the goal by default"
+    );
+    assert_eq!((s.start, s.transect_end), (s0.start, s0.transect_end));
+    h.key_press(egui::Key::S);
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::ArrowLeft);
+    h.run();
+    assert_eq!(
+        h.state().model.scenario().start,
+        [s0.start[0] - 10.0 * step, s0.start[1]]
+    );
+    h.key_press(egui::Key::E);
+    h.key_press(egui::Key::ArrowUp);
+    h.run();
+    assert_eq!(h.state().model.scenario().transect_end, Some([end0[0], end0[1] + step]));
+    // The run follows, as after a drag.
+    let run = h.state().model.run();
+    assert_eq!(run.virtual_m[0].x, s0.start[0] - 10.0 * step);
+    // While a text field has the keyboard, the arrows are its own.
+    let before = h.state().model.scenario().clone();
+    let field = h.get_by_role_and_label(Role::TextInput, "speed");
+    field.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowLeft);
+    h.run();
+    assert_eq!(h.state().model.scenario().goal, before.goal);
+    assert_eq!(h.state().model.scenario().transect_end, before.transect_end);
+}

@@ -228,6 +228,12 @@ impl ClptApp {
         if !typing && ui.input(|i| i.key_pressed(egui::Key::P)) {
             self.view.presentation = !self.view.presentation;
         }
+        if !typing {
+            let scenario = self.model.scenario();
+            if let Some(moved) = ui.input(|i| self.view.controls.keys.apply(i, scenario)) {
+                actions.push(moved);
+            }
+        }
         if self.view.presented_zoom != Some(self.view.presentation) {
             if self.view.presented_zoom.is_some() || self.view.presentation {
                 let zoom = if self.view.presentation {

@@ -30,6 +30,105 @@ pub struct ControlsView {
     pub map_extent_km: Option<[f64; 4]>,
     /// The lessons section's choices.
     pub lessons: super::lessons::LessonsView,
+    /// The marker the arrow keys move, and by how much.
+    pub keys: KeyMoves,
+}
+
+/// Moving the goal, the start or the transect end with the keyboard: `G`,
+/// `S`, `E` pick it, the arrow keys move it east/west/north/south by the step
+/// (Shift: ten steps).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeyMoves {
+    /// The marker the arrows move.
+    pub marker: crate::model::Marker,
+    /// The step, m.
+    pub step_m: f64,
+}
+
+impl Default for KeyMoves {
+    fn default() -> Self {
+        Self {
+            marker: crate::model::Marker::Goal,
+            step_m: KEY_STEP_DEFAULT_M,
+        }
+    }
+}
+
+/// The keyboard's default step, m.
+pub const KEY_STEP_DEFAULT_M: f64 = 500.0;
+/// The steps the field allows, m.
+pub const KEY_STEP_RANGE_M: std::ops::RangeInclusive<f64> = 1.0..=50_000.0;
+
+impl KeyMoves {
+    /// The marker moved by this frame's keys (none when no key of it was pressed).
+    pub fn apply(&mut self, input: &egui::InputState, s: &clpt_engine::Scenario) -> Option<Action> {
+        use crate::model::Marker;
+        for (key, m) in [
+            (egui::Key::G, Marker::Goal),
+            (egui::Key::S, Marker::Start),
+            (egui::Key::E, Marker::TransectEnd),
+        ] {
+            if input.key_pressed(key) && (m != Marker::TransectEnd || s.transect_end.is_some()) {
+                self.marker = m;
+            }
+        }
+        if self.marker == Marker::TransectEnd && s.transect_end.is_none() {
+            self.marker = Marker::Goal;
+        }
+        let step = self.step_m * if input.modifiers.shift { 10.0 } else { 1.0 };
+        let (mut dx, mut dy) = (0.0, 0.0);
+        for (key, (x, y)) in [
+            (egui::Key::ArrowRight, (1.0, 0.0)),
+            (egui::Key::ArrowLeft, (-1.0, 0.0)),
+            (egui::Key::ArrowUp, (0.0, 1.0)),
+            (egui::Key::ArrowDown, (0.0, -1.0)),
+        ] {
+            let n = input.num_presses(key) as f64;
+            dx += n * x * step;
+            dy += n * y * step;
+        }
+        if dx == 0.0 && dy == 0.0 {
+            return None;
+        }
+        let at = match self.marker {
+            Marker::Goal => s.goal,
+            Marker::Start => s.start,
+            Marker::TransectEnd => s.transect_end?,
+        };
+        Some(Action::MoveMarker(self.marker, [at[0] + dx, at[1] + dy]))
+    }
+}
+
+/// The keyboard's marker and step.
+fn keys_ui(ui: &mut egui::Ui, keys: &mut KeyMoves, transect: bool) {
+    use crate::model::Marker;
+    ui.horizontal_wrapped(|ui| {
+        let label = ui.label("keys: arrows move the");
+        egui::ComboBox::from_id_salt("key_marker")
+            .selected_text(match keys.marker {
+                Marker::Goal => "goal (G)",
+                Marker::Start => "start (S)",
+                Marker::TransectEnd => "transect end (E)",
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut keys.marker, Marker::Goal, "goal (G)");
+                ui.selectable_value(&mut keys.marker, Marker::Start, "start (S)");
+                if transect {
+                    ui.selectable_value(&mut keys.marker, Marker::TransectEnd, "transect end (E)");
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        let by = ui.label("by");
+        ui.add(
+            egui::DragValue::new(&mut keys.step_m)
+                .range(KEY_STEP_RANGE_M)
+                .speed(10.0)
+                .suffix(" m"),
+        )
+        .labelled_by(by.id)
+        .on_hover_text("The step of an arrow key, m (Shift: ten steps)");
+    });
 }
 
 /// Draws the control panel.
@@ -99,6 +198,7 @@ pub fn controls_ui(
         actions.push(Action::SetScenario(Box::new(edited)));
     }
     rows_ui(ui, &form::TRANSECT_AND_ARRIVAL, s, &mut view.fields, actions);
+    keys_ui(ui, &mut view.keys, s.transect_end.is_some());
 
     ui.separator();
     let flow_kind = match &s.model_flow {
