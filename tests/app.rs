@@ -1059,3 +1059,41 @@ fn the_goal_start_and_transect_end_move_with_the_keyboard() {
     assert_eq!(h.state().model.scenario().goal, before.goal);
     assert_eq!(h.state().model.scenario().transect_end, before.transect_end);
 }
+
+/// Text keeps a WCAG contrast of at least 4.5:1 in both themes the app
+/// installs: normal, weak, strong, warning, error and link text against the
+/// panels and windows, a text field's text against its background, and a
+/// button's text against the button.
+#[test]
+fn text_contrast_is_at_least_4_5_to_1_in_both_themes() {
+    use clpt_lab::ui::theme::{MIN_TEXT_CONTRAST, contrast_ratio};
+    for theme in [egui::Theme::Light, egui::Theme::Dark] {
+        let h = harness_sized([640.0, 480.0], theme);
+        let v = h.ctx.style_of(theme).visuals.clone();
+        let w = &v.widgets;
+        let pairs = [
+            ("text on a panel", v.text_color(), v.panel_fill),
+            ("text in a window", v.text_color(), v.window_fill),
+            ("weak text on a panel", v.weak_text_color(), v.panel_fill),
+            ("strong text on a panel", v.strong_text_color(), v.panel_fill),
+            ("a warning on a panel", v.warn_fg_color, v.panel_fill),
+            ("an error on a panel", v.error_fg_color, v.panel_fill),
+            ("a link on a panel", v.hyperlink_color, v.panel_fill),
+            ("typed text in a field", v.text_color(), v.text_edit_bg_color()),
+            ("a button's text", w.inactive.text_color(), w.inactive.weak_bg_fill),
+            (
+                "a hovered button's text",
+                w.hovered.text_color(),
+                w.hovered.weak_bg_fill,
+            ),
+        ];
+        for (what, fg, bg) in pairs {
+            let r = contrast_ratio(fg, bg);
+            eprintln!("{theme:?}: {what}: {r:.2}:1");
+            assert!(r >= MIN_TEXT_CONTRAST, "{theme:?}: {what}: {r:.2}:1 ({fg:?} on {bg:?})");
+        }
+    }
+    // The formula against known pairs: black on white is 21:1, a colour on itself 1:1.
+    assert!((contrast_ratio(egui::Color32::BLACK, egui::Color32::WHITE) - 21.0).abs() < 1e-3);
+    assert!((contrast_ratio(egui::Color32::from_gray(119), egui::Color32::WHITE) - 4.48).abs() < 0.01);
+}

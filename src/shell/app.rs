@@ -51,6 +51,7 @@ impl ClptApp {
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let mut app = Self::default();
         crate::shell::fonts::install(&cc.egui_ctx);
+        theme::install_visuals(&cc.egui_ctx);
         app.platform.start_land_load(&cc.egui_ctx);
         if let Some(fragment) = platform::initial_fragment() {
             app.model.open_link(&fragment);
@@ -67,6 +68,7 @@ impl ClptApp {
             ..Self::default()
         };
         crate::shell::fonts::install(&cc.egui_ctx);
+        theme::install_visuals(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         app.model.use_map_worker(
             platform::spawn_map_worker,

@@ -98,3 +98,48 @@ pub const FLOW_ARROWS_ACROSS: f64 = 14.0;
 pub const MAX_LINE_POINTS: usize = 800;
 /// Most ensemble members drawn on the map.
 pub const MAX_CLOUD_POINTS: usize = 20_000;
+
+/// The WCAG 2 contrast ratio of two opaque colours, 1 to 21 (text needs ≥ 4.5).
+pub fn contrast_ratio(a: Color32, b: Color32) -> f32 {
+    let luminance = |c: Color32| {
+        let lin = |v: u8| {
+            let v = f32::from(v) / 255.0;
+            if v <= 0.040_45 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        0.2126 * lin(c.r()) + 0.7152 * lin(c.g()) + 0.0722 * lin(c.b())
+    };
+    let (la, lb) = (luminance(a), luminance(b));
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
+
+/// The smallest contrast of text against its background the themes keep (WCAG AA).
+pub const MIN_TEXT_CONTRAST: f32 = 4.5;
+
+/// The app's changes to egui's visuals of a theme, for text contrast of at
+/// least [`MIN_TEXT_CONTRAST`] against the panels: egui's weak text (text at
+/// 60 % opacity, 2.9:1 in the light theme), warning and error colours (2.8:1
+/// and 3.8:1 there) and links are made darker (light) or lighter (dark).
+pub fn adjust_visuals(v: &mut egui::Visuals) {
+    if v.dark_mode {
+        v.weak_text_color = Some(Color32::from_gray(135));
+        v.warn_fg_color = Color32::from_rgb(255, 150, 40);
+        v.error_fg_color = Color32::from_rgb(255, 100, 100);
+        v.hyperlink_color = Color32::from_rgb(110, 180, 255);
+    } else {
+        v.weak_text_color = Some(Color32::from_gray(100));
+        v.warn_fg_color = Color32::from_rgb(170, 70, 0);
+        v.error_fg_color = Color32::from_rgb(190, 0, 0);
+        v.hyperlink_color = Color32::from_rgb(0, 95, 190);
+    }
+}
+
+/// Installs [`adjust_visuals`] in both themes of `ctx`.
+pub fn install_visuals(ctx: &egui::Context) {
+    for theme in [egui::Theme::Light, egui::Theme::Dark] {
+        ctx.style_mut_of(theme, |style| adjust_visuals(&mut style.visuals));
+    }
+}
