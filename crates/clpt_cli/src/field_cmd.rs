@@ -176,48 +176,28 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
                     .map_or("—".into(), |f| clpt_glider::times::iso8601_from_unix(f.t_unix_s))
             )
         })?;
-    let f0 = d.fixes[first];
+    let goal_given = a.goal.as_deref().map(parse_lat_lon).transpose()?;
+    let run = clpt_glider::run::DeploymentRun::new(&d, first, a.hours * 3600.0, goal_given)?;
+    let f0 = run.start;
     let t0 = f0.t_unix_s;
-    // The goal: --goal, else the waypoint the glider steered to at the start fix (Slocum's c_wpt_lat/c_wpt_lon).
-    let (goal_lat, goal_lon, goal_from) = match &a.goal {
-        Some(text) => {
-            let (la, lo) = parse_lat_lon(text)?;
-            (la, lo, "--goal".to_string())
-        }
-        None => {
-            let w = d.waypoint_at(t0).ok_or_else(|| {
-                "--goal: the glider files do not say where the glider was going (no c_wpt_lat/c_wpt_lon); \
-                 give --goal LAT,LON"
-                    .to_string()
-            })?;
-            let when = clpt_glider::times::iso8601_from_unix(w.t_unix_s);
-            let from = if w.t_unix_s <= t0 {
-                format!("in effect at the start fix (shown from {when})")
-            } else {
-                format!(
-                    "the first they show, at {when}, {:.0} s after the start fix",
-                    w.t_unix_s - t0
-                )
-            };
-            (
-                w.lat_deg,
-                w.lon_deg,
-                format!("the files' waypoint (c_wpt_lat/c_wpt_lon): {from}"),
-            )
-        }
+    let Some(goal) = run.goal else {
+        return Err(
+            "--goal: the glider files do not say where the glider was going (no c_wpt_lat/c_wpt_lon); \
+                    give --goal LAT,LON"
+                .into(),
+        );
     };
-    // Waypoints the glider switched to inside the window: the run keeps the one at the start.
-    let switches: Vec<serde_json::Value> = d
-        .waypoints
+    let (goal_lat, goal_lon) = (goal.lat_deg, goal.lon_deg);
+    let goal_from = match goal.from {
+        clpt_glider::run::GoalFrom::Given => "--goal".to_string(),
+        _ => run.goal_from().unwrap_or_default(),
+    };
+    let switches: Vec<serde_json::Value> = run
+        .switches
         .iter()
-        .filter(|w| w.t_unix_s > t0 && w.t_unix_s <= t0 + a.hours * 3600.0)
-        .filter(|w| (w.lat_deg, w.lon_deg) != (goal_lat, goal_lon))
         .map(|w| json!({"t_unix_s": w.t_unix_s, "time": clpt_glider::times::iso8601_from_unix(w.t_unix_s), "lat_deg": w.lat_deg, "lon_deg": w.lon_deg}))
         .collect();
-    let origin = clpt_engine::base::geom::GeoOrigin {
-        lat_deg: f0.lat_deg,
-        lon_deg: f0.lon_deg,
-    };
+    let origin = run.origin();
     let local = |lat: f64, lon: f64| origin.local_from_lat_lon(lat, lon);
     let window_s = a.hours * 3600.0;
     let start_time = clpt_glider::times::iso8601_from_unix(t0);
@@ -279,6 +259,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         arrival_radius_m: 100.0,
         origin: Some(origin),
         surfacing_period_s: None,
+        surfacing_times_s: Some(run.surfacing_times_s.clone()),
         gps_noise_m: 0.0,
         gps_seed: 1,
         real_steering: Default::default(),
@@ -303,31 +284,15 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         Some(v) if v.is_finite() && v > 0.0 && v <= 5.0 => (v, "given".to_string()),
         Some(v) => return Err(format!("--speed-m-s must be in (0, 5], got {v}")),
         None => {
-            let mut speeds: Vec<f64> = d
-                .currents
-                .iter()
-                .filter_map(|c| {
-                    let before = d.fixes.iter().rev().find(|f| f.t_unix_s < c.t_unix_s)?;
-                    let after = d.fixes.iter().find(|f| f.t_unix_s > c.t_unix_s)?;
-                    let ground = (local(after.lat_deg, after.lon_deg) - local(before.lat_deg, before.lon_deg))
-                        / (after.t_unix_s - before.t_unix_s);
-                    Some((ground - Vec2::new(c.u_m_s, c.v_m_s)).norm())
-                })
-                .filter(|s| s.is_finite())
-                .collect();
-            speeds.sort_by(f64::total_cmp);
-            let n = speeds.len();
-            if n == 0 {
-                return Err("the deployment has no current between two fixes to estimate the glider's speed from: give --speed-m-s".into());
-            }
-            let median = if n % 2 == 1 {
-                speeds[n / 2]
-            } else {
-                0.5 * (speeds[n / 2 - 1] + speeds[n / 2])
-            };
+            let ds = run.dive_speed.ok_or(
+                "the deployment has no current between two fixes to estimate the glider's speed from: give --speed-m-s",
+            )?;
             (
-                median,
-                format!("median over {n} dives of |fix-to-fix velocity − depth-averaged current|"),
+                ds.speed_m_s,
+                format!(
+                    "median over {} dives of |fix-to-fix velocity − depth-averaged current|",
+                    ds.dives
+                ),
             )
         }
     };
@@ -379,14 +344,8 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         "observed_error_m": cmp.observed_error_m,
         "virtual_distance_to_goal_m": cmp.virtual_distance_to_goal_m,
         "predictions": predictions,
-        "control": "continuous: the run's virtual glider steers at every step (the real glider's surfacings are its fixes)",
-        "warnings": d.warnings.iter().cloned().chain(switches.iter().map(|w| format!(
-            "the glider switched waypoint at {} to {:.4}° N, {:.4}° E; the run keeps steering to the goal at the start, \
-             so the error after the switch measures the switch, not the model",
-            w["time"].as_str().unwrap_or("?"),
-            w["lat_deg"].as_f64().unwrap_or(f64::NAN),
-            w["lon_deg"].as_f64().unwrap_or(f64::NAN)
-        ))).collect::<Vec<_>>(),
+        "control": format!("sampled at the glider's own {} surfacings after the start (the first fix of each; fixes at most {} s apart are one surfacing)", run.surfacing_times_s.len(), clpt_glider::run::SURFACING_GAP_S),
+        "warnings": d.warnings.iter().cloned().chain(run.switch_warnings()).collect::<Vec<_>>(),
     });
     serde_json::to_string_pretty(&out)
         .map(|s| s + "\n")

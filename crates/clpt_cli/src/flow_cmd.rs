@@ -206,7 +206,7 @@ pub fn sample_points(
             layer,
             u,
             v,
-            region: lon_span(&lons).map(|(lo0, lo1)| LonLatBox {
+            region: clpt_ocean::load::lon_span(&lons).map(|(lo0, lo1)| LonLatBox {
                 lon_min_deg: lo0,
                 lon_max_deg: lo1,
                 lat_min_deg: la0,
@@ -225,27 +225,6 @@ pub fn sample_points(
         .iter()
         .map(|r| field.as_ref().and_then(|f| f.velocity(r[0], r[1], r[2])))
         .collect())
-}
-
-/// The smallest longitude interval holding every point (longitudes in any
-/// convention), as (west, east) with east − west < 360; `None` for no points.
-pub(crate) fn lon_span(lons: &[f64]) -> Option<(f64, f64)> {
-    let mut l: Vec<f64> = lons.iter().map(|x| x.rem_euclid(360.0)).collect();
-    l.sort_by(f64::total_cmp);
-    let n = l.len();
-    if n == 0 {
-        return None;
-    }
-    // The widest gap between neighbours (cyclically) is left out of the span.
-    let (mut gap, mut at) = (l[0] + 360.0 - l[n - 1], 0usize);
-    for k in 1..n {
-        if l[k] - l[k - 1] > gap {
-            (gap, at) = (l[k] - l[k - 1], k);
-        }
-    }
-    let west = l[at];
-    let east = if at == 0 { l[n - 1] } else { l[at - 1] + 360.0 };
-    Some((west, east))
 }
 
 /// The resources of a scenario: the NetCDF files it references (paths

@@ -367,35 +367,14 @@ fn against_model(
     let layer: clpt_ocean::Layer = layer
         .parse()
         .map_err(|e: clpt_ocean::OceanError| format!("--layer: {e}"))?;
-    let fold = |f: fn(&clpt_glider::Current) -> f64| {
-        currents.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-            (a.min(f(c)), b.max(f(c)))
-        })
-    };
-    let ((t0, t1), (la0, la1)) = (fold(|c| c.t_unix_s), fold(|c| c.lat_deg));
-    let lons: Vec<f64> = currents.iter().map(|c| c.lon_deg).collect();
-    let opts = clpt_ocean::LoadOptions {
-        layer,
-        u,
-        v,
-        region: crate::flow_cmd::lon_span(&lons).map(|(lo0, lo1)| clpt_ocean::LonLatBox {
-            lon_min_deg: lo0,
-            lon_max_deg: lo1,
-            lat_min_deg: la0,
-            lat_max_deg: la1,
-        }),
-        time_window_unix_s: Some((t0, t1)),
-    };
-    let field = match file.load(&opts) {
-        Ok(field) => Some(field),
-        // Currents entirely outside the grid or the times: every one is skipped.
-        Err(clpt_ocean::OceanError::Option { option, .. }) if option == "region" || option == "time window" => None,
-        Err(e) => return Err(format!("{path}: {e}")),
-    };
-    Ok(clpt_glider::flow_error(currents, |c| {
-        field
-            .as_ref()
-            .and_then(|f| f.velocity(c.t_unix_s, c.lat_deg, c.lon_deg))
+    let points: Vec<(f64, f64, f64)> = currents.iter().map(|c| (c.t_unix_s, c.lat_deg, c.lon_deg)).collect();
+    let values = file
+        .velocities_at(layer, u, v, &points)
+        .map_err(|e| format!("{path}: {e}"))?;
+    let mut at = values.into_iter();
+    Ok(clpt_glider::flow_error(currents, |_| {
+        at.next()
+            .flatten()
             .ok_or_else(|| format!("{path} has no current there (land, outside the grid or its times)"))
     }))
 }

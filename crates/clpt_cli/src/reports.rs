@@ -9,7 +9,7 @@ use serde_json::Value;
 /// `clpt estimate`: the bias estimated from the fixes of scenario `s` (read
 /// from `path`, named in errors) with `estimator`, and the linear fit after each fix.
 pub fn estimate(s: &Scenario, path: &str, estimator: Estimator) -> Result<Value, String> {
-    if s.surfacing_period_s.is_none() {
+    if !s.is_sampled() {
         return Err(format!(
             "{path}: surfacing_period_s: bias estimation needs fixes, so a sampled-control scenario"
         ));

@@ -262,7 +262,7 @@ fn gridded_ensemble_10k(b: divan::Bencher) {
         bias: BiasField::Constant(Vec2::zeros()),
         times_s: (0..=benchmark::STEPS).map(|k| k as f64 * benchmark::DT_S).collect(),
         arrival_radius_m: 200.0,
-        surfacing_every_steps: None,
+        surfacings: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
         real_steering: Default::default(),

@@ -20,7 +20,7 @@ fn reference_final(start: Vec2, bias: Vec2, steps: usize) -> Vec2 {
         bias: BiasField::Constant(bias),
         times_s: (0..=steps).map(|k| k as f64 * benchmark::DT_S).collect(),
         arrival_radius_m: 200.0,
-        surfacing_every_steps: None,
+        surfacings: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
         real_steering: Default::default(),

@@ -328,7 +328,7 @@ fn members_strand_on_a_coastline_where_the_reference_does() {
     check_prepared(&p, n, 0.12);
     check_at(&p, n, 0.12, 1);
     let mut sampled = p.clone();
-    sampled.surfacing_every_steps = Some(360);
+    sampled.surfacings = Some(clpt_engine::scenario::Surfacings::Every(360));
     let (stranded, _, _) = fates(&sampled, &biases(n, [0.0, 0.0], 0.12));
     assert!(stranded > 0 && stranded < n, "sampled: {stranded} of {n} strand");
     check_prepared(&sampled, n, 0.12);
@@ -648,4 +648,18 @@ fn vehicles_stopped_by_the_caller_keep_their_place_and_the_others_run_on() {
             }
         }
     }
+}
+
+#[test]
+fn members_surfacing_at_irregular_times_move_as_the_reference_does() {
+    // A deployment's own surfacings: 2.1 h, 3.4 h, 5 h, 9.75 h, … apart, the real gliders steering
+    // with F_M and with their previous dive's current.
+    let mut s = clpt_engine::presets::PresetId::Simulation1.scenario();
+    s.surfacing_period_s = None;
+    s.surfacing_times_s = Some(vec![7560.0, 19_800.0, 37_800.0, 50_000.0, 61_000.0]);
+    let (gap, checked) = check(&s, 17, 0.1);
+    assert!(checked > 0 && gap < 1e-6, "{gap} m over {checked}");
+    s.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
+    let (gap, checked) = check(&s, 17, 0.1);
+    assert!(checked > 0 && gap < 1e-6, "previous dive: {gap} m over {checked}");
 }

@@ -27,6 +27,7 @@ pub mod error;
 pub mod flow_error;
 pub mod ngdac;
 pub mod record;
+pub mod run;
 pub mod slocum;
 pub mod table;
 pub mod times;

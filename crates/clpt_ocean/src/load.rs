@@ -112,6 +112,70 @@ impl OceanFile {
         let layout = self.layout_for(opts.layer, opts.u.as_deref(), opts.v.as_deref())?;
         load_layout(&self.nc, layout, opts)
     }
+
+    /// The layer's velocity (east, north), m/s, at each point `(t_unix_s,
+    /// lat_deg, lon_deg)` — `None` on land, outside the grid or its times —
+    /// reading only the points' box and times. `u`, `v` name the velocity
+    /// variables as in [`LoadOptions`].
+    pub fn velocities_at(
+        &self,
+        layer: Layer,
+        u: Option<String>,
+        v: Option<String>,
+        points: &[(f64, f64, f64)],
+    ) -> Result<Vec<Option<(f64, f64)>>, OceanError> {
+        let fold = |f: fn(&(f64, f64, f64)) -> f64| {
+            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(f(p)), b.max(f(p)))
+            })
+        };
+        let ((t0, t1), (la0, la1)) = (fold(|p| p.0), fold(|p| p.1));
+        let lons: Vec<f64> = points.iter().map(|p| p.2).collect();
+        let Some((lo0, lo1)) = lon_span(&lons) else {
+            return Ok(Vec::new());
+        };
+        let opts = LoadOptions {
+            layer,
+            u,
+            v,
+            region: Some(LonLatBox {
+                lon_min_deg: lo0,
+                lon_max_deg: lo1,
+                lat_min_deg: la0,
+                lat_max_deg: la1,
+            }),
+            time_window_unix_s: Some((t0, t1)),
+        };
+        match self.load(&opts) {
+            Ok(field) => Ok(points.iter().map(|&(t, la, lo)| field.velocity(t, la, lo)).collect()),
+            // Points entirely outside the grid or the times: none has a value.
+            Err(OceanError::Option { option, .. }) if option == "region" || option == "time window" => {
+                Ok(vec![None; points.len()])
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
+/// The smallest longitude interval holding every point (longitudes in any
+/// convention), as (west, east) with east − west < 360; `None` for no points.
+pub fn lon_span(lons: &[f64]) -> Option<(f64, f64)> {
+    let mut l: Vec<f64> = lons.iter().map(|x| x.rem_euclid(360.0)).collect();
+    l.sort_by(f64::total_cmp);
+    let n = l.len();
+    if n == 0 {
+        return None;
+    }
+    // The widest gap between neighbours (cyclically) is left out of the span.
+    let (mut gap, mut at) = (l[0] + 360.0 - l[n - 1], 0usize);
+    for k in 1..n {
+        if l[k] - l[k - 1] > gap {
+            (gap, at) = (l[k] - l[k - 1], k);
+        }
+    }
+    let west = l[at];
+    let east = if at == 0 { l[n - 1] } else { l[at - 1] + 360.0 };
+    Some((west, east))
 }
 
 /// The inclusive node ranges `(j0, j1, i0, i1)` covering a box, one node beyond it.

@@ -116,6 +116,9 @@ pub enum NotThisRun {
         /// Its last fix, s from the run's `t = 0`.
         last_s: f64,
     },
+    /// The run's goal is not known to be the glider's: its files do not say
+    /// where it was going, and none was given.
+    GoalUnknown,
 }
 
 impl std::fmt::Display for NotThisRun {
@@ -135,6 +138,24 @@ impl std::fmt::Display for NotThisRun {
                 first_s / 3600.0,
                 last_s / 3600.0
             ),
+            Self::GoalUnknown => write!(
+                f,
+                "the glider's files do not say where it was going, so the run's goal is a guess until you set it"
+            ),
+        }
+    }
+}
+
+impl TrackComparison {
+    /// The comparison of a track of `fixes` fixes that is not the run's: nothing compared.
+    pub fn refused(why: NotThisRun, fixes: usize) -> Self {
+        Self {
+            fixes: Vec::new(),
+            observed_m: Vec::new(),
+            predicted_m: Vec::new(),
+            bias: None,
+            outside: fixes,
+            not_this_run: Some(why),
         }
     }
 }
@@ -183,14 +204,7 @@ fn nearest_sample(run: &Run, t_s: f64) -> usize {
 pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackComparison {
     let t_end = run.times_s.last().copied().unwrap_or(0.0);
     if let Err(why) = belongs_to_run(run, track) {
-        return TrackComparison {
-            fixes: Vec::new(),
-            observed_m: Vec::new(),
-            predicted_m: Vec::new(),
-            bias: None,
-            outside: track.len(),
-            not_this_run: Some(why),
-        };
+        return TrackComparison::refused(why, track.len());
     }
     let mut fixes = Vec::new();
     let mut outside = 0;

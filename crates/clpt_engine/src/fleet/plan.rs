@@ -310,10 +310,10 @@ impl<'a> FleetPlan<'a> {
             });
         }
         let last = self.samples() - 1;
-        let every = self.p.surfacing_every_steps;
+        let surfacings = self.p.surfacings.as_ref();
         let mut stops: Vec<usize> = snapshots.iter().copied().filter(|&j| j <= last).collect();
-        if let Some(e) = every {
-            stops.extend((0..=last).step_by(e));
+        if let Some(s) = surfacings {
+            stops.extend(s.through(last));
         }
         stops.push(last);
         stops.sort_unstable();
@@ -326,7 +326,7 @@ impl<'a> FleetPlan<'a> {
                 self.advance(fleet, at, stop, &mut buf);
                 at = stop;
             }
-            if every.is_some_and(|e| at.is_multiple_of(e)) && at < last {
+            if surfacings.is_some_and(|s| s.at(at)) && at < last {
                 self.surface(fleet, at);
             }
             if wanted && snapshots.binary_search(&at).is_ok() && record(at, fleet).is_break() {
@@ -369,9 +369,10 @@ impl<'a> FleetPlan<'a> {
                 }
             }
             // The glider's own current estimate: the depth-averaged current of the dive that just ended.
-            let current = match (self.p.real_steering, self.p.surfacing_every_steps) {
-                (crate::scenario::RealSteering::PreviousDiveCurrent, Some(every)) if j >= every => {
-                    let dt_dive = t - self.p.times_s[j - every];
+            let previous = self.p.surfacings.as_ref().and_then(|s| s.previous(j));
+            let current = match (self.p.real_steering, previous) {
+                (crate::scenario::RealSteering::PreviousDiveCurrent, Some(before)) => {
+                    let dt_dive = t - self.p.times_s[before];
                     (
                         (x - f.last_x[i]) / dt_dive - f.vx[i],
                         (y - f.last_y[i]) / dt_dive - f.vy[i],
@@ -388,7 +389,7 @@ impl<'a> FleetPlan<'a> {
     /// Integrates every vehicle from sample `from` to sample `to` (through `buf`, chunk by chunk).
     fn advance(&self, f: &mut Fleet, from: usize, to: usize, buf: &mut Buf) {
         let transect = self.p.transect_end_m.is_some();
-        let held = self.p.surfacing_every_steps.is_some();
+        let held = self.p.surfacings.is_some();
         let mode = Mode {
             held,
             freeze: !transect,

@@ -65,6 +65,11 @@ pub struct Scenario {
     /// Must be a multiple of `dt_s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surfacing_period_s: Option<f64>,
+    /// Sampled control at these times after `t = 0`, s — a deployment's own
+    /// surfacings — each at its nearest step (two at one step count once).
+    /// The run also surfaces at `t = 0`. Exclusive with `surfacing_period_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surfacing_times_s: Option<Vec<f64>>,
     /// Standard deviation of each component of a GPS fix, m (sampled control).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub gps_noise_m: f64,
@@ -162,8 +167,8 @@ pub struct Prepared {
     pub times_s: Vec<f64>,
     /// Arrival radius, m.
     pub arrival_radius_m: f64,
-    /// Sampled control: steps between surfacings (`None`: continuous control).
-    pub surfacing_every_steps: Option<usize>,
+    /// Sampled control: the steps of the surfacings (`None`: continuous control).
+    pub surfacings: Option<Surfacings>,
     /// GPS noise per component, m.
     pub gps_noise_m: f64,
     /// Seed of the GPS noise.
@@ -194,6 +199,11 @@ impl Scenario {
     /// read later, by `clpt_ocean`): what [`Scenario::from_json`] checks.
     pub fn check_without_files(&self) -> Result<(), ScenarioError> {
         self.prepare_inner(None).map(|_| ())
+    }
+
+    /// True under sampled control (a surfacing period or surfacing times).
+    pub fn is_sampled(&self) -> bool {
+        self.surfacing_period_s.is_some() || self.surfacing_times_s.is_some()
     }
 
     /// Pretty JSON of the scenario (the same form [`Scenario::from_json`] reads).
@@ -293,9 +303,15 @@ impl Scenario {
             validate::ORIGIN_LAT.check(o.lat_deg, "origin.lat_deg")?;
             validate::ORIGIN_LON.check(o.lon_deg, "origin.lon_deg")?;
         }
-        let surfacing_every_steps = match self.surfacing_period_s {
-            None => None,
-            Some(period) => {
+        let surfacings = match (self.surfacing_period_s, &self.surfacing_times_s) {
+            (None, None) => None,
+            (Some(_), Some(_)) => {
+                return Err(ScenarioError::invalid(
+                    "surfacing_times_s",
+                    "give either surfacing_period_s or surfacing_times_s, not both",
+                ));
+            }
+            (Some(period), None) => {
                 let ratio = period / dt;
                 if !(period.is_finite() && period >= dt && period <= d) {
                     return Err(ScenarioError::invalid(
@@ -309,13 +325,35 @@ impl Scenario {
                         format!("must be a multiple of dt_s = {dt} s, got {period} s ({ratio:.3} steps)"),
                     ));
                 }
-                Some(ratio.round() as usize)
+                Some(Surfacings::Every(ratio.round() as usize))
+            }
+            (None, Some(times)) => {
+                let mut steps = vec![0usize];
+                for (i, &t) in times.iter().enumerate() {
+                    if !(t.is_finite() && (0.0..=d).contains(&t)) {
+                        return Err(ScenarioError::invalid(
+                            format!("surfacing_times_s[{i}]"),
+                            format!("must be in [0, duration_s] = [0, {d}] s, got {t}"),
+                        ));
+                    }
+                    let k = (t / dt).round() as usize;
+                    if k < *steps.last().unwrap_or(&0) {
+                        return Err(ScenarioError::invalid(
+                            format!("surfacing_times_s[{i}]"),
+                            format!("the times must increase, got {t} s after {} s", times[i - 1]),
+                        ));
+                    }
+                    if Some(&k) != steps.last() {
+                        steps.push(k);
+                    }
+                }
+                Some(Surfacings::AtSteps(steps))
             }
         };
-        if !self.real_steering.is_model() && surfacing_every_steps.is_none() {
+        if !self.real_steering.is_model() && surfacings.is_none() {
             return Err(ScenarioError::invalid(
                 "real_steering",
-                "previous_dive_current needs sampled control: set surfacing_period_s (a glider measures its dive's current between two surfacings)",
+                "previous_dive_current needs sampled control: set surfacing_period_s or surfacing_times_s (a glider measures its dive's current between two surfacings)",
             ));
         }
         let gps = validate::GPS_NOISE.check(self.gps_noise_m, "gps_noise_m")?;
@@ -376,12 +414,55 @@ impl Scenario {
             bias,
             times_s,
             arrival_radius_m: ar,
-            surfacing_every_steps,
+            surfacings,
             gps_noise_m: gps,
             gps_seed: self.gps_seed,
             real_steering: self.real_steering,
             land,
         })
+    }
+}
+
+/// When the vehicles surface under sampled control, as steps of the run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Surfacings {
+    /// At every this many steps, from step 0.
+    Every(usize),
+    /// At these steps: increasing, the first 0.
+    AtSteps(Vec<usize>),
+}
+
+impl Surfacings {
+    /// True when the vehicles surface at step `k`.
+    pub fn at(&self, k: usize) -> bool {
+        match self {
+            Surfacings::Every(e) => k.is_multiple_of(*e),
+            Surfacings::AtSteps(steps) => steps.binary_search(&k).is_ok(),
+        }
+    }
+
+    /// The surfacing before step `k`, if any.
+    pub fn previous(&self, k: usize) -> Option<usize> {
+        match self {
+            Surfacings::Every(e) => (k > 0).then(|| (k - 1) / e * e),
+            Surfacings::AtSteps(steps) => steps[..steps.partition_point(|&s| s < k)].last().copied(),
+        }
+    }
+
+    /// The surfacings at steps `0..=last`.
+    pub fn through(&self, last: usize) -> Vec<usize> {
+        match self {
+            Surfacings::Every(e) => (0..=last).step_by(*e).collect(),
+            Surfacings::AtSteps(steps) => steps.iter().copied().take_while(|&s| s <= last).collect(),
+        }
+    }
+
+    /// The steps between surfacings when they are regular.
+    pub fn every(&self) -> Option<usize> {
+        match self {
+            Surfacings::Every(e) => Some(*e),
+            Surfacings::AtSteps(_) => None,
+        }
     }
 }
 

@@ -58,6 +58,7 @@ pub fn base() -> Scenario {
         arrival_radius_m: DEFAULT_ARRIVAL_RADIUS_M,
         origin: Some(LONG_BAY),
         surfacing_period_s: None,
+        surfacing_times_s: None,
         gps_noise_m: 0.0,
         gps_seed: 1,
         real_steering: Default::default(),

@@ -404,7 +404,7 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let transect = p.transect_end_m.is_some();
     let (mut leg_v, mut leg_r) = (0usize, 0usize);
     let (mut ctrl_v, mut ctrl_r) = (p.controller, p.controller);
-    let closed_form = match (p.flow.as_constant(), p.bias.as_constant(), p.surfacing_every_steps) {
+    let closed_form = match (p.flow.as_constant(), p.bias.as_constant(), &p.surfacings) {
         (Some(fm), Some(_), None) if with_virtual => ClosedForm::new(p.controller.speed_m_s, fm, goal, p.start_m),
         _ => None,
     };
@@ -416,7 +416,10 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let mut steer = Steering::Continuous;
     // The noise gains cost O(fixes²); beyond MAX_GAIN_FIXES surfacings (or
     // without GPS noise) they are not tracked and estimation falls back to OLS.
-    let surfacings = p.surfacing_every_steps.map_or(0, |every| n.div_ceil(every));
+    let surfacings = p
+        .surfacings
+        .as_ref()
+        .map_or(0, |s| s.through(n.saturating_sub(1)).len());
     let track_gains = with_virtual && p.gps_noise_m > 0.0 && surfacings <= MAX_GAIN_FIXES;
     // G_j(t) = ∂(x − z)/∂n_j for every fix j so far, and their held forcing Dv_k (G_j(t_k) + δ_jk I).
     let mut gains: Vec<Mat2> = Vec::new();
@@ -516,7 +519,7 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             .push(losing(real_moving, &ctrl_r, x, cmd_r, sx.velocity));
         run.outside_domain.push(outside);
 
-        if p.surfacing_every_steps.is_some_and(|every| k.is_multiple_of(every)) {
+        if p.surfacings.as_ref().is_some_and(|s| s.at(k)) {
             let fix = x + gps_noise();
             run.fixes.push(Fix {
                 index: k,

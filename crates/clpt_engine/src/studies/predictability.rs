@@ -266,7 +266,7 @@ fn kernel_form(p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<Kerne
         _ => return None,
     };
     let BiasField::Constant(bias) = p.bias else { return None };
-    let sampled_as_simulate = p.surfacing_every_steps.is_none() || (p.gps_noise_m == 0.0 && p.real_steering.is_model());
+    let sampled_as_simulate = p.surfacings.is_none() || (p.gps_noise_m == 0.0 && p.real_steering.is_model());
     let goals_on_kernel = spec.vary == Vary::Goal && p.transect_end_m.is_none();
     if !(spec.vary == Vary::Start || goals_on_kernel) || !sampled_as_simulate {
         return None;
