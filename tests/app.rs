@@ -271,9 +271,28 @@ fn files_import_and_refuse_by_name() {
         "flow error at the glider (its current − F_M there and then): 6 samples, mean ({:.3}, {:.3}) m/s",
         mean.x, mean.y
     ));
-    // The preset's run starts far from the glider: the panel says its fixes are not this run's.
+    // The run is the deployment's; its files do not say where the glider was going, so the panel asks
+    // and nothing is estimated from the fixes until the goal is set.
+    h.get_by_label_contains("The run is the deployment's: from fix 1 of 12");
+    h.get_by_label_contains("Where was the glider going? Its files do not say");
     h.get_by_label_contains("The track's fixes are not this run's, so nothing is estimated from them");
+    h.get_by_label_contains("Drag the goal to where the glider was going");
     assert!(h.state().model.track().unwrap().comparison.bias.is_none());
+    for (label, text) in [("goal lat", "33.6"), ("goal lon", "-78.6")] {
+        h.get_by_role_and_label(Role::TextInput, label).scroll_to_me();
+        h.run_steps(2);
+        h.get_by_role_and_label(Role::TextInput, label).focus();
+        h.run_steps(2);
+        h.get_by_role_and_label(Role::TextInput, label).type_text(text);
+        h.run_steps(2);
+    }
+    click_button(&mut h, "Set goal");
+    assert_eq!(h.state().model.messages().error, None);
+    let origin = h.state().model.scenario().origin.unwrap();
+    let goal = origin.local_from_lat_lon(33.6, -78.6);
+    assert_eq!(h.state().model.scenario().goal, [goal.x, goal.y]);
+    h.get_by_label_contains("goal 33.6000° N, 78.6000° W: given by you");
+    assert!(h.state().model.track().unwrap().comparison.bias.is_some());
     // The run starts at the chosen fix (the first by default): its time is t = 0.
     let first = h.state().model.glider().unwrap().fix_times_unix_s[0];
     h.get_by_label_contains(&format!("of 12 ({})", clpt_glider::times::iso8601_from_unix(first)));

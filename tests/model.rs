@@ -561,28 +561,87 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     assert!(g.currents.iter().all(|c| c.2.norm() < 0.5));
     let track = m.track().expect("the fixes are kept as a track");
     assert!(!track.fixes.is_empty());
-    // The preset's run starts ~28 km from the glider: its fixes are not this run's, and nothing
-    // is estimated from them (the "bias from the track" of a run the glider never flew).
-    let why = track.comparison.not_this_run.expect("not this run's");
-    assert!(track.comparison.bias.is_none() && track.comparison.fixes.is_empty());
-    assert!(
-        m.messages()
-            .notice
-            .as_deref()
-            .unwrap_or("")
-            .contains("not compared with this run"),
-        "{:?}",
-        m.messages().notice
+    // The run is the deployment's: origin and t = 0 at its first fix (a constant F_M covers them all),
+    // the speed from its dives, sampled control at its own surfacings (fix pairs 6 min apart are one).
+    let d = clpt_glider::read_files(
+        names
+            .iter()
+            .map(|n| (n.clone(), std::fs::read(format!("{dir}/{n}")).unwrap()))
+            .collect::<Vec<_>>()
+            .iter()
+            .map(|(n, b)| (n.as_str(), b.as_slice())),
+    )
+    .unwrap();
+    let expected = clpt_glider::run::DeploymentRun::new(&d, 0, 1e9, None).unwrap();
+    let s = m.scenario().clone();
+    let f0 = d.fixes[0];
+    assert_eq!(s.origin.map(|o| (o.lat_deg, o.lon_deg)), Some((f0.lat_deg, f0.lon_deg)));
+    assert_eq!(s.start, [0.0, 0.0]);
+    assert_eq!(
+        s.start_time.as_deref(),
+        Some(clpt_glider::times::iso8601_from_unix(f0.t_unix_s).as_str())
     );
+    assert_eq!(s.duration_s, d.fixes[11].t_unix_s - f0.t_unix_s);
+    assert_eq!(
+        s.surfacing_times_s.as_deref(),
+        Some(expected.surfacing_times_s.as_slice())
+    );
+    assert_eq!(s.surfacing_times_s.as_ref().map(Vec::len), Some(6));
+    assert_eq!(s.speed, expected.dive_speed.unwrap().speed_m_s);
+    let info = m.deployment_run().expect("the run is the deployment's").clone();
+    assert_eq!((info.start_fix, info.fixes, info.surfacings), (0, 12, 6));
+    // NGDAC files do not say where the glider was going: nothing is compared until the goal is set.
+    assert_eq!(info.goal_from, None);
+    assert_eq!(
+        track.comparison.not_this_run,
+        Some(clpt_engine::estimation::track::NotThisRun::GoalUnknown)
+    );
+    assert!(track.comparison.bias.is_none() && track.comparison.fixes.is_empty());
+    let _ = m.apply(Action::CompareAtFixes);
+    let refused = m.fix_comparison().expect("answered").clone().expect_err("refused");
+    assert!(refused.contains("set the goal"), "{refused}");
+    // A goal typed wrong is refused by its field; the run stays.
+    let _ = m.apply(Action::SetDeploymentGoal {
+        lat_deg: "33.6".into(),
+        lon_deg: "west".into(),
+    });
+    let e = m.messages().error.clone().unwrap_or_default();
+    assert!(e.contains("goal longitude") && e.contains("[-180, 180]"), "{e}");
+    assert_eq!(m.scenario(), &s);
+    // Typed right, the run steers there and its fixes are compared.
+    let _ = m.apply(Action::SetDeploymentGoal {
+        lat_deg: "33.6".into(),
+        lon_deg: "-78.6".into(),
+    });
+    assert_eq!(m.messages().error, None);
+    let goal = s.origin.unwrap().local_from_lat_lon(33.6, -78.6);
+    assert_eq!(m.scenario().goal, [goal.x, goal.y]);
+    assert_eq!(m.deployment_run().unwrap().goal_from.as_deref(), Some("given by you"));
+    let track = m.track().unwrap();
+    assert_eq!(track.comparison.not_this_run, None);
+    assert!(track.comparison.bias.is_some() && !track.comparison.fixes.is_empty());
+
+    // Another scenario: the deployment stays open but is not its run — the preset's run starts
+    // ~28 km from the glider, and nothing is estimated from the fixes.
+    let _ = m.apply(Action::LoadPreset(clpt_engine::presets::PresetId::Simulation1));
+    assert!(m.deployment_run().is_none());
+    let track = m.track().unwrap();
+    let why = track.comparison.not_this_run.expect("not this run's");
+    assert!(
+        matches!(why, clpt_engine::estimation::track::NotThisRun::StartsAway { .. }),
+        "{why}"
+    );
+    assert!(track.comparison.bias.is_none() && track.comparison.fixes.is_empty());
     let _ = m.apply(Action::CompareAtFixes);
     let refused = m.fix_comparison().expect("answered").clone().expect_err("refused");
     assert!(
         refused.contains(&why.to_string()) && refused.contains("Start the run here"),
         "{refused}"
     );
-    // Started at the first fix, the run is the glider's.
+    // Started at the first fix, the run is the glider's again, with the goal given before.
     let _ = m.apply(Action::StartAtGliderFix(0));
     assert_eq!(m.messages().error, None);
+    assert_eq!(m.scenario().goal, [goal.x, goal.y]);
     let track = m.track().unwrap();
     assert_eq!(track.comparison.not_this_run, None);
     assert!(track.comparison.bias.is_some() && !track.comparison.fixes.is_empty());
@@ -675,7 +734,6 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     );
     // The run starts at a chosen fix: there, with its time as t = 0; the later fixes are compared from it.
     let t3 = m.glider().unwrap().fix_times_unix_s[3];
-    let first_before = m.track().unwrap().fixes[0];
     let _ = m.apply(Action::StartAtGliderFix(3));
     assert_eq!(m.messages().error, None);
     let track = m.track().unwrap();
@@ -689,7 +747,12 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
         Some(clpt_glider::times::iso8601_from_unix(t3).as_str())
     );
     assert_eq!(m.glider().unwrap().t0_unix_s, t3);
-    assert_ne!(track.fixes[0].position_m, first_before.position_m);
+    let o = m.scenario().origin.unwrap();
+    assert_eq!(
+        (o.lat_deg, o.lon_deg),
+        (d.fixes[3].lat_deg, d.fixes[3].lon_deg),
+        "the origin is the start fix"
+    );
     let _ = m.apply(Action::StartAtGliderFix(99));
     assert!(
         m.messages()
@@ -1937,4 +2000,166 @@ fn the_estimate_on_a_model_file_with_the_coast_is_gauss_newton_after_a_drag_sett
     for c in 0..2 {
         assert!((shown.bias_m_s[c] - truth[c]).abs() < 5.0 * sd[c], "{shown:?}");
     }
+}
+
+/// The NGDAC test deployment's six files, by name.
+fn ngdac_files() -> Vec<(String, Vec<u8>)> {
+    let dir = format!("{}/crates/clpt_glider/tests/data/ngdac", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".nc"))
+        .collect();
+    names.sort();
+    names
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(format!("{dir}/{n}")).unwrap();
+            (n, bytes)
+        })
+        .collect()
+}
+
+fn open_all(m: &mut Model, files: &[(String, Vec<u8>)]) {
+    for (name, bytes) in files {
+        let _ = m.apply(Action::Import {
+            name: name.clone(),
+            bytes: bytes.clone(),
+        });
+        assert_eq!(m.messages().error, None, "{name}");
+    }
+}
+
+#[test]
+fn a_deployment_and_a_model_file_make_one_run_in_either_order() {
+    let glider = ngdac_files();
+    // The model file first, used as F_M, then the deployment.
+    let mut a = Model::new();
+    use_the_cmems_surface(&mut a);
+    open_all(&mut a, &glider);
+    // The deployment first, then the model file.
+    let mut b = Model::new();
+    open_all(&mut b, &glider);
+    use_the_cmems_surface(&mut b);
+    assert_eq!(b.messages().error, None);
+    assert_eq!(a.scenario(), b.scenario(), "the same run in either order");
+    let run = a.deployment_run().expect("the run is the deployment's").clone();
+    assert_eq!(b.deployment_run(), Some(&run));
+
+    // It starts at the first fix where the model file has a value (read here from the whole file).
+    let d = clpt_glider::read_files(glider.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).unwrap();
+    let field = clpt_ocean::OceanFile::from_bytes(&test_file(CMEMS))
+        .unwrap()
+        .load(&clpt_ocean::LoadOptions::default())
+        .unwrap();
+    let covered: Vec<bool> = d
+        .fixes
+        .iter()
+        .map(|f| field.velocity(f.t_unix_s, f.lat_deg, f.lon_deg).is_some())
+        .collect();
+    assert_eq!(Some(run.start_fix), covered.iter().position(|&c| c), "{covered:?}");
+    let s = a.scenario();
+    let t0 = d.fixes[run.start_fix].t_unix_s;
+    match &s.model_flow {
+        clpt_engine::ModelFlow::Netcdf(src) => {
+            assert_eq!(
+                src.start_time, s.start_time,
+                "the model file is timed from the start fix"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // The run ends at the last fix or at the file's last time, whichever is first.
+    let file_end = field.times_unix_s.last().copied().unwrap();
+    let last_fix = d.fixes.last().unwrap().t_unix_s;
+    assert_eq!(s.duration_s, (last_fix.min(file_end) - t0).max(3600.0));
+
+    // The flow error at the glider is the file's layer at each current, before the start too.
+    let fe = a.glider_flow_error().unwrap();
+    let expected: Vec<(f64, [f64; 2])> = d
+        .currents
+        .iter()
+        .filter_map(|c| {
+            let (mu, mv) = field.velocity(c.t_unix_s, c.lat_deg, c.lon_deg)?;
+            Some((c.t_unix_s - t0, [c.u_m_s - mu, c.v_m_s - mv]))
+        })
+        .collect();
+    assert!(!expected.is_empty());
+    assert_eq!(fe.samples.len(), expected.len());
+    for ((t, f), (te, fe)) in fe.samples.iter().zip(&expected) {
+        assert_eq!(t, te);
+        assert!((f.x - fe[0]).abs() < 1e-12 && (f.y - fe[1]).abs() < 1e-12);
+    }
+    assert_eq!(fe.skipped, d.currents.len() - expected.len());
+
+    // A goal typed, the fixes are compared: (a) is the mean of the samples inside the run.
+    let _ = a.apply(Action::SetDeploymentGoal {
+        lat_deg: "33.6".into(),
+        lon_deg: "-78.6".into(),
+    });
+    assert_eq!(a.messages().error, None);
+    let _ = a.apply(Action::CompareAtFixes);
+    let c = a.fix_comparison().unwrap().as_ref().expect("compared").clone();
+    let inside: Vec<[f64; 2]> = expected
+        .iter()
+        .filter(|(t, _)| (0.0..=a.scenario().duration_s).contains(t))
+        .map(|(_, f)| *f)
+        .collect();
+    assert_eq!(c.samples_in_window, inside.len());
+    let mean = [
+        inside.iter().map(|f| f[0]).sum::<f64>() / inside.len() as f64,
+        inside.iter().map(|f| f[1]).sum::<f64>() / inside.len() as f64,
+    ];
+    match &c.predictions[0].bias {
+        Some(clpt_engine::Bias::Constant { velocity }) => {
+            assert!((velocity[0] - mean[0]).abs() < 1e-12 && (velocity[1] - mean[1]).abs() < 1e-12)
+        }
+        other => panic!("{other:?}"),
+    }
+    // A drag of the start reads nothing again and keeps the flow error.
+    let resolves = a.stage_runs().resolves;
+    let _ = a.apply(Action::MoveMarker(Marker::Start, [200.0, 100.0]));
+    assert_eq!(a.stage_runs().resolves, resolves);
+    assert_eq!(a.glider_flow_error().unwrap(), fe);
+}
+
+#[test]
+fn slocum_files_steer_the_run_to_their_waypoint() {
+    let dir = format!("{}/crates/clpt_glider/tests/data/slocum", env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    for e in std::fs::read_dir(format!("{dir}/cache")).unwrap() {
+        let p = e.unwrap().path();
+        files.push((
+            p.file_name().unwrap().to_string_lossy().into(),
+            std::fs::read(&p).unwrap(),
+        ));
+    }
+    for n in [
+        "amadeus-2014-204-05-000.sbd",
+        "amadeus-2014-204-05-000.tbd",
+        "amadeus-2014-204-05-001.sbd",
+        "amadeus-2014-204-05-002.sbd",
+    ] {
+        files.push((n.to_string(), std::fs::read(format!("{dir}/{n}")).unwrap()));
+    }
+    let mut m = Model::new();
+    open_all(&mut m, &files);
+    let run = m.deployment_run().expect("the deployment's run").clone();
+    assert!(
+        run.goal_from.as_deref().unwrap_or("").contains("c_wpt_lat/c_wpt_lon"),
+        "{:?}",
+        run.goal_from
+    );
+    let s = m.scenario();
+    let goal = s.origin.unwrap().local_from_lat_lon(54.28, 7.575);
+    assert_eq!(s.goal, [goal.x, goal.y]);
+    // Three segments: the waypoint switch inside the run is said, and the fixes are compared (the goal is the files').
+    assert!(
+        run.warnings.iter().any(|w| w.contains("switched waypoint")),
+        "{:?}",
+        run.warnings
+    );
+    let track = m.track().unwrap();
+    assert_eq!(track.comparison.not_this_run, None);
+    assert!(!track.comparison.fixes.is_empty());
 }

@@ -160,11 +160,19 @@ fn every_combination_runs_and_recomputes_only_what_changed() {
                         matches!(flow, FlowKind::ModelFile),
                         "{case}: the flow kind"
                     );
+                    // Glider files make the run the deployment's: it surfaces when the glider did.
                     assert_eq!(
-                        m.scenario().surfacing_period_s.is_some(),
-                        sampled,
+                        m.scenario().is_sampled(),
+                        sampled || matches!(open, Open::GliderFiles),
                         "{case}: the control"
                     );
+                    if matches!(open, Open::GliderFiles) {
+                        assert!(m.deployment_run().is_some(), "{case}: the deployment's run");
+                        assert!(
+                            m.scenario().surfacing_times_s.is_some(),
+                            "{case}: the glider's surfacings"
+                        );
+                    }
                     assert_eq!(m.land().is_some(), coastline, "{case}: the coastline");
 
                     // A frame with nothing changed: time passes, jobs step; no stage runs.

@@ -108,8 +108,15 @@ pub enum Action {
     UseGliderFlowErrorMean,
     /// Compare the run with the glider's later fixes: the observed error against the predictions.
     CompareAtFixes,
-    /// Start the run at the glider's fix of this index (0: its first), its time as t = 0.
+    /// Make the run the deployment's from its fix of this index (0: its first), its time as t = 0.
     StartAtGliderFix(usize),
+    /// Where the deployment's glider was going, as typed (degrees north, east).
+    SetDeploymentGoal {
+        /// Latitude, as typed.
+        lat_deg: String,
+        /// Longitude, as typed.
+        lon_deg: String,
+    },
     /// Download/save the tracks and fixes (or the goal as Slocum waypoints).
     ExportGis(GisFormat),
     /// Compute a predictability map (in the map worker, or a slice of cells per frame).

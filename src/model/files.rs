@@ -4,11 +4,48 @@
 
 use super::{Model, Source};
 use crate::state::ocean::{
-    GliderDeployment, GliderFlowError, OceanModelFile, SAMPLE_FILES, flows_key, netcdf_sources, place_in_water,
+    DeploymentRunInfo, GliderDeployment, GliderFlowError, OceanModelFile, SAMPLE_FILES, flows_key, netcdf_sources,
+    place_in_water,
 };
 use clpt_engine::flows::flow::ModelFlow;
 use clpt_engine::{Bias, NetcdfSource, Scenario, Vec2};
 use std::sync::Arc;
+
+/// A deployment's run lasts at least this long, s (a start at its last fix still runs).
+const MIN_DEPLOYMENT_WINDOW_S: f64 = 3600.0;
+/// … and at most this long, s (what `clpt field --glider --hours` allows).
+const MAX_DEPLOYMENT_WINDOW_S: f64 = 30.0 * 86_400.0;
+/// A deployment's run steps this long, s (as `clpt field --glider`).
+const DEPLOYMENT_DT_S: f64 = 30.0;
+
+/// What a deployment's run is, for the scenario's description.
+fn deployment_description(d: &DeploymentRunInfo, speed_m_s: f64) -> String {
+    format!(
+        "The run starts at the glider's fix {} of {}, at {}, and steers at {speed_m_s:.3} m/s to {}; it surfaces when the glider did ({} surfacings in {:.1} h).",
+        d.start_fix + 1,
+        d.fixes,
+        d.start_time,
+        match &d.goal_from {
+            Some(from) => format!("the goal {from}"),
+            None => "a goal not set yet (the files do not say where the glider was going)".to_string(),
+        },
+        d.surfacings,
+        d.window_s / 3600.0
+    )
+}
+
+/// A model file's layer at each point `(t_unix_s, lat_deg, lon_deg)` (`None`
+/// where it has no value), read over the points' box and times only.
+fn velocities_at(
+    bytes: &[u8],
+    src: &NetcdfSource,
+    points: &[(f64, f64, f64)],
+) -> Result<Vec<Option<(f64, f64)>>, String> {
+    let layer: clpt_ocean::Layer = src.layer.parse().map_err(|e: clpt_ocean::OceanError| e.to_string())?;
+    clpt_ocean::OceanFile::from_bytes(bytes)
+        .and_then(|f| f.velocities_at(layer, src.u.clone(), src.v.clone(), points))
+        .map_err(|e| format!("{}: {e}", src.path))
+}
 
 impl Model {
     /// Makes sure the model grids a candidate scenario references are
@@ -38,60 +75,226 @@ impl Model {
         Ok(())
     }
 
-    /// The flow error at the glider opened, against the scenario's `F_M` (as
-    /// prepared: a model file's layer over the scenario's region and times).
+    /// The flow error at the glider opened, against the scenario's `F_M`:
+    /// a model file's layer read at each current's place and time (the whole
+    /// file, before the run's start too: the harmonic forecast's record), or
+    /// the prepared flow.
     pub fn glider_flow_error(&self) -> Option<GliderFlowError> {
         let g = self.glider.as_ref()?;
+        if let Some((key, fe)) = &self.glider_fe_from_file
+            && Some(key) == self.glider_fe_key().as_ref()
+        {
+            return Some(fe.clone());
+        }
         let flow = &self.prepared().flow;
-        let mut samples = Vec::with_capacity(g.currents.len());
-        for &(t_s, place_m, dac) in &g.currents {
-            if let Ok(model) = flow.velocity_where_known(place_m, t_s) {
-                samples.push((t_s, dac - model));
+        let samples = g
+            .currents
+            .iter()
+            .filter_map(|&(t_s, place_m, dac)| flow.velocity_where_known(place_m, t_s).ok().map(|m| (t_s, dac - m)))
+            .collect();
+        Some(GliderFlowError::from_samples(samples, g.currents.len()))
+    }
+
+    /// What the flow error from a model file is read for: the file, its layer
+    /// and variables, the deployment's files and its `t = 0`.
+    fn glider_fe_key(&self) -> Option<String> {
+        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.glider) else {
+            return None;
+        };
+        Some(format!(
+            "{}|{}|{:?}|{:?}|{:?}|{}",
+            src.path, src.layer, src.u, src.v, g.names, g.t0_unix_s
+        ))
+    }
+
+    /// Reads the flow error at the glider from the model file again when what
+    /// it is read for changed (a drag changes none of it: nothing is read).
+    pub(crate) fn refresh_glider_flow_error(&mut self) {
+        let Some(key) = self.glider_fe_key() else {
+            self.glider_fe_from_file = None;
+            return;
+        };
+        if self.glider_fe_from_file.as_ref().is_some_and(|(k, _)| *k == key) {
+            return;
+        }
+        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.glider) else {
+            return;
+        };
+        let read = self
+            .files
+            .get(&src.path)
+            .ok_or_else(|| format!("{} is not open", src.path))
+            .and_then(|bytes| {
+                let points: Vec<(f64, f64, f64)> = g
+                    .currents_read
+                    .iter()
+                    .map(|c| (c.t_unix_s, c.lat_deg, c.lon_deg))
+                    .collect();
+                velocities_at(bytes, src, &points)
+            });
+        match read {
+            Ok(values) => {
+                let samples = g
+                    .currents_read
+                    .iter()
+                    .zip(values)
+                    .filter_map(|(c, m)| {
+                        m.map(|(mu, mv)| (c.t_unix_s - g.t0_unix_s, Vec2::new(c.u_m_s - mu, c.v_m_s - mv)))
+                    })
+                    .collect();
+                let fe = GliderFlowError::from_samples(samples, g.currents_read.len());
+                self.glider_fe_from_file = Some((key, fe));
+            }
+            Err(e) => {
+                self.glider_fe_from_file = None;
+                self.messages.error = Some(format!("flow error at the glider: {e}"));
             }
         }
-        let n = samples.len() as f64;
-        let mean_m_s = (n > 0.0).then(|| samples.iter().map(|s| s.1).sum::<Vec2>() / n);
-        let rms_m_s = (n > 0.0).then(|| (samples.iter().map(|s| s.1.norm_squared()).sum::<f64>() / n).sqrt());
-        Some(GliderFlowError {
-            skipped: g.currents.len() - samples.len(),
-            samples,
-            mean_m_s,
-            rms_m_s,
+    }
+
+    /// The run made from the open deployment, while it is the run's (the
+    /// scenario keeps the origin, start time and start it was made with).
+    pub fn deployment_run(&self) -> Option<&DeploymentRunInfo> {
+        let s = self.scenario();
+        self.deployment_run.as_ref().filter(|d| {
+            s.origin == Some(d.origin)
+                && s.start_time.as_deref() == Some(d.start_time.as_str())
+                && s.start == [0.0, 0.0]
         })
     }
 
-    /// Starts the run at the glider's fix `k` (of all its fixes, by time):
-    /// the start there, `t = 0` its time (the model file's too), the
-    /// deployment compared again from then on.
-    pub(crate) fn start_at_glider_fix(&mut self, k: usize) {
+    /// Makes the run the open deployment's, from its fix `start_fix` (`None`:
+    /// the first where the model has a value); the deployment is compared again.
+    pub(crate) fn run_on_deployment(&mut self, start_fix: Option<usize>) -> Result<(), String> {
+        let (s, info) = self.deployment_scenario(start_fix)?;
         let files = self.glider_files.clone();
-        let fix = clpt_glider::read_files_with(
-            files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
+        let before = self.deployment_run.replace(info);
+        if !self.set_scenario(s) {
+            self.deployment_run = before;
+            return Err(self
+                .messages
+                .error
+                .take()
+                .unwrap_or_else(|| "the deployment's run was refused".into()));
+        }
+        self.import_glider(&files)
+    }
+
+    /// The scenario of the open deployment's run from fix `start_fix` (see
+    /// [`Self::run_on_deployment`]): the origin and `t = 0` at the fix, the
+    /// goal from the files' waypoint (or the one given), the speed from the
+    /// dives, sampled control at the glider's surfacings, the run to its last
+    /// fix within the model file's times; the flows and the bias kept.
+    fn deployment_scenario(&self, start_fix: Option<usize>) -> Result<(Scenario, DeploymentRunInfo), String> {
+        use clpt_glider::times::iso8601_from_unix;
+        let d = clpt_glider::read_files_with(
+            self.glider_files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
             &self.sensor_caches,
         )
-        .map_err(|e| e.to_string())
-        .and_then(|d| {
-            let n = d.fixes.len();
-            d.fixes
-                .get(k)
-                .copied()
-                .ok_or_else(|| format!("fix {}: the deployment has fixes 1 to {n}", k + 1))
-        });
-        let (fix, Some(origin)) = (fix, self.scenario().origin) else {
-            self.messages.error = Some("a glider deployment needs a scenario with an origin".into());
-            return;
+        .map_err(|e| e.to_string())?;
+        let n = d.fixes.len();
+        let last = d.fixes.last().ok_or("the deployment has no surfacing fixes")?.t_unix_s;
+        let mut s = self.scenario().clone();
+        let model_file = match &s.model_flow {
+            ModelFlow::Netcdf(src) => Some((
+                src.clone(),
+                self.files
+                    .get(&src.path)
+                    .ok_or_else(|| format!("{} is not open", src.path))?
+                    .clone(),
+            )),
+            _ => None,
         };
-        let fix = match fix {
-            Ok(f) => f,
-            Err(e) => {
-                self.messages.error = Some(e);
-                return;
+        let k = match (start_fix, &model_file) {
+            (Some(k), _) => k,
+            (None, None) => 0,
+            (None, Some((src, bytes))) => {
+                let points: Vec<(f64, f64, f64)> = d.fixes.iter().map(|f| (f.t_unix_s, f.lat_deg, f.lon_deg)).collect();
+                velocities_at(bytes, src, &points)?
+                    .iter()
+                    .position(Option::is_some)
+                    .ok_or_else(|| {
+                        format!(
+                            "none of the deployment's {n} fixes is where {} has a value (its land, outside its grid or its times)",
+                            src.path
+                        )
+                    })?
             }
         };
-        let when = clpt_glider::times::iso8601_from_unix(fix.t_unix_s);
-        let mut s = self.scenario().clone();
-        let p = origin.local_from_lat_lon(fix.lat_deg, fix.lon_deg);
-        s.start = [p.x, p.y];
+        let t0 = d
+            .fixes
+            .get(k)
+            .ok_or_else(|| format!("fix {}: the deployment has fixes 1 to {n}", k + 1))?
+            .t_unix_s;
+        let mut window_s = (last - t0).max(MIN_DEPLOYMENT_WINDOW_S);
+        if let Some((src, _)) = &model_file
+            && let Some(end) = self
+                .ocean
+                .as_ref()
+                .filter(|o| o.name == src.path)
+                .and_then(|o| o.inspection.times.last_unix_s)
+        {
+            if end <= t0 {
+                return Err(format!(
+                    "{}'s times end at {}, before the start fix at {}",
+                    src.path,
+                    iso8601_from_unix(end),
+                    iso8601_from_unix(t0)
+                ));
+            }
+            window_s = window_s.min(end - t0);
+        }
+        window_s = window_s.min(MAX_DEPLOYMENT_WINDOW_S);
+        let run = clpt_glider::run::DeploymentRun::new(&d, k, window_s, self.deployment_goal)?;
+        let origin = run.origin();
+        let when = iso8601_from_unix(t0);
+        let local = |lat: f64, lon: f64| origin.local_from_lat_lon(lat, lon);
+        let goal_m = match run.goal {
+            Some(g) => local(g.lat_deg, g.lon_deg),
+            // Not known: shown at the last fix of the window until the user sets it.
+            None => d
+                .fixes
+                .iter()
+                .rev()
+                .find(|f| f.t_unix_s <= t0 + window_s)
+                .map(|f| local(f.lat_deg, f.lon_deg))
+                .filter(|g| g.norm() > 2.0 * clpt_engine::scenario::DEFAULT_ARRIVAL_RADIUS_M)
+                .unwrap_or(Vec2::new(0.0, 5_000.0)),
+        };
+        let (speed, speed_from) = match run.dive_speed {
+            Some(ds) if clpt_engine::base::validate::SPEED.contains(ds.speed_m_s) => (
+                ds.speed_m_s,
+                format!(
+                    "the median over {} dives of |fix-to-fix velocity − depth-averaged current|",
+                    ds.dives
+                ),
+            ),
+            _ => (
+                s.speed,
+                "kept: no depth-averaged current lies between two fixes".to_string(),
+            ),
+        };
+        let goal_from = match run.goal.map(|g| g.from) {
+            Some(clpt_glider::run::GoalFrom::Given) => Some("given by you".to_string()),
+            Some(_) => run.goal_from(),
+            None => None,
+        };
+        let name = self
+            .glider_files
+            .first()
+            .map_or("the glider files", |(n, _)| n.as_str());
+        s.name = Some(format!("Deployment from {name}"));
+        s.origin = Some(origin);
+        s.start = [0.0, 0.0];
+        s.goal = [goal_m.x, goal_m.y];
+        s.transect_end = None;
+        s.speed = speed;
+        s.duration_s = window_s;
+        s.dt_s = DEPLOYMENT_DT_S;
+        s.arrival_radius_m = clpt_engine::scenario::DEFAULT_ARRIVAL_RADIUS_M;
+        s.surfacing_period_s = None;
+        s.surfacing_times_s = Some(run.surfacing_times_s.clone());
+        s.gps_noise_m = 0.0;
         s.start_time = Some(when.clone());
         if let ModelFlow::Netcdf(src) = &mut s.model_flow {
             src.start_time = Some(when.clone());
@@ -99,10 +302,56 @@ impl Model {
         if let Bias::Netcdf(src) = &mut s.bias {
             src.start_time = Some(when.clone());
         }
-        if self.set_scenario(s)
-            && let Err(e) = self.import_glider(&files)
-        {
-            self.messages.error = Some(e);
+        let info = DeploymentRunInfo {
+            origin,
+            start_time: when,
+            start_fix: k,
+            fixes: n,
+            goal_from,
+            speed_from,
+            surfacings: run.surfacing_times_s.len(),
+            window_s,
+            warnings: run.switch_warnings(),
+        };
+        s.description = Some(deployment_description(&info, s.speed));
+        Ok((s, info))
+    }
+
+    /// Sets the deployment's goal to where the user says the glider was going
+    /// (latitude, longitude, degrees); the run steers there and is compared.
+    pub(crate) fn set_deployment_goal(&mut self, lat_deg: f64, lon_deg: f64) -> Result<(), String> {
+        if !((-90.0..=90.0).contains(&lat_deg) && (-180.0..=180.0).contains(&lon_deg)) {
+            return Err(format!(
+                "goal: latitude must be in [-90, 90] and longitude in [-180, 180] degrees, got {lat_deg}, {lon_deg}"
+            ));
+        }
+        let Some(origin) = self.deployment_run().map(|d| d.origin) else {
+            return Err("goal: open a glider deployment first (its run takes the goal)".into());
+        };
+        let p = origin.local_from_lat_lon(lat_deg, lon_deg);
+        self.set_deployment_goal_at([p.x, p.y])
+    }
+
+    /// Puts the deployment's goal at `goal_m` (east/north, m), where the user
+    /// dragged it or typed it: the run steers there and is compared.
+    pub(crate) fn set_deployment_goal_at(&mut self, goal_m: [f64; 2]) -> Result<(), String> {
+        let Some(origin) = self.deployment_run().map(|d| d.origin) else {
+            return Err("goal: open a glider deployment first (its run takes the goal)".into());
+        };
+        let mut s = self.scenario().clone();
+        s.goal = goal_m;
+        let (before_goal, before_info) = (self.deployment_goal, self.deployment_run.clone());
+        self.deployment_goal = Some(origin.lat_lon_from_local(Vec2::new(goal_m[0], goal_m[1])));
+        if let Some(d) = &mut self.deployment_run {
+            d.goal_from = Some("given by you".to_string());
+            s.description = Some(deployment_description(d, s.speed));
+        }
+        if self.set_scenario(s) {
+            Ok(())
+        } else {
+            self.deployment_goal = before_goal;
+            self.deployment_run = before_info;
+            Err(self.messages.error.take().unwrap_or_default())
         }
     }
 
@@ -120,9 +369,11 @@ impl Model {
             return;
         };
         if let Some(why) = track.comparison.not_this_run {
-            self.fix_comparison = Some(Err(format!(
-                "the glider's fixes are not this run's: {why}; Start the run here (at a fix) puts the run on the glider"
-            )));
+            let offer = match why {
+                clpt_engine::estimation::track::NotThisRun::GoalUnknown => "set the goal (drag it or type it)",
+                _ => "Start the run here (at a fix) puts the run on the glider",
+            };
+            self.fix_comparison = Some(Err(format!("the glider's fixes are not this run's: {why}; {offer}")));
             return;
         }
         let resources = self.resources.clone();
@@ -290,7 +541,18 @@ impl Model {
             start_time,
             outside: clpt_engine::flows::flow::OutsidePolicy::Error,
         });
-        self.load(Source::File { name }, s)
+        if !self.load(Source::File { name: name.clone() }, s) {
+            return false;
+        }
+        // With a deployment open, the run stays the deployment's, in this model.
+        if self.glider.is_some()
+            && let Err(e) = self.run_on_deployment(None)
+        {
+            self.messages.error = Some(format!(
+                "{name} is the model flow, but the run is not the deployment's: {e}"
+            ));
+        }
+        true
     }
 
     /// Imports glider files as a deployment: its fixes become the track
@@ -353,7 +615,9 @@ impl Model {
             currents,
             fix_times_unix_s: deployment.fixes.iter().map(|f| f.t_unix_s).collect(),
             warnings: deployment.warnings,
+            currents_read: deployment.currents,
         });
+        self.refresh_glider_flow_error();
         Ok(())
     }
 }

@@ -175,16 +175,26 @@ impl Model {
         true
     }
 
-    /// Adds a glider file to those opened so far and reads them together;
-    /// a file the reader refuses is dropped again.
+    /// Adds a glider file to those opened so far and reads them together as
+    /// one deployment, which the run becomes ([`Model::run_on_deployment`]);
+    /// a file the reader refuses is dropped again. When the run cannot be the
+    /// deployment's, it stays, the deployment is compared with it, and the
+    /// notice says why.
     fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
         clpt_glider::read_files_with([(name, bytes)], &self.sensor_caches).map_err(|e| e.to_string())?;
         self.glider_files.retain(|(n, _)| n != name);
         self.glider_files.push((name.to_string(), bytes.to_vec()));
+        let why = match self.run_on_deployment(None) {
+            Ok(()) => return Ok(()),
+            Err(why) => why,
+        };
         let files = self.glider_files.clone();
         self.import_glider(&files).inspect_err(|_| {
             self.glider_files.retain(|(n, _)| n != name);
-        })
+        })?;
+        let read = self.messages.notice.take().unwrap_or_default();
+        self.messages.notice = Some(format!("{read}; the run stays where it was: {why}"));
+        Ok(())
     }
 }
 

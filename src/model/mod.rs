@@ -266,6 +266,12 @@ pub struct Model {
     pub(crate) waiting_for_cache: Vec<(String, Vec<u8>)>,
     /// The glider deployment read from them.
     pub(crate) glider: Option<crate::state::ocean::GliderDeployment>,
+    /// The run made from the deployment (the run's while the scenario keeps its origin and start time).
+    pub(crate) deployment_run: Option<crate::state::ocean::DeploymentRunInfo>,
+    /// The deployment's goal the user gave (latitude, longitude, degrees), kept when the start fix changes.
+    pub(crate) deployment_goal: Option<(f64, f64)>,
+    /// The flow error at the glider against a model file's layer, by what it was read for.
+    pub(crate) glider_fe_from_file: Option<(String, crate::state::ocean::GliderFlowError)>,
     /// The predictions at the glider's fixes, once asked for (dropped when the run changes).
     pub(crate) fix_comparison: Option<Result<clpt_engine::studies::field_data::FixComparison, String>>,
     /// The predictability map being computed (by the map worker, or a slice of cells per frame) or done.
@@ -379,6 +385,9 @@ impl Model {
             sensor_caches: clpt_glider::SensorCache::new(),
             waiting_for_cache: Vec::new(),
             glider: None,
+            deployment_run: None,
+            deployment_goal: None,
+            glider_fe_from_file: None,
             fix_comparison: None,
             map: None,
             map_error: None,
@@ -1046,8 +1055,18 @@ impl Model {
 
     /// Imports a glider track's fixes and compares them with the run.
     pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
-        let comparison = clpt_engine::estimation::track::compare_track(&self.run, &fixes, self.scenario.gps_noise_m);
+        let comparison = self.compare_with_run(&fixes);
         self.track.insert(ImportedTrack { fixes, comparison })
+    }
+
+    /// A track's fixes compared with the run — none of them when the run is a
+    /// deployment's whose goal is not known yet.
+    fn compare_with_run(&self, fixes: &[TrackFix]) -> clpt_engine::estimation::track::TrackComparison {
+        use clpt_engine::estimation::track::{NotThisRun, TrackComparison, compare_track};
+        if self.deployment_run().is_some_and(|d| d.goal_from.is_none()) {
+            return TrackComparison::refused(NotThisRun::GoalUnknown, fixes.len());
+        }
+        compare_track(&self.run, fixes, self.scenario.gps_noise_m)
     }
 
     /// Keeps a harmonic fit of an imported series.
@@ -1061,10 +1080,12 @@ impl Model {
         self.stage_runs.derives += 1;
         self.fix_comparison = None;
         self.start_estimate();
-        if let Some(t) = &mut self.track {
-            t.comparison =
-                clpt_engine::estimation::track::compare_track(&self.run, &t.fixes, self.scenario.gps_noise_m);
+        if let Some(comparison) = self.track.as_ref().map(|t| self.compare_with_run(&t.fixes))
+            && let Some(t) = &mut self.track
+        {
+            t.comparison = comparison;
         }
+        self.refresh_glider_flow_error();
         self.clock.time_s = self.clock.time_s.clamp(0.0, self.scenario.duration_s);
         self.restart_ensemble();
         // A map of the old scenario would be stale: start it again for this one.

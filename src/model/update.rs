@@ -36,6 +36,27 @@ impl Model {
             Action::Import { name, bytes } => {
                 self.import(&name, &bytes);
             }
+            Action::MoveMarker(Marker::Goal, p_m) if self.deployment_run().is_some() => {
+                // The deployment's goal is where the user puts it: the run is compared from now on.
+                if let Err(e) = self.set_deployment_goal_at(p_m) {
+                    self.messages.error = Some(e);
+                }
+            }
+            Action::SetDeploymentGoal { lat_deg, lon_deg } => {
+                let parse = |text: &str, what: &str, max: f64| {
+                    text.trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| v.abs() <= max)
+                        .ok_or_else(|| format!("goal {what}: type a number in [-{max}, {max}] degrees, got {text:?}"))
+                };
+                let result = parse(&lat_deg, "latitude", 90.0)
+                    .and_then(|la| parse(&lon_deg, "longitude", 180.0).map(|lo| (la, lo)))
+                    .and_then(|(la, lo)| self.set_deployment_goal(la, lo));
+                if let Err(e) = result {
+                    self.messages.error = Some(e);
+                }
+            }
             Action::MoveMarker(marker, p_m) => {
                 let mut s = self.scenario().clone();
                 match marker {
@@ -121,7 +142,11 @@ impl Model {
             },
             Action::FitGliderFlowError => self.fit_glider_flow_error(),
             Action::CompareAtFixes => self.compare_at_fixes(),
-            Action::StartAtGliderFix(k) => self.start_at_glider_fix(k),
+            Action::StartAtGliderFix(k) => {
+                if let Err(e) = self.run_on_deployment(Some(k)) {
+                    self.messages.error = Some(e);
+                }
+            }
             Action::UseGliderFlowErrorMean => {
                 if let Some(mean) = self.glider_flow_error().and_then(|fe| fe.mean_m_s) {
                     let mut s = self.scenario().clone();
@@ -134,6 +159,9 @@ impl Model {
             Action::ClearGlider => {
                 self.glider_files.clear();
                 self.glider = None;
+                self.deployment_run = None;
+                self.deployment_goal = None;
+                self.glider_fe_from_file = None;
                 self.clear_track();
             }
             Action::StartMap(spec) => self.start_map(spec),

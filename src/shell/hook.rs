@@ -141,6 +141,54 @@ fn run_digest(model: &Model) -> serde_json::Value {
 
 /// Publishes a frame: markers, named places, the clock and the messages every
 /// frame; the scenario and the run digest when the scenario changed.
+/// The deployment, its run, the flow error at the glider, its harmonic fit
+/// and the predictions at the fixes, as the panels show them.
+fn glider_digest(model: &Model) -> serde_json::Value {
+    let Some(g) = model.glider() else {
+        return serde_json::Value::Null;
+    };
+    let fe = model.glider_flow_error();
+    let track = model.track().map(|t| &t.comparison);
+    serde_json::json!({
+        "files": g.names.len(),
+        "run": model.deployment_run().map(|d| serde_json::json!({
+            "start_fix": d.start_fix,
+            "start_time": d.start_time,
+            "goal_from": d.goal_from,
+            "speed_from": d.speed_from,
+            "surfacings": d.surfacings,
+            "window_s": d.window_s,
+        })),
+        "flow_error": fe.map(|fe| serde_json::json!({
+            "samples": fe.samples.len(),
+            "skipped": fe.skipped,
+            "mean_m_s": fe.mean_m_s.map(|m| [m.x, m.y]),
+            "rms_m_s": fe.rms_m_s,
+        })),
+        "not_this_run": track.and_then(|c| c.not_this_run).map(|w| w.to_string()),
+        "track_bias_m_s": track.and_then(|c| c.bias.as_ref()).map(|b| [b.bias_m_s.x, b.bias_m_s.y]),
+        "fit": model.imported_fit().map(|f| serde_json::json!({
+            "name": f.name,
+            "samples": f.fit.samples,
+            "mean": f.fit.mean,
+            "constituents": f.fit.constituents.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        })),
+        "fix_comparison": model.fix_comparison().map(|c| match c {
+            Ok(c) => serde_json::json!({
+                "fix_times_s": c.fix_times_s,
+                "observed_error_m": c.observed_error_m,
+                "predictions": c.predictions.iter().map(|p| serde_json::json!({
+                    "name": p.name,
+                    "rms_m": p.rms_m,
+                    "error": p.error,
+                    "fixes_used": p.fixes_used,
+                })).collect::<Vec<_>>(),
+            }),
+            Err(e) => serde_json::json!({"error": e}),
+        }),
+    })
+}
+
 pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
     if !FIRST_FRAME_TIMED.with(|t| t.replace(true)) {
         time_first_frame();
@@ -185,6 +233,7 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
                 "last_sum_m": [sum(last.map(|p| &p.0)), sum(last.map(|p| &p.1))],
             })
         }));
+        p.view["glider"] = glider_digest(model);
         let stages = model.stage_runs();
         p.view["stages"] = serde_json::json!({
             "resolves": stages.resolves,

@@ -36,6 +36,34 @@ pub struct GliderDeployment {
     pub fix_times_unix_s: Vec<f64>,
     /// What the readers skipped or resolved.
     pub warnings: Vec<String>,
+    /// The currents as read (latitude/longitude, s since 1970), where a
+    /// model file's flow is read for the flow error.
+    pub currents_read: Vec<clpt_glider::Current>,
+}
+
+/// The run made from a deployment: the fix it starts at, and where its goal,
+/// speed and surfacings come from. It is the run's while the scenario keeps
+/// its origin and start time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeploymentRunInfo {
+    /// The start fix (its position is the origin).
+    pub origin: GeoOrigin,
+    /// Its time, the run's `t = 0` (ISO 8601).
+    pub start_time: String,
+    /// Its index among the deployment's fixes, and how many there are.
+    pub start_fix: usize,
+    /// See `start_fix`.
+    pub fixes: usize,
+    /// Where the goal comes from (`None`: not set — the files do not say).
+    pub goal_from: Option<String>,
+    /// Where the speed comes from.
+    pub speed_from: String,
+    /// The glider's surfacings the run surfaces at (after the start).
+    pub surfacings: usize,
+    /// The run's length, s (to the last fix, within the model file's times).
+    pub window_s: f64,
+    /// Waypoint switches inside the window, one line each.
+    pub warnings: Vec<String>,
 }
 
 /// The flow error at the glider against the scenario's `F_M`: each
@@ -53,6 +81,20 @@ pub struct GliderFlowError {
 }
 
 impl GliderFlowError {
+    /// The flow error of `samples` (time from `t = 0`, s; `DAC − F_M`, m/s)
+    /// out of `currents` currents (the others where `F_M` has no value).
+    pub fn from_samples(samples: Vec<(f64, Vec2)>, currents: usize) -> Self {
+        let n = samples.len() as f64;
+        let mean_m_s = (n > 0.0).then(|| samples.iter().map(|s| s.1).sum::<Vec2>() / n);
+        let rms_m_s = (n > 0.0).then(|| (samples.iter().map(|s| s.1.norm_squared()).sum::<f64>() / n).sqrt());
+        Self {
+            skipped: currents.saturating_sub(samples.len()),
+            samples,
+            mean_m_s,
+            rms_m_s,
+        }
+    }
+
     /// The flow-error CSV `t_s,u,v` (t_s from the run's t = 0), as the harmonic analysis reads it.
     pub fn to_csv(&self) -> String {
         let mut out = String::from("t_s,u,v\n");

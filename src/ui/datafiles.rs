@@ -18,6 +18,12 @@ pub struct DataView {
     for_file: String,
     /// The glider fix (1-based) the run is to start at.
     pub start_fix: usize,
+    /// The deployment's goal as typed: latitude and longitude, degrees.
+    pub goal_lat: String,
+    /// See `goal_lat`.
+    pub goal_lon: String,
+    /// The deployment run's start fix `start_fix` was last set from.
+    synced_fix: Option<usize>,
 }
 
 /// Draws the data section.
@@ -140,6 +146,7 @@ pub fn datafiles_ui(
                 }
             });
         }
+        deployment_run_ui(ui, model, view, landmarks, actions);
         let n = g.fix_times_unix_s.len();
         if n > 0 {
             view.start_fix = view.start_fix.clamp(1, n);
@@ -151,7 +158,7 @@ pub fn datafiles_ui(
                 ui.label(format!("of {n} ({when})"));
                 if ui
                     .button("Start the run here")
-                    .on_hover_text("The run's start at this fix and t = 0 at its time; the later fixes are compared")
+                    .on_hover_text("The deployment's run from this fix: its place the start, its time t = 0; the later fixes are compared")
                     .clicked()
                 {
                     actions.push(Action::StartAtGliderFix(view.start_fix - 1));
@@ -159,7 +166,7 @@ pub fn datafiles_ui(
             });
         }
         if let Some(fe) = model.glider_flow_error() {
-            flow_error_ui(ui, model, &fe, actions);
+            flow_error_ui(ui, model, &fe, landmarks, actions);
         }
         if ui.button("Clear glider files").clicked() {
             actions.push(Action::ClearGlider);
@@ -184,9 +191,97 @@ pub fn datafiles_ui(
     });
 }
 
+/// The run made from the deployment: where it starts, where its goal, speed
+/// and surfacings come from, and — when the files do not say where the glider
+/// was going — the fields that set the goal.
+fn deployment_run_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    view: &mut DataView,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
+    let Some(d) = model.deployment_run() else {
+        ui.label("The run is not the deployment's: Start the run here (below) makes it so.");
+        return;
+    };
+    if view.synced_fix != Some(d.start_fix) {
+        view.synced_fix = Some(d.start_fix);
+        view.start_fix = d.start_fix + 1;
+    }
+    let s = model.scenario();
+    ui.label(format!(
+        "The run is the deployment's: from fix {} of {} at {} for {:.1} h, at {:.3} m/s ({}), surfacing at the glider's {} surfacings after the start.",
+        d.start_fix + 1,
+        d.fixes,
+        d.start_time,
+        d.window_s / 3600.0,
+        s.speed,
+        d.speed_from,
+        d.surfacings
+    ));
+    let origin = d.origin;
+    let (lat, lon) = origin.lat_lon_from_local(clpt_engine::Vec2::new(s.goal[0], s.goal[1]));
+    match &d.goal_from {
+        Some(from) => {
+            ui.label(format!(
+                "goal {}: {from}",
+                clpt_engine::scenario::format_lat_lon(lat, lon)
+            ));
+        }
+        None => {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                "Where was the glider going? Its files do not say: drag the goal on the map, or type its latitude and longitude. Until then nothing is compared with its fixes.",
+            );
+        }
+    }
+    for w in &d.warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, egui::RichText::new(w).small());
+    }
+    ui.horizontal(|ui| {
+        let label = ui.label("goal lat");
+        let field = ui
+            .add(
+                egui::TextEdit::singleline(&mut view.goal_lat)
+                    .hint_text(format!("{lat:.4}"))
+                    .desired_width(70.0),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("Degrees north, −90 to 90");
+        landmarks.mark("deployment_goal_lat", field.rect);
+        let label = ui.label("goal lon");
+        let field = ui
+            .add(
+                egui::TextEdit::singleline(&mut view.goal_lon)
+                    .hint_text(format!("{lon:.4}"))
+                    .desired_width(80.0),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("Degrees east, −180 to 180");
+        landmarks.mark("deployment_goal_lon", field.rect);
+        let set = ui
+            .button("Set goal")
+            .on_hover_text("The run steers there: where the glider was going");
+        landmarks.mark("set_deployment_goal", set.rect);
+        if set.clicked() {
+            actions.push(Action::SetDeploymentGoal {
+                lat_deg: view.goal_lat.clone(),
+                lon_deg: view.goal_lon.clone(),
+            });
+        }
+    });
+}
+
 /// The flow error at the glider, `DAC − F_M`: its numbers, a plot of both
 /// components over time, and what can be done with it.
-fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::state::ocean::GliderFlowError, actions: &mut Actions) {
+fn flow_error_ui(
+    ui: &mut egui::Ui,
+    model: &Model,
+    fe: &crate::state::ocean::GliderFlowError,
+    landmarks: &mut super::Landmarks,
+    actions: &mut Actions,
+) {
     let (Some(mean), Some(rms)) = (fe.mean_m_s, fe.rms_m_s) else {
         ui.label(format!(
             "flow error at the glider: none of the {} currents is where F_M has a value (its land, outside its grid or times)",
@@ -236,24 +331,22 @@ fn flow_error_ui(ui: &mut egui::Ui, model: &Model, fe: &crate::state::ocean::Gli
         if ui.button("Save flow error CSV").clicked() {
             actions.push(Action::SaveGliderFlowError);
         }
-        if ui
+        let fit = ui
             .button("Fit harmonics")
-            .on_hover_text("The harmonic analysis of the series; then 'Use the fit as the bias'")
-            .clicked()
-        {
+            .on_hover_text("The harmonic analysis of the series; then 'Use the fit as the bias'");
+        landmarks.mark("fit_glider_flow_error", fit.rect);
+        if fit.clicked() {
             actions.push(Action::FitGliderFlowError);
         }
         if ui.button("Use the mean as the bias").clicked() {
             actions.push(Action::UseGliderFlowErrorMean);
         }
-        if ui
-            .button("Compare predictions at the fixes")
-            .on_hover_text(
-                "The observed error at the glider's fixes after the run's start against the linear predictions from \
-                 the flow error: its mean in the run, the harmonic fit of the record before the start, the samples as a series",
-            )
-            .clicked()
-        {
+        let compare = ui.button("Compare predictions at the fixes").on_hover_text(
+            "The observed error at the glider's fixes after the run's start against the linear predictions from \
+             the flow error: its mean in the run, the harmonic fit of the record before the start, the samples as a series",
+        );
+        landmarks.mark("compare_at_fixes", compare.rect);
+        if compare.clicked() {
             actions.push(Action::CompareAtFixes);
         }
     });

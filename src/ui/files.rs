@@ -86,7 +86,9 @@ pub fn files_ui(
     // During a challenge the estimate would give the answer away: it is shown when revealed.
     let hidden = model.challenge().is_some_and(|c| !c.revealed);
     if let Some(why) = model.track().and_then(|t| t.comparison.not_this_run) {
-        let offer = if model.glider().is_some() {
+        let offer = if why == clpt_engine::estimation::track::NotThisRun::GoalUnknown {
+            "Drag the goal to where the glider was going, or type its latitude and longitude (below)."
+        } else if model.glider().is_some() {
             "Start the run here (below, at a fix) puts the run on the glider."
         } else {
             "Move the start to where the glider was at the run's t = 0, or open a track whose t_s = 0 is the run's start."
