@@ -153,6 +153,11 @@ pub fn compare_at_fixes(
 
 /// The harmonic forecast from the record before the start (its phases referred to the start).
 fn forecast(before: &[(f64, Vec2)]) -> Result<Bias, String> {
+    if before.is_empty() {
+        return Err(
+            "no flow-error sample before the start: the forecast needs a record before it (M2 needs 12.4 h)".into(),
+        );
+    }
     let csv: String = std::iter::once("t_s,u,v\n".to_string())
         .chain(before.iter().map(|(t, f)| format!("{t},{},{}\n", f.x, f.y)))
         .collect();
