@@ -2052,7 +2052,13 @@ fn a_deployment_and_a_model_file_make_one_run_in_either_order() {
     assert_eq!(b.scenario().goal, [9_000.0, 12_000.0]);
     assert_eq!(b.deployment_run().unwrap().goal_from.as_deref(), Some("given by you"));
     assert_eq!(b.track().unwrap().comparison.not_this_run, None);
-    assert!(b.scenario().description.as_deref().unwrap_or("").contains("to the goal given by you"));
+    assert!(
+        b.scenario()
+            .description
+            .as_deref()
+            .unwrap_or("")
+            .contains("to the goal given by you")
+    );
 
     // It starts at the first fix where the model file has a value (read here from the whole file).
     let d = clpt_glider::read_files(glider.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).unwrap();

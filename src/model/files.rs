@@ -401,7 +401,7 @@ impl Model {
         let fitted = clpt_engine::estimation::harmonics::Series::from_csv(&fe.to_csv(), "the flow error at the glider")
             .map_err(|e| e.to_string())
             .and_then(|s| {
-                let names = clpt_engine::estimation::harmonics::auto_constituents(s.record_length_s());
+                let names = s.auto_constituents();
                 clpt_engine::estimation::harmonics::fit(&s, &names).map_err(|e| e.to_string())
             });
         match fitted {

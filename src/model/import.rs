@@ -91,7 +91,7 @@ impl Model {
             Some(Kind::FlowError) => Series::from_csv(text, name)
                 .map_err(|e| e.to_string())
                 .and_then(|series| {
-                    let names = harmonics::auto_constituents(series.record_length_s());
+                    let names = series.auto_constituents();
                     harmonics::fit(&series, &names).map_err(|e| e.to_string())
                 })
                 .map(|fit| {

@@ -186,7 +186,8 @@ enum Harmonics {
     Fit {
         /// CSV with the header `t_s,u,v` (`-` reads standard input).
         series: String,
-        /// Comma-separated names (M2,K1,...) or `auto` (Rayleigh criterion for the record length).
+        /// Comma-separated names (M2,K1,...) or `auto` (Rayleigh criterion for the record length,
+        /// with at least two samples per unknown).
         #[arg(long, default_value = "auto")]
         constituents: String,
         /// Output format (JSON only).

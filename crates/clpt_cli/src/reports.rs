@@ -73,7 +73,7 @@ pub fn estimate(s: &Scenario, path: &str, estimator: Estimator) -> Result<Value,
 pub fn harmonics_fit(text: &str, path: &str, constituents: &str) -> Result<Value, String> {
     let series = harmonics::Series::from_csv(text, path).map_err(|e| e.to_string())?;
     let names: Vec<String> = if constituents.trim().eq_ignore_ascii_case("auto") {
-        harmonics::auto_constituents(series.record_length_s())
+        series.auto_constituents()
     } else {
         constituents
             .split(',')

@@ -89,7 +89,7 @@ fn rayleigh_criterion_refuses_unresolvable_pairs() {
         other => panic!("expected a refusal, got {other:?}"),
     }
     assert!(fit(&s, &["K1".into(), "O1".into()]).is_err());
-    let auto = auto_constituents(7.0 * 86_400.0);
+    let auto = auto_constituents(7.0 * 86_400.0, 168);
     assert!(
         auto.contains(&"M2".to_string()) && auto.contains(&"K1".to_string()),
         "{auto:?}"
@@ -98,7 +98,22 @@ fn rayleigh_criterion_refuses_unresolvable_pairs() {
         !auto.contains(&"S2".to_string()) && !auto.contains(&"O1".to_string()),
         "{auto:?}"
     );
-    let long = auto_constituents(30.0 * 86_400.0);
+    // Few samples: the unknowns of a component (mean, two per constituent) stay at most half of them.
+    // The NGDAC test deployment's 6 currents in 17.5 h resolve M2 and M4 by length, but fit only M2.
+    assert_eq!(auto_constituents(17.5 * 3600.0, 6), vec!["M2".to_string()]);
+    assert!(auto_constituents(17.5 * 3600.0, 5).is_empty());
+    let all = auto_constituents(30.0 * 86_400.0, usize::MAX);
+    for samples in 0..50 {
+        let some = auto_constituents(30.0 * 86_400.0, samples);
+        let most = (samples / 2).saturating_sub(1) / 2;
+        assert_eq!(some.len(), most.min(all.len()), "{samples} samples");
+        assert_eq!(
+            some[..],
+            all[..some.len()],
+            "{samples} samples: the first by importance"
+        );
+    }
+    let long = auto_constituents(30.0 * 86_400.0, 720);
     assert!(
         long.contains(&"S2".to_string()) && long.contains(&"O1".to_string()),
         "{long:?}"

@@ -433,7 +433,7 @@ fn flow_error_csv(input: &[u8]) -> Result<String, String> {
     if series.t_s.len() != series.u.len() || series.u.len() != series.v.len() {
         return Err("columns of different lengths".into());
     }
-    let names = harmonics::auto_constituents(series.record_length_s());
+    let names = series.auto_constituents();
     match harmonics::fit(&series, &names) {
         Ok(fit) => {
             for &t in series.t_s.iter().take(50) {

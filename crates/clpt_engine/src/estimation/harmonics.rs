@@ -65,6 +65,11 @@ impl Series {
         Ok(s)
     }
 
+    /// The constituents [`auto_constituents`] chooses for this series.
+    pub fn auto_constituents(&self) -> Vec<String> {
+        auto_constituents(self.record_length_s(), self.t_s.len())
+    }
+
     /// Record length `T`, s.
     pub fn record_length_s(&self) -> f64 {
         match (self.t_s.first(), self.t_s.last()) {
@@ -159,13 +164,19 @@ fn omega_of(name: &str) -> Result<f64, String> {
     })
 }
 
-/// Chooses constituents by the Rayleigh criterion for a record of `length_s`:
-/// in order of typical importance, each one that is resolved from the mean
-/// (at least one period) and from every one already chosen.
-pub fn auto_constituents(length_s: f64) -> Vec<String> {
+/// Chooses constituents by the Rayleigh criterion for a record of `length_s`
+/// and `samples` samples: in order of typical importance, each one that is
+/// resolved from the mean (at least one period) and from every one already
+/// chosen, while the unknowns of each component (the mean and two per
+/// constituent) stay at most half the samples, so the fit has as many
+/// samples again as it has unknowns to check it with.
+pub fn auto_constituents(length_s: f64, samples: usize) -> Vec<String> {
     const PRIORITY: [&str; 10] = ["M2", "K1", "S2", "O1", "N2", "M4", "K2", "P1", "Q1", "MS4"];
     let mut chosen: Vec<(&str, f64)> = Vec::new();
     for name in PRIORITY {
+        if 2 * (1 + 2 * (chosen.len() + 1)) > samples {
+            break;
+        }
         let Ok(w) = omega_of(name) else { continue };
         let resolved_from_mean = w * length_s >= std::f64::consts::TAU * RAYLEIGH_R;
         if resolved_from_mean && chosen.iter().all(|&(_, c)| rayleigh_length_s(w, c) <= length_s) {

@@ -237,7 +237,8 @@ pub fn truth_scenario(seed: u64) -> (Series, Scenario) {
 /// its length, without those faster than the dives' Nyquist frequency.
 pub fn fitted_constituents(history: &Series) -> Vec<String> {
     let nyquist_period_h = 2.0 * DIVE_S / 3600.0;
-    harmonics::auto_constituents(history.record_length_s())
+    history
+        .auto_constituents()
         .into_iter()
         .filter(|n| speed_deg_per_h(n).is_some_and(|w| 360.0 / w > nyquist_period_h))
         .collect()

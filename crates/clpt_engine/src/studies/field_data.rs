@@ -162,7 +162,7 @@ fn forecast(before: &[(f64, Vec2)]) -> Result<Bias, String> {
         .chain(before.iter().map(|(t, f)| format!("{t},{},{}\n", f.x, f.y)))
         .collect();
     let series = harmonics::Series::from_csv(&csv, "the flow error before the start").map_err(|e| e.to_string())?;
-    let names = harmonics::auto_constituents(series.record_length_s());
+    let names = series.auto_constituents();
     if names.is_empty() {
         return Err(format!(
             "the flow error before the start spans {:.1} h: no constituent can be resolved (M2 needs 12.4 h)",
