@@ -4,6 +4,8 @@ layers, rotation, masks), lazily: only the hyperslabs the engine asks for
 are loaded, so a Dask-backed dataset computes only the region and times a
 run needs."""
 
+import collections
+
 import numpy as np
 
 from . import _clpt
@@ -26,6 +28,10 @@ def _is_time(var):
     return np.issubdtype(var.dtype, np.datetime64)
 
 
+#: How many of the hyperslabs read a model from xarray remembers (``ModelFlow.reads``).
+READS_KEPT = 10_000
+
+
 class ModelFlow:
     """An ocean model the engine can use as ``F_M`` (or as the bias): give it to
     :func:`clpt.simulate` and the other functions as ``models={name: flow}``,
@@ -33,8 +39,9 @@ class ModelFlow:
 
     def __init__(self, native, reads=None):
         self._native = native
-        #: For a model from xarray: every hyperslab read so far, as
-        #: (variable, start, count) — what was loaded (and, lazily, computed).
+        #: For a model from xarray: the hyperslabs read so far (the last
+        #: ``READS_KEPT``), as (variable, start, count) — what was loaded
+        #: (and, lazily, computed).
         self.reads = reads
 
     @classmethod
@@ -68,7 +75,7 @@ class ModelFlow:
                     attrs.append(a)
             variables.append((str(name), dims, dtype, attrs))
 
-        reads = []
+        reads = collections.deque(maxlen=READS_KEPT)
 
         def read(name, start, count):
             reads.append((name, tuple(start), tuple(count)))

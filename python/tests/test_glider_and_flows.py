@@ -142,6 +142,23 @@ def test_a_lazy_dataset_is_read_only_where_and_when_asked():
         pytest.approx(u, rel=1e-5, abs=1e-6)
 
 
+def test_the_reads_kept_are_the_last_ones(monkeypatch):
+    """A long session does not grow the list of hyperslabs read without bound:
+    with room for 3, the reads kept are the last 3 of those an unbounded list holds."""
+    ds = xr.open_dataset(CMEMS, chunks={"time": 1})
+
+    def reads_of_a_session():
+        m = clpt.ModelFlow.from_xarray(ds)
+        for h in (1, 7, 13, 19):
+            m.sample([1796083200.0 + h * 3600.0], [33.5], [-78.7], layer="surface")
+        return list(m.reads)
+
+    every = reads_of_a_session()
+    assert len(every) > 3, every
+    monkeypatch.setattr(clpt._model, "READS_KEPT", 3)
+    assert reads_of_a_session() == every[-3:]
+
+
 def test_xarray_flow_refusals():
     ds = xr.Dataset({"u": (("y", "x"), np.zeros((2, 2)))})
     m = clpt.ModelFlow.from_xarray(ds)

@@ -377,17 +377,7 @@ fn predictability_map<'py>(
             .num_threads(threads)
             .build()
             .map_err(|e| e.to_string())?;
-        // Ranges of whole kernel batches, one per task, as `clpt map` splits the map.
-        let step = 2048;
-        let starts: Vec<usize> = (first..end).step_by(step).collect();
-        let parts: Vec<Vec<Option<f64>>> = pool.install(|| {
-            use rayon::prelude::*;
-            starts
-                .par_iter()
-                .map(|&b| map.clone().values_range(b, (b + step).min(end)))
-                .collect()
-        });
-        Ok(parts.concat())
+        Ok(pool.install(|| map.values_range_parallel(first, end)))
     });
     let values = values.map_err(clpt_err)?;
     let label = spec.metric.label();
@@ -432,17 +422,7 @@ fn ensemble<'py>(
         let clpt_engine::flows::bias::BiasField::Constant(mean) = p.bias else {
             return Err("bias: an ensemble draws constant biases about the scenario's, which must be constant".into());
         };
-        let mut snaps: Vec<usize> = at_s
-            .iter()
-            .map(|&t| {
-                let k = run.times_s.partition_point(|&tk| tk < t).min(run.times_s.len() - 1);
-                if k > 0 && run.times_s[k] - t > t - run.times_s[k - 1] {
-                    k - 1
-                } else {
-                    k
-                }
-            })
-            .collect();
+        let mut snaps: Vec<usize> = at_s.iter().map(|&t| run.sample_at(t)).collect();
         snaps.sort_unstable();
         snaps.dedup();
         let cov = Mat2::identity() * (bias_std_m_s * bias_std_m_s);

@@ -175,7 +175,7 @@ pub fn belongs_to_run(run: &Run, track: &[TrackFix]) -> Result<(), NotThisRun> {
             last_s: last.t_s,
         });
     };
-    let k = nearest_sample(run, f.t_s);
+    let k = run.sample_at(f.t_s);
     let gap_m = (f.position_m - run.virtual_m[k]).norm();
     let allowed_m = START_TOLERANCE_M + DRIFT_M_S * f.t_s;
     if gap_m <= allowed_m {
@@ -186,16 +186,6 @@ pub fn belongs_to_run(run: &Run, track: &[TrackFix]) -> Result<(), NotThisRun> {
             allowed_m,
             t_s: f.t_s,
         })
-    }
-}
-
-/// The run's sample nearest `t_s` (the earlier at a tie).
-fn nearest_sample(run: &Run, t_s: f64) -> usize {
-    let k = run.times_s.partition_point(|&t| t < t_s);
-    if k > 0 && (k == run.len() || t_s - run.times_s[k - 1] < run.times_s[k] - t_s) {
-        k - 1
-    } else {
-        k
     }
 }
 
@@ -213,7 +203,7 @@ pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackCo
             outside += 1;
             continue;
         }
-        let k = nearest_sample(run, f.t_s);
+        let k = run.sample_at(f.t_s);
         fixes.push(Fix {
             index: k,
             t_s: run.times_s[k],

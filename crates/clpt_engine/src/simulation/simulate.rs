@@ -109,6 +109,19 @@ pub struct Stranding {
     pub position_m: Vec2,
 }
 
+/// The index of the sample of `times_s` (increasing) nearest to `t_s`: the
+/// later one on a tie, the first or last outside them (0 for none).
+pub fn nearest_sample(times_s: &[f64], t_s: f64) -> usize {
+    let k = times_s
+        .partition_point(|&t| t < t_s)
+        .min(times_s.len().saturating_sub(1));
+    if k > 0 && times_s[k] - t_s > t_s - times_s[k - 1] {
+        k - 1
+    } else {
+        k
+    }
+}
+
 /// Most surfacings for which the noise gains of [`Fix::noise_gain`] are tracked.
 pub const MAX_GAIN_FIXES: usize = 400;
 
@@ -157,6 +170,11 @@ impl Run {
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.times_s.len()
+    }
+
+    /// The sample nearest to `t_s` ([`nearest_sample`]).
+    pub fn sample_at(&self, t_s: f64) -> usize {
+        nearest_sample(&self.times_s, t_s)
     }
 
     /// True when the run has no samples (never for a validated scenario).

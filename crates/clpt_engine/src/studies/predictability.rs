@@ -219,7 +219,7 @@ pub fn cell_value_with(base: &Scenario, spec: &MapSpec, ix: usize, iy: usize, re
     }
     let p = s.prepare_with(resources).ok()?;
     let run = simulate_prepared(&p).ok()?;
-    let nearest = |t: f64| nearest_sample(&run.times_s, t);
+    let nearest = |t: f64| crate::simulation::simulate::nearest_sample(&run.times_s, t);
     let arrival = || run.arrival_virtual_s.map(nearest);
     match spec.metric {
         Metric::ErrorAtArrival => arrival().map(|k| run.err_obs(k).norm()),
@@ -262,7 +262,7 @@ struct KernelCells {
 fn kernel_form(p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<KernelCells> {
     let sample = match spec.metric {
         Metric::ErrorAtArrival => None,
-        Metric::ErrorAt { t_s } => Some(nearest_sample(&p.times_s, t_s)),
+        Metric::ErrorAt { t_s } => Some(crate::simulation::simulate::nearest_sample(&p.times_s, t_s)),
         _ => return None,
     };
     let BiasField::Constant(bias) = p.bias else { return None };
@@ -394,16 +394,6 @@ impl KernelCells {
             }
         }
         Ok(values)
-    }
-}
-
-/// The sample of `times_s` nearest `t` (the earlier one at a tie).
-fn nearest_sample(times_s: &[f64], t: f64) -> usize {
-    let k = times_s.partition_point(|&tk| tk < t).min(times_s.len() - 1);
-    if k > 0 && (times_s[k] - t) > (t - times_s[k - 1]) {
-        k - 1
-    } else {
-        k
     }
 }
 
@@ -569,6 +559,26 @@ impl Map {
             .collect()
     }
 
+    /// [`Map::values_range`] on rayon's threads (the current pool): batches
+    /// of cells in parallel, each as the whole map computes it.
+    #[cfg(feature = "parallel")]
+    pub fn values_range_parallel(&mut self, first: usize, end: usize) -> Vec<Option<f64>> {
+        use rayon::prelude::*;
+        self.index_land();
+        let end = end.min(self.cells());
+        let first = first.min(end);
+        // Fleets of a few thousand cells keep the kernel's vectors full and both cores busy.
+        let batch = if self.on_kernel() { 2048 } else { 1 };
+        let map = &*self;
+        let parts: Vec<Vec<Option<f64>>> = (first..end)
+            .step_by(batch)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|b| map.values_of(b, (b + batch).min(end)))
+            .collect();
+        parts.concat()
+    }
+
     /// Computes up to `max_cells` more cells; returns the progress.
     pub fn compute(&mut self, max_cells: usize) -> f64 {
         self.index_land();
@@ -613,17 +623,8 @@ pub fn compute_parallel(scenario: &Scenario, spec: MapSpec) -> Result<Map, Engin
 /// As [`compute_parallel`], each cell prepared with `resources`.
 #[cfg(feature = "parallel")]
 pub fn compute_parallel_with(scenario: &Scenario, spec: MapSpec, resources: Resources) -> Result<Map, EngineError> {
-    use rayon::prelude::*;
     let mut map = Map::with_resources(scenario, spec, resources)?;
-    map.index_land();
-    // Fleets of a few thousand cells keep the kernel's vectors full and both cores busy.
-    let batch = if map.on_kernel() { 2048 } else { 1 };
-    let cells = map.cells();
-    let parts: Vec<Vec<Option<f64>>> = (0..cells.div_ceil(batch))
-        .into_par_iter()
-        .map(|b| map.values_of(b * batch, ((b + 1) * batch).min(cells)))
-        .collect();
-    map.values = parts.concat();
+    map.values = map.values_range_parallel(0, map.cells());
     Ok(map)
 }
 
