@@ -46,12 +46,21 @@ impl Default for ClptApp {
     }
 }
 
+/// What the app puts into egui's context once: its fonts, its visuals and, on
+/// the web, the mirror of its controls for assistive technology (the
+/// desktop's AccessKit comes with eframe).
+fn install(ctx: &egui::Context) {
+    crate::shell::fonts::install(ctx);
+    theme::install_visuals(ctx);
+    #[cfg(target_arch = "wasm32")]
+    ctx.add_plugin(crate::shell::a11y::DomMirror);
+}
+
 impl ClptApp {
     /// The app as eframe creates it: the defaults, or the scenario of the link it was opened with.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let mut app = Self::default();
-        crate::shell::fonts::install(&cc.egui_ctx);
-        theme::install_visuals(&cc.egui_ctx);
+        install(&cc.egui_ctx);
         app.platform.start_land_load(&cc.egui_ctx);
         if let Some(fragment) = platform::initial_fragment() {
             app.model.open_link(&fragment);
@@ -67,8 +76,7 @@ impl ClptApp {
             persist: true,
             ..Self::default()
         };
-        crate::shell::fonts::install(&cc.egui_ctx);
-        theme::install_visuals(&cc.egui_ctx);
+        install(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         app.model.use_map_worker(
             platform::spawn_map_worker,
