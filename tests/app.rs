@@ -1116,3 +1116,58 @@ fn text_contrast_is_at_least_4_5_to_1_in_both_themes() {
     assert!((contrast_ratio(egui::Color32::BLACK, egui::Color32::WHITE) - 21.0).abs() < 1e-3);
     assert!((contrast_ratio(egui::Color32::from_gray(119), egui::Color32::WHITE) - 4.48).abs() < 0.01);
 }
+
+/// Presses Tab (at most 300 times) until `target` has the keyboard focus.
+fn tab_to(h: &mut Harness<'static, ClptApp>, target: &str) {
+    for _ in 0..300 {
+        if h.get_by_label_contains(target).is_focused() {
+            return;
+        }
+        h.key_press(egui::Key::Tab);
+        h.run_steps(2);
+    }
+    panic!("Tab never reaches {target:?}");
+}
+
+#[test]
+fn a_lesson_is_solved_with_the_keyboard_alone() {
+    let mut h = harness();
+    // Tab to the lessons, open them and the horizon lesson with Enter.
+    tab_to(&mut h, "Lessons (0 of");
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    tab_to(&mut h, "4. The logarithm near the goal");
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    assert_eq!(lesson_id(&h).as_deref(), Some("horizon"));
+    h.get_by_label_contains("not yet: now r₀/β");
+    // Escape leaves the list; G picks the goal, Shift+arrows move it 5 km at a time.
+    h.key_press(egui::Key::Escape);
+    h.key_press(egui::Key::G);
+    h.run_steps(2);
+    let goal0 = h.state().model.scenario().goal;
+    let mut presses = 0;
+    while !h
+        .state()
+        .model
+        .lesson_progress()
+        .solved
+        .contains(&"horizon".to_string())
+        && presses < 20
+    {
+        h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::ArrowRight);
+        h.run_steps(2);
+        presses += 1;
+    }
+    let step = 10.0 * clpt_lab::ui::controls::KEY_STEP_DEFAULT_M;
+    assert_eq!(
+        h.state().model.scenario().goal,
+        [goal0[0] + presses as f64 * step, goal0[1]],
+        "only the keys moved the goal"
+    );
+    assert!(
+        presses < 20,
+        "the horizon passed 30 h after {presses} steps of {step} m"
+    );
+    h.get_by_label_contains("Solved (");
+}

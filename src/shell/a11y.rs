@@ -28,7 +28,9 @@ const TEXT_AGENT_NAME: &str = "typing into the focused field";
 /// Names eframe's text input if it is in the page yet; returns whether it is.
 fn name_text_agent(document: &web_sys::Document) -> bool {
     let Ok(Some(input)) = document.query_selector("body > input:not([aria-label])") else {
-        return document.query_selector("body > input[aria-label]").is_ok_and(|e| e.is_some());
+        return document
+            .query_selector("body > input[aria-label]")
+            .is_ok_and(|e| e.is_some());
     };
     input.set_attribute("aria-label", TEXT_AGENT_NAME).is_ok()
 }
@@ -218,7 +220,8 @@ impl Mirror {
                 let dom = parent.element.children();
                 dom.length() as usize == parent.children.len()
                     && parent.children.iter().enumerate().all(|(i, c)| {
-                        dom.item(i as u32).is_some_and(|e| self.nodes.get(c).is_some_and(|m| m.element == e))
+                        dom.item(i as u32)
+                            .is_some_and(|e| self.nodes.get(c).is_some_and(|m| m.element == e))
                     })
             };
             if !in_order {
@@ -240,7 +243,13 @@ impl Mirror {
 }
 
 /// Writes one node's role, name, value and state as ARIA attributes.
-fn write_node(e: &web_sys::Element, node: &accesskit::Node, role: Option<&str>, name: Option<&str>, value: Option<&str>) {
+fn write_node(
+    e: &web_sys::Element,
+    node: &accesskit::Node,
+    role: Option<&str>,
+    name: Option<&str>,
+    value: Option<&str>,
+) {
     let set = |k: &str, v: Option<String>| {
         let _ = match v {
             Some(v) => e.set_attribute(k, &v),
