@@ -1171,3 +1171,32 @@ fn a_lesson_is_solved_with_the_keyboard_alone() {
     );
     h.get_by_label_contains("Solved (");
 }
+
+#[test]
+fn the_map_reads_as_text_with_the_run_at_the_cursor() {
+    let mut h = harness();
+    act(&mut h, Action::LoadPreset(PresetId::Simulation1));
+    act(&mut h, Action::SetTime(5.0 * 3600.0));
+    h.run_steps(2);
+    let model = &h.state().model;
+    let run = model.run();
+    let k = run.sample_at(5.0 * 3600.0);
+    let (z, x) = (run.virtual_m[k], run.real_m[k]);
+    let s = model.scenario();
+    let expected = format!(
+        "Map: start ({:.2}, {:.2}) km, goal ({:.2}, {:.2}) km; at t = 5.00 h the virtual glider is at ({:.2}, {:.2}) km, \
+         the real one at ({:.2}, {:.2}) km, |e| = {:.0} m (linearized {:.0} m).",
+        s.start[0] / 1000.0,
+        s.start[1] / 1000.0,
+        s.goal[0] / 1000.0,
+        s.goal[1] / 1000.0,
+        z.x / 1000.0,
+        z.y / 1000.0,
+        x.x / 1000.0,
+        x.y / 1000.0,
+        (x - z).norm(),
+        run.err_lin_m[k].unwrap().norm()
+    );
+    assert!((x - z).norm() > 100.0, "Simulation I has an error to read");
+    h.get_by_role_and_label(Role::Image, &expected);
+}

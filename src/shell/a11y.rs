@@ -21,6 +21,9 @@ use wasm_bindgen::closure::Closure;
 const HIDDEN_STYLE: &str = "position:absolute;left:0;top:0;width:1px;height:1px;overflow:hidden;\
     clip-path:inset(50%);white-space:nowrap;pointer-events:none";
 
+/// The first frame whose tree is mirrored.
+const FIRST_MIRRORED_FRAME: u64 = 3;
+
 /// The name given to eframe's own hidden text input (where typing into a
 /// focused field goes), which would otherwise be an unnamed textbox.
 const TEXT_AGENT_NAME: &str = "typing into the focused field";
@@ -51,6 +54,8 @@ struct Mirror {
     root: Option<NodeId>,
     /// Whether eframe's text input has its name.
     text_agent_named: bool,
+    /// Frames drawn so far.
+    frames: u64,
 }
 
 thread_local! {
@@ -66,8 +71,7 @@ impl egui::Plugin for DomMirror {
         "accesskit_dom_mirror"
     }
 
-    fn setup(&mut self, ctx: &egui::Context) {
-        ctx.enable_accesskit();
+    fn setup(&mut self, _ctx: &egui::Context) {
         let Some(document) = web_sys::window().and_then(|w| w.document()) else {
             return;
         };
@@ -84,6 +88,7 @@ impl egui::Plugin for DomMirror {
                 nodes: HashMap::new(),
                 root: None,
                 text_agent_named: name_text_agent(&document),
+                frames: 0,
             })
         });
     }
@@ -97,6 +102,18 @@ impl egui::Plugin for DomMirror {
     }
 
     fn output_hook(&mut self, ctx: &egui::Context, output: &mut egui::FullOutput) {
+        // The first frames are drawn without the tree (it would delay the first
+        // paint): AccessKit is turned on after them, and the mirror follows.
+        let frame = MIRROR.with(|m| {
+            m.borrow_mut().as_mut().map(|m| {
+                m.frames += 1;
+                m.frames
+            })
+        });
+        if frame == Some(FIRST_MIRRORED_FRAME - 1) {
+            ctx.enable_accesskit();
+            ctx.request_repaint();
+        }
         let Some(update) = output.platform_output.accesskit_update.take() else {
             return;
         };

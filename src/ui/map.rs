@@ -523,6 +523,10 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
             }
         }
     });
+    // What the map shows, as text: assistive technology reads it (the browser's mirror, the desktop's AccessKit).
+    response
+        .response
+        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, map_state_text(model)));
     if response.response.double_clicked() {
         view.refit = true;
     }
@@ -547,4 +551,31 @@ pub fn map_ui(ui: &mut egui::Ui, model: &Model, view: &mut MapView, actions: &mu
     } else if hot {
         ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
     }
+}
+
+/// The map's state in a sentence: the markers, and at the time cursor where
+/// the virtual and the real glider are and the error between them (observed
+/// and linearized), in km and m.
+pub fn map_state_text(model: &Model) -> String {
+    let s = model.scenario();
+    let run = model.run();
+    let k = run.sample_at(model.clock().time_s);
+    let at = |p: [f64; 2]| format!("({:.2}, {:.2}) km", p[0] / 1000.0, p[1] / 1000.0);
+    let v = |p: Vec2| at([p.x, p.y]);
+    let (z, x) = (run.virtual_m[k], run.real_m[k]);
+    let mut text = format!("Map: start {}, goal {}", at(s.start), at(s.goal));
+    if let Some(end) = s.transect_end {
+        text += &format!(", transect end {}", at(end));
+    }
+    text += &format!(
+        "; at t = {:.2} h the virtual glider is at {}, the real one at {}, |e| = {:.0} m",
+        run.times_s[k] / 3600.0,
+        v(z),
+        v(x),
+        (x - z).norm()
+    );
+    if let Some(e) = run.err_lin_m[k] {
+        text += &format!(" (linearized {:.0} m)", e.norm());
+    }
+    text + "."
 }

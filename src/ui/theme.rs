@@ -15,8 +15,10 @@ pub const ANALYTIC: Color32 = Color32::from_rgb(200, 80, 200);
 pub const GOAL: Color32 = Color32::from_rgb(230, 60, 60);
 /// The start.
 pub const START: Color32 = Color32::from_rgb(150, 150, 150);
-/// The time cursor.
-pub const NOW: Color32 = Color32::from_rgb(230, 190, 40);
+/// The time cursor: a mid grey, apart from the tracks' colours with each
+/// colour vision deficiency (`tests/colours.rs`; the yellow it replaced was
+/// ΔE 13 from the observed error's orange with deuteranopia).
+pub const NOW: Color32 = Color32::from_gray(128);
 /// The map legend's swatch for the positions at the time cursor (each drawn in its track's colour).
 pub const NOW_LEGEND: Color32 = Color32::from_gray(110);
 /// The model-flow arrows on the map.

@@ -67,6 +67,11 @@ test('the accessibility tree names every control with its value, and its buttons
     assert.ok(speed, `the speed field is in the tree: ${JSON.stringify(controls.slice(0, 40))}`);
     assert.equal(Number(speed.value), s.speed, 'the speed field holds the scenario speed');
 
+    // The map reads as text: the markers, and the gliders and their error at the time cursor.
+    const map = nodes.find((n) => /^Map: start \(/.test(n.name));
+    assert.ok(map, 'the map is described in the tree');
+    assert.match(map.name, /goal \(.+\) km; at t = .+ h the virtual glider is at \(.+\) km, the real one at \(.+\) km, \|e\| = \d+ m/);
+
     // A screen reader activates "Play" in the tree: the app plays.
     assert.equal((await view(page)).playing, false);
     const clicked = await page.evaluate(() => {
