@@ -172,6 +172,8 @@ impl Mirror {
             })
         };
         let mut present = HashSet::with_capacity(update.nodes.len());
+        // Children are put in order only when an element was made or a child list changed.
+        let mut reorder = false;
         for (id, node) in &update.nodes {
             present.insert(*id);
             let role = aria_role(node.role());
@@ -207,6 +209,7 @@ impl Mirror {
                         let _ = element.add_event_listener_with_callback("click", click.as_ref().unchecked_ref());
                         click
                     });
+                    reorder = true;
                     e.insert(Mirrored {
                         element,
                         written: String::new(),
@@ -221,6 +224,7 @@ impl Mirror {
             }
             if entry.children != node.children() {
                 entry.children = node.children().to_vec();
+                reorder = true;
             }
         }
         self.nodes.retain(|id, m| {
@@ -231,7 +235,7 @@ impl Mirror {
             keep
         });
         // Children in their order (appending moves an element to the end).
-        for (id, _) in &update.nodes {
+        for (id, _) in update.nodes.iter().filter(|_| reorder) {
             let Some(parent) = self.nodes.get(id) else { continue };
             let in_order = parent.children.iter().all(|c| self.nodes.contains_key(c)) && {
                 let dom = parent.element.children();

@@ -4,7 +4,7 @@
 use clap::{Subcommand, ValueEnum};
 use clpt_engine::Scenario;
 use clpt_engine::simulation::simulate::{Run, simulate_prepared};
-use clpt_ocean::{Inspection, Layer, LoadOptions, LonLatBox, OceanError, OceanFile};
+use clpt_ocean::{Inspection, Layer, OceanError, OceanFile};
 
 /// The `flow` subcommands.
 #[derive(Subcommand)]
@@ -192,39 +192,8 @@ pub fn sample_points(
     u: Option<String>,
     v: Option<String>,
 ) -> Result<Vec<Option<(f64, f64)>>, OceanError> {
-    let fold = |k: usize| {
-        points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(r[k]), b.max(r[k]))
-        })
-    };
-    let ((t0, t1), (la0, la1)) = (fold(0), fold(1));
-    let lons: Vec<f64> = points.iter().map(|r| r[2]).collect();
-    let field = if points.is_empty() {
-        None
-    } else {
-        let opts = LoadOptions {
-            layer,
-            u,
-            v,
-            region: clpt_ocean::load::lon_span(&lons).map(|(lo0, lo1)| LonLatBox {
-                lon_min_deg: lo0,
-                lon_max_deg: lo1,
-                lat_min_deg: la0,
-                lat_max_deg: la1,
-            }),
-            time_window_unix_s: Some((t0, t1)),
-        };
-        match f.load(&opts) {
-            Ok(field) => Some(field),
-            // Points entirely outside the grid or the times: every row is empty.
-            Err(OceanError::Option { option, .. }) if option == "region" || option == "time window" => None,
-            Err(e) => return Err(e),
-        }
-    };
-    Ok(points
-        .iter()
-        .map(|r| field.as_ref().and_then(|f| f.velocity(r[0], r[1], r[2])))
-        .collect())
+    let points: Vec<(f64, f64, f64)> = points.iter().map(|r| (r[0], r[1], r[2])).collect();
+    f.velocities_at(layer, u, v, &points)
 }
 
 /// The resources of a scenario: the NetCDF files it references (paths
