@@ -9,11 +9,8 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 
-/// Applies an action to the harness's app the way a frame does.
-fn act(h: &mut Harness<'static, ClptApp>, action: Action) {
-    let ctx = h.ctx.clone();
-    h.state_mut().apply(&ctx, [action]);
-}
+mod common;
+use common::*;
 
 /// The goal's and the start's screen positions, once the map is drawn.
 fn marker_px(app: &ClptApp) -> Option<([f32; 2], [f32; 2])> {
@@ -220,18 +217,6 @@ fn every_panel_renders_with_the_bundled_fonts() {
     }
 }
 
-/// Imports a file through the action, returning the message it left (the error, if any).
-fn import(h: &mut Harness<'static, ClptApp>, name: &str, bytes: &[u8]) -> Option<String> {
-    act(
-        h,
-        Action::Import {
-            name: name.into(),
-            bytes: bytes.to_vec(),
-        },
-    );
-    h.state().model.messages().error.clone()
-}
-
 #[test]
 fn files_import_and_refuse_by_name() {
     let mut h = harness();
@@ -354,52 +339,6 @@ fn links_round_trip_through_the_app() {
     h.run();
 }
 
-/// The renderer the snapshot images in tests/snapshots were made with.
-const SNAPSHOT_ADAPTER: &str = "llvmpipe";
-/// The driver version of that renderer (Debian 12's Mesa).
-const SNAPSHOT_DRIVER: &str = "Mesa 22.3.6";
-
-/// A wgpu renderer chosen as kittest chooses one, and what it is.
-fn renderer() -> (egui_kittest::wgpu::WgpuTestRenderer, String) {
-    let state = egui_kittest::wgpu::create_render_state(
-        egui_kittest::wgpu::default_wgpu_setup(),
-        egui_wgpu::RendererOptions::PREDICTABLE,
-    );
-    let info = state.adapter.get_info();
-    let described = format!("{} ({:?}, {})", info.name, info.backend, info.driver_info);
-    (
-        egui_kittest::wgpu::WgpuTestRenderer::from_render_state(state),
-        described,
-    )
-}
-
-/// Whether this machine renders like the one that made the snapshot images.
-/// Elsewhere the images are not compared, with a message saying so — except
-/// in CI (`CI` set), whose machine must render like this project's.
-fn renderer_matches(described: &str) -> bool {
-    let matches = described.contains(SNAPSHOT_ADAPTER) && described.contains(SNAPSHOT_DRIVER);
-    if !matches {
-        let msg = format!(
-            "the snapshot images were rendered by {SNAPSHOT_ADAPTER} ({SNAPSHOT_DRIVER}); this machine renders \
-             with {described}. Compare by eye and run `UPDATE_SNAPSHOTS=1 cargo test --test app` to adopt its images."
-        );
-        assert!(std::env::var_os("CI").is_none(), "{msg}");
-        eprintln!("snapshots not compared: {msg}");
-    }
-    matches
-}
-
-/// A harness at `size` in `theme`, settled (a few frames so layout and fonts are final).
-fn harness_sized(size: [f32; 2], theme: egui::Theme) -> Harness<'static, ClptApp> {
-    let mut h = Harness::builder()
-        .with_size(size)
-        .with_theme(theme)
-        .renderer(renderer().0)
-        .build_eframe(|cc| ClptApp::new(cc));
-    h.run_steps(4);
-    h
-}
-
 #[test]
 fn snapshots_of_the_main_views_in_both_themes() {
     // Rendered on the CPU (wgpu on Mesa llvmpipe) and compared with the
@@ -499,23 +438,6 @@ fn dragging_the_transect_end_changes_the_switches() {
     );
 }
 
-/// Replaces the text of the field labelled `label` and commits it with Enter.
-fn set_field(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
-    h.get_by_role_and_label(Role::TextInput, label).scroll_to_me();
-    h.run();
-    h.get_by_role_and_label(Role::TextInput, label).focus();
-    h.run();
-    // The cursor may be anywhere in the old text: go to its end, then delete it.
-    h.key_press(egui::Key::End);
-    for _ in 0..12 {
-        h.key_press(egui::Key::Backspace);
-    }
-    h.get_by_role_and_label(Role::TextInput, label).type_text(text);
-    h.run();
-    h.key_press(egui::Key::Enter);
-    h.run();
-}
-
 #[test]
 fn tidal_constituents_are_editable_and_checked() {
     let mut h = harness();
@@ -575,22 +497,6 @@ fn ensembles_with_land_run_on_the_kernel_even_for_long_runs() {
     let job = h.state().model.ensemble().expect("started again");
     assert_eq!((job.done, job.error.clone()), (12, None));
     assert_eq!(job.snapshots.last().copied(), Some(172_800));
-}
-
-/// A fresh directory for files the app saves.
-fn save_dir(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("clpt-lab-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Scrolls to the button labelled `label` and clicks it.
-fn click_button(h: &mut Harness<'static, ClptApp>, label: &str) {
-    h.get_by_role_and_label(Role::Button, label).scroll_to_me();
-    h.run_steps(10);
-    h.get_by_role_and_label(Role::Button, label).click();
-    h.run_steps(4);
 }
 
 #[test]
@@ -897,19 +803,6 @@ fn the_challenge_runs_from_its_seed_through_the_ui() {
     h.get_by_label_contains(&format!("The hidden f: ({:.3}, {:.3}) m/s", truth.x, truth.y));
 }
 
-/// Types `text` into the text field next to the label `label` (a plain field, committed as typed).
-fn set_text(h: &mut Harness<'static, ClptApp>, label: &str, text: &str) {
-    let node = h.get_by_role_and_label(Role::TextInput, label);
-    node.focus();
-    h.run();
-    h.key_press(egui::Key::End);
-    for _ in 0..12 {
-        h.key_press(egui::Key::Backspace);
-    }
-    h.get_by_role_and_label(Role::TextInput, label).type_text(text);
-    h.run();
-}
-
 /// The map's legend lies outside the map's plot, and the markers inside it
 /// (so the legend hides none of them); returns the plot's rect.
 fn assert_legend_clear(app: &ClptApp) -> egui::Rect {
@@ -961,8 +854,8 @@ fn presentation_mode_hides_the_controls_zooms_and_keeps_dragging() {
         100.0 * plot.min.x / window.width(),
     );
     assert!(
-        share(plot) >= 1.0,
-        "the map keeps at least 30 % of the window: {:.0} %",
+        share(plot) >= 25.0,
+        "the map keeps at least 25 % of the window: {:.0} %",
         share(plot)
     );
     // Dragging still works: the goal follows the pointer.
@@ -1199,4 +1092,127 @@ fn the_map_reads_as_text_with_the_run_at_the_cursor() {
     );
     assert!((x - z).norm() > 100.0, "Simulation I has an error to read");
     h.get_by_role_and_label(Role::Image, &expected);
+}
+
+/// The enabled controls that egui lets the keyboard focus, as the AccessKit
+/// tree lists them: (node id, role and label).
+fn focusable_controls(h: &Harness<'static, ClptApp>) -> Vec<(String, String)> {
+    h.root()
+        .children_recursive()
+        .filter(|n| {
+            let a = n.accesskit_node();
+            a.data().supports_action(egui::accesskit::Action::Focus) && !a.is_disabled() && !a.is_hidden()
+        })
+        .map(|n| {
+            let a = n.accesskit_node();
+            (
+                format!("{:?}", a.id()),
+                format!("{:?} {:?}", a.role(), a.label().unwrap_or_default()),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn every_control_is_reached_by_tab_and_the_focus_is_ringed() {
+    use clpt_lab::ui::focus::{RING, RING_GAP, RING_WIDTH};
+    use clpt_lab::ui::theme::contrast_ratio;
+    let mut h = harness();
+    let controls = focusable_controls(&h);
+    assert!(controls.len() >= 50, "the tree lists the controls: {controls:?}");
+    assert!(h.state().view.focus.ring.is_none(), "no ring before a key");
+    let mut reached: Vec<String> = Vec::new();
+    for _ in 0..(3 * controls.len()) {
+        h.key_press(egui::Key::Tab);
+        // A control its panel clips is scrolled into view in the next frame, and drawn there in the one after.
+        h.run_steps(3);
+        let node = h
+            .root()
+            .children_recursive()
+            .find(|n| n.accesskit_node().is_focused())
+            .expect("Tab leaves a control focused");
+        let id = format!("{:?}", node.accesskit_node().id());
+        let what = format!("{:?}", node.accesskit_node().label());
+        // The ring is drawn around the whole control, just outside it.
+        let ring = h
+            .state()
+            .view
+            .focus
+            .ring
+            .unwrap_or_else(|| panic!("no ring around {what}"));
+        let rect = node.rect();
+        assert!(
+            ring.contains_rect(rect) && ring.shrink(RING_GAP + RING_WIDTH + 1.0).area() <= rect.area(),
+            "the ring {ring:?} is around {what} at {rect:?}"
+        );
+        if reached.first() == Some(&id) {
+            break;
+        }
+        reached.push(id);
+    }
+    let missing: Vec<&String> = controls
+        .iter()
+        .filter(|(id, _)| !reached.contains(id))
+        .map(|(_, what)| what)
+        .collect();
+    assert!(missing.is_empty(), "Tab never reaches {missing:?}");
+    eprintln!(
+        "Tab reaches all {} controls in a cycle of {}",
+        controls.len(),
+        reached.len()
+    );
+    // A pointer press hides the ring until the next key.
+    h.get_by_label("Play").click();
+    h.run_steps(2);
+    assert!(h.state().view.focus.ring.is_none(), "a click hides the ring");
+    h.key_press(egui::Key::Tab);
+    h.run_steps(2);
+    assert!(h.state().view.focus.ring.is_some(), "a key shows it again");
+    // The ring stands out from the panels in both themes (WCAG 1.4.11: 3:1).
+    for (theme, colour) in [(egui::Theme::Light, RING[0]), (egui::Theme::Dark, RING[1])] {
+        let v = h.ctx.style_of(theme).visuals.clone();
+        for (on, bg) in [
+            ("panel", v.panel_fill),
+            ("window", v.window_fill),
+            ("field", v.text_edit_bg_color()),
+        ] {
+            let r = contrast_ratio(colour, bg);
+            assert!(r >= 3.0, "{theme:?}: the focus ring on a {on}: {r:.2}:1");
+        }
+    }
+}
+
+/// The snapshots' tolerance (kittest.toml: 4 pixels over a YIQ distance of
+/// 0.6) is tight enough that one changed digit in a label fails the
+/// comparison: the main view, its scenario description differing in one
+/// digit and in nothing else, compared with kittest's own comparison.
+#[test]
+fn one_changed_digit_in_a_label_fails_the_snapshot_comparison() {
+    if !renderer_matches(&renderer().1) {
+        return;
+    }
+    let picture = |description: &str| {
+        let mut h = harness_sized([1280.0, 720.0], egui::Theme::Light);
+        let mut s = h.state().model.scenario().clone();
+        s.description = Some(description.into());
+        act(&mut h, Action::SetScenario(Box::new(s)));
+        h.run_steps(4);
+        h.get_by_label_contains(description);
+        h.render().expect("rendered")
+    };
+    let before = picture("The gliders are 1234 m apart at 10 h.");
+    let after = picture("The gliders are 1235 m apart at 10 h.");
+    let dir = save_dir("one-digit");
+    before.save(dir.join("one_digit.png")).expect("the stored image");
+    let options = egui_kittest::SnapshotOptions::new().output_path(&dir);
+    // The same picture passes, so what fails below is the digit.
+    egui_kittest::try_image_snapshot_options(&before, "one_digit", &options).expect("an unchanged image passes");
+    match egui_kittest::try_image_snapshot_options(&after, "one_digit", &options) {
+        Err(egui_kittest::SnapshotError::Diff { diff, .. }) => {
+            eprintln!("one digit changed: {diff} pixels over the threshold");
+            assert!(diff > 0, "{diff} pixels");
+        }
+        other => panic!("one changed digit passed the comparison: {other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,6 +7,9 @@ use clpt_engine::Scenario;
 use clpt_engine::presets::PresetId;
 use clpt_lab::{Action, Effect, LinkOutcome, Marker, Model, Restore, STATE_VERSION, Source};
 
+mod common;
+use common::ngdac_files;
+
 fn fragment_effect(effects: &[Effect]) -> Option<&str> {
     effects.iter().find_map(|e| match e {
         Effect::SetFragment(f) => Some(f.as_str()),
@@ -539,18 +542,12 @@ fn a_link_to_a_model_scenario_waits_for_its_file() {
 #[test]
 fn glider_files_are_read_together_and_compared_with_the_run() {
     let mut m = Model::new();
-    let dir = format!("{}/crates/clpt_glider/tests/data/ngdac", env!("CARGO_MANIFEST_DIR"));
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".nc"))
-        .collect();
-    names.sort();
-    assert_eq!(names.len(), 6);
-    for name in &names {
+    let files = ngdac_files();
+    assert_eq!(files.len(), 6);
+    for (name, bytes) in &files {
         let _ = m.apply(Action::Import {
             name: name.clone(),
-            bytes: std::fs::read(format!("{dir}/{name}")).unwrap(),
+            bytes: bytes.clone(),
         });
         assert_eq!(m.messages().error, None, "{name}");
     }
@@ -563,15 +560,7 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     assert!(!track.fixes.is_empty());
     // The run is the deployment's: origin and t = 0 at its first fix (a constant F_M covers them all),
     // the speed from its dives, sampled control at its own surfacings (fix pairs 6 min apart are one).
-    let d = clpt_glider::read_files(
-        names
-            .iter()
-            .map(|n| (n.clone(), std::fs::read(format!("{dir}/{n}")).unwrap()))
-            .collect::<Vec<_>>()
-            .iter()
-            .map(|(n, b)| (n.as_str(), b.as_slice())),
-    )
-    .unwrap();
+    let d = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).unwrap();
     let expected = clpt_glider::run::DeploymentRun::new(&d, 0, 1e9, None).unwrap();
     let s = m.scenario().clone();
     let f0 = d.fixes[0];
@@ -2000,24 +1989,6 @@ fn the_estimate_on_a_model_file_with_the_coast_is_gauss_newton_after_a_drag_sett
     for c in 0..2 {
         assert!((shown.bias_m_s[c] - truth[c]).abs() < 5.0 * sd[c], "{shown:?}");
     }
-}
-
-/// The NGDAC test deployment's six files, by name.
-fn ngdac_files() -> Vec<(String, Vec<u8>)> {
-    let dir = format!("{}/crates/clpt_glider/tests/data/ngdac", env!("CARGO_MANIFEST_DIR"));
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".nc"))
-        .collect();
-    names.sort();
-    names
-        .into_iter()
-        .map(|n| {
-            let bytes = std::fs::read(format!("{dir}/{n}")).unwrap();
-            (n, bytes)
-        })
-        .collect()
 }
 
 fn open_all(m: &mut Model, files: &[(String, Vec<u8>)]) {

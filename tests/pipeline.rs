@@ -7,6 +7,9 @@ use clpt_engine::studies::predictability::{MapSpec, Metric, Vary};
 use clpt_engine::{ModelFlow, Scenario};
 use clpt_lab::{Action, Marker, Model, StageRuns};
 
+mod common;
+use common::ngdac_files;
+
 #[derive(Debug, Clone, Copy)]
 enum FlowKind {
     Constant,
@@ -54,15 +57,7 @@ fn set(m: &mut Model, edit: impl FnOnce(&mut Scenario)) {
 }
 
 fn open_glider_files(m: &mut Model) {
-    let dir = format!("{}/crates/clpt_glider/tests/data/ngdac", env!("CARGO_MANIFEST_DIR"));
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .expect("the NGDAC test files")
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.ends_with(".nc"))
-        .collect();
-    names.sort();
-    for name in names {
-        let bytes = std::fs::read(format!("{dir}/{name}")).expect("a glider file");
+    for (name, bytes) in ngdac_files() {
         let _ = m.apply(Action::Import { name, bytes });
     }
 }

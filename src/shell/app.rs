@@ -217,6 +217,7 @@ impl ClptApp {
             let held = std::mem::take(&mut self.held);
             self.apply(ui.ctx(), held);
         }
+        crate::ui::focus::scroll_focus_into_view(ui.ctx(), &mut self.view.focus);
         let mut actions = Actions::default();
         self.input_actions(ui, &mut actions);
         for name in self.model.take_sample_requests() {
@@ -330,6 +331,7 @@ impl ClptApp {
         if changed || pending || self.held_shown || self.model.clock().playing {
             ui.ctx().request_repaint();
         }
+        crate::ui::focus::focus_ring_ui(ui.ctx(), &mut self.view.focus);
         self.save_if_due(ui);
         let model = &self.model;
         hook::publish(ui.ctx(), model, &self.view);

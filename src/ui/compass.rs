@@ -66,7 +66,7 @@ pub fn compass_ui(ui: &mut egui::Ui, model: &Model, drag: &mut Option<CompassArr
     painter.text(
         rect.left_bottom() + V2::new(4.0, -4.0),
         egui::Align2::LEFT_BOTTOM,
-        format!("circle: s = {} m/s", scenario.speed),
+        format!("circle: s = {} m/s", super::units::short(scenario.speed, 3)),
         egui::FontId::proportional(10.0),
         visuals.weak_text_color(),
     );

@@ -29,6 +29,7 @@ pub mod controls;
 pub mod datafiles;
 pub mod fields;
 pub mod files;
+pub mod focus;
 pub mod form;
 pub mod land;
 pub mod lessons;
@@ -58,4 +59,6 @@ pub struct View {
     pub landmarks: Landmarks,
     /// The model's load count the view last adjusted to.
     pub(crate) seen_loads: Option<u64>,
+    /// The keyboard focus ring.
+    pub focus: focus::FocusView,
 }

@@ -51,8 +51,28 @@ pub fn fmt_lat_lon(lat: f64, lon: f64) -> String {
     )
 }
 
+/// `x` with at most `decimals` decimals and no trailing zeros (0.24, 0.3, 0.109).
+pub fn short(x: f64, decimals: usize) -> String {
+    let text = format!("{x:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    };
+    if text == "-0" { "0".into() } else { text }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn short_numbers_keep_their_digits_and_drop_trailing_zeros() {
+        assert_eq!(super::short(0.24, 3), "0.24");
+        assert_eq!(super::short(0.3, 3), "0.3");
+        assert_eq!(super::short(0.10887452637755671, 3), "0.109");
+        assert_eq!(super::short(2.0, 3), "2");
+        assert_eq!(super::short(-0.0004, 3), "0");
+    }
+
     use super::*;
 
     #[test]
