@@ -1191,6 +1191,11 @@ fn one_changed_digit_in_a_label_fails_the_snapshot_comparison() {
     if !renderer_matches(&renderer().1) {
         return;
     }
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        // kittest then adopts every image instead of comparing it.
+        eprintln!("UPDATE_SNAPSHOTS is set: nothing is compared");
+        return;
+    }
     let picture = |description: &str| {
         let mut h = harness_sized([1280.0, 720.0], egui::Theme::Light);
         let mut s = h.state().model.scenario().clone();

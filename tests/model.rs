@@ -2148,3 +2148,43 @@ fn slocum_files_steer_the_run_to_their_waypoint() {
     assert_eq!(track.comparison.not_this_run, None);
     assert!(!track.comparison.fixes.is_empty());
 }
+
+#[test]
+fn a_tracks_bias_is_gauss_newton_once_the_scenario_settles() {
+    use clpt_engine::estimation::track::BiasFit;
+    let mut m = Model::new();
+    let _ = m.apply(Action::LoadPreset(PresetId::Simulation1));
+    let run = m.run().clone();
+    let mut text = String::from("t_s,x_m,y_m\n");
+    for k in (0..run.len()).step_by(120).filter(|&k| run.sensitivity_s[k].is_some()) {
+        text += &format!("{},{},{}\n", run.times_s[k], run.real_m[k].x, run.real_m[k].y);
+    }
+    let _ = m.apply(Action::Import {
+        name: "own-track.csv".into(),
+        bytes: text.into_bytes(),
+    });
+    assert_eq!(m.messages().error, None);
+    let fit = |m: &Model| {
+        m.track()
+            .map(|t| (t.comparison.bias_fit, t.comparison.bias.map(|b| b.bias_m_s)))
+    };
+    let (how, linear) = fit(&m).expect("a track");
+    assert_eq!(how, BiasFit::Linear, "right after the import: the linear fit");
+    // Two frames without a change run Gauss–Newton from it, on the model's prepared scenario.
+    assert!(m.step_estimate());
+    assert!(!m.step_estimate());
+    let (how, refined) = fit(&m).expect("a track");
+    assert!(matches!(how, BiasFit::GaussNewton { .. }), "{how:?}");
+    let mut engine = clpt_engine::estimation::track::compare_track(m.run(), &m.track().unwrap().fixes, 0.0);
+    engine.refine_bias(m.prepared(), m.run(), 0.0).unwrap();
+    assert_eq!(refined, engine.bias.map(|b| b.bias_m_s));
+    let clpt_engine::Bias::Constant { velocity } = m.scenario().bias else {
+        panic!("Simulation I has a constant bias")
+    };
+    let truth = clpt_engine::Vec2::new(velocity[0], velocity[1]);
+    assert!((refined.unwrap() - truth).norm() < 1e-7 && (linear.unwrap() - truth).norm() > 1e-3);
+    // A change of the run shows the linear fit again until it settles.
+    let goal = m.scenario().goal;
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [goal[0] + 200.0, goal[1]]));
+    assert_eq!(fit(&m).unwrap().0, BiasFit::Linear);
+}

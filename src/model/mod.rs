@@ -516,6 +516,14 @@ impl Model {
                 self.estimate_error = Some(format!("the bias estimate: {e}"));
             }
         }
+        if let Some(t) = &mut self.track
+            && let Err(e) = t
+                .comparison
+                .refine_bias(&self.prepared, &self.run, self.scenario.gps_noise_m)
+        {
+            self.estimate_error
+                .get_or_insert_with(|| format!("the track's bias (the linear fit is shown): {e}"));
+        }
     }
 
     /// The imported glider track, if any.
@@ -1056,7 +1064,17 @@ impl Model {
     /// Imports a glider track's fixes and compares them with the run.
     pub(crate) fn set_track(&mut self, fixes: Vec<TrackFix>) -> &ImportedTrack {
         let comparison = self.compare_with_run(&fixes);
+        self.refine_track_bias_later(comparison.bias.is_some());
         self.track.insert(ImportedTrack { fixes, comparison })
+    }
+
+    /// A track's linear bias fit (when it has one) is refined by Gauss–Newton
+    /// once a frame passes without a change, with the shown estimate
+    /// ([`Self::step_estimate`]).
+    fn refine_track_bias_later(&mut self, has_fit: bool) {
+        if has_fit && self.estimate_refine == Refine::Done {
+            self.estimate_refine = Refine::Changed;
+        }
     }
 
     /// A track's fixes compared with the run — none of them when the run is a
@@ -1085,6 +1103,7 @@ impl Model {
         {
             t.comparison = comparison;
         }
+        self.refine_track_bias_later(self.track.as_ref().is_some_and(|t| t.comparison.bias.is_some()));
         self.refresh_glider_flow_error();
         self.clock.time_s = self.clock.time_s.clamp(0.0, self.scenario.duration_s);
         self.restart_ensemble();

@@ -5,6 +5,7 @@
 
 use crate::model::Model;
 use crate::model::action::{Action, Actions};
+use clpt_engine::estimation::track::BiasFit;
 
 /// Draws the files section.
 pub fn files_ui(
@@ -98,9 +99,21 @@ pub fn files_ui(
             format!("The track's fixes are not this run's, so nothing is estimated from them: {why}. {offer}"),
         );
     }
-    if let Some(b) = model.track().and_then(|t| t.comparison.bias).filter(|_| !hidden) {
+    if let Some(c) = model.track().map(|t| &t.comparison).filter(|_| !hidden)
+        && let Some(b) = c.bias
+    {
+        let how = match c.bias_fit {
+            BiasFit::Linear => {
+                "the linear fit e = M f along this run; Gauss–Newton follows once the scenario stops changing"
+                    .to_string()
+            }
+            BiasFit::GaussNewton { iterations } => format!(
+                "Gauss–Newton on the simulation from the linear fit, {iterations} iteration{}",
+                if iterations == 1 { "" } else { "s" }
+            ),
+        };
         ui.label(format!(
-            "bias from the track: ({:.4}, {:.4}) m/s from {} fixes (the linear fit e = M f along this run)",
+            "bias from the track: ({:.4}, {:.4}) m/s from {} fixes ({how})",
             b.bias_m_s.x, b.bias_m_s.y, b.fixes_used
         ));
     }

@@ -151,3 +151,31 @@ fn a_track_is_the_runs_only_when_its_glider_started_with_the_run() {
         })
     );
 }
+
+/// A track's bias is Gauss–Newton's, not only the linear fit: with the paper's
+/// bias (large enough that the linearization is off) and the real glider's
+/// own noise-free positions as the track, the linear fit misses the bias by
+/// more than 1 mm/s and Gauss–Newton, started from it, recovers it to 1e-7 m/s.
+#[test]
+fn a_tracks_bias_is_refined_by_gauss_newton_on_the_simulation() {
+    use clpt_engine::estimation::track::BiasFit;
+    let s = preset("simulation-1").unwrap();
+    let clpt_engine::Bias::Constant { velocity } = s.bias else {
+        panic!("Simulation I has a constant bias")
+    };
+    let truth = Vec2::new(velocity[0], velocity[1]);
+    let run = simulate(&s).unwrap();
+    let mut text = String::from("t_s,x_m,y_m\n");
+    for k in (0..run.len()).step_by(120).filter(|&k| run.sensitivity_s[k].is_some()) {
+        text += &format!("{},{},{}\n", run.times_s[k], run.real_m[k].x, run.real_m[k].y);
+    }
+    let track = read_track(&text, "t.csv", None).unwrap();
+    let mut cmp = compare_track(&run, &track, 0.0);
+    assert_eq!(cmp.bias_fit, BiasFit::Linear);
+    let linear = cmp.bias.unwrap().bias_m_s;
+    assert!((linear - truth).norm() > 1e-3, "the linear fit {linear} vs {truth}");
+    cmp.refine_bias(&s.prepare().unwrap(), &run, 0.0).unwrap();
+    let refined = cmp.bias.unwrap().bias_m_s;
+    assert!(matches!(cmp.bias_fit, BiasFit::GaussNewton { iterations } if (2..=20).contains(&iterations)));
+    assert!((refined - truth).norm() < 1e-7, "Gauss–Newton {refined} vs {truth}");
+}

@@ -6,6 +6,8 @@
 use crate::base::error::EngineError;
 use crate::base::geom::{GeoOrigin, Vec2};
 use crate::estimation::estimate::{BiasEstimate, estimate_constant_bias};
+use crate::estimation::gauss_newton::gauss_newton_to;
+use crate::scenario::Prepared;
 use crate::simulation::simulate::{Fix, Run};
 
 /// One fix of a glider track.
@@ -81,13 +83,28 @@ pub struct TrackComparison {
     pub observed_m: Vec<Vec2>,
     /// Linearized (predicted) error at the fix, m, where it exists.
     pub predicted_m: Vec<Option<Vec2>>,
-    /// The constant bias the fixes imply (least squares on `e = M f`).
+    /// The constant bias the fixes imply, fitted as [`Self::bias_fit`] says.
     pub bias: Option<BiasEstimate>,
+    /// How [`Self::bias`] was fitted.
+    pub bias_fit: BiasFit,
     /// Fixes outside the run's time span (ignored).
     pub outside: usize,
     /// Why none of the fixes is this run's ([`belongs_to_run`]); then the
     /// fields above are empty: nothing is estimated from them.
     pub not_this_run: Option<NotThisRun>,
+}
+
+/// How a track's constant bias was fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BiasFit {
+    /// Least squares on the linearization `e = M f` along the run: Gauss–Newton's first step.
+    #[default]
+    Linear,
+    /// Gauss–Newton on the simulation from the linear fit, the Jacobian re-taken at each iterate.
+    GaussNewton {
+        /// The iterations it took.
+        iterations: usize,
+    },
 }
 
 /// How far the first fix of a track may be from the virtual glider at its
@@ -154,9 +171,27 @@ impl TrackComparison {
             observed_m: Vec::new(),
             predicted_m: Vec::new(),
             bias: None,
+            bias_fit: BiasFit::Linear,
             outside: fixes,
             not_this_run: Some(why),
         }
+    }
+
+    /// Refines the linear fit of the bias by Gauss–Newton on `prepared`, the
+    /// scenario `run` is of (its flow, model-file grids and land), stopping
+    /// when a step is below 1e-9 m/s (at most 20 iterations). Without a linear
+    /// fit there is nothing to refine; on an error the linear fit stays, and
+    /// [`Self::bias_fit`] says it is one.
+    pub fn refine_bias(&mut self, prepared: &Prepared, run: &Run, gps_noise_m: f64) -> Result<(), EngineError> {
+        let Some(linear) = self.bias else {
+            return Ok(());
+        };
+        let g = gauss_newton_to(prepared, run, &self.fixes, linear.bias_m_s, gps_noise_m, 20, 1e-9)?;
+        self.bias = Some(g.estimate);
+        self.bias_fit = BiasFit::GaussNewton {
+            iterations: g.iterations.len(),
+        };
+        Ok(())
     }
 }
 
@@ -221,6 +256,7 @@ pub fn compare_track(run: &Run, track: &[TrackFix], gps_noise_m: f64) -> TrackCo
         observed_m,
         predicted_m,
         bias,
+        bias_fit: BiasFit::Linear,
         outside,
         not_this_run: None,
     }
