@@ -1221,3 +1221,21 @@ fn one_changed_digit_in_a_label_fails_the_snapshot_comparison() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A frame with nothing changed does no engine work and builds no test-hook
+/// view; a change rebuilds it once, with the new value.
+#[test]
+fn a_frame_with_nothing_changed_rebuilds_nothing() {
+    use clpt_lab::shell::hook;
+    let mut h = harness();
+    h.run_steps(4);
+    let (builds, stages) = (hook::view_builds(), h.state().model.stage_runs());
+    h.run_steps(10);
+    assert_eq!(hook::view_builds(), builds, "still frames build no view");
+    assert_eq!(h.state().model.stage_runs(), stages, "still frames run no stage");
+    act(&mut h, Action::SetTime(3600.0));
+    h.run_steps(5);
+    assert_eq!(hook::view_builds(), builds + 1, "one change, one build");
+    let published: serde_json::Value = serde_json::from_str(&hook::view_json()).expect("the view is JSON");
+    assert_eq!(published["time_s"], 3600.0);
+}

@@ -209,6 +209,9 @@ pub struct StageRuns {
     pub derives: u64,
     /// Bias estimates by the chosen estimator (Gauss–Newton or Kalman).
     pub estimates: u64,
+    /// Actions applied (`Model::apply`, the one writer): what the user, a
+    /// file or the clock changed.
+    pub updates: u64,
 }
 
 /// Where the Gauss–Newton of the shown estimate is.

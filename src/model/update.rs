@@ -7,6 +7,7 @@ use super::{BIAS_STD_RANGE, MAX_ENSEMBLE_MEMBERS, Marker, Model, PLAY_RATE_H_PER
 impl Model {
     /// Applies one action and returns what the platform must do.
     pub fn apply(&mut self, action: Action) -> Vec<Effect> {
+        self.stage_runs.updates += 1;
         let before = self.revision();
         let mut effects = Vec::new();
         match action {

@@ -4,18 +4,46 @@
 //! `last_error`), `clpt_view()` (the time cursor, play state, messages,
 //! source and a digest of the run) and `clpt_screen_pos(name)` (CSS-pixel
 //! positions of the map's markers and of named controls). The scenario is
-//! serialised only when it changes, not every frame.
+//! serialised only when it changes, and the view is built only in a frame
+//! where what it shows changed (an action, a stage, a job's progress), not
+//! every frame.
 
 use crate::model::Model;
 use crate::ui::View;
 use crate::ui::map::MarkerScreen;
 use std::cell::{Cell, RefCell};
 
+/// What the published view is made from: a frame in which none of it
+/// changed rebuilds nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ViewKey {
+    stages: crate::model::StageRuns,
+    map_cells_done: Option<usize>,
+    ensemble_done: Option<(usize, bool)>,
+    map_worker_error: bool,
+    map_error: bool,
+}
+
+impl ViewKey {
+    fn of(model: &Model) -> Self {
+        Self {
+            stages: model.stage_runs(),
+            map_cells_done: model.map().map(|m| m.values.len()),
+            ensemble_done: model.ensemble().map(|j| (j.done, j.error.is_some())),
+            map_worker_error: model.map_worker_error().is_some(),
+            map_error: model.map_error().is_some(),
+        }
+    }
+}
+
 /// What the app published last.
 #[derive(Debug, Clone, Default)]
 struct Published {
     scenario_json: String,
     revision: Option<u64>,
+    view_key: Option<ViewKey>,
+    /// How many times the view was built (a frame with nothing changed builds none).
+    view_builds: u64,
     markers: MarkerScreen,
     landmarks: crate::ui::Landmarks,
     view: serde_json::Value,
@@ -203,6 +231,12 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
         }
         p.markers = view.map.screen;
         p.landmarks.clone_from(&view.landmarks);
+        let key = ViewKey::of(model);
+        if p.view_key == Some(key) {
+            return;
+        }
+        p.view_key = Some(key);
+        p.view_builds += 1;
         let clock = model.clock();
         let messages = model.messages();
         p.view["time_s"] = clock.time_s.into();
@@ -247,6 +281,12 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
             p.last_error.clone_from(&messages.error);
         }
     });
+}
+
+/// How many times the published view has been built: it is built again only
+/// in a frame where what it shows changed.
+pub fn view_builds() -> u64 {
+    PUBLISHED.with(|p| p.borrow().view_builds)
 }
 
 /// The scenario JSON as last published, with the last error message.
