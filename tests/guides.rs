@@ -63,13 +63,16 @@ impl Camera {
     }
 }
 
-/// Scrolls the controls until the node labelled `label` is in view.
+/// Scrolls the controls until the node labelled `label` (exactly, or else
+/// containing it) is in view.
 fn show(h: &mut Harness<'static, ClptApp>, label: &str) {
     let window = h.ctx.content_rect();
     for _ in 0..6 {
+        // The control or text labelled exactly so, else the first whose label contains it.
         let node = h
-            .query_all_by_label_contains(label)
+            .query_all_by_label(label)
             .next()
+            .or_else(|| h.query_all_by_label_contains(label).next())
             .unwrap_or_else(|| panic!("nothing labelled {label:?}"));
         if window.contains_rect(node.rect()) {
             break;

@@ -83,9 +83,11 @@ export function mimeType(file) {
  * which catches requests Playwright does not report (e.g. favicon fetches
  * made by the browser process).
  */
-export async function startServer(dir = DIST_DIR) {
+export async function startServer(dir = DIST_DIR, { gzip = false } = {}) {
   const root = path.resolve(dir);
   const log = [];
+  // With `gzip`, bodies go out gzip-compressed to a client that accepts it, as a real host serves them.
+  const compressed = new Map();
   const server = http.createServer(async (req, res) => {
     const entry = { method: req.method, url: req.url, status: 0 };
     log.push(entry);
@@ -117,6 +119,17 @@ export async function startServer(dir = DIST_DIR) {
         return send(404, { 'Content-Type': 'text/plain' }, `not found: ${rel}\n`);
       }
       const body = await fsp.readFile(file);
+      if (gzip && /\bgzip\b/.test(req.headers['accept-encoding'] || '')) {
+        if (!compressed.has(file)) compressed.set(file, zlib.gzipSync(body, { level: 9 }));
+        const gz = compressed.get(file);
+        entry.bytes = gz.length;
+        return send(
+          200,
+          { 'Content-Type': mimeType(file), 'Content-Encoding': 'gzip', 'Content-Length': gz.length, Vary: 'Accept-Encoding' },
+          gz,
+        );
+      }
+      entry.bytes = body.length;
       send(200, { 'Content-Type': mimeType(file), 'Content-Length': body.length }, body);
     } catch (err) {
       send(500, { 'Content-Type': 'text/plain' }, `error: ${err}\n`);
