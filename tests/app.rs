@@ -901,11 +901,19 @@ fn the_real_glider_can_steer_with_its_own_dive_current() {
         s.real_steering,
         clpt_engine::scenario::RealSteering::PreviousDiveCurrent
     );
-    h.get_by_label_contains("so does the constant-bias estimate, which is not shown");
-    assert!(
-        h.query_by_label_contains("bias from the fixes").is_none(),
-        "the constant-bias estimate is not shown"
-    );
+    h.get_by_label_contains("Both gliders steer with their dive currents");
+    // The constant-bias estimate follows the glider's own controller: shown, and it is the engine's.
+    h.get_by_label_contains("bias from the fixes:");
+    let p = h.state().model.prepared().clone();
+    let want = clpt_engine::estimation::shown::estimate_bias(
+        &p,
+        h.state().model.run(),
+        clpt_engine::estimation::shown::Estimator::Constant,
+    )
+    .expect("estimates")
+    .expect("informative fixes");
+    let shown = h.state().model.bias_estimate().expect("an estimate").bias_m_s;
+    assert!((shown - want.bias_m_s).norm() < 1e-12, "{shown} vs {}", want.bias_m_s);
     // The time-varying one takes the dives as flown: it is shown, at the last dive's end.
     h.get_by_label("varies in time (Kalman)").click();
     h.run_steps(4);
@@ -913,7 +921,7 @@ fn the_real_glider_can_steer_with_its_own_dive_current() {
     h.get_by_label_contains("± is 1σ of the Kalman filter of");
     h.get_by_label("constant (Gauss–Newton)").click();
     h.run_steps(4);
-    assert!(h.query_by_label_contains("bias from the fixes").is_none());
+    h.get_by_label_contains("bias from the fixes:");
     // Turning sampled control off turns the glider's own steering off with it (it needs surfacings).
     h.get_by_label("surface every").click();
     h.run_steps(4);

@@ -2187,4 +2187,34 @@ fn a_tracks_bias_is_gauss_newton_once_the_scenario_settles() {
     let goal = m.scenario().goal;
     let _ = m.apply(Action::MoveMarker(Marker::Goal, [goal[0] + 200.0, goal[1]]));
     assert_eq!(fit(&m).unwrap().0, BiasFit::Linear);
+    // With the Kalman estimator the shown estimate is the best at once: a drag runs it once and the
+    // track's Gauss–Newton waits for the settled frame, which does not run the Kalman filter again.
+    let mut s = m.scenario().clone();
+    s.surfacing_period_s = Some(3.0 * 3600.0);
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    let _ = m.apply(Action::SetEstimator(
+        clpt_engine::estimation::shown::Estimator::GaussMarkov {
+            std_m_s: 0.03,
+            tau_s: 6.0 * 3600.0,
+        },
+    ));
+    while m.step_estimate() {}
+    let before = m.stage_runs();
+    let goal = m.scenario().goal;
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [goal[0] - 200.0, goal[1]]));
+    let moved = m.stage_runs();
+    assert_eq!(moved.estimates - before.estimates, 1, "the drag's Kalman estimate");
+    assert_eq!(
+        moved.track_refinements, before.track_refinements,
+        "no Gauss–Newton while dragging"
+    );
+    assert_eq!(fit(&m).unwrap().0, BiasFit::Linear);
+    while m.step_estimate() {}
+    let settled = m.stage_runs();
+    assert_eq!(
+        settled.estimates, moved.estimates,
+        "the Kalman estimate is not run again"
+    );
+    assert_eq!(settled.track_refinements - moved.track_refinements, 1);
+    assert!(matches!(fit(&m).unwrap().0, BiasFit::GaussNewton { .. }));
 }

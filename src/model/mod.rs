@@ -209,6 +209,8 @@ pub struct StageRuns {
     pub derives: u64,
     /// Bias estimates by the chosen estimator (Gauss–Newton or Kalman).
     pub estimates: u64,
+    /// A track's bias refined by Gauss–Newton from its linear fit.
+    pub track_refinements: u64,
     /// Actions applied (`Model::apply`, the one writer): what the user, a
     /// file or the clock changed.
     pub updates: u64,
@@ -499,7 +501,16 @@ impl Model {
                 true
             }
             Refine::Settling => {
-                self.refine_estimate();
+                self.estimate_refine = Refine::Done;
+                // The Kalman estimate is already the best; only a linear fit waits for Gauss–Newton.
+                if self
+                    .bias_estimate
+                    .as_ref()
+                    .is_some_and(|e| e.method == clpt_engine::estimation::shown::Method::LinearFit)
+                {
+                    self.refine_estimate();
+                }
+                self.refine_track_bias();
                 false
             }
         }
@@ -507,7 +518,6 @@ impl Model {
 
     /// The shown estimate by the chosen estimator, now.
     pub fn refine_estimate(&mut self) {
-        self.estimate_refine = Refine::Done;
         self.stage_runs.estimates += 1;
         match clpt_engine::estimation::shown::estimate_bias(&self.prepared, &self.run, self.uncertainty.estimator) {
             Ok(est) => {
@@ -519,10 +529,17 @@ impl Model {
                 self.estimate_error = Some(format!("the bias estimate: {e}"));
             }
         }
-        if let Some(t) = &mut self.track
-            && let Err(e) = t
-                .comparison
-                .refine_bias(&self.prepared, &self.run, self.scenario.gps_noise_m)
+    }
+
+    /// The track's bias by Gauss–Newton from its linear fit (a settled frame's work).
+    fn refine_track_bias(&mut self) {
+        let Some(t) = self.track.as_mut().filter(|t| t.comparison.bias.is_some()) else {
+            return;
+        };
+        self.stage_runs.track_refinements += 1;
+        if let Err(e) = t
+            .comparison
+            .refine_bias(&self.prepared, &self.run, self.scenario.gps_noise_m)
         {
             self.estimate_error
                 .get_or_insert_with(|| format!("the track's bias (the linear fit is shown): {e}"));
@@ -1116,10 +1133,9 @@ impl Model {
         }
     }
 
-    /// The bias estimate for a new run or estimator. The constant bias's model
-    /// (Gauss–Newton's whitening of GPS noise by the F_M-trusting controller) is
-    /// of a real glider that steers with F_M; the Kalman filter's dives take
-    /// whatever the glider held. Gauss–Newton waits for a settled frame
+    /// The bias estimate for a new run or estimator (either steering: the
+    /// linear fit's `M` and Gauss–Newton's noise feedback follow the glider's
+    /// own; the Kalman filter's dives take whatever it held). Gauss–Newton waits for a settled frame
     /// ([`Self::step_estimate`]); until then the linear fit shows.
     pub(crate) fn start_estimate(&mut self) {
         use clpt_engine::estimation::shown::{Estimator, linear_estimate};
@@ -1130,13 +1146,12 @@ impl Model {
             return;
         }
         match self.uncertainty.estimator {
-            Estimator::Constant if self.scenario.real_steering.is_model() => {
+            Estimator::Constant => {
                 self.bias_estimate = linear_estimate(&self.run, self.scenario.gps_noise_m);
                 if self.bias_estimate.is_some() {
                     self.estimate_refine = Refine::Changed;
                 }
             }
-            Estimator::Constant => {}
             Estimator::GaussMarkov { .. } => self.refine_estimate(),
         }
     }

@@ -342,7 +342,8 @@ fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, acti
             .checkbox(&mut own, "real glider steers with its last dive's current")
             .on_hover_text(
                 "At each surfacing it cancels its own depth-averaged current of the dive that just ended \
-                 (fix to fix, minus the velocity held), as gliders do, instead of F_M; F_M before its first dive",
+                 (fix to fix, minus the velocity held), as gliders do, instead of F_M; F_M before its first dive. \
+                 The virtual glider does the same in F_M, so with no bias the two fly the same path",
             )
             .changed()
         {
@@ -357,10 +358,9 @@ fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, acti
         if own {
             ui.label(
                 egui::RichText::new(
-                    "Its steering now uses f: the linearized error and the ellipse model a glider that steers \
-                     with F_M, so they are not predictions of this run; so does the constant-bias estimate, \
-                     which is not shown; the time-varying one (bias model: varies in time (Kalman)) takes the dives as \
-                     they were flown.",
+                    "Both gliders steer with their dive currents, the virtual one's in F_M: the linearized error, \
+                     the ellipse and the constant-bias estimate come from this simulation's derivative in f, which \
+                     includes the dive currents.",
                 )
                 .small(),
             );

@@ -20,14 +20,14 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
              but the real ocean also has the bias f that the model misses. Their separation e = x − z is the \
              prediction error: how wrong a plan made with the model would be.",
             );
-            ui.label(if model.scenario().real_steering.is_model() {
+            ui.label(if model.scenario().surfacing_period_s.is_none() {
                 "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
              virtual path; the gap to the orange curve is second order in f, so it grows with the bias (and near the \
              goal, where the controller's steering changes fast)."
             } else {
-                "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
-             virtual path, for a real glider that steers with F_M. This one steers with its own dive currents, \
-             which that linearization leaves out, so here the gap to the orange curve is first order in f."
+                "Green is the first-order (linearized) prediction of that error: the simulation's derivative in f along \
+             the virtual path, with each held heading's change (from the fix, and from the dive's current when the \
+             glider steers with it). The gap to the orange curve is second order in f, so it grows with the bias."
             });
             ui.label(linearization_gap(model));
             ui.separator();
@@ -85,7 +85,7 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                  V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
                  the arrival circle.",
                 );
-                ui.label(switch_order(model.run(), model.scenario().real_steering.is_model()));
+                ui.label(switch_order(model.run(), model.scenario().surfacing_period_s.is_some()));
             }
             if !run.fixes.is_empty() {
                 ui.label(
@@ -97,19 +97,26 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
 }
 
 /// Which glider turned first on the transect, and when, from the run.
-fn switch_order(run: &clpt_engine::Run, steers_with_model: bool) -> String {
+fn switch_order(run: &clpt_engine::Run, sampled: bool) -> String {
     let h = |t: &f64| t / 3600.0;
     match (run.switches_virtual_s.first(), run.switches_real_s.first()) {
+        (Some(v), Some(r)) if v == r => format!(
+            "Here both gliders turn at the same {}, at {:.3} h, and the linearization turns with them.",
+            if sampled { "surfacing" } else { "time" },
+            h(v)
+        ),
         (Some(v), Some(r)) => {
             let (first, t1, second, t2) = if r < v {
                 ("real", h(r), "virtual", h(v))
             } else {
                 ("virtual", h(v), "real", h(r))
             };
-            let after = if steers_with_model {
-                "after both, the gap is again second order in f"
+            let after = if sampled {
+                // A surfacing's switch is a yes or no: its derivative in f is zero, the jump is not small.
+                "after both, the linearization (which follows the virtual glider's switches) is off by the \
+                 distance covered between those surfacings"
             } else {
-                "after both, it stays first order in f (the real glider's own steering)"
+                "after both, the gap is again second order in f"
             };
             format!(
                 "Here the {first} glider turns first, at {t1:.3} h, and the {second} one at {t2:.3} h: between the two \
@@ -224,14 +231,30 @@ mod tests {
         let m = model(PresetId::Transect);
         let run = m.run();
         let (v, r) = (run.switches_virtual_s[0], run.switches_real_s[0]);
-        let text = switch_order(run, true);
+        let text = switch_order(run, false);
         let (first, t1, t2) = if r < v { ("real", r, v) } else { ("virtual", v, r) };
         assert!(
             text.starts_with(&format!("Here the {first} glider turns first, at {:.3} h", t1 / 3600.0)),
             "{text}"
         );
         assert!(text.contains(&format!("at {:.3} h: between", t2 / 3600.0)), "{text}");
-        assert!(switch_order(run, false).contains("stays first order"));
+        assert!(
+            text.ends_with("after both, the gap is again second order in f."),
+            "{text}"
+        );
+        // Sampled: the gliders turn at surfacings, and at different ones the linearization cannot follow.
+        let mut sampled = m.scenario().clone();
+        sampled.surfacing_period_s = Some(2.0 * 3600.0);
+        let run = clpt_engine::simulation::simulate::simulate(&sampled).expect("runs");
+        let text = switch_order(&run, true);
+        if run.switches_virtual_s[0] == run.switches_real_s[0] {
+            assert!(
+                text.starts_with("Here both gliders turn at the same surfacing"),
+                "{text}"
+            );
+        } else {
+            assert!(text.contains("distance covered between those surfacings"), "{text}");
+        }
     }
 
     #[test]

@@ -19,12 +19,6 @@ pub fn estimate(s: &Scenario, path: &str, estimator: Estimator) -> Result<Value,
         .map_err(|e| format!("{e} (--gm-std-m-s in [0, 1] m/s, --gm-tau-h in [0.1, 1000] h)"))?;
     let p = s.prepare().map_err(|e| format!("{path}: {e}"))?;
     let run = clpt_engine::simulation::simulate::simulate_prepared(&p).map_err(|e| e.to_string())?;
-    if estimator == Estimator::Constant && !s.real_steering.is_model() {
-        return Err(format!(
-            "{path}: real_steering: the constant-bias estimate models a glider that steers with F_M; \
-             use --estimator gauss-markov for one that steers with its dive currents"
-        ));
-    }
     let best = clpt_engine::estimation::shown::estimate_bias(&p, &run, estimator)
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("{path}: no fix carries information on the bias (the run is too short?)"))?;

@@ -174,3 +174,22 @@ fn controller_cancels_modeled_cross_flow() {
         }
     }
 }
+
+#[test]
+fn command_jacobians_in_position_and_current_match_finite_differences() {
+    let ctrl = StationKeeping::new(0.24, Vec2::new(1_000.0, -500.0));
+    for (p, current) in [
+        (Vec2::new(-20_000.0, 8_000.0), Vec2::new(0.15, 0.03)),
+        (Vec2::new(3_000.0, 2_000.0), Vec2::new(-0.05, 0.12)),
+    ] {
+        let (d_x, d_c) = ctrl.command_jacobians(p, current);
+        let in_position = fd_jacobian(|q| ctrl.command(q, current).through_water, p, 1.0);
+        let in_current = fd_jacobian(|c| ctrl.command(p, c).through_water, current, 1e-6);
+        assert!(
+            (d_x - in_position).norm() < 1e-9 * (1.0 + d_x.norm()),
+            "{d_x} vs {in_position}"
+        );
+        assert!((d_c - in_current).norm() < 1e-6, "{d_c} vs {in_current}");
+        assert!(d_c.norm() > 0.5, "the command depends on the current: {d_c}");
+    }
+}

@@ -1,13 +1,15 @@
 //! The estimate the app and `clpt estimate` show (`estimation::shown`): its
 //! ±2σ interval covers the truth in 93–97 % of 1000 seeds for a constant bias
 //! with GPS noise (Gauss–Newton) and for a Gauss–Markov bias with the Kalman
-//! filter, where the linear fit's covers it in almost none; without noise
+//! filter, where the linear fit's covers it in almost none, whether the glider
+//! steers with `F_M` or with its previous dive's current; without noise
 //! Gauss–Newton is exact; residuals beyond GPS noise widen the ±.
 
 use clpt_engine::base::geom::{Mat2, Vec2};
 use clpt_engine::estimation::estimate::estimate_constant_bias;
 use clpt_engine::estimation::shown::{Estimator, Method, chi2_quantile_99, estimate_bias, linear_estimate};
 use clpt_engine::presets::{PAPER_BIAS_M_S, preset};
+use clpt_engine::scenario::RealSteering;
 use clpt_engine::simulation::simulate::simulate_prepared;
 use clpt_engine::{Bias, Scenario};
 
@@ -63,11 +65,38 @@ fn without_noise_gauss_newton_recovers_the_bias_the_linear_fit_misses() {
 }
 
 #[test]
+fn with_previous_dive_steering_gauss_newton_recovers_the_bias_too() {
+    let mut s = simulation_1(0);
+    s.gps_noise_m = 0.0;
+    s.real_steering = RealSteering::PreviousDiveCurrent;
+    let p = s.prepare().unwrap();
+    let run = simulate_prepared(&p).unwrap();
+    let truth = Vec2::from(PAPER_BIAS_M_S);
+    let lin = linear_estimate(&run, 0.0).unwrap();
+    let gn = estimate_bias(&p, &run, Estimator::Constant).unwrap().unwrap();
+    let (e_lin, e_gn) = ((lin.bias_m_s - truth).norm(), (gn.bias_m_s - truth).norm());
+    eprintln!("previous-dive steering: linear fit off by {e_lin:.3e} m/s, Gauss–Newton by {e_gn:.3e} m/s");
+    // The linear fit is the tangent-linear model's: off by the second-order residual only.
+    assert!(e_lin < 5e-3, "linear fit: {e_lin}");
+    assert!(e_gn < 1e-7, "Gauss–Newton: {e_gn}");
+}
+
+#[test]
 fn gauss_newton_covers_a_constant_bias_in_95_percent_of_seeds() {
+    coverage_of_a_constant_bias(RealSteering::Model);
+}
+
+#[test]
+fn gauss_newton_covers_a_constant_bias_in_95_percent_of_seeds_with_previous_dive_steering() {
+    coverage_of_a_constant_bias(RealSteering::PreviousDiveCurrent);
+}
+
+fn coverage_of_a_constant_bias(steering: RealSteering) {
     let truth = Vec2::from(PAPER_BIAS_M_S);
     let (mut gn_hits, mut lin_hits, mut scaled) = ([0usize; 2], [0usize; 2], 0);
     for seed in 0..SEEDS {
-        let s = simulation_1(seed);
+        let mut s = simulation_1(seed);
+        s.real_steering = steering;
         let p = s.prepare().unwrap();
         let run = simulate_prepared(&p).unwrap();
         let gn = estimate_bias(&p, &run, Estimator::Constant).unwrap().unwrap();
@@ -81,7 +110,7 @@ fn gauss_newton_covers_a_constant_bias_in_95_percent_of_seeds() {
         scaled += usize::from(gn.covariance_scale > 1.0);
     }
     eprintln!(
-        "±2σ coverage over {SEEDS} seeds: Gauss–Newton {:.1} % / {:.1} %, linear fit {:.1} % / {:.1} %; ± widened in {scaled}",
+        "{steering:?}: ±2σ coverage over {SEEDS} seeds: Gauss–Newton {:.1} % / {:.1} %, linear fit {:.1} % / {:.1} %; ± widened in {scaled}",
         100.0 * share(gn_hits[0]),
         100.0 * share(gn_hits[1]),
         100.0 * share(lin_hits[0]),

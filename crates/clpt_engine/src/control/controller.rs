@@ -121,4 +121,15 @@ impl StationKeeping {
         let dv = -(f.n + ratio * f.t) * dc + (c * j - w * Mat2::identity()) * proj / f.r_m;
         dv + flow_jacobian
     }
+
+    /// The through-water command's Jacobians `(D_x, D_c)` at `p` for a current
+    /// `current` taken as given: in the position (the current held fixed) and in
+    /// the current. [`Self::net_velocity_jacobian`] is linear in the flow's
+    /// Jacobian `DF` and equals `D_x + D_c DF + DF`, so `DF = 0` gives `D_x`
+    /// and `DF = I` gives `D_x + D_c + I`.
+    pub fn command_jacobians(&self, p: Vec2, current: Vec2) -> (Mat2, Mat2) {
+        let d_x = self.net_velocity_jacobian(p, current, &Mat2::zeros());
+        let d_c = self.net_velocity_jacobian(p, current, &Mat2::identity()) - Mat2::identity() - d_x;
+        (d_x, d_c)
+    }
 }

@@ -112,21 +112,28 @@ fn positions_jacobian_run(
 /// GPS noise `n_k` on fix `k` turns the held command by `Dv(x_k) n_k`, and a
 /// dive maps `(x_k, v_k)` to `x_{k+1}` with `∂/∂x = S_x`, `∂/∂v = S_f` (the
 /// variational equations of [`crate::estimation::dive::path_end`]), so
-/// `Γ_{k+1,j} = (S_x + S_f Dv_k) Γ_kj` and `Γ_{k+1,k} = S_f Dv_k`.
+/// `Γ_{k+1,j} = (S_x + S_f Dv_k) Γ_kj` and `Γ_{k+1,k} = S_f Dv_k`. Under
+/// previous-dive steering the command also cancels the dive's current, which
+/// the noise on both of its fixes moves: `δv_k = D_x q_k + D_c ((q_k −
+/// q_{k−1})/Δt − δv_{k−1})` with `q_k = Γ_kj + δ_kj I` (as in the simulation).
 /// After the real vehicle's arrival it holds station: no feedback.
 pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<Vec<Mat2>> {
     let step_s = match (p.times_s.first(), p.times_s.get(1)) {
         (Some(a), Some(b)) => b - a,
         _ => 1.0,
     };
+    let previous_dive = p.real_steering == crate::scenario::RealSteering::PreviousDiveCurrent;
     let arrived = run.arrival_real_s.unwrap_or(f64::INFINITY);
     let mut gains: Vec<Vec<Mat2>> = vec![Vec::new()];
-    for w in indices.windows(2) {
+    // Per noise n_j: the change of the last fix (Γ_kj + δ_kj I) and of the command held from it.
+    let (mut fix_prev, mut held_prev): (Vec<Mat2>, Vec<Mat2>) = (Vec::new(), Vec::new());
+    for (k, w) in indices.windows(2).enumerate() {
         let (k0, k1) = (w[0], w[1]);
         let (t0, t1) = (run.times_s[k0], run.times_s[k1]);
         let prev = gains.last().cloned().unwrap_or_default();
         if t1 > arrived || t0 >= arrived {
             gains.push(vec![Mat2::zeros(); prev.len() + 1]);
+            (fix_prev, held_prev) = (Vec::new(), Vec::new());
             continue;
         }
         let x0 = run.real_m[k0];
@@ -140,8 +147,37 @@ pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<V
             ..p.controller
         };
         let fs = p.flow.sample(x0, t0);
-        let v = ctrl.command(x0, fs.velocity).through_water;
-        let dv = ctrl.net_velocity_jacobian(x0, fs.velocity, &fs.jacobian) - fs.jacobian;
+        // The command held (the run's, when it recorded this fix) and the current it cancelled.
+        let held = |i: usize| {
+            run.fixes
+                .get(i)
+                .filter(|fx| fx.index == indices[i])
+                .map(|_| run.real_commands_m_s[i])
+        };
+        let dive_s = (previous_dive && k >= 1 && !fix_prev.is_empty()).then(|| t0 - run.times_s[indices[k - 1]]);
+        let current = match (dive_s, held(k.wrapping_sub(1))) {
+            (Some(dt), Some(v_before)) => (x0 - run.real_m[indices[k - 1]]) / dt - v_before,
+            _ => fs.velocity,
+        };
+        let v = held(k).unwrap_or_else(|| ctrl.command(x0, current).through_water);
+        let fix: Vec<Mat2> = prev.iter().copied().chain([Mat2::identity()]).collect();
+        let command: Vec<Mat2> = match dive_s {
+            Some(dt) => {
+                let (d_x, d_c) = ctrl.command_jacobians(x0, current);
+                let zero = Mat2::zeros();
+                fix.iter()
+                    .enumerate()
+                    .map(|(j, q)| {
+                        let (q_prev, c_prev) = (fix_prev.get(j).unwrap_or(&zero), held_prev.get(j).unwrap_or(&zero));
+                        d_x * q + d_c * ((q - q_prev) / dt - c_prev)
+                    })
+                    .collect()
+            }
+            None => {
+                let dv = ctrl.net_velocity_jacobian(x0, fs.velocity, &fs.jacobian) - fs.jacobian;
+                fix.iter().map(|q| dv * q).collect()
+            }
+        };
         let dive = Dive {
             t0_s: t0,
             t1_s: t1,
@@ -151,10 +187,14 @@ pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<V
         };
         let steps = ((t1 - t0) / step_s - 1e-9).ceil().max(1.0) as usize;
         let (_, sf, sx) = path_end(&p.flow, &dive, f, steps);
-        let carry = sx + sf * dv;
-        let mut row: Vec<Mat2> = prev.iter().map(|g| carry * g).collect();
-        row.push(sf * dv);
+        let row: Vec<Mat2> = prev
+            .iter()
+            .chain([&Mat2::zeros()])
+            .zip(&command)
+            .map(|(g, c)| sx * g + sf * c)
+            .collect();
         gains.push(row);
+        (fix_prev, held_prev) = (fix, command);
     }
     gains
 }

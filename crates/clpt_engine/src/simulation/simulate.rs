@@ -12,6 +12,20 @@
 //! held command adds a constant forcing `Dv(z_k) e(t_k)` over the interval:
 //! `ė = DF e + Dv_k e(t_k) + f` and `Ṁ = DF M + Dv_k M(t_k) + I`.
 //!
+//! Previous-dive steering (`real_steering: previous_dive_current`): from the
+//! second surfacing on, both gliders cancel their own last dive's
+//! depth-averaged current instead of `F_M` at the fix — the real one from its
+//! fixes, the virtual one from its path in `F_M` — so with `f = 0` they fly
+//! the same path. The held command's change is then `δv_k = D_x e(t_k) +
+//! D_c δc_k` with `δc_k = (e(t_k) − e(t_{k−1}))/Δt − δv_{k−1}`, `D_x` and `D_c`
+//! the command's Jacobians in the position and in the current.
+//!
+//! These forcings make `(e, M)` the tangent-linear model of the simulation:
+//! RK4 of the augmented state is the derivative of the RK4 map of the real
+//! vehicle in `f` at `f = 0` (explicit Runge–Kutta steps commute with
+//! linearization), so `M = ∂x/∂f` for a uniform bias, for continuous and
+//! sampled control and either steering, up to the discrete events below.
+//!
 //! Arrival: a vehicle within the arrival radius of the goal at the start of a
 //! step holds station there (it stops) for the rest of the run. The series
 //! still covers the whole duration. The linearization does not describe
@@ -300,6 +314,52 @@ fn command_jacobian(p: &Prepared, ctrl: &StationKeeping, z: Vec2, t: f64) -> Mat
     ctrl.net_velocity_jacobian(z, s.velocity, &s.jacobian) - s.jacobian
 }
 
+/// The first-order change of a command held from a surfacing, `δv = D_x δq + D_c δc`:
+/// `D_x` the command's Jacobian in the position at a fixed current, `D_c` in the
+/// current. Steering with `F_M` at the fix, `δc = DF δq`; with the previous
+/// dive's current, `δc = (δq − δq_prev)/Δt − δv_prev` (the fix-to-fix
+/// displacement over the dive, minus the command held during it).
+struct HeldLinearization {
+    /// `D_x + D_c DF` (F_M steering) or `D_x` (previous-dive steering).
+    d_fix: Mat2,
+    /// `D_c` and the dive's duration, s, under previous-dive steering.
+    dive: Option<(Mat2, f64)>,
+}
+
+impl HeldLinearization {
+    fn new(p: &Prepared, ctrl: &StationKeeping, z: Vec2, t: f64, current: Vec2, dive_s: Option<f64>) -> Self {
+        match dive_s {
+            None => Self {
+                d_fix: command_jacobian(p, ctrl, z, t),
+                dive: None,
+            },
+            Some(dt) => {
+                let (d_x, d_c) = ctrl.command_jacobians(z, current);
+                Self {
+                    d_fix: d_x,
+                    dive: Some((d_c, dt)),
+                }
+            }
+        }
+    }
+
+    /// `δv` for the changes `q` of this fix, `q_prev` of the previous one and `c_prev` of the command before.
+    fn apply(&self, q: &Mat2, q_prev: &Mat2, c_prev: &Mat2) -> Mat2 {
+        match self.dive {
+            None => self.d_fix * q,
+            Some((d_c, dt)) => self.d_fix * q + d_c * ((q - q_prev) / dt - c_prev),
+        }
+    }
+
+    /// [`Self::apply`] for a vector.
+    fn apply_vec(&self, q: Vec2, q_prev: Vec2, c_prev: Vec2) -> Vec2 {
+        match self.dive {
+            None => self.d_fix * q,
+            Some((d_c, dt)) => self.d_fix * q + d_c * ((q - q_prev) / dt - c_prev),
+        }
+    }
+}
+
 /// One RK4 step of `(z, e, M)` over `h`; also returns the positions of the four stages.
 #[allow(clippy::too_many_arguments)]
 fn step_virtual(
@@ -442,6 +502,8 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     // G_j(t) = ∂(x − z)/∂n_j for every fix j so far, and their held forcing Dv_k (G_j(t_k) + δ_jk I).
     let mut gains: Vec<Mat2> = Vec::new();
     let mut gain_forcing: Vec<Mat2> = Vec::new();
+    // Each G_j + δ_jk I at the last fix: the change of that fix (previous-dive steering needs it).
+    let mut gain_fix: Vec<Mat2> = Vec::new();
     let bias0 = p.bias.as_constant();
     let clamp_ok = match &p.flow {
         ModelFlowField::Gridded(g) => g.outside == OutsidePolicy::Clamp,
@@ -475,6 +537,8 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
     let (mut z, mut x) = (p.start_m, p.start_m);
     let mut e = Vec2::zeros();
     let mut m = Mat2::zeros();
+    // `e` and `M` at the last surfacing.
+    let (mut e_fix, mut m_fix) = (Vec2::zeros(), Mat2::zeros());
     let mut tangent = (goal - z).normalize();
     // Each vehicle's position at its last surfacing, as it knew it (sampled transects).
     let (mut last_v, mut last_r) = (p.start_m, p.start_m);
@@ -557,40 +621,55 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                     run.switches_real_s.push(t);
                 }
             }
-            // The real glider's own estimate of the current: its last dive's depth-averaged current.
-            let dive_current = match (p.real_steering, steer, run.fixes.len()) {
-                (crate::scenario::RealSteering::PreviousDiveCurrent, Steering::Held { real_v, .. }, n) if n >= 2 => {
-                    let dt_dive = t - run.fixes[n - 2].t_s;
-                    Some((fix - last_r) / dt_dive - real_v)
+            // Under previous-dive steering each glider's estimate of the current is its last dive's
+            // depth-averaged current (the virtual one's in F_M); F_M before its first dive.
+            let dive = match (p.real_steering, steer, run.fixes.len()) {
+                (crate::scenario::RealSteering::PreviousDiveCurrent, Steering::Held { .. }, n) if n >= 2 => {
+                    Some(t - run.fixes[n - 2].t_s)
                 }
                 _ => None,
             };
+            let (held_v, held_r, held_e, held_m) = match steer {
+                Steering::Held {
+                    virtual_v,
+                    real_v,
+                    forcing_e,
+                    forcing_m,
+                } => (virtual_v, real_v, forcing_e, forcing_m),
+                Steering::Continuous => (Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), Mat2::zeros()),
+            };
+            let current_r = dive.map_or_else(|| p.flow.velocity(fix, t), |dt| (fix - last_r) / dt - held_r);
+            let current_v = dive.map_or(sz.velocity, |dt| (z - last_v) / dt - held_v);
             (last_v, last_r) = (z, fix);
-            let dv = command_jacobian(p, &ctrl_v, z, t);
+            // The held command's first-order change for a change `q` of this fix, `q_prev` of the
+            // previous one and `c_prev` of the command held since it: through F_M at the fix, or
+            // through the dive's current `(q − q_prev)/Δt − c_prev`.
+            let linear = HeldLinearization::new(p, &ctrl_v, z, t, current_v, dive);
             if track_gains {
                 gains.push(Mat2::zeros());
+                gain_fix.push(Mat2::zeros());
+                gain_forcing.push(Mat2::zeros());
             }
             let last = gains.len().checked_sub(1);
-            gain_forcing = gains
-                .iter()
-                .enumerate()
-                .map(|(j, g)| {
-                    dv * (g + if Some(j) == last {
-                        Mat2::identity()
-                    } else {
-                        Mat2::zeros()
-                    })
-                })
-                .collect();
-            let real_v = ctrl_r
-                .command(fix, dive_current.unwrap_or_else(|| p.flow.velocity(fix, t)))
-                .through_water;
+            for (j, g) in gains.iter().enumerate() {
+                let q = g + if Some(j) == last {
+                    Mat2::identity()
+                } else {
+                    Mat2::zeros()
+                };
+                gain_forcing[j] = linear.apply(&q, &gain_fix[j], &gain_forcing[j]);
+                gain_fix[j] = q;
+            }
+            let real_v = ctrl_r.command(fix, current_r).through_water;
             run.real_commands_m_s.push(real_v);
+            let forcing_e = linear.apply_vec(e, e_fix, held_e);
+            let forcing_m = linear.apply(&m, &m_fix, &held_m);
+            (e_fix, m_fix) = (e, m);
             steer = Steering::Held {
-                virtual_v: ctrl_v.command(z, sz.velocity).through_water,
+                virtual_v: ctrl_v.command(z, current_v).through_water,
                 real_v,
-                forcing_e: dv * e,
-                forcing_m: dv * m,
+                forcing_e,
+                forcing_m,
             };
         }
 
