@@ -609,6 +609,20 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
     let track = m.track().unwrap();
     assert_eq!(track.comparison.not_this_run, None);
     assert!(track.comparison.bias.is_some() && !track.comparison.fixes.is_empty());
+    // The run steers as a glider does, against its last dive's current; F_M when the user says,
+    // and a new start fix keeps that choice.
+    use clpt_engine::scenario::RealSteering;
+    assert_eq!(m.scenario().real_steering, RealSteering::PreviousDiveCurrent);
+    let mut fm = m.scenario().clone();
+    fm.real_steering = RealSteering::Model;
+    let _ = m.apply(Action::SetScenario(Box::new(fm)));
+    let _ = m.apply(Action::StartAtGliderFix(1));
+    assert_eq!(m.messages().error, None);
+    assert_eq!(m.scenario().real_steering, RealSteering::Model);
+    let _ = m.apply(Action::StartAtGliderFix(0));
+    let mut own = m.scenario().clone();
+    own.real_steering = RealSteering::PreviousDiveCurrent;
+    let _ = m.apply(Action::SetScenario(Box::new(own)));
 
     // Another scenario: the deployment stays open but is not its run — the preset's run starts
     // ~28 km from the glider, and nothing is estimated from the fixes.

@@ -294,6 +294,10 @@ impl Model {
         s.arrival_radius_m = clpt_engine::scenario::DEFAULT_ARRIVAL_RADIUS_M;
         s.surfacing_period_s = None;
         s.surfacing_times_s = Some(run.surfacing_times_s.clone());
+        // A glider steers against its last dive's current; a run that is already the deployment's keeps the user's choice.
+        if self.deployment_run().is_none() {
+            s.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
+        }
         s.gps_noise_m = 0.0;
         s.start_time = Some(when.clone());
         if let ModelFlow::Netcdf(src) = &mut s.model_flow {

@@ -127,6 +127,8 @@ pub struct RealField {
     pub goal: Option<String>,
     /// The glider's through-water speed, m/s (`None`: estimated from the dives).
     pub speed_m_s: Option<f64>,
+    /// What the simulated gliders cancel at a surfacing.
+    pub steering: clpt_engine::scenario::RealSteering,
 }
 
 /// Largest window `--hours` accepts, h.
@@ -262,7 +264,7 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         surfacing_times_s: Some(run.surfacing_times_s.clone()),
         gps_noise_m: 0.0,
         gps_seed: 1,
-        real_steering: Default::default(),
+        real_steering: a.steering,
         start_time: Some(start_time.clone()),
     };
     let resources = crate::flow_cmd::resources_for(&scenario, &base_path, &clpt_engine::Resources::default())?;
@@ -344,7 +346,16 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         "observed_error_m": cmp.observed_error_m,
         "virtual_distance_to_goal_m": cmp.virtual_distance_to_goal_m,
         "predictions": predictions,
-        "control": format!("sampled at the glider's own {} surfacings after the start (the first fix of each; fixes at most {} s apart are one surfacing)", run.surfacing_times_s.len(), clpt_glider::run::SURFACING_GAP_S),
+        "control": format!(
+            "sampled at the glider's own {} surfacings after the start (the first fix of each; fixes at most {} s apart are one surfacing), steering {}; the predictions are the linearized error of that control",
+            run.surfacing_times_s.len(),
+            clpt_glider::run::SURFACING_GAP_S,
+            match a.steering {
+                clpt_engine::scenario::RealSteering::PreviousDiveCurrent =>
+                    "against each glider's previous dive's depth-averaged current (F_M before the first dive)",
+                clpt_engine::scenario::RealSteering::Model => "against F_M at the fix",
+            }
+        ),
         "warnings": d.warnings.iter().cloned().chain(run.switch_warnings()).collect::<Vec<_>>(),
     });
     serde_json::to_string_pretty(&out)

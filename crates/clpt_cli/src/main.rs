@@ -97,6 +97,10 @@ enum Command {
         /// The glider's through-water speed, m/s (default: estimated from its dives).
         #[arg(long, requires = "glider")]
         speed_m_s: Option<f64>,
+        /// What current the simulated gliders cancel at each surfacing: their previous
+        /// dive's depth-averaged current, as a Slocum does (default), or F_M at the fix.
+        #[arg(long, value_enum, default_value = "previous-dive", requires = "glider")]
+        steering: Steering,
         /// Output format (JSON).
         #[arg(long, value_enum, default_value = "json")]
         format: FieldFormat,
@@ -217,6 +221,15 @@ enum Bench {
     },
 }
 
+/// The steering law of `clpt field --glider`'s simulated gliders.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Steering {
+    /// Their previous dive's depth-averaged current (F_M before the first dive).
+    PreviousDive,
+    /// The model flow F_M at the fix (the paper's controller).
+    Model,
+}
+
 /// Output formats of `clpt field`.
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum FieldFormat {
@@ -282,6 +295,7 @@ fn run(cli: Cli) -> Result<(), String> {
             hours,
             goal,
             speed_m_s,
+            steering,
             format: FieldFormat::Json,
         } => emit(&match (seeds, glider.is_empty()) {
             (_, false) => field_cmd::real_data(&field_cmd::RealField {
@@ -292,6 +306,10 @@ fn run(cli: Cli) -> Result<(), String> {
                 hours: hours.unwrap_or(f64::NAN),
                 goal,
                 speed_m_s,
+                steering: match steering {
+                    Steering::PreviousDive => clpt_engine::scenario::RealSteering::PreviousDiveCurrent,
+                    Steering::Model => clpt_engine::scenario::RealSteering::Model,
+                },
             })?,
             (_, true) => match seed {
                 Some(seed) => field_cmd::one_seed(seed, &subtidal_sigma)?,

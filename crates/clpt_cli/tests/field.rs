@@ -236,6 +236,33 @@ fn a_real_deployment_is_compared_with_the_predictions_of_each_bias() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 
+    // The gliders steer as a Slocum does, against the previous dive's current, unless told F_M.
+    assert_eq!(v["scenario"]["real_steering"], "previous_dive_current");
+    assert!(
+        v["control"]
+            .as_str()
+            .unwrap()
+            .contains("previous dive's depth-averaged current")
+    );
+    let mut with_model = args.to_vec();
+    with_model.extend(["--steering", "model"]);
+    let m = json_of(&with_model);
+    assert!(
+        m["scenario"].get("real_steering").is_none(),
+        "the default law is not written"
+    );
+    assert!(m["control"].as_str().unwrap().contains("against F_M at the fix"));
+    let (own, fm) = (
+        vec2s(&v["predictions"]["window_mean"]["predicted_error_m"]),
+        vec2s(&m["predictions"]["window_mean"]["predicted_error_m"]),
+    );
+    let apart = own
+        .iter()
+        .zip(&fm)
+        .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+        .fold(0.0, f64::max);
+    assert!(apart > 1.0, "the two laws predict {apart} m apart at most");
+
     // Refusals name the option.
     for (bad, needle) in [
         (["--goal", "north"], "--goal must be LAT,LON"),

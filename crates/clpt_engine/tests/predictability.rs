@@ -303,6 +303,11 @@ fn maps_on_the_kernel_equal_the_cell_by_cell_runs() {
     let mut sampled = s.clone();
     sampled.surfacing_period_s = Some(3.0 * 3600.0);
     assert!(kernel_equals_cell_by_cell(&sampled, grid(Metric::ErrorAtArrival), &none) > 10);
+    // Both gliders steering with their previous dive's current, in the tidal flow where that differs from F_M.
+    let mut own = preset("simulation-2").unwrap();
+    own.surfacing_period_s = Some(3.0 * 3600.0);
+    own.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
+    assert_eq!(kernel_equals_cell_by_cell(&own, grid(at), &none), 62);
     let transect = preset("transect").unwrap();
     let t_grid = MapSpec {
         extent_m: [-40_000.0, -10_000.0, -5_000.0, 15_000.0],

@@ -257,8 +257,8 @@ struct KernelCells {
 
 /// The kernel's form of a map, when it can run on it: an error metric, a
 /// constant bias, starts varied or goals of a station-keeping scenario, and
-/// under sampled control no GPS noise and the model-trusting controller (the
-/// kernel's virtual and real vehicles then steer as `simulate`'s do).
+/// under sampled control no GPS noise (the kernel's virtual and real vehicles
+/// then steer as `simulate`'s do, with `F_M` or with their previous dive's current).
 fn kernel_form(p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<KernelCells> {
     let sample = match spec.metric {
         Metric::ErrorAtArrival => None,
@@ -266,7 +266,7 @@ fn kernel_form(p: Prepared, scenario: &Scenario, spec: &MapSpec) -> Option<Kerne
         _ => return None,
     };
     let BiasField::Constant(bias) = p.bias else { return None };
-    let sampled_as_simulate = p.surfacings.is_none() || (p.gps_noise_m == 0.0 && p.real_steering.is_model());
+    let sampled_as_simulate = p.surfacings.is_none() || p.gps_noise_m == 0.0;
     let goals_on_kernel = spec.vary == Vary::Goal && p.transect_end_m.is_none();
     if !(spec.vary == Vary::Start || goals_on_kernel) || !sampled_as_simulate {
         return None;
