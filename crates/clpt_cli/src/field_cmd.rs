@@ -129,12 +129,18 @@ pub struct RealField {
     pub speed_m_s: Option<f64>,
     /// What the simulated gliders cancel at a surfacing.
     pub steering: clpt_engine::scenario::RealSteering,
+    /// The other end of a transect the glider shuttled on, `LAT,LON` in degrees.
+    pub transect_end: Option<String>,
 }
 
 /// Largest window `--hours` accepts, h.
 pub const MAX_HOURS: f64 = 30.0 * 24.0;
 
 fn parse_lat_lon(text: &str) -> Result<(f64, f64), String> {
+    parse_lat_lon_of("--goal", text)
+}
+
+fn parse_lat_lon_of(option: &str, text: &str) -> Result<(f64, f64), String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let nums: Vec<f64> = parts.iter().filter_map(|p| p.parse::<f64>().ok()).collect();
     match nums.as_slice() {
@@ -142,7 +148,7 @@ fn parse_lat_lon(text: &str) -> Result<(f64, f64), String> {
             Ok((*lat, *lon))
         }
         _ => Err(format!(
-            "--goal must be LAT,LON in degrees (LAT in [-90, 90], LON in [-360, 360]), got {text:?}"
+            "{option} must be LAT,LON in degrees (LAT in [-90, 90], LON in [-360, 360]), got {text:?}"
         )),
     }
 }
@@ -253,7 +259,14 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
             [g.x, g.y]
         },
         start: [0.0, 0.0],
-        transect_end: None,
+        transect_end: match a.transect_end.as_deref().map(|t| parse_lat_lon_of("--transect-end", t)) {
+            Some(end) => {
+                let (lat, lon) = end?;
+                let e = local(lat, lon);
+                Some([e.x, e.y])
+            }
+            None => None,
+        },
         model_flow,
         bias: Bias::Constant { velocity: [0.0, 0.0] },
         duration_s: window_s,

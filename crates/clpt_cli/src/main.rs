@@ -101,6 +101,10 @@ enum Command {
         /// dive's depth-averaged current, as a Slocum does (default), or F_M at the fix.
         #[arg(long, value_enum, default_value = "previous-dive", requires = "glider")]
         steering: Steering,
+        /// The other end of a transect the glider shuttled on, LAT,LON in degrees: at
+        /// the goal the run turns for it, and back (docs/model.md, transects).
+        #[arg(long, requires = "glider", allow_hyphen_values = true)]
+        transect_end: Option<String>,
         /// Output format (JSON).
         #[arg(long, value_enum, default_value = "json")]
         format: FieldFormat,
@@ -296,6 +300,7 @@ fn run(cli: Cli) -> Result<(), String> {
             goal,
             speed_m_s,
             steering,
+            transect_end,
             format: FieldFormat::Json,
         } => emit(&match (seeds, glider.is_empty()) {
             (_, false) => field_cmd::real_data(&field_cmd::RealField {
@@ -310,6 +315,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     Steering::PreviousDive => clpt_engine::scenario::RealSteering::PreviousDiveCurrent,
                     Steering::Model => clpt_engine::scenario::RealSteering::Model,
                 },
+                transect_end,
             })?,
             (_, true) => match seed {
                 Some(seed) => field_cmd::one_seed(seed, &subtidal_sigma)?,

@@ -262,6 +262,29 @@ fn a_real_deployment_is_compared_with_the_predictions_of_each_bias() {
         .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
         .fold(0.0, f64::max);
     assert!(apart > 1.0, "the two laws predict {apart} m apart at most");
+    // A transect's other end: the run shuttles, and the reported scenario has it in the local frame.
+    let mut shuttle = args.to_vec();
+    shuttle.extend(["--transect-end", "33.48,-78.88"]);
+    let t = json_of(&shuttle);
+    let end = t["scenario"]["transect_end"].as_array().expect("a transect end");
+    let (lat0, lon0) = (
+        t["scenario"]["origin"]["lat_deg"].as_f64().unwrap(),
+        t["scenario"]["origin"]["lon_deg"].as_f64().unwrap(),
+    );
+    let r = 6_371_000.0f64;
+    let x = (-78.88 - lon0).to_radians() * r * lat0.to_radians().cos();
+    let y = (33.48 - lat0).to_radians() * r;
+    assert!(
+        (end[0].as_f64().unwrap() - x).abs() < 1.0 && (end[1].as_f64().unwrap() - y).abs() < 1.0,
+        "{end:?}"
+    );
+    assert_eq!(t["fix_times_s"], v["fix_times_s"]);
+    let out = clpt(&[&shuttle[..shuttle.len() - 1], &["north"]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--transect-end must be LAT,LON"),
+        "{err}"
+    );
 
     // Refusals name the option.
     for (bad, needle) in [
