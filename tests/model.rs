@@ -716,6 +716,25 @@ fn glider_files_are_read_together_and_compared_with_the_run() {
             p.name
         );
     }
+    // `clpt field --glider` builds the same run from the same files (a fresh scenario placed by
+    // `DeploymentRun::place`, the speed from the dives, steering with the previous dive's current)
+    // and gets the same comparison.
+    let d = clpt_glider::read_files(ngdac_files().iter().map(|(n, b)| (n.as_str(), b.as_slice()))).unwrap();
+    let info = m.deployment_run().unwrap().clone();
+    let run = clpt_glider::run::DeploymentRun::new(&d, info.start_fix, info.window_s, Some((33.6, -78.6))).unwrap();
+    let mut cli = clpt_engine::Scenario {
+        model_flow: m.scenario().model_flow.clone(),
+        bias: clpt_engine::Bias::Constant { velocity: [0.0, 0.0] },
+        speed: run.dive_speed.expect("a speed from the dives").speed_m_s,
+        ..clpt_engine::scenario::paper::base()
+    };
+    let goal_m = run.origin().local_from_lat_lon(33.6, -78.6);
+    run.place(&mut cli, goal_m, RealSteering::PreviousDiveCurrent);
+    assert_eq!(cli.real_steering, m.scenario().real_steering);
+    let fixes: Vec<clpt_engine::estimation::track::TrackFix> = m.track().unwrap().fixes.clone();
+    let same =
+        clpt_engine::studies::field_data::compare_at_fixes(&cli, &Default::default(), &fixes, &fe.samples).unwrap();
+    assert_eq!(same, c, "the CLI's construction gives the app's comparison");
     // A change of the scenario drops it (it was for the old run).
     let _ = m.apply(Action::UseGliderFlowErrorMean);
     assert!(m.fix_comparison().is_none());

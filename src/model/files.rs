@@ -16,7 +16,6 @@ const MIN_DEPLOYMENT_WINDOW_S: f64 = 3600.0;
 /// … and at most this long, s (what `clpt field --glider --hours` allows).
 const MAX_DEPLOYMENT_WINDOW_S: f64 = 30.0 * 86_400.0;
 /// A deployment's run steps this long, s (as `clpt field --glider`).
-const DEPLOYMENT_DT_S: f64 = 30.0;
 
 /// What a deployment's run is, for the scenario's description.
 fn deployment_description(d: &DeploymentRunInfo, speed_m_s: f64) -> String {
@@ -284,28 +283,14 @@ impl Model {
             .first()
             .map_or("the glider files", |(n, _)| n.as_str());
         s.name = Some(format!("Deployment from {name}"));
-        s.origin = Some(origin);
-        s.start = [0.0, 0.0];
-        s.goal = [goal_m.x, goal_m.y];
         s.transect_end = None;
         s.speed = speed;
-        s.duration_s = window_s;
-        s.dt_s = DEPLOYMENT_DT_S;
-        s.arrival_radius_m = clpt_engine::scenario::DEFAULT_ARRIVAL_RADIUS_M;
-        s.surfacing_period_s = None;
-        s.surfacing_times_s = Some(run.surfacing_times_s.clone());
         // A glider steers against its last dive's current; a run that is already the deployment's keeps the user's choice.
-        if self.deployment_run().is_none() {
-            s.real_steering = clpt_engine::scenario::RealSteering::PreviousDiveCurrent;
-        }
-        s.gps_noise_m = 0.0;
-        s.start_time = Some(when.clone());
-        if let ModelFlow::Netcdf(src) = &mut s.model_flow {
-            src.start_time = Some(when.clone());
-        }
-        if let Bias::Netcdf(src) = &mut s.bias {
-            src.start_time = Some(when.clone());
-        }
+        let steering = match self.deployment_run() {
+            Some(_) => s.real_steering,
+            None => clpt_engine::scenario::RealSteering::PreviousDiveCurrent,
+        };
+        run.place(&mut s, goal_m, steering);
         let info = DeploymentRunInfo {
             origin,
             start_time: when,

@@ -207,7 +207,6 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
         .collect();
     let origin = run.origin();
     let local = |lat: f64, lon: f64| origin.local_from_lat_lon(lat, lon);
-    let window_s = a.hours * 3600.0;
     let start_time = clpt_glider::times::iso8601_from_unix(t0);
 
     // The model flow: a NetCDF file's layer timed from the start fix, or a scenario's constant or NetCDF F_M.
@@ -250,36 +249,23 @@ pub fn real_data(a: &RealField) -> Result<String, String> {
     };
 
     // The flow error the glider measured against that model (its depth-averaged currents).
+    let transect_end = match a.transect_end.as_deref().map(|t| parse_lat_lon_of("--transect-end", t)) {
+        Some(end) => {
+            let (lat, lon) = end?;
+            let e = local(lat, lon);
+            Some([e.x, e.y])
+        }
+        None => None,
+    };
     let mut scenario = Scenario {
         name: Some(format!("Field comparison from {start_time}")),
-        description: None,
-        speed: 0.3,
-        goal: {
-            let g = local(goal_lat, goal_lon);
-            [g.x, g.y]
-        },
-        start: [0.0, 0.0],
-        transect_end: match a.transect_end.as_deref().map(|t| parse_lat_lon_of("--transect-end", t)) {
-            Some(end) => {
-                let (lat, lon) = end?;
-                let e = local(lat, lon);
-                Some([e.x, e.y])
-            }
-            None => None,
-        },
+        transect_end,
         model_flow,
         bias: Bias::Constant { velocity: [0.0, 0.0] },
-        duration_s: window_s,
-        dt_s: 30.0,
-        arrival_radius_m: 100.0,
-        origin: Some(origin),
-        surfacing_period_s: None,
-        surfacing_times_s: Some(run.surfacing_times_s.clone()),
-        gps_noise_m: 0.0,
-        gps_seed: 1,
-        real_steering: a.steering,
-        start_time: Some(start_time.clone()),
+        // Every other field is set by the run's placement and the speed below.
+        ..clpt_engine::scenario::paper::base()
     };
+    run.place(&mut scenario, local(goal_lat, goal_lon), a.steering);
     let resources = crate::flow_cmd::resources_for(&scenario, &base_path, &clpt_engine::Resources::default())?;
     // The flow error before the start falls outside the run's model grid: it is taken from the whole file.
     let fe = match clpt_glider::ngdac::looks_like_netcdf(&model_bytes) {

@@ -5,6 +5,11 @@
 
 use crate::record::{Deployment, Position};
 use clpt_engine::base::geom::{GeoOrigin, Vec2};
+use clpt_engine::scenario::RealSteering;
+use clpt_engine::{Bias, ModelFlow, Scenario};
+
+/// The time step of a deployment's run, s.
+pub const RUN_DT_S: f64 = 30.0;
 
 /// Fixes further apart than this belong to different surfacings (a Slocum
 /// glider logs a fix every few seconds at the surface), s: the readers' rule.
@@ -114,6 +119,33 @@ impl DeploymentRun {
             dive_speed: dive_speed(d, origin),
             surfacing_times_s: surfacing_times_s(&d.fixes[start_fix..], t0, window_s),
         })
+    }
+
+    /// Puts `s` on this run, as `clpt field --glider` and the app both do: the
+    /// origin and `t = 0` at the start fix (NetCDF flows and biases timed from
+    /// it), the goal at `goal_m` in that frame, the window in steps of
+    /// [`RUN_DT_S`], the glider's own surfacings with no GPS noise added (the
+    /// fixes are the data) and `steering`. The speed, the flows, the bias and a
+    /// transect end stay the caller's.
+    pub fn place(&self, s: &mut Scenario, goal_m: Vec2, steering: RealSteering) {
+        let when = crate::times::iso8601_from_unix(self.start.t_unix_s);
+        s.origin = Some(self.origin());
+        s.start = [0.0, 0.0];
+        s.goal = [goal_m.x, goal_m.y];
+        s.duration_s = self.window_s;
+        s.dt_s = RUN_DT_S;
+        s.arrival_radius_m = clpt_engine::scenario::DEFAULT_ARRIVAL_RADIUS_M;
+        s.surfacing_period_s = None;
+        s.surfacing_times_s = Some(self.surfacing_times_s.clone());
+        s.gps_noise_m = 0.0;
+        s.real_steering = steering;
+        s.start_time = Some(when.clone());
+        if let ModelFlow::Netcdf(src) = &mut s.model_flow {
+            src.start_time = Some(when.clone());
+        }
+        if let Bias::Netcdf(src) = &mut s.bias {
+            src.start_time = Some(when);
+        }
     }
 
     /// The local frame's origin: the start fix.
