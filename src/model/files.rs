@@ -8,14 +8,13 @@ use crate::state::ocean::{
     place_in_water,
 };
 use clpt_engine::flows::flow::ModelFlow;
-use clpt_engine::{Bias, NetcdfSource, Scenario, Vec2};
+use clpt_engine::{NetcdfSource, Scenario, Vec2};
 use std::sync::Arc;
 
 /// A deployment's run lasts at least this long, s (a start at its last fix still runs).
 const MIN_DEPLOYMENT_WINDOW_S: f64 = 3600.0;
 /// … and at most this long, s (what `clpt field --glider --hours` allows).
 const MAX_DEPLOYMENT_WINDOW_S: f64 = 30.0 * 86_400.0;
-/// A deployment's run steps this long, s (as `clpt field --glider`).
 
 /// What a deployment's run is, for the scenario's description.
 fn deployment_description(d: &DeploymentRunInfo, speed_m_s: f64) -> String {
