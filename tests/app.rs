@@ -931,6 +931,44 @@ fn the_real_glider_can_steer_with_its_own_dive_current() {
     assert_eq!(h.state().model.messages().error, None);
 }
 
+#[test]
+fn a_deployment_run_shows_its_surfacings_and_its_steering() {
+    let mut h = harness();
+    for (name, bytes) in common::ngdac_files() {
+        assert_eq!(import(&mut h, &name, &bytes), None, "{name}");
+    }
+    h.run_steps(2);
+    let n = h
+        .state()
+        .model
+        .scenario()
+        .surfacing_times_s
+        .as_ref()
+        .expect("the glider's times")
+        .len();
+    // Sampled at the glider's own times (not a period), steering against its last dive's current.
+    let sampled = format!("surface at the {n} given times");
+    h.get_by_label(&sampled).scroll_to_me();
+    h.run_steps(4);
+    assert_eq!(
+        h.get_by_label(&sampled).accesskit_node().toggled(),
+        Some(egui::accesskit::Toggled::True)
+    );
+    let own = h.get_by_label("real glider steers with its last dive's current");
+    assert_eq!(own.accesskit_node().toggled(), Some(egui::accesskit::Toggled::True));
+    // F_M at the fix instead, by the box.
+    own.click();
+    h.run_steps(4);
+    assert_eq!(
+        h.state().model.scenario().real_steering,
+        clpt_engine::scenario::RealSteering::Model
+    );
+    assert!(
+        h.state().model.scenario().surfacing_times_s.is_some(),
+        "still the glider's times"
+    );
+}
+
 /// The keyboard moves the goal, the start and the transect end: `G`/`S`/`E`
 /// pick one, each arrow press moves it by the step (Shift: ten steps), as a
 /// drag would (the same action), and a typed field keeps its keys.

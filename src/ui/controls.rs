@@ -320,15 +320,22 @@ fn bias_kind_ui(ui: &mut egui::Ui, model: &Model, actions: &mut Actions) {
 fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, actions: &mut Actions) {
     let s = model.scenario();
     ui.strong("Sampled control (GPS fixes)");
-    let mut sampled = s.surfacing_period_s.is_some();
+    let given_times = s.surfacing_times_s.as_ref().map(Vec::len);
+    let mut sampled = s.surfacing_period_s.is_some() || given_times.is_some();
+    let label = match given_times {
+        // A deployment's run (or a scenario file) surfaces at its own times, not at a period.
+        Some(n) => format!("surface at the {n} given times"),
+        None => "surface every".to_string(),
+    };
     if ui
-        .checkbox(&mut sampled, "surface every")
+        .checkbox(&mut sampled, label)
         .on_hover_text("Fix, new heading, hold it underwater")
         .changed()
     {
         let mut edited = s.clone();
         let period = (3.0 * 3600.0 / edited.dt_s).round().max(1.0) * edited.dt_s;
-        edited.surfacing_period_s = sampled.then_some(period.min(edited.duration_s));
+        edited.surfacing_period_s = (sampled && given_times.is_none()).then_some(period.min(edited.duration_s));
+        edited.surfacing_times_s = None;
         if !sampled {
             // A glider measures its dive's current only between surfacings.
             edited.real_steering = RealSteering::Model;
@@ -336,7 +343,7 @@ fn sampling_ui(ui: &mut egui::Ui, model: &Model, fields: &mut FieldBuffers, acti
         actions.push(Action::SetScenario(Box::new(edited)));
     }
     rows_ui(ui, &form::SAMPLING, s, fields, actions);
-    if s.surfacing_period_s.is_some() {
+    if s.surfacing_period_s.is_some() || given_times.is_some() {
         let mut own = s.real_steering == RealSteering::PreviousDiveCurrent;
         if ui
             .checkbox(&mut own, "real glider steers with its last dive's current")

@@ -20,7 +20,7 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
              but the real ocean also has the bias f that the model misses. Their separation e = x − z is the \
              prediction error: how wrong a plan made with the model would be.",
             );
-            ui.label(if model.scenario().surfacing_period_s.is_none() {
+            ui.label(if model.prepared().surfacings.is_none() {
                 "Green is the first-order (linearized) prediction of that error, ė = DV(z) e + f, integrated along the \
              virtual path; the gap to the orange curve is second order in f, so it grows with the bias (and near the \
              goal, where the controller's steering changes fast)."
@@ -85,7 +85,7 @@ pub fn teach_ui(ui: &mut egui::Ui, model: &Model) {
                  V_old and V_new are the velocities toward the old and the new goal and n is the outward normal of \
                  the arrival circle.",
                 );
-                ui.label(switch_order(model.run(), model.scenario().surfacing_period_s.is_some()));
+                ui.label(switch_order(model.run(), model.prepared().surfacings.is_some()));
             }
             if !run.fixes.is_empty() {
                 ui.label(
