@@ -171,3 +171,13 @@ fn drag_recompute_by_stage(b: divan::Bencher, case: &str) {
         per(after.derives, before.derives),
     );
 }
+
+/// The simulation alone on each case's prepared scenario (the part of the
+/// drag recompute that is the engine's run).
+#[divan::bench(args = STAGED)]
+fn simulation_by_case(b: divan::Bencher, case: &str) {
+    let ctx = egui::Context::default();
+    let app = staged_app(case, &ctx);
+    let p = app.model.prepared().clone();
+    b.bench_local(|| clpt_engine::simulation::simulate::simulate_prepared(&p).map(|r| r.len()));
+}

@@ -400,7 +400,7 @@ impl ModelFlowField {
                 gradient_per_m,
                 series,
             } => mean + series.value(t_s) * (1.0 + gradient_per_m.dot(&p)),
-            Self::Gridded(g) => g.sample(p, t_s).velocity,
+            Self::Gridded(g) => g.velocity(p, t_s),
         }
     }
 
@@ -446,6 +446,13 @@ impl ModelFlowField {
 
 /// Index `i` and fraction `w` of `x` in a strictly increasing axis, clamped;
 /// the bool is true when `x` was outside.
+///
+/// Model grids are nearly always evenly spaced: the index is first guessed
+/// from the first spacing and kept when `axis[i] ≤ x < axis[i + 1]` (one
+/// division instead of a bisection: on a model file this was the
+/// simulation's hottest call); otherwise it is bisected. Both give the same
+/// `i`: the last node at or below `x`.
+#[inline]
 pub(crate) fn locate(axis: &[f64], x: f64) -> (usize, f64, bool) {
     let n = axis.len();
     if n == 1 {
@@ -457,11 +464,37 @@ pub(crate) fn locate(axis: &[f64], x: f64) -> (usize, f64, bool) {
     if x > axis[n - 1] {
         return (n - 2, 1.0, true);
     }
-    let i = axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1;
+    let guess = ((x - axis[0]) / (axis[1] - axis[0])) as usize;
+    let i = match guess.min(n - 2) {
+        g if axis[g] <= x && (x < axis[g + 1] || g == n - 2) => g,
+        _ => axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1,
+    };
     (i, (x - axis[i]) / (axis[i + 1] - axis[i]), false)
 }
 
 impl GriddedFlow {
+    /// The bilinear-in-space, linear-in-time value alone ([`Self::sample`]'s velocity).
+    pub fn velocity(&self, p: Vec2, t_s: f64) -> Vec2 {
+        let (ix, wx, _) = locate(&self.x_m, p.x);
+        let (iy, wy, _) = locate(&self.y_m, p.y);
+        let (it, wt, _) = locate(&self.t_s, t_s);
+        let slices: &[(usize, f64)] = if self.t_s.len() == 1 {
+            &[(0, 1.0)]
+        } else {
+            &[(it, 1.0 - wt), (it + 1, wt)]
+        };
+        let mut vel = Vec2::zeros();
+        for &(k, wk) in slices {
+            for (comp, data) in [(0, &self.u), (1, &self.v)] {
+                let (r0, r1) = (&data[k][iy], &data[k][iy + 1]);
+                let (f00, f10, f01, f11) = (r0[ix], r0[ix + 1], r1[ix], r1[ix + 1]);
+                vel[comp] += wk
+                    * (f00 * (1.0 - wx) * (1.0 - wy) + f10 * wx * (1.0 - wy) + f01 * (1.0 - wx) * wy + f11 * wx * wy);
+            }
+        }
+        vel
+    }
+
     /// Bilinear-in-space, linear-in-time value and the Jacobian of the bilinear interpolant.
     pub fn sample(&self, p: Vec2, t_s: f64) -> FlowSample {
         let (ix, wx, ox) = locate(&self.x_m, p.x);
@@ -478,8 +511,8 @@ impl GriddedFlow {
         };
         for &(k, wk) in slices {
             for (comp, data) in [(0, &self.u), (1, &self.v)] {
-                let s = &data[k];
-                let (f00, f10, f01, f11) = (s[iy][ix], s[iy][ix + 1], s[iy + 1][ix], s[iy + 1][ix + 1]);
+                let (r0, r1) = (&data[k][iy], &data[k][iy + 1]);
+                let (f00, f10, f01, f11) = (r0[ix], r0[ix + 1], r1[ix], r1[ix + 1]);
                 let val = f00 * (1.0 - wx) * (1.0 - wy) + f10 * wx * (1.0 - wy) + f01 * (1.0 - wx) * wy + f11 * wx * wy;
                 let dfdx = ((f10 - f00) * (1.0 - wy) + (f11 - f01) * wy) / dx;
                 let dfdy = ((f01 - f00) * (1.0 - wx) + (f11 - f10) * wx) / dy;
@@ -665,4 +698,46 @@ fn not_loaded(source: &NetcdfSource, field: &str) -> ScenarioError {
             source.path
         ),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::locate;
+    use rand::{Rng as _, SeedableRng as _};
+
+    /// `locate` by bisection alone: the last node at or below `x`, clamped.
+    fn bisected(axis: &[f64], x: f64) -> (usize, f64, bool) {
+        let n = axis.len();
+        if x < axis[0] {
+            return (0, 0.0, true);
+        }
+        if x > axis[n - 1] {
+            return (n - 2, 1.0, true);
+        }
+        let i = axis.partition_point(|&a| a <= x).clamp(1, n - 1) - 1;
+        (i, (x - axis[i]) / (axis[i + 1] - axis[i]), false)
+    }
+
+    #[test]
+    fn the_guessed_index_is_the_bisected_one_on_even_and_uneven_axes() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let even: Vec<f64> = (0..361).map(|i| -20_000.0 + 1_000.0 * i as f64).collect();
+        // Degrees through f32 and projected: evenly spaced to within rounding.
+        let rounded: Vec<f64> = (0..260)
+            .map(|i| f64::from((-79.9 + 0.01 * i as f64) as f32) * 92_600.0)
+            .collect();
+        let mut uneven = vec![0.0];
+        for _ in 0..50 {
+            let last = *uneven.last().unwrap();
+            uneven.push(last + rng.random_range(10.0..5000.0));
+        }
+        for axis in [even, rounded, uneven, vec![0.0, 3600.0]] {
+            let (lo, hi) = (axis[0], axis[axis.len() - 1]);
+            let mut xs: Vec<f64> = (0..20_000).map(|_| rng.random_range(lo - 100.0..hi + 100.0)).collect();
+            xs.extend_from_slice(&axis);
+            for x in xs {
+                assert_eq!(locate(&axis, x), bisected(&axis, x), "x = {x}");
+            }
+        }
+    }
 }

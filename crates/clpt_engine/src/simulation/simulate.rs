@@ -241,16 +241,22 @@ pub(crate) fn strand_on(p: &Prepared, a: Vec2, b: Vec2, t: f64, h: f64) -> Optio
 
 /// Where the chord `a → b` first enters a gridded flow's land mask, as a
 /// fraction of the chord. The mask's coast lies halfway between a land and a
-/// water node: the chord is sampled at a quarter of the finest grid spacing
-/// and the first land sample bisected to 1e-9 of the chord.
+/// water node: the chord is sampled at a quarter of the grid spacing about
+/// its ends (the smaller of the cells they are in) and the first land sample
+/// bisected to 1e-9 of the chord.
 fn mask_crossing(flow: &ModelFlowField, a: Vec2, b: Vec2) -> Option<f64> {
     let ModelFlowField::Gridded(g) = flow else { return None };
     g.land.as_ref()?;
     if g.is_land(a) {
         return Some(0.0);
     }
-    let spacing = |axis: &[f64]| axis.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-    let cell = spacing(&g.x_m).min(spacing(&g.y_m));
+    let spacing = |axis: &[f64], x: f64| {
+        let (i, _, _) = crate::flows::flow::locate(axis, x);
+        axis.get(i + 1).map_or(f64::INFINITY, |next| next - axis[i])
+    };
+    let cell = [spacing(&g.x_m, a.x), spacing(&g.x_m, b.x), spacing(&g.y_m, a.y), spacing(&g.y_m, b.y)]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
     let n = ((b - a).norm() / (0.25 * cell)).ceil().clamp(1.0, 4096.0) as usize;
     let at = |f: f64| a + f * (b - a);
     let i = (1..=n).find(|&i| g.is_land(at(i as f64 / n as f64)))?;
@@ -268,6 +274,7 @@ fn headway(ctrl: &StationKeeping, p: Vec2, through_water: Vec2, flow: Vec2) -> O
 }
 
 /// Derivatives of the augmented virtual state `(z, e, M)`.
+#[allow(clippy::too_many_arguments)]
 fn virtual_rhs(
     p: &Prepared,
     ctrl: &StationKeeping,
@@ -276,8 +283,9 @@ fn virtual_rhs(
     z: Vec2,
     e: Vec2,
     m: &Mat2,
+    at: Option<crate::flows::flow::FlowSample>,
 ) -> (Vec2, Vec2, Mat2) {
-    let s = p.flow.sample(z, t);
+    let s = at.unwrap_or_else(|| p.flow.sample(z, t));
     let f = p.bias.velocity(z, t);
     match steer {
         Steering::Continuous => {
@@ -299,8 +307,8 @@ fn virtual_rhs(
 }
 
 /// Velocity of the real vehicle: its controller trusts `F_M`, the ocean adds `f`.
-fn real_rhs(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, x: Vec2) -> Vec2 {
-    let fm = p.flow.velocity(x, t);
+fn real_rhs(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, x: Vec2, at: Option<Vec2>) -> Vec2 {
+    let fm = at.unwrap_or_else(|| p.flow.velocity(x, t));
     let v = match steer {
         Steering::Continuous => ctrl.command(x, fm).through_water,
         Steering::Held { real_v, .. } => real_v,
@@ -371,15 +379,16 @@ fn step_virtual(
     z: Vec2,
     e: Vec2,
     m: &Mat2,
+    at: Option<crate::flows::flow::FlowSample>,
 ) -> (Vec2, Vec2, Mat2, [Vec2; 4]) {
     let th = t + 0.5 * h;
-    let (k1z, k1e, k1m) = virtual_rhs(p, ctrl, steer, t, z, e, m);
+    let (k1z, k1e, k1m) = virtual_rhs(p, ctrl, steer, t, z, e, m, at);
     let z2 = z + 0.5 * h * k1z;
-    let (k2z, k2e, k2m) = virtual_rhs(p, ctrl, steer, th, z2, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m));
+    let (k2z, k2e, k2m) = virtual_rhs(p, ctrl, steer, th, z2, e + 0.5 * h * k1e, &(m + 0.5 * h * k1m), None);
     let z3 = z + 0.5 * h * k2z;
-    let (k3z, k3e, k3m) = virtual_rhs(p, ctrl, steer, th, z3, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m));
+    let (k3z, k3e, k3m) = virtual_rhs(p, ctrl, steer, th, z3, e + 0.5 * h * k2e, &(m + 0.5 * h * k2m), None);
     let z4 = z + h * k3z;
-    let (k4z, k4e, k4m) = virtual_rhs(p, ctrl, steer, t + h, z4, e + h * k3e, &(m + h * k3m));
+    let (k4z, k4e, k4m) = virtual_rhs(p, ctrl, steer, t + h, z4, e + h * k3e, &(m + h * k3m), None);
     (
         z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z),
         e + h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e),
@@ -389,12 +398,12 @@ fn step_virtual(
 }
 
 /// One RK4 step of the real vehicle over `h`.
-fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f64, x: Vec2) -> Vec2 {
+fn step_real(p: &Prepared, ctrl: &StationKeeping, steer: Steering, t: f64, h: f64, x: Vec2, at: Option<Vec2>) -> Vec2 {
     let th = t + 0.5 * h;
-    let k1 = real_rhs(p, ctrl, steer, t, x);
-    let k2 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k1);
-    let k3 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k2);
-    let k4 = real_rhs(p, ctrl, steer, t + h, x + h * k3);
+    let k1 = real_rhs(p, ctrl, steer, t, x, at);
+    let k2 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k1, None);
+    let k3 = real_rhs(p, ctrl, steer, th, x + 0.5 * h * k2, None);
+    let k4 = real_rhs(p, ctrl, steer, t + h, x + h * k3, None);
     x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 }
 
@@ -678,7 +687,7 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
         // Goal switches are located inside the step only on continuous-control transects.
         let locate_switch = transect && matches!(steer, Steering::Continuous);
         if virtual_moving && with_virtual {
-            let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m);
+            let (mut z1, mut e1, mut m1, stages) = step_virtual(p, &ctrl_v, steer, t, h, z, e, &m, Some(sz));
             let mut entry = locate_switch
                 .then(|| entry_fraction(z, z1, ctrl_v.goal_m, r_arr))
                 .flatten();
@@ -694,13 +703,13 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             if let Some(tau) = entry {
                 // Split the step where the arrival circle is entered and switch goals there.
                 let h1 = tau * h;
-                let (zs, es, ms, _) = step_virtual(p, &ctrl_v, steer, t, h1, z, e, &m);
+                let (zs, es, ms, _) = step_virtual(p, &ctrl_v, steer, t, h1, z, e, &m, Some(sz));
                 leg_v += 1;
                 let next = leg_controller(p, leg_v);
                 let jump = saltation(p, &ctrl_v, &next, zs, t + h1);
                 ctrl_v = next;
                 run.switches_virtual_s.push(t + h1);
-                (z1, e1, m1, _) = step_virtual(p, &ctrl_v, steer, t + h1, h - h1, zs, jump * es, &(jump * ms));
+                (z1, e1, m1, _) = step_virtual(p, &ctrl_v, steer, t + h1, h - h1, zs, jump * es, &(jump * ms), None);
                 strand = strand_on(p, zs, z1, t + h1, h - h1);
             }
             if let Some(st) = strand {
@@ -722,7 +731,7 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             (z, e, m) = (z1, e1, m1);
         }
         if real_moving {
-            let mut x1 = step_real(p, &ctrl_r, steer, t, h, x);
+            let mut x1 = step_real(p, &ctrl_r, steer, t, h, x, Some(sx.velocity));
             let mut entry = locate_switch
                 .then(|| entry_fraction(x, x1, ctrl_r.goal_m, r_arr))
                 .flatten();
@@ -736,11 +745,11 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
             }
             if let Some(tau) = entry {
                 let h1 = tau * h;
-                let xs = step_real(p, &ctrl_r, steer, t, h1, x);
+                let xs = step_real(p, &ctrl_r, steer, t, h1, x, Some(sx.velocity));
                 leg_r += 1;
                 ctrl_r = leg_controller(p, leg_r);
                 run.switches_real_s.push(t + h1);
-                x1 = step_real(p, &ctrl_r, steer, t + h1, h - h1, xs);
+                x1 = step_real(p, &ctrl_r, steer, t + h1, h - h1, xs, None);
                 strand = strand_on(p, xs, x1, t + h1, h - h1);
             }
             if let Some(st) = strand {
