@@ -254,9 +254,14 @@ fn mask_crossing(flow: &ModelFlowField, a: Vec2, b: Vec2) -> Option<f64> {
         let (i, _, _) = crate::flows::flow::locate(axis, x);
         axis.get(i + 1).map_or(f64::INFINITY, |next| next - axis[i])
     };
-    let cell = [spacing(&g.x_m, a.x), spacing(&g.x_m, b.x), spacing(&g.y_m, a.y), spacing(&g.y_m, b.y)]
-        .into_iter()
-        .fold(f64::INFINITY, f64::min);
+    let cell = [
+        spacing(&g.x_m, a.x),
+        spacing(&g.x_m, b.x),
+        spacing(&g.y_m, a.y),
+        spacing(&g.y_m, b.y),
+    ]
+    .into_iter()
+    .fold(f64::INFINITY, f64::min);
     let n = ((b - a).norm() / (0.25 * cell)).ceil().clamp(1.0, 4096.0) as usize;
     let at = |f: f64| a + f * (b - a);
     let i = (1..=n).find(|&i| g.is_land(at(i as f64 / n as f64)))?;
