@@ -22,7 +22,7 @@ use crate::estimation::estimate::BiasEstimate;
 use crate::flows::bias::BiasField;
 use crate::scenario::Prepared;
 use crate::scenario::Scenario;
-use crate::simulation::simulate::{Fix, Run, simulate_real, simulate_real_positions};
+use crate::simulation::simulate::{Fix, HeldLinearization, Run, simulate_real, simulate_real_positions};
 use nalgebra::{DMatrix, DVector};
 
 /// Step of the central differences, m/s (positions move ~1 m per 1e-5 m/s over a day).
@@ -155,29 +155,21 @@ pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<V
                 .map(|_| run.real_commands_m_s[i])
         };
         let dive_s = (previous_dive && k >= 1 && !fix_prev.is_empty()).then(|| t0 - run.times_s[indices[k - 1]]);
-        let current = match (dive_s, held(k.wrapping_sub(1))) {
-            (Some(dt), Some(v_before)) => (x0 - run.real_m[indices[k - 1]]) / dt - v_before,
-            _ => fs.velocity,
+        let current = match dive_s {
+            Some(dt) => held(k - 1).map_or(fs.velocity, |v_before| {
+                (x0 - run.real_m[indices[k - 1]]) / dt - v_before
+            }),
+            None => fs.velocity,
         };
         let v = held(k).unwrap_or_else(|| ctrl.command(x0, current).through_water);
         let fix: Vec<Mat2> = prev.iter().copied().chain([Mat2::identity()]).collect();
-        let command: Vec<Mat2> = match dive_s {
-            Some(dt) => {
-                let (d_x, d_c) = ctrl.command_jacobians(x0, current);
-                let zero = Mat2::zeros();
-                fix.iter()
-                    .enumerate()
-                    .map(|(j, q)| {
-                        let (q_prev, c_prev) = (fix_prev.get(j).unwrap_or(&zero), held_prev.get(j).unwrap_or(&zero));
-                        d_x * q + d_c * ((q - q_prev) / dt - c_prev)
-                    })
-                    .collect()
-            }
-            None => {
-                let dv = ctrl.net_velocity_jacobian(x0, fs.velocity, &fs.jacobian) - fs.jacobian;
-                fix.iter().map(|q| dv * q).collect()
-            }
-        };
+        let linear = HeldLinearization::new(p, &ctrl, x0, t0, current, dive_s);
+        let zero = Mat2::zeros();
+        let command: Vec<Mat2> = fix
+            .iter()
+            .enumerate()
+            .map(|(j, q)| linear.apply(q, fix_prev.get(j).unwrap_or(&zero), held_prev.get(j).unwrap_or(&zero)))
+            .collect();
         let dive = Dive {
             t0_s: t0,
             t1_s: t1,

@@ -332,7 +332,7 @@ fn command_jacobian(p: &Prepared, ctrl: &StationKeeping, z: Vec2, t: f64) -> Mat
 /// current. Steering with `F_M` at the fix, `δc = DF δq`; with the previous
 /// dive's current, `δc = (δq − δq_prev)/Δt − δv_prev` (the fix-to-fix
 /// displacement over the dive, minus the command held during it).
-struct HeldLinearization {
+pub(crate) struct HeldLinearization {
     /// `D_x + D_c DF` (F_M steering) or `D_x` (previous-dive steering).
     d_fix: Mat2,
     /// `D_c` and the dive's duration, s, under previous-dive steering.
@@ -340,7 +340,16 @@ struct HeldLinearization {
 }
 
 impl HeldLinearization {
-    fn new(p: &Prepared, ctrl: &StationKeeping, z: Vec2, t: f64, current: Vec2, dive_s: Option<f64>) -> Self {
+    /// At the fix `z` (time `t`) for the current the command cancels there; `dive_s`: the dive's
+    /// duration under previous-dive steering (`None`: `F_M` at the fix).
+    pub(crate) fn new(
+        p: &Prepared,
+        ctrl: &StationKeeping,
+        z: Vec2,
+        t: f64,
+        current: Vec2,
+        dive_s: Option<f64>,
+    ) -> Self {
         match dive_s {
             None => Self {
                 d_fix: command_jacobian(p, ctrl, z, t),
@@ -357,7 +366,7 @@ impl HeldLinearization {
     }
 
     /// `δv` for the changes `q` of this fix, `q_prev` of the previous one and `c_prev` of the command before.
-    fn apply(&self, q: &Mat2, q_prev: &Mat2, c_prev: &Mat2) -> Mat2 {
+    pub(crate) fn apply(&self, q: &Mat2, q_prev: &Mat2, c_prev: &Mat2) -> Mat2 {
         match self.dive {
             None => self.d_fix * q,
             Some((d_c, dt)) => self.d_fix * q + d_c * ((q - q_prev) / dt - c_prev),
