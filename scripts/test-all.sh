@@ -5,7 +5,12 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$PWD/scripts/node/node_modules/.bin:$HOME/.cargo/bin:$PATH"
-step() { echo; echo "==== $* ($(date -u +%H:%M:%S))"; }
+# Each step also says how much disk the build holds and how much is left: a CI disk can be small.
+step() {
+  echo; echo "==== $* ($(date -u +%H:%M:%S); target/ $(du -sh target 2>/dev/null | cut -f1 || echo 0), $(df -h . | awk 'NR==2 {print $4}') free)"
+}
+# A clean clone builds once: incremental caches (~1.7 GB) only cost disk there.
+if [ "${CI-}" = true ]; then export CARGO_INCREMENTAL=0; fi
 
 step "tools"
 scripts/setup-tools.sh --browser
@@ -61,3 +66,4 @@ export CLPT_BENCH_NC="$bench_nc"
 
 step "browser tests (headless Chromium)"
 node --test tests/browser/
+step "done"
