@@ -68,6 +68,7 @@ mod web {
 
     pub fn start() {
         install_panic_message();
+        clpt_lab::shell::readers::install();
         eframe::WebLogger::init(log::LevelFilter::Warn).ok();
         wasm_bindgen_futures::spawn_local(async {
             let Some(document) = web_sys::window().and_then(|w| w.document()) else {

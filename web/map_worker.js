@@ -5,6 +5,10 @@
 // one per tick of about 25 ms of work, looking at new requests between ticks
 // (a newer map replaces the one being computed).
 //
+// A NetCDF-4 model file needs the readers module (web/readers.js, the HDF5
+// reader the app's wasm leaves out): it is loaded here before such a file is
+// passed on, and messages are handled one after another in their order.
+//
 // The file names assume Trunk.toml `filehash = false` and data-bin="clpt_lab".
 
 import init, { clpt_worker_receive, clpt_worker_tick } from './clpt_lab.js';
@@ -35,7 +39,22 @@ next.port1.onmessage = () => {
 // beside this script); its start (the app's main) finds no window here and returns.
 let ready = null;
 
-self.onmessage = async (event) => {
+self.clptLoadReaders = () => import('./readers.js').then((m) => m.load());
+
+const HDF5 = [0x89, 0x48, 0x44, 0x46, 0x0d, 0x0a, 0x1a, 0x0a];
+const isHdf5 = (b) => {
+  for (let o = 0; b && o + 8 <= b.length; o += 512) {
+    if (HDF5.every((x, i) => b[o + i] === x)) return true;
+  }
+  return false;
+};
+
+let queue = Promise.resolve();
+self.onmessage = (event) => {
+  queue = queue.then(() => handle(event));
+};
+
+async function handle(event) {
   if (ready === null) {
     const module_or_path = event.data.module ?? new URL('clpt_lab_bg.wasm', import.meta.url);
     ready = init({ module_or_path }).then(
@@ -47,6 +66,10 @@ self.onmessage = async (event) => {
     );
   }
   if (!(await ready) || event.data.module !== undefined) return;
+  if (isHdf5(event.data.bytes)) {
+    // A failure shows when the file is read (the map's error names it).
+    await self.clptLoadReaders().catch(() => {});
+  }
   try {
     const refusal = clpt_worker_receive(event.data.json, event.data.bytes);
     if (refusal !== undefined) self.postMessage(refusal);
@@ -58,4 +81,4 @@ self.onmessage = async (event) => {
     working = true;
     next.port2.postMessage(null);
   }
-};
+}

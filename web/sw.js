@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v5';
+const CACHE_VERSION = 'clpt-lab-v6';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -22,6 +22,9 @@ const APP_SHELL = [
   './clpt_lab_bg.wasm',
   // The predictability map's worker (it imports clpt_lab.js).
   './map_worker.js',
+  // The loader of the NetCDF-4 reader; the reader's own wasm (clpt_readers_bg.wasm,
+  // clpt_readers.js) is cached when a NetCDF-4 file first fetches it (below).
+  './readers.js',
   './manifest.json',
   './favicon.ico',
   './icons/icon-192.png',

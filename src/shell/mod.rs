@@ -9,3 +9,5 @@ pub mod app;
 pub mod fonts;
 pub mod hook;
 pub mod platform;
+#[cfg(target_arch = "wasm32")]
+pub mod readers;

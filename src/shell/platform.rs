@@ -121,6 +121,8 @@ pub type PickedFile = (String, Result<Vec<u8>, String>);
 
 /// Reads a browser file (or why it could not be read) into the queue of
 /// [`take_picked_files`], then asks for a frame (nothing else would wake the app).
+/// A NetCDF-4 file waits for the NetCDF-4 reader, fetched the first time
+/// ([`super::readers`]).
 #[cfg(target_arch = "wasm32")]
 pub fn queue_file(
     name: String,
@@ -128,7 +130,10 @@ pub fn queue_file(
     ctx: egui::Context,
 ) {
     wasm_bindgen_futures::spawn_local(async move {
-        let bytes = bytes.await;
+        let bytes = match bytes.await {
+            Ok(b) if super::readers::is_hdf5(&b) => super::readers::ensure_loaded().await.map(|()| b),
+            other => other,
+        };
         picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
         ctx.request_repaint();
     });

@@ -269,6 +269,28 @@ test('a sample file that cannot be fetched is named in an error, and the app kee
   );
 });
 
+test('a NetCDF-4 file whose reader module cannot be fetched is refused by name, and the app keeps its scenario', { timeout: 120_000 }, async () => {
+  await withApp(
+    async ({ page, errors }) => {
+      const before = await readState(page);
+      const { view } = await waitFor(page, (v) => v.last_error !== null, 'the refused sample', 30_000);
+      assert.match(view.last_error, /^cmems-like-uovo\.nc: the NetCDF-4 reader could not be loaded/);
+      assert.match(view.last_error, /offline\?/);
+      assert.notEqual(view.source, 'lesson/model-file', 'the lesson waits for its file');
+      assert.deepEqual((await readState(page)).goal, before.goal);
+      assert.deepEqual(
+        errors.list.filter((e) => !/clpt_readers/.test(e)),
+        [],
+        errors.summary(),
+      );
+    },
+    {
+      hash: '#lesson/model-file',
+      route: { url: '**/clpt_readers_bg.wasm', handler: (r) => r.fulfill({ status: 404, body: 'gone' }) },
+    },
+  );
+});
+
 test('a lesson that needs a model file fetches the sample beside the wasm and opens', { timeout: 120_000 }, async () => {
   await withApp(
     async ({ page, server, errors }) => {
@@ -284,6 +306,11 @@ test('a lesson that needs a model file fetches the sample beside the wasm and op
       assert.ok(
         server.log.some((e) => e.url.endsWith('/samples/cmems-like-uovo.nc') && e.status === 200),
         'the sample was fetched as its own file',
+      );
+      // The sample is NetCDF-4: it fetched the reader module the first visit left out.
+      assert.ok(
+        server.log.some((e) => e.url.endsWith('/clpt_readers_bg.wasm') && e.status === 200),
+        'the NetCDF-4 reader module was fetched for the sample',
       );
       assert.deepEqual(errors.list, [], errors.summary());
     },

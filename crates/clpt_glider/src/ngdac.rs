@@ -19,7 +19,7 @@
 use crate::error::GliderError;
 use crate::record::{Current, FileRecord, Position};
 use crate::times::{CfTimeUnits, iso8601_from_unix};
-use netcdf_reader::NcFile;
+use clpt_ocean::nc::Nc;
 
 /// An end of a profile is a surfacing fix only if the glider was at most this deep there, m.
 pub const SURFACE_DEPTH_M: f64 = 1.0;
@@ -41,7 +41,7 @@ pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
 }
 
 struct Reader<'a> {
-    nc: NcFile,
+    nc: Nc,
     name: &'a str,
 }
 
@@ -51,25 +51,21 @@ impl Reader<'_> {
     }
 
     fn has(&self, var: &str) -> bool {
-        self.nc.variable(var).is_ok()
+        self.nc.variable(var).is_some()
     }
 
     /// The variable's values, flattened, with fill values as NaN.
     fn masked(&self, var: &str) -> Result<Vec<f64>, GliderError> {
-        let a = self
-            .nc
-            .read_variable_unpacked_masked(var)
-            .map_err(|e| self.err(format!("variable {var}: cannot be read: {e}")))?;
-        Ok(a.iter().copied().collect())
+        self.nc
+            .read_all(var)
+            .map_err(|e| self.err(format!("cannot be read: {e}")))
     }
 
     /// The variable's raw values (no masking), flattened.
     fn raw(&self, var: &str) -> Result<Vec<f64>, GliderError> {
-        let a = self
-            .nc
-            .read_variable_as_f64(var)
-            .map_err(|e| self.err(format!("variable {var}: cannot be read: {e}")))?;
-        Ok(a.iter().copied().collect())
+        self.nc
+            .read_all_stored(var)
+            .map_err(|e| self.err(format!("cannot be read: {e}")))
     }
 
     /// A time variable as seconds since 1970-01-01T00:00:00Z (NaN where it is a fill value).
@@ -77,7 +73,7 @@ impl Reader<'_> {
         let v = self
             .nc
             .variable(var)
-            .map_err(|_| self.err(format!("missing variable {var}")))?;
+            .ok_or_else(|| self.err(format!("missing variable {var}")))?;
         let units = v.attribute("units").and_then(|a| a.value.as_string()).ok_or_else(|| {
             self.err(format!(
                 "variable {var} has no units attribute (NGDAC: \"seconds since 1970-01-01T00:00:00Z\")"
@@ -96,12 +92,8 @@ pub(crate) fn read(name: &str, bytes: &[u8]) -> Result<FileRecord, GliderError> 
             format!("{} bytes is too short for a NetCDF file (truncated?)", bytes.len()),
         ));
     }
-    let nc = NcFile::from_bytes(bytes).map_err(|e| {
-        GliderError::file(
-            name,
-            format!("not a readable NetCDF file (truncated or corrupted?): {e}"),
-        )
-    })?;
+    // Its message reads "not a readable NetCDF file: <why>".
+    let nc = Nc::from_bytes(bytes).map_err(|e| GliderError::file(name, format!("{e} (truncated or corrupted?)")))?;
     let r = Reader { nc, name };
     for var in ["time", "lat", "lon"] {
         if !r.has(var) {

@@ -59,6 +59,22 @@ impl StoredType {
         })
     }
 
+    /// Its numpy dtype string (the inverse of [`StoredType::from_numpy`]).
+    pub fn numpy_name(self) -> &'static str {
+        match self {
+            Self::I8 => "int8",
+            Self::U8 => "uint8",
+            Self::I16 => "int16",
+            Self::U16 => "uint16",
+            Self::I32 => "int32",
+            Self::U32 => "uint32",
+            Self::I64 => "int64",
+            Self::U64 => "uint64",
+            Self::F32 => "float32",
+            Self::F64 => "float64",
+        }
+    }
+
     fn nc(self) -> NcType {
         match self {
             Self::I8 => NcType::Byte,

@@ -18,8 +18,11 @@ pub mod field;
 pub mod inspect;
 pub mod load;
 pub mod locate;
-mod nc;
+pub mod nc;
+pub mod netcdf4;
 pub mod project;
+#[cfg(feature = "netcdf4")]
+pub mod stored;
 
 pub use arrays::{ArrayDataset, ArrayReader, ArrayVariable, AttrValue, StoredType};
 pub use describe::{GridKind, Layer, Pair, Relative};

@@ -63,6 +63,18 @@ impl OceanFile {
         Ok(Self { nc, candidates })
     }
 
+    /// Opens a NetCDF-4 file through an outside reader ([`crate::netcdf4`]):
+    /// what a build without the `netcdf4` feature does with the reader it was
+    /// given, whatever reader is passed here.
+    pub fn from_netcdf4_with(
+        bytes: &[u8],
+        opener: impl Fn(&[u8]) -> Result<crate::netcdf4::Netcdf4Dataset, String>,
+    ) -> Result<Self, OceanError> {
+        let nc = Nc::from_netcdf4_with(bytes, opener)?;
+        let candidates = describe::candidate_pairs(&nc);
+        Ok(Self { nc, candidates })
+    }
+
     /// Opens a model given as arrays (e.g. an xarray Dataset), with the same
     /// discovery and decoding rules as a file.
     pub fn from_arrays(ds: crate::arrays::ArrayDataset) -> Result<Self, OceanError> {

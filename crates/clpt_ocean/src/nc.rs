@@ -33,12 +33,29 @@ enum Backend {
     Arrays {
         variables: Vec<NcVariable>,
         reader: Box<dyn crate::arrays::ArrayReader>,
+        /// The format, in words.
+        format: &'static str,
     },
+}
+
+/// The reader's selection of `[start, start + count)` per dimension.
+pub(crate) fn selection(start: &[u64], count: &[u64]) -> NcSliceInfo {
+    NcSliceInfo {
+        selections: start
+            .iter()
+            .zip(count)
+            .map(|(&s, &c)| NcSliceInfoElem::Slice {
+                start: s,
+                end: s.saturating_add(c),
+                step: 1,
+            })
+            .collect(),
+    }
 }
 
 /// Runs a reader call, turning a panic into an error (native only: the web
 /// build aborts on panic, so there the size checks are what protects).
-fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader::Error>) -> Result<T, String> {
+pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader::Error>) -> Result<T, String> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(one_line(&e.to_string())),
@@ -47,44 +64,46 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader::Error>) -
 }
 
 impl Nc {
-    /// Opens the bytes of a NetCDF-3 (CDF-1, CDF-2, CDF-5) or NetCDF-4/HDF5 file.
+    /// Opens the bytes of a NetCDF-3 (CDF-1, CDF-2, CDF-5) or NetCDF-4/HDF5
+    /// file. Without the `netcdf4` feature a NetCDF-4 file goes to the reader
+    /// set by [`crate::netcdf4::set_opener`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, OceanError> {
-        let byte_len = bytes.len() as u64;
-        if byte_len < 8 {
-            return Err(OceanError::Unreadable(format!(
-                "{byte_len} bytes is too short for a NetCDF header"
-            )));
-        }
-        let magic_ok = bytes.starts_with(b"CDF\x01")
-            || bytes.starts_with(b"CDF\x02")
-            || bytes.starts_with(b"CDF\x05")
-            || bytes.windows(8).step_by(512).any(|w| w == b"\x89HDF\r\n\x1a\n");
-        if !magic_ok {
-            return Err(OceanError::Unreadable(
-                "no NetCDF signature (CDF\\001, CDF\\002, CDF\\005 or the HDF5 signature)".into(),
-            ));
-        }
-        let is_nc4 = !bytes.starts_with(b"CDF");
+        let (is_nc4, options) = check_signature(bytes)?;
+        #[cfg(not(feature = "netcdf4"))]
         if is_nc4 {
-            check_hdf5_eof(bytes)?;
+            let opener = crate::netcdf4::opener().ok_or_else(|| {
+                OceanError::Unreadable("this build has no NetCDF-4 (HDF5) reader: convert the file to NetCDF-3 (nccopy -k cdf5) or use the desktop app or the CLI".into())
+            })?;
+            return Self::from_netcdf4_with(bytes, opener);
         }
-        let factor = if is_nc4 { NC4_EXPANSION } else { 8 };
-        let read_budget_bytes = byte_len.saturating_mul(factor).clamp(1 << 20, HARD_READ_CAP_BYTES);
-        let budget = usize::try_from(read_budget_bytes).unwrap_or(usize::MAX);
-        let options = NcOpenOptions {
-            max_read_bytes: budget,
-            max_chunk_bytes: budget.min(netcdf_reader::NcOpenOptions::default().max_chunk_bytes),
-            ..NcOpenOptions::default()
-        };
         let file = guarded("opening the file", || NcFile::from_bytes_with_options(bytes, options))
             .map_err(OceanError::Unreadable)?;
         let nc = Self {
             backend: Backend::File(file),
-            byte_len,
-            read_budget_bytes,
+            byte_len: bytes.len() as u64,
+            read_budget_bytes: read_budget_bytes(bytes.len() as u64, is_nc4),
         };
         nc.check_classic_sizes()?;
         Ok(nc)
+    }
+
+    /// Opens a NetCDF-4 file through an outside reader ([`crate::netcdf4`]),
+    /// after the same signature and truncation checks, with the same read budget.
+    pub fn from_netcdf4_with(
+        bytes: &[u8],
+        opener: impl Fn(&[u8]) -> Result<crate::netcdf4::Netcdf4Dataset, String>,
+    ) -> Result<Self, OceanError> {
+        check_netcdf4(bytes)?;
+        let ds = opener(bytes).map_err(|e| OceanError::Unreadable(one_line(&e)))?;
+        Ok(Self {
+            backend: Backend::Arrays {
+                variables: crate::arrays::nc_variables(&ds.variables)?,
+                reader: ds.reader,
+                format: ds.format.name(),
+            },
+            byte_len: bytes.len() as u64,
+            read_budget_bytes: read_budget_bytes(bytes.len() as u64, true),
+        })
     }
 
     /// A model's arrays ([`crate::arrays::ArrayDataset`]); reads are bounded only by the hard cap.
@@ -94,6 +113,7 @@ impl Nc {
             backend: Backend::Arrays {
                 variables,
                 reader: ds.reader,
+                format: "arrays (e.g. an xarray Dataset)",
             },
             byte_len: HARD_READ_CAP_BYTES,
             read_budget_bytes: HARD_READ_CAP_BYTES,
@@ -104,7 +124,7 @@ impl Nc {
     pub fn format_name(&self) -> &'static str {
         let file = match &self.backend {
             Backend::File(file) => file,
-            Backend::Arrays { .. } => return "arrays (e.g. an xarray Dataset)",
+            Backend::Arrays { format, .. } => return format,
         };
         match file.format() {
             NcFormat::Classic => "NetCDF-3 classic (CDF-1)",
@@ -201,17 +221,7 @@ impl Nc {
             Backend::File(file) => file,
             Backend::Arrays { reader, .. } => return read_arrays(reader.as_ref(), var, start, count, n),
         };
-        let sel = NcSliceInfo {
-            selections: start
-                .iter()
-                .zip(count)
-                .map(|(&s, &c)| NcSliceInfoElem::Slice {
-                    start: s,
-                    end: s + c,
-                    step: 1,
-                })
-                .collect(),
-        };
+        let sel = selection(start, count);
         let arr = guarded("reading a variable", || {
             file.read_variable_slice_unpacked_masked(name, &sel)
         })
@@ -245,6 +255,39 @@ impl Nc {
         }
         let start = vec![0; shape.len()];
         self.read_slice(name, &start, &shape)
+    }
+
+    /// Reads a whole variable's stored values as f64, not CF-decoded (no mask, no scaling).
+    pub fn read_all_stored(&self, name: &str) -> Result<Vec<f64>, OceanError> {
+        let var = self
+            .variable(name)
+            .ok_or_else(|| OceanError::variable(name, "is not in the file"))?;
+        let shape = var.shape();
+        let n = shape
+            .iter()
+            .try_fold(1u64, |a, &d| a.checked_mul(d))
+            .unwrap_or(u64::MAX);
+        self.check_budget(name, n)?;
+        let arr = match &self.backend {
+            Backend::File(file) => guarded("reading a variable", || file.read_variable_as_f64(name))
+                .map_err(|e| OceanError::variable(name, e))?
+                .iter()
+                .copied()
+                .collect(),
+            Backend::Arrays { reader, .. } => {
+                let start = vec![0; shape.len()];
+                reader
+                    .read(name, &start, &shape)
+                    .map_err(|e| OceanError::variable(name, e))?
+            }
+        };
+        if arr.len() as u64 != n {
+            return Err(OceanError::variable(
+                name,
+                format!("the reader returned {} values for {n}", arr.len()),
+            ));
+        }
+        Ok(arr)
     }
 
     /// Refuses a read of `n` values beyond what this file can hold.
@@ -281,6 +324,64 @@ fn read_arrays(
         ));
     }
     Ok(crate::arrays::decode(var, raw))
+}
+
+/// Checks a file's signature (and, for HDF5, its length); returns whether it
+/// is NetCDF-4 and the reader's options under the file's read budget.
+fn check_signature(bytes: &[u8]) -> Result<(bool, NcOpenOptions), OceanError> {
+    let byte_len = bytes.len() as u64;
+    if byte_len < 8 {
+        return Err(OceanError::Unreadable(format!(
+            "{byte_len} bytes is too short for a NetCDF header"
+        )));
+    }
+    let magic_ok = bytes.starts_with(b"CDF\x01")
+        || bytes.starts_with(b"CDF\x02")
+        || bytes.starts_with(b"CDF\x05")
+        || crate::netcdf4::is_hdf5(bytes);
+    if !magic_ok {
+        return Err(OceanError::Unreadable(
+            "no NetCDF signature (CDF\\001, CDF\\002, CDF\\005 or the HDF5 signature)".into(),
+        ));
+    }
+    let is_nc4 = !bytes.starts_with(b"CDF");
+    if is_nc4 {
+        check_hdf5_eof(bytes)?;
+    }
+    Ok((is_nc4, open_options(read_budget_bytes(byte_len, is_nc4))))
+}
+
+/// The reader's options: its NetCDF-4 reads bounded by the file's budget
+/// (a classic file is bounded by its own size, checked here).
+fn open_options(budget_bytes: u64) -> NcOpenOptions {
+    #[cfg(feature = "netcdf4")]
+    {
+        let budget = usize::try_from(budget_bytes).unwrap_or(usize::MAX);
+        NcOpenOptions {
+            max_read_bytes: budget,
+            max_chunk_bytes: budget.min(NcOpenOptions::default().max_chunk_bytes),
+            ..NcOpenOptions::default()
+        }
+    }
+    #[cfg(not(feature = "netcdf4"))]
+    {
+        let _ = budget_bytes;
+        NcOpenOptions::default()
+    }
+}
+
+/// The checks of [`check_signature`] for a file that must be NetCDF-4.
+pub(crate) fn check_netcdf4(bytes: &[u8]) -> Result<NcOpenOptions, OceanError> {
+    match check_signature(bytes)? {
+        (true, options) => Ok(options),
+        (false, _) => Err(OceanError::Unreadable("a NetCDF-3 file, not NetCDF-4 (HDF5)".into())),
+    }
+}
+
+/// The most a file of `byte_len` bytes can decode to, bytes (as f64).
+fn read_budget_bytes(byte_len: u64, is_nc4: bool) -> u64 {
+    let factor = if is_nc4 { NC4_EXPANSION } else { 8 };
+    byte_len.saturating_mul(factor).clamp(1 << 20, HARD_READ_CAP_BYTES)
 }
 
 /// Refuses an HDF5 file shorter than the end-of-file address its superblock

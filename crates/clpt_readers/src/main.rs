@@ -1,0 +1,39 @@
+//! The browser's second wasm module (`web/readers.js` loads it when the first
+//! NetCDF-4 file is opened; docs/netcdf.md, "NetCDF-4 in the browser"). Its
+//! exports become `globalThis.clptReaders`, which the app's wasm calls
+//! (`src/shell/readers.rs`). On the desktop it does nothing: the app reads
+//! NetCDF-4 itself.
+
+#[cfg(target_arch = "wasm32")]
+mod exports {
+    use wasm_bindgen::prelude::*;
+
+    /// Opens a NetCDF-4 file (its bytes are copied into this module).
+    #[wasm_bindgen]
+    pub fn open(bytes: Vec<u8>) -> Result<String, JsError> {
+        clpt_readers::open(bytes).map_err(|e| JsError::new(&e))
+    }
+
+    /// Reads stored values of an open file; start and count are whole numbers.
+    #[wasm_bindgen]
+    pub fn read(handle: u32, name: &str, start: Vec<f64>, count: Vec<f64>) -> Result<Vec<f64>, JsError> {
+        let whole = |v: Vec<f64>| -> Result<Vec<u64>, JsError> {
+            v.into_iter()
+                .map(|x| {
+                    (x >= 0.0 && x.fract() == 0.0 && x < 9.0e15)
+                        .then_some(x as u64)
+                        .ok_or_else(|| JsError::new(&format!("{x} is not an index")))
+                })
+                .collect()
+        };
+        clpt_readers::read(handle, name, &whole(start)?, &whole(count)?).map_err(|e| JsError::new(&e))
+    }
+
+    /// Forgets an open file.
+    #[wasm_bindgen]
+    pub fn close(handle: u32) {
+        clpt_readers::close(handle);
+    }
+}
+
+fn main() {}
