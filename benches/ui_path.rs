@@ -129,6 +129,7 @@ fn staged_app(case: &str, ctx: &egui::Context) -> ClptApp {
                     layer: "surface".into(),
                     start_time: None,
                     velocity: None,
+                    coastline: true,
                 },
             ],
         ),

@@ -30,6 +30,7 @@ fn main() {
         layer: "surface".into(),
         start_time: None,
         velocity: None,
+        coastline: true,
     });
     let use_s = t1.elapsed().as_secs_f64();
     println!(

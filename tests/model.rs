@@ -426,6 +426,7 @@ fn an_ocean_model_file_becomes_the_model_flow_with_its_land() {
     let _ = m.apply(Action::UseOceanModel {
         layer: "surface".into(),
         start_time: None,
+        coastline: true,
         velocity: None,
     });
     assert_eq!(m.messages().error, None);
@@ -450,6 +451,68 @@ fn an_ocean_model_file_becomes_the_model_flow_with_its_land() {
 }
 
 #[test]
+fn a_model_whose_water_the_coastline_covers_runs_on_its_mask_alone_when_asked() {
+    // lake_tahoe.nc: a lake model; Natural Earth's 1:10m land does not cut out lakes.
+    let mut m = Model::new();
+    let _ = m.apply(Action::LandLoaded(land_10m_asset()));
+    let _ = m.apply(Action::Import {
+        name: "lake_tahoe.nc".into(),
+        bytes: test_file("crates/clpt_ocean/tests/data/lake_tahoe.nc"),
+    });
+    assert_eq!(m.messages().error, None);
+    let before = m.scenario().clone();
+    let use_it = |coastline| Action::UseOceanModel {
+        layer: "surface".into(),
+        start_time: None,
+        velocity: None,
+        coastline,
+    };
+    let _ = m.apply(use_it(true));
+    let err = m.messages().error.clone().unwrap_or_default();
+    assert!(
+        err.starts_with("lake_tahoe.nc: no water found for the goal by both sources")
+            && err.contains("Natural Earth 1:10m coastline puts every one of them on land")
+            && err.contains("land from the model's mask alone"),
+        "{err}"
+    );
+    assert_eq!(m.scenario(), &before, "the last good scenario is kept");
+
+    let _ = m.apply(use_it(false));
+    assert_eq!(m.messages().error, None);
+    let s = m.scenario().clone();
+    assert!(!s.coastline);
+    let o = s.origin.expect("an origin on the lake");
+    let land = land_10m();
+    let clpt_engine::ModelFlowField::Gridded(g) = &m.prepared().flow else {
+        panic!("the file is projected onto a grid")
+    };
+    for p in [s.start, s.goal] {
+        let q = clpt_engine::Vec2::new(p[0], p[1]);
+        let (lat, lon) = o.lat_lon_from_local(q);
+        assert!(!g.is_land(q), "{p:?} is in the model's water");
+        assert!(
+            land.contains_lat_lon(lat, lon),
+            "{lat}, {lon} is land by the coastline, so it was left out"
+        );
+        // Inside the lake's ellipse of the file.
+        assert!(
+            ((lat - 39.09) / 0.15).powi(2) + ((lon + 120.04) / 0.09).powi(2) <= 1.0,
+            "{lat}, {lon}"
+        );
+    }
+    assert!(m.prepared().land.is_none(), "no coastline in the prepared scenario");
+    assert!(m.run().len() > 1);
+    // The choice travels with the scenario (its link and JSON).
+    let back = clpt_engine::Scenario::from_json(&s.to_json_pretty()).unwrap();
+    assert!(!back.coastline);
+    assert!(s.to_json_pretty().contains("\"coastline\": false"));
+    assert!(
+        !before.to_json_pretty().contains("coastline"),
+        "the default is not written"
+    );
+}
+
+#[test]
 fn the_velocity_pair_chosen_is_the_one_used() {
     // two_pairs.nc: uo/vo = (0.10, 0) m/s (found by standard name) and water_u/water_v = (0, 0.20) m/s.
     let flow_at_start = |velocity: Option<(String, String)>| {
@@ -462,6 +525,7 @@ fn the_velocity_pair_chosen_is_the_one_used() {
         let _ = m.apply(Action::UseOceanModel {
             layer: "surface".into(),
             start_time: None,
+            coastline: true,
             velocity: velocity.clone(),
         });
         assert_eq!(m.messages().error, None, "{velocity:?}");
@@ -502,6 +566,7 @@ fn use_the_cmems_surface(m: &mut Model) {
     let _ = m.apply(Action::UseOceanModel {
         layer: "surface".into(),
         start_time: None,
+        coastline: true,
         velocity: None,
     });
 }

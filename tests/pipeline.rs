@@ -86,6 +86,7 @@ fn model_in(flow: FlowKind, sampled: bool, coastline: bool, open: Open) -> Model
             let _ = m.apply(Action::UseOceanModel {
                 layer: "surface".into(),
                 start_time: None,
+                coastline: true,
                 velocity: None,
             });
         }

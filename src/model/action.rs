@@ -97,6 +97,8 @@ pub enum Action {
         start_time: Option<String>,
         /// The velocity variables `(u, v)` chosen instead of the discovered pair.
         velocity: Option<(String, String)>,
+        /// Whether the coastline counts as land (`false`: the model's mask alone).
+        coastline: bool,
     },
     /// Forget the glider files opened so far.
     ClearGlider,

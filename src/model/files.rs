@@ -477,19 +477,21 @@ impl Model {
 
     /// Makes the open ocean-model file the scenario's model flow: the origin
     /// at the middle of its grid, the start and goal in its water about 15 km
-    /// apart, the run within its times; the bias is kept.
+    /// apart, the run within its times; the bias is kept. `coastline: false`
+    /// leaves the coastline out of the scenario's land (the model's mask alone).
     pub(crate) fn use_ocean_model(
         &mut self,
         layer: &str,
         start_time: Option<String>,
         velocity: Option<(String, String)>,
+        coastline: bool,
     ) -> bool {
         let Some(ocean) = &self.ocean else {
             self.messages.error = Some("no ocean-model file is open".into());
             return false;
         };
         let name = ocean.name.clone();
-        let coast = self.resources.land.clone();
+        let coast = self.resources.land.clone().filter(|_| coastline);
         let placed = self
             .files
             .get(&name)
@@ -517,6 +519,7 @@ impl Model {
             "The model flow F_M is the {layer} layer of {name}; the bias f is added to it for the real glider."
         ));
         s.origin = Some(placement.origin);
+        s.coastline = coastline;
         s.start = placement.start_m;
         s.goal = placement.goal_m;
         s.transect_end = None;

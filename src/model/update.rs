@@ -130,8 +130,9 @@ impl Model {
                 layer,
                 start_time,
                 velocity,
+                coastline,
             } => {
-                self.use_ocean_model(&layer, start_time, velocity);
+                self.use_ocean_model(&layer, start_time, velocity, coastline);
             }
             Action::SaveGliderFlowError => match self.glider_flow_error() {
                 Some(fe) if !fe.samples.is_empty() => effects.push(Effect::Save {

@@ -229,7 +229,8 @@ pub(crate) fn place_in_water(
         (None, n) => {
             return Err(format!(
                 "no water found for the goal by both sources: the model's land mask has water at {n} of the {} \
-                 points tried about the grid's middle, and the {coast_name} puts every one of them on land",
+                 points tried about the grid's middle, and the {coast_name} puts every one of them on land; \
+                 tick \"land from the model's mask alone\" to leave the coastline out",
                 candidates.len()
             ));
         }
@@ -247,7 +248,8 @@ pub(crate) fn place_in_water(
         .ok_or_else(|| {
             if coast.is_some() {
                 format!(
-                    "no second point found for the start that is water by both the model's land mask and the {coast_name}"
+                    "no second point found for the start that is water by both the model's land mask and the {coast_name}; \
+                     tick \"land from the model's mask alone\" to leave the coastline out"
                 )
             } else {
                 "no second water point found in the grid for the start".to_string()

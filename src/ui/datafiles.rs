@@ -14,6 +14,8 @@ pub struct DataView {
     pub start_time: String,
     /// The velocity pair chosen, an index into the file's candidates (0: the one discovered).
     pub pair: usize,
+    /// Land from the model's mask alone, the coastline left out.
+    pub mask_only: bool,
     /// The model file these choices are for.
     for_file: String,
     /// The glider fix (1-based) the run is to start at.
@@ -114,6 +116,13 @@ pub fn datafiles_ui(
             )
             .on_hover_text("The file time that is the run's t = 0 (ISO 8601, UTC); empty: the file's first time");
         });
+        let mask_only = ui
+            .checkbox(&mut view.mask_only, "land from the model's mask alone")
+            .on_hover_text(
+                "The coastline then neither strands the gliders nor refuses a start or goal: \
+                 for a coast the model draws otherwise than the 1:10m coastline (a fjord, a new harbour)",
+            );
+        landmarks.mark("mask_only", mask_only.rect);
         let use_it = ui
             .button("Use as the model flow")
             .on_hover_text("F_M becomes this layer; the map moves to the file's region, start and goal in its water");
@@ -129,6 +138,7 @@ pub fn datafiles_ui(
                 layer: view.layer.clone(),
                 start_time: (!start.is_empty()).then(|| start.to_string()),
                 velocity,
+                coastline: !view.mask_only,
             });
         }
     }

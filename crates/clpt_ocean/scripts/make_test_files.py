@@ -224,3 +224,35 @@ for name, sn, value in [("uo", "eastward_sea_water_velocity", 0.10), ("vo", "nor
         v.standard_name = sn
     v[:] = np.full((1, 12, 14), value)
 d.close()
+
+# lake_tahoe.nc: a lake model's surface current over Lake Tahoe (California/
+# Nevada), whose water Natural Earth's 1:10m land covers (its land polygons
+# do not cut out lakes): so the app finds no start that is water by both
+# sources, and the user can take the model's mask alone. Synthetic: a
+# uniform (0.05, 0.02) m/s inside an ellipse about the lake (centre 39.09 N,
+# 120.04 W, semi-axes 0.15 deg of latitude and 0.09 deg of longitude), land
+# (the fill value) outside; 0.01 deg grid; two times 6 h apart from
+# 2026-12-01T00:00Z.
+lats = 38.90 + 0.01 * np.arange(39)
+lons = -120.16 + 0.01 * np.arange(25)
+LON, LAT = np.meshgrid(lons, lats)
+inside = ((LAT - 39.09) / 0.15) ** 2 + ((LON + 120.04) / 0.09) ** 2 <= 1.0
+d = netCDF4.Dataset(f"{out}/lake_tahoe.nc", "w", format="NETCDF3_CLASSIC")
+d.createDimension("time", 2)
+d.createDimension("lat", len(lats))
+d.createDimension("lon", len(lons))
+t = d.createVariable("time", "f8", ("time",))
+t.units = "hours since 2026-12-01 00:00:00"
+t[:] = [0.0, 6.0]
+la = d.createVariable("lat", "f8", ("lat",))
+la.units = "degrees_north"
+la[:] = lats
+lo = d.createVariable("lon", "f8", ("lon",))
+lo.units = "degrees_east"
+lo[:] = lons
+for name, sn, value in [("u", "eastward_sea_water_velocity", 0.05), ("v", "northward_sea_water_velocity", 0.02)]:
+    v = d.createVariable(name, "f4", ("time", "lat", "lon"), fill_value=np.float32(-9999.0))
+    v.units = "m s-1"
+    v.standard_name = sn
+    v[:] = np.where(inside, np.float32(value), np.float32(-9999.0))[None].repeat(2, axis=0)
+d.close()

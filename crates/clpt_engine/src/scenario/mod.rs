@@ -87,6 +87,12 @@ pub struct Scenario {
     /// Used by the GIS exports for absolute timestamps; absent: relative times only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_time: Option<String>,
+    /// Whether the coastline (Natural Earth land, when loaded) counts as land:
+    /// it strands the vehicles and refuses a start or goal on it. `false`:
+    /// only a model file's own land mask does — for a coast the two draw
+    /// differently (a fjord the 1:10m coastline fills). Absent: `true`.
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub coastline: bool,
 }
 
 /// What current the real glider's controller cancels at a surfacing.
@@ -112,6 +118,14 @@ impl RealSteering {
 
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_yes(v: &bool) -> bool {
+    *v
 }
 
 fn default_gps_seed() -> u64 {
@@ -381,7 +395,10 @@ impl Scenario {
         let n = steps as usize;
         let mut times_s: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
         times_s.push(d);
-        let land = match (resources.and_then(|r| r.land.as_ref().map(|l| (r, l))), self.origin) {
+        let coastline = resources
+            .filter(|_| self.coastline)
+            .and_then(|r| r.land.as_ref().map(|l| (r, l)));
+        let land = match (coastline, self.origin) {
             (Some((resources, land)), Some(origin)) => {
                 let mut pts = vec![("start", start), ("goal", goal)];
                 pts.extend(transect_end_m.map(|e| ("transect_end", e)));

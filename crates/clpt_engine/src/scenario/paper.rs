@@ -63,6 +63,7 @@ pub fn base() -> Scenario {
         gps_seed: 1,
         real_steering: Default::default(),
         start_time: None,
+        coastline: true,
     }
 }
 
