@@ -57,19 +57,19 @@ impl Model {
             return Ok(());
         }
         let key = flows_key(candidate);
-        if self.flows_key.as_ref() == Some(&key) {
+        if self.inputs.flows_key.as_ref() == Some(&key) {
             return Ok(());
         }
         self.stage_runs.resolves += 1;
-        let files = &self.files;
+        let files = &self.inputs.files;
         let resolved = clpt_ocean::resolve(candidate, &mut |path: &str| {
             files.get(path).map(|b| b.to_vec()).ok_or_else(|| {
                 format!("the ocean-model file {path:?} is not open: open it (Open file… or drop it on the window)")
             })
         })
         .map_err(|e| e.to_string())?;
-        self.resources.flows = resolved.flows;
-        self.flows_key = Some(key);
+        self.inputs.resources.flows = resolved.flows;
+        self.inputs.flows_key = Some(key);
         Ok(())
     }
 
@@ -78,8 +78,8 @@ impl Model {
     /// file, before the run's start too: the harmonic forecast's record), or
     /// the prepared flow.
     pub fn glider_flow_error(&self) -> Option<GliderFlowError> {
-        let g = self.glider.as_ref()?;
-        if let Some((key, fe)) = &self.glider_fe_from_file
+        let g = self.deployment.glider.as_ref()?;
+        if let Some((key, fe)) = &self.deployment.glider_fe_from_file
             && Some(key) == self.glider_fe_key().as_ref()
         {
             return Some(fe.clone());
@@ -96,7 +96,7 @@ impl Model {
     /// What the flow error from a model file is read for: the file, its layer
     /// and variables, the deployment's files and its `t = 0`.
     fn glider_fe_key(&self) -> Option<String> {
-        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.glider) else {
+        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.deployment.glider) else {
             return None;
         };
         Some(format!(
@@ -109,16 +109,22 @@ impl Model {
     /// it is read for changed (a drag changes none of it: nothing is read).
     pub(crate) fn refresh_glider_flow_error(&mut self) {
         let Some(key) = self.glider_fe_key() else {
-            self.glider_fe_from_file = None;
+            self.deployment.glider_fe_from_file = None;
             return;
         };
-        if self.glider_fe_from_file.as_ref().is_some_and(|(k, _)| *k == key) {
+        if self
+            .deployment
+            .glider_fe_from_file
+            .as_ref()
+            .is_some_and(|(k, _)| *k == key)
+        {
             return;
         }
-        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.glider) else {
+        let (ModelFlow::Netcdf(src), Some(g)) = (&self.scenario().model_flow, &self.deployment.glider) else {
             return;
         };
         let read = self
+            .inputs
             .files
             .get(&src.path)
             .ok_or_else(|| format!("{} is not open", src.path))
@@ -141,10 +147,10 @@ impl Model {
                     })
                     .collect();
                 let fe = GliderFlowError::from_samples(samples, g.currents_read.len());
-                self.glider_fe_from_file = Some((key, fe));
+                self.deployment.glider_fe_from_file = Some((key, fe));
             }
             Err(e) => {
-                self.glider_fe_from_file = None;
+                self.deployment.glider_fe_from_file = None;
                 self.messages.error = Some(format!("flow error at the glider: {e}"));
             }
         }
@@ -154,7 +160,7 @@ impl Model {
     /// scenario keeps the origin, start time and start it was made with).
     pub fn deployment_run(&self) -> Option<&DeploymentRunInfo> {
         let s = self.scenario();
-        self.deployment_run.as_ref().filter(|d| {
+        self.deployment.deployment_run.as_ref().filter(|d| {
             s.origin == Some(d.origin)
                 && s.start_time.as_deref() == Some(d.start_time.as_str())
                 && s.start == [0.0, 0.0]
@@ -165,10 +171,10 @@ impl Model {
     /// the first where the model has a value); the deployment is compared again.
     pub(crate) fn run_on_deployment(&mut self, start_fix: Option<usize>) -> Result<(), String> {
         let (s, info) = self.deployment_scenario(start_fix)?;
-        let files = self.glider_files.clone();
-        let before = self.deployment_run.replace(info);
+        let files = self.deployment.glider_files.clone();
+        let before = self.deployment.deployment_run.replace(info);
         if !self.set_scenario(s) {
-            self.deployment_run = before;
+            self.deployment.deployment_run = before;
             return Err(self
                 .messages
                 .error
@@ -186,8 +192,11 @@ impl Model {
     fn deployment_scenario(&self, start_fix: Option<usize>) -> Result<(Scenario, DeploymentRunInfo), String> {
         use clpt_glider::times::iso8601_from_unix;
         let d = clpt_glider::read_files_with(
-            self.glider_files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
-            &self.sensor_caches,
+            self.deployment
+                .glider_files
+                .iter()
+                .map(|(n, b)| (n.as_str(), b.as_slice())),
+            &self.deployment.sensor_caches,
         )
         .map_err(|e| e.to_string())?;
         let n = d.fixes.len();
@@ -196,7 +205,8 @@ impl Model {
         let model_file = match &s.model_flow {
             ModelFlow::Netcdf(src) => Some((
                 src.clone(),
-                self.files
+                self.inputs
+                    .files
                     .get(&src.path)
                     .ok_or_else(|| format!("{} is not open", src.path))?
                     .clone(),
@@ -227,6 +237,7 @@ impl Model {
         let mut window_s = (last - t0).max(MIN_DEPLOYMENT_WINDOW_S);
         if let Some((src, _)) = &model_file
             && let Some(end) = self
+                .inputs
                 .ocean
                 .as_ref()
                 .filter(|o| o.name == src.path)
@@ -243,7 +254,7 @@ impl Model {
             window_s = window_s.min(end - t0);
         }
         window_s = window_s.min(MAX_DEPLOYMENT_WINDOW_S);
-        let run = clpt_glider::run::DeploymentRun::new(&d, k, window_s, self.deployment_goal)?;
+        let run = clpt_glider::run::DeploymentRun::new(&d, k, window_s, self.deployment.deployment_goal)?;
         let origin = run.origin();
         let when = iso8601_from_unix(t0);
         let local = |lat: f64, lon: f64| origin.local_from_lat_lon(lat, lon);
@@ -278,6 +289,7 @@ impl Model {
             None => None,
         };
         let name = self
+            .deployment
             .glider_files
             .first()
             .map_or("the glider files", |(n, _)| n.as_str());
@@ -328,24 +340,24 @@ impl Model {
         };
         let mut s = self.scenario().clone();
         s.goal = goal_m;
-        let (before_goal, before_info) = (self.deployment_goal, self.deployment_run.clone());
-        self.deployment_goal = Some(origin.lat_lon_from_local(Vec2::new(goal_m[0], goal_m[1])));
-        if let Some(d) = &mut self.deployment_run {
+        let (before_goal, before_info) = (self.deployment.deployment_goal, self.deployment.deployment_run.clone());
+        self.deployment.deployment_goal = Some(origin.lat_lon_from_local(Vec2::new(goal_m[0], goal_m[1])));
+        if let Some(d) = &mut self.deployment.deployment_run {
             d.goal_from = Some("given by you".to_string());
             s.description = Some(deployment_description(d, s.speed));
         }
         if self.set_scenario(s) {
             Ok(())
         } else {
-            self.deployment_goal = before_goal;
-            self.deployment_run = before_info;
+            self.deployment.deployment_goal = before_goal;
+            self.deployment.deployment_run = before_info;
             Err(self.messages.error.take().unwrap_or_default())
         }
     }
 
     /// The predictions at the glider's fixes, if computed for this run.
     pub fn fix_comparison(&self) -> Option<&Result<clpt_engine::studies::field_data::FixComparison, String>> {
-        self.fix_comparison.as_ref()
+        self.derived.fix_comparison.as_ref()
     }
 
     /// Compares the run with the glider's fixes after its start: the observed
@@ -361,10 +373,10 @@ impl Model {
                 clpt_engine::estimation::track::NotThisRun::GoalUnknown => "set the goal (drag it or type it)",
                 _ => "Start the run here (at a fix) puts the run on the glider",
             };
-            self.fix_comparison = Some(Err(format!("the glider's fixes are not this run's: {why}; {offer}")));
+            self.derived.fix_comparison = Some(Err(format!("the glider's fixes are not this run's: {why}; {offer}")));
             return;
         }
-        let resources = self.resources.clone();
+        let resources = self.inputs.resources.clone();
         let result =
             clpt_engine::studies::field_data::compare_at_fixes(self.scenario(), &resources, &track.fixes, &fe.samples)
                 .map_err(|e| e.to_string())
@@ -375,7 +387,7 @@ impl Model {
                         Ok(c)
                     }
                 });
-        self.fix_comparison = Some(result);
+        self.derived.fix_comparison = Some(result);
     }
 
     /// Fits the harmonic analysis to the flow error at the glider; the fit is
@@ -410,9 +422,9 @@ impl Model {
         let wanted: Vec<String> = self
             .waiting_for()
             .into_iter()
-            .filter(|n| SAMPLE_FILES.contains(&n.as_str()) && !self.samples_requested.contains(n))
+            .filter(|n| SAMPLE_FILES.contains(&n.as_str()) && !self.inputs.samples_requested.contains(n))
             .collect();
-        self.samples_requested.extend(wanted.iter().cloned());
+        self.inputs.samples_requested.extend(wanted.iter().cloned());
         wanted
     }
 
@@ -421,7 +433,7 @@ impl Model {
         netcdf_sources(s)
             .into_iter()
             .map(|src| src.path)
-            .filter(|p| !self.files.contains_key(p))
+            .filter(|p| !self.inputs.files.contains_key(p))
             .collect()
     }
 
@@ -438,7 +450,7 @@ impl Model {
             missing.join(", "),
             if missing.len() > 1 { "them" } else { "it" },
         ));
-        self.pending = Some((source, scenario));
+        self.doc.pending = Some((source, scenario));
         false
     }
 
@@ -460,13 +472,13 @@ impl Model {
                 .as_ref()
                 .map_or(String::new(), |t| format!(" from {t}")),
         ));
-        self.files.insert(name.to_string(), Arc::new(bytes.to_vec()));
-        self.flows_key = None;
-        self.ocean = Some(OceanModelFile {
+        self.inputs.files.insert(name.to_string(), Arc::new(bytes.to_vec()));
+        self.inputs.flows_key = None;
+        self.inputs.ocean = Some(OceanModelFile {
             name: name.to_string(),
             inspection,
         });
-        if let Some((source, scenario)) = self.pending.take() {
+        if let Some((source, scenario)) = self.doc.pending.take() {
             // Another file may still be missing: it then waits again.
             if self.load_or_wait(source, scenario) {
                 self.messages.notice = Some(format!("{name} opened; the scenario that needed it is shown."));
@@ -486,13 +498,14 @@ impl Model {
         velocity: Option<(String, String)>,
         coastline: bool,
     ) -> bool {
-        let Some(ocean) = &self.ocean else {
+        let Some(ocean) = &self.inputs.ocean else {
             self.messages.error = Some("no ocean-model file is open".into());
             return false;
         };
         let name = ocean.name.clone();
-        let coast = self.resources.land.clone().filter(|_| coastline);
+        let coast = self.inputs.resources.land.clone().filter(|_| coastline);
         let placed = self
+            .inputs
             .files
             .get(&name)
             .ok_or_else(|| format!("{name} is no longer open"))
@@ -536,7 +549,7 @@ impl Model {
             return false;
         }
         // With a deployment open, the run stays the deployment's, in this model.
-        if self.glider.is_some()
+        if self.deployment.glider.is_some()
             && let Err(e) = self.run_on_deployment(None)
         {
             self.messages.error = Some(format!(
@@ -556,7 +569,7 @@ impl Model {
             .ok_or("a glider deployment (latitude/longitude) needs a scenario with an origin")?;
         let deployment = clpt_glider::read_files_with(
             files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
-            &self.sensor_caches,
+            &self.deployment.sensor_caches,
         )
         .map_err(|e| e.to_string())?;
         let first = deployment
@@ -600,7 +613,7 @@ impl Model {
                 format!("; {} warnings", deployment.warnings.len())
             }
         ));
-        self.glider = Some(GliderDeployment {
+        self.deployment.glider = Some(GliderDeployment {
             names,
             t0_unix_s: t0,
             currents,

@@ -53,9 +53,11 @@ impl Model {
         match clpt_glider::detect_format(name, bytes) {
             Ok(clpt_glider::Format::SensorCache) => return self.add_sensor_cache(name, bytes),
             Ok(clpt_glider::Format::SlocumBinary) => {
-                if let Some(crc) = clpt_glider::slocum::missing_cache(bytes, &self.sensor_caches) {
-                    self.waiting_for_cache.retain(|(n, _)| n != name);
-                    self.waiting_for_cache.push((name.to_string(), bytes.to_vec()));
+                if let Some(crc) = clpt_glider::slocum::missing_cache(bytes, &self.deployment.sensor_caches) {
+                    self.deployment.waiting_for_cache.retain(|(n, _)| n != name);
+                    self.deployment
+                        .waiting_for_cache
+                        .push((name.to_string(), bytes.to_vec()));
                     self.messages.error = Some(format!(
                         "{name}: its sensor list is in the cache file {crc}.cac (or {crc}.ccc), from the glider's cache/ folder: open it too, and {name} will be read"
                     ));
@@ -143,7 +145,7 @@ impl Model {
     /// Keeps a Slocum sensor-list cache for the binary files that name it
     /// (opened with it, before or after), and reads the deployment again if one is open.
     fn add_sensor_cache(&mut self, name: &str, bytes: &[u8]) -> bool {
-        let crc = match self.sensor_caches.add(name, bytes) {
+        let crc = match self.deployment.sensor_caches.add(name, bytes) {
             Ok(crc) => crc,
             Err(e) => {
                 self.messages.error = Some(e.to_string());
@@ -153,13 +155,13 @@ impl Model {
         self.messages.notice = Some(format!(
             "{name}: sensor list {crc} kept for the Slocum files that name it"
         ));
-        let (ready, waiting): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting_for_cache)
+        let (ready, waiting): (Vec<_>, Vec<_>) = std::mem::take(&mut self.deployment.waiting_for_cache)
             .into_iter()
-            .partition(|(_, b)| clpt_glider::slocum::missing_cache(b, &self.sensor_caches).is_none());
-        self.waiting_for_cache = waiting;
+            .partition(|(_, b)| clpt_glider::slocum::missing_cache(b, &self.deployment.sensor_caches).is_none());
+        self.deployment.waiting_for_cache = waiting;
         if ready.is_empty() {
-            if !self.glider_files.is_empty() {
-                let files = self.glider_files.clone();
+            if !self.deployment.glider_files.is_empty() {
+                let files = self.deployment.glider_files.clone();
                 if let Err(e) = self.import_glider(&files) {
                     self.messages.error = Some(e);
                 }
@@ -181,16 +183,16 @@ impl Model {
     /// deployment's, it stays, the deployment is compared with it, and the
     /// notice says why.
     fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
-        clpt_glider::read_files_with([(name, bytes)], &self.sensor_caches).map_err(|e| e.to_string())?;
-        self.glider_files.retain(|(n, _)| n != name);
-        self.glider_files.push((name.to_string(), bytes.to_vec()));
+        clpt_glider::read_files_with([(name, bytes)], &self.deployment.sensor_caches).map_err(|e| e.to_string())?;
+        self.deployment.glider_files.retain(|(n, _)| n != name);
+        self.deployment.glider_files.push((name.to_string(), bytes.to_vec()));
         let why = match self.run_on_deployment(None) {
             Ok(()) => return Ok(()),
             Err(why) => why,
         };
-        let files = self.glider_files.clone();
+        let files = self.deployment.glider_files.clone();
         self.import_glider(&files).inspect_err(|_| {
-            self.glider_files.retain(|(n, _)| n != name);
+            self.deployment.glider_files.retain(|(n, _)| n != name);
         })?;
         let read = self.messages.notice.take().unwrap_or_default();
         self.messages.notice = Some(format!("{read}; the run stays where it was: {why}"));

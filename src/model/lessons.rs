@@ -8,19 +8,19 @@ use clpt_engine::Vec2;
 impl Model {
     /// The lessons (built in, or from a lessons file the user opened).
     pub fn lessons(&self) -> &LessonBook {
-        &self.lessons
+        &self.teaching.lessons
     }
 
     /// Which lesson is open and which are solved.
     pub fn lesson_progress(&self) -> &LessonProgress {
-        &self.progress
+        &self.teaching.progress
     }
 
     /// The open lesson and its index.
     pub fn current_lesson(&self) -> Option<(usize, &Lesson)> {
-        let id = self.progress.current.as_deref()?;
-        let i = self.lessons.position(id)?;
-        Some((i, &self.lessons.lessons[i]))
+        let id = self.teaching.progress.current.as_deref()?;
+        let i = self.teaching.lessons.position(id)?;
+        Some((i, &self.teaching.lessons.lessons[i]))
     }
 
     /// The open lesson's task now.
@@ -33,7 +33,7 @@ impl Model {
 
     /// The challenge being played, if one is.
     pub fn challenge(&self) -> Option<&Challenge> {
-        self.challenge.as_ref()
+        self.teaching.challenge.as_ref()
     }
 
     /// How many of the track's fixes are shown: while a challenge is not
@@ -42,7 +42,7 @@ impl Model {
     pub fn fixes_shown(&self) -> usize {
         let Some(track) = self.track() else { return 0 };
         let fixes = &track.comparison.fixes;
-        match &self.challenge {
+        match &self.teaching.challenge {
             Some(c) if !c.revealed => {
                 let now_s = self.clock.time_s + 1e-6;
                 fixes.iter().filter(|f| f.t_s <= now_s).count()
@@ -55,7 +55,7 @@ impl Model {
     /// predicted with the student's f and the fixes that have arrived, m
     /// (`None` before the first fix).
     pub fn challenge_rms_m(&self) -> Option<f64> {
-        self.challenge.as_ref()?;
+        self.teaching.challenge.as_ref()?;
         let shown = self.fixes_shown();
         let cmp = &self.track()?.comparison;
         let run = self.run();
@@ -70,32 +70,33 @@ impl Model {
     /// ended. A lesson whose scenario needs a model file waits for it (a
     /// sample file is fetched by the app, [`Model::take_sample_requests`]).
     pub(crate) fn open_lesson(&mut self, id: &str) -> bool {
-        let Some(i) = self.lessons.position(id) else {
-            let ids: Vec<&str> = self.lessons.lessons.iter().map(|l| l.id.as_str()).collect();
+        let Some(i) = self.teaching.lessons.position(id) else {
+            let ids: Vec<&str> = self.teaching.lessons.lessons.iter().map(|l| l.id.as_str()).collect();
             self.messages.error = Some(format!("no lesson '{id}'; the lessons are {}", ids.join(", ")));
             return false;
         };
-        let lesson = self.lessons.lessons[i].clone();
-        if self.challenge.take().is_some() {
+        let lesson = self.teaching.lessons.lessons[i].clone();
+        if self.teaching.challenge.take().is_some() {
             self.clear_track();
         }
         let source = crate::model::Source::Lesson { id: lesson.id.clone() };
         if !self.load_or_wait(source, lesson.scenario) && !self.lesson_waiting_for(&lesson.id) {
             return false;
         }
-        self.progress.current = Some(lesson.id);
+        self.teaching.progress.current = Some(lesson.id);
         self.mark_changed();
         true
     }
 
     fn lesson_waiting_for(&self, id: &str) -> bool {
-        matches!(&self.pending, Some((crate::model::Source::Lesson { id: p }, _)) if p == id)
+        matches!(&self.doc.pending, Some((crate::model::Source::Lesson { id: p }, _)) if p == id)
     }
 
     /// Whether the open lesson's scenario is waiting for a model file (its
     /// text and task then wait too).
     pub fn lesson_waiting(&self) -> bool {
-        self.progress
+        self.teaching
+            .progress
             .current
             .as_deref()
             .is_some_and(|id| self.lesson_waiting_for(id))
@@ -103,26 +104,26 @@ impl Model {
 
     /// Opens the lesson `delta` places from the open one (the first when none is open).
     pub(crate) fn step_lesson(&mut self, delta: isize) -> bool {
-        let n = self.lessons.lessons.len() as isize;
+        let n = self.teaching.lessons.lessons.len() as isize;
         let next = match self.current_lesson() {
             Some((i, _)) => (i as isize + delta).clamp(0, n - 1),
             None => 0,
         };
-        let id = self.lessons.lessons[next as usize].id.clone();
+        let id = self.teaching.lessons.lessons[next as usize].id.clone();
         self.open_lesson(&id)
     }
 
     /// Closes the lesson (its scenario stays).
     pub(crate) fn close_lesson(&mut self) {
-        self.progress.current = None;
+        self.teaching.progress.current = None;
         self.mark_changed();
     }
 
     /// Replaces the lessons by a lessons file's and opens its first.
     pub(crate) fn set_lessons(&mut self, book: LessonBook) -> bool {
         let first = book.lessons[0].id.clone();
-        self.lessons = std::sync::Arc::new(book);
-        self.progress = LessonProgress::default();
+        self.teaching.lessons = std::sync::Arc::new(book);
+        self.teaching.progress = LessonProgress::default();
         self.open_lesson(&first)
     }
 
@@ -132,10 +133,10 @@ impl Model {
             return;
         };
         let (id, title) = (lesson.id.clone(), lesson.title.clone());
-        if self.progress.solved.contains(&id) || !lesson.task.status(&self.shown()).solved {
+        if self.teaching.progress.solved.contains(&id) || !lesson.task.status(&self.shown()).solved {
             return;
         }
-        self.progress.solved.push(id);
+        self.teaching.progress.solved.push(id);
         self.messages.notice = Some(format!("Solved: {title}."));
         self.mark_changed();
     }
@@ -164,7 +165,7 @@ impl Model {
              fixes arrive once an hour as the run plays; drag f on the compass until the orange track passes \
              through them."
         ));
-        self.challenge = Some(challenge);
+        self.teaching.challenge = Some(challenge);
         self.clock.time_s = 0.0;
         self.clock.playing = true;
         true
@@ -184,7 +185,7 @@ impl Model {
             Ok(mut c) => {
                 c.revealed = revealed;
                 self.set_track(c.fixes.clone());
-                self.challenge = Some(c);
+                self.teaching.challenge = Some(c);
             }
             Err(e) => self.messages.notice = Some(format!("The saved challenge could not be made again: {e}")),
         }
@@ -192,7 +193,7 @@ impl Model {
 
     /// Shows the hidden bias (and the least-squares estimate from the fixes beside it).
     pub(crate) fn reveal_challenge(&mut self) {
-        if let Some(c) = &mut self.challenge {
+        if let Some(c) = &mut self.teaching.challenge {
             c.revealed = true;
             self.mark_changed();
         }
@@ -200,7 +201,7 @@ impl Model {
 
     /// Ends the challenge and drops its fixes.
     pub(crate) fn end_challenge(&mut self) {
-        if self.challenge.take().is_some() {
+        if self.teaching.challenge.take().is_some() {
             self.clear_track();
             self.mark_changed();
         }

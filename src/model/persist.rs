@@ -84,16 +84,19 @@ impl Model {
             return;
         };
         for id in stored.lessons.solved {
-            if self.lessons.position(&id).is_some() && !self.progress.solved.contains(&id) {
-                self.progress.solved.push(id);
+            if self.teaching.lessons.position(&id).is_some() && !self.teaching.progress.solved.contains(&id) {
+                self.teaching.progress.solved.push(id);
             }
         }
         let same_scenario = stored
             .scenario
             .and_then(|v| serde_json::from_value::<Scenario>(v).ok())
             .is_some_and(|s| &s == self.scenario());
-        if self.progress.current.is_none() && same_scenario {
-            self.progress.current = stored.lessons.current.filter(|id| self.lessons.position(id).is_some());
+        if self.teaching.progress.current.is_none() && same_scenario {
+            self.teaching.progress.current = stored
+                .lessons
+                .current
+                .filter(|id| self.teaching.lessons.position(id).is_some());
         }
     }
 
@@ -112,10 +115,12 @@ impl Model {
         };
         let outcome = match state {
             Ok(st) => {
-                let lesson = st
-                    .preset
-                    .strip_prefix("lesson/")
-                    .and_then(|id| self.lessons.position(id).map(|i| self.lessons.lessons[i].clone()));
+                let lesson = st.preset.strip_prefix("lesson/").and_then(|id| {
+                    self.teaching
+                        .lessons
+                        .position(id)
+                        .map(|i| self.teaching.lessons.lessons[i].clone())
+                });
                 let source = match (PresetId::from_name(&st.preset), &lesson) {
                     (Ok(id), _) => Source::Preset(id),
                     (_, Some(l)) => Source::Lesson { id: l.id.clone() },
@@ -128,11 +133,15 @@ impl Model {
                 };
                 // Lessons no longer in the book are forgotten.
                 let mut progress = st.lessons;
-                progress.solved.retain(|id| self.lessons.position(id).is_some());
-                progress.current = progress.current.filter(|id| self.lessons.position(id).is_some());
+                progress
+                    .solved
+                    .retain(|id| self.teaching.lessons.position(id).is_some());
+                progress.current = progress
+                    .current
+                    .filter(|id| self.teaching.lessons.position(id).is_some());
                 if self.load_or_wait(source.clone(), st.scenario) {
                     self.restored(source, source_scenario, st.time_s);
-                    self.progress = progress;
+                    self.teaching.progress = progress;
                     if let Some(c) = st.challenge {
                         self.resume_challenge(&c.scenario, c.seed, c.max_bias_m_s, c.revealed);
                     }

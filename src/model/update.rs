@@ -54,8 +54,9 @@ impl Model {
                 let result = parse(&lat_deg, "latitude", 90.0)
                     .and_then(|la| parse(&lon_deg, "longitude", 180.0).map(|lo| (la, lo)))
                     .and_then(|(la, lo)| self.set_deployment_goal(la, lo));
-                if let Err(e) = result {
-                    self.messages.error = Some(e);
+                match result {
+                    Ok(()) => self.doc.typed_places += 1,
+                    Err(e) => self.messages.error = Some(e),
                 }
             }
             Action::MoveMarker(marker, p_m) => {
@@ -159,11 +160,11 @@ impl Model {
                 }
             }
             Action::ClearGlider => {
-                self.glider_files.clear();
-                self.glider = None;
-                self.deployment_run = None;
-                self.deployment_goal = None;
-                self.glider_fe_from_file = None;
+                self.deployment.glider_files.clear();
+                self.deployment.glider = None;
+                self.deployment.deployment_run = None;
+                self.deployment.deployment_goal = None;
+                self.deployment.glider_fe_from_file = None;
                 self.clear_track();
             }
             Action::StartMap(spec) => self.start_map(spec),
