@@ -1118,13 +1118,17 @@ fn the_map_reads_as_text_with_the_run_at_the_cursor() {
     act(&mut h, Action::SetTime(5.0 * 3600.0));
     h.run_steps(2);
     let model = &h.state().model;
+    assert!(
+        model.prepared().land.is_some(),
+        "the desktop app's run has the coastline"
+    );
     let run = model.run();
     let k = run.sample_at(5.0 * 3600.0);
     let (z, x) = (run.virtual_m[k], run.real_m[k]);
     let s = model.scenario();
     let expected = format!(
         "Map: start ({:.2}, {:.2}) km, goal ({:.2}, {:.2}) km; at t = 5.00 h the virtual glider is at ({:.2}, {:.2}) km, \
-         the real one at ({:.2}, {:.2}) km, |e| = {:.0} m (linearized {:.0} m).",
+         the real one at ({:.2}, {:.2}) km, |e| = {:.0} m (linearized {:.0} m); land drawn: Natural Earth 1:10m land.",
         s.start[0] / 1000.0,
         s.start[1] / 1000.0,
         s.goal[0] / 1000.0,

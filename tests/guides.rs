@@ -4,6 +4,7 @@
 //! step's sentence says). A change of the look that breaks a guide's picture
 //! fails here; `UPDATE_SNAPSHOTS=1 cargo test --test guides` redraws them.
 
+use clpt_engine::estimation::track::BiasFit;
 use clpt_engine::export::gis;
 use clpt_lab::{Action, ClptApp};
 use egui::accesskit::Role;
@@ -138,6 +139,20 @@ fn the_pilots_guide_step_by_step() {
     assert_eq!(h.state().model.messages().error, None);
     let run = h.state().model.deployment_run().expect("still the deployment's run");
     assert_eq!(run.goal_from.as_deref(), Some("given by you"));
+    h.run_steps(2);
+    let (map_rect, _) = h.state().view.map.rects.expect("the map is drawn");
+    let goal = h.state().view.map.screen.goal.expect("the goal is drawn");
+    assert!(
+        map_rect.contains(egui::pos2(goal[0], goal[1])),
+        "the map refits to the typed goal: {goal:?} in {map_rect:?}"
+    );
+    // The track's Gauss–Newton stops at its iteration limit on this deployment, and says so.
+    let fit = h.state().model.track().map(|t| t.comparison.bias_fit);
+    assert!(
+        matches!(fit, Some(BiasFit::GaussNewton { iterations: 20, converged: false, last_step_m_s }) if last_step_m_s < 5e-5),
+        "{fit:?}"
+    );
+    h.get_by_label_contains("stopped at its limit of 20 iterations; its last step");
     show(&mut h, "flow error at the glider (its current − F_M");
     camera.picture(&mut h, PILOT_PICTURES[2]);
 

@@ -335,6 +335,8 @@ fn with_land_a_start_ashore_is_refused_and_a_glider_driven_ashore_strands() {
         m.land().is_some() && m.prepared().land.is_some(),
         "the scenario is prepared with land"
     );
+    let text = clpt_lab::ui::map::map_state_text(&m);
+    assert!(text.ends_with("; land drawn: Natural Earth 1:10m land."), "{text}");
     let good = m.scenario().clone();
     // Myrtle Beach, 31.3 km west and 32.1 km north of the presets' origin.
     let _ = m.apply(Action::MoveMarker(Marker::Start, [-31_284.0, 32_135.0]));
@@ -502,6 +504,12 @@ fn a_model_whose_water_the_coastline_covers_runs_on_its_mask_alone_when_asked() 
     }
     assert!(m.prepared().land.is_none(), "no coastline in the prepared scenario");
     assert!(m.run().len() > 1);
+    // The map draws the land the run uses: the mask, not the coastline over the lake.
+    let drawn = clpt_lab::ui::map::drawn_land(&m);
+    assert_eq!(drawn.coastline, None);
+    assert!(drawn.model_mask);
+    let text = clpt_lab::ui::map::map_state_text(&m);
+    assert!(text.ends_with("; land drawn: the model's land mask."), "{text}");
     // The choice travels with the scenario (its link and JSON).
     let back = clpt_engine::Scenario::from_json(&s.to_json_pretty()).unwrap();
     assert!(!back.coastline);

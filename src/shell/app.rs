@@ -12,6 +12,9 @@ use crate::ui::controls::{ControlsView, controls_ui};
 use crate::ui::map::map_ui;
 use crate::ui::{Landmarks, plots, theme, top_bar};
 
+/// The state is saved at most this often, s (and always this long after a change).
+const SAVE_EVERY_S: f64 = 1.0;
+
 /// The whole app: the model, the view state and the platform plumbing.
 pub struct ClptApp {
     /// The scenario, its run and everything derived.
@@ -198,7 +201,14 @@ impl ClptApp {
         let dark = ui.visuals().dark_mode;
         let saved_dark = *self.saved_dark.get_or_insert(dark);
         let changed = self.model.is_dirty() || saved_dark != dark;
-        if !(self.persist && changed && now - self.last_save_s > 1.0) {
+        if !(self.persist && changed) {
+            return;
+        }
+        let wait_s = SAVE_EVERY_S - (now - self.last_save_s);
+        if wait_s > 0.0 {
+            // An idle app draws no frames: ask for one when the save is due, or the change would be lost.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f64(wait_s));
             return;
         }
         if let Some(text) = persist::to_text(&self.model, dark) {
@@ -232,6 +242,11 @@ impl ClptApp {
             // A scenario came from a source: drop edit buffers and fit the map to it.
             self.view.seen_loads = Some(self.model.loads());
             self.view.controls.fields.clear();
+            self.view.map.refit = true;
+        }
+        if self.view.seen_typed_places != Some(self.model.typed_places()) {
+            // A marker went where the user typed: fit the map so that it is in view.
+            self.view.seen_typed_places = Some(self.model.typed_places());
             self.view.map.refit = true;
         }
 

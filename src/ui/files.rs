@@ -102,19 +102,73 @@ pub fn files_ui(
     if let Some(c) = model.track().map(|t| &t.comparison).filter(|_| !hidden)
         && let Some(b) = c.bias
     {
-        let how = match c.bias_fit {
-            BiasFit::Linear => {
-                "the linear fit e = M f along this run; Gauss–Newton follows once the scenario stops changing"
-                    .to_string()
-            }
-            BiasFit::GaussNewton { iterations } => format!(
-                "Gauss–Newton on the simulation from the linear fit, {iterations} iteration{}",
-                if iterations == 1 { "" } else { "s" }
-            ),
-        };
+        let how = bias_fit_text(c.bias_fit);
         ui.label(format!(
             "bias from the track: ({:.4}, {:.4}) m/s from {} fixes ({how})",
             b.bias_m_s.x, b.bias_m_s.y, b.fixes_used
         ));
+    }
+}
+
+/// How a track's bias was fitted, in words: which fit, and for Gauss–Newton
+/// whether it converged or where it stopped.
+fn bias_fit_text(fit: BiasFit) -> String {
+    match fit {
+        BiasFit::Linear => {
+            "the linear fit e = M f along this run; Gauss–Newton follows once the scenario stops changing".to_string()
+        }
+        BiasFit::GaussNewton {
+            iterations,
+            converged: true,
+            ..
+        } => format!(
+            "Gauss–Newton on the simulation from the linear fit, converged in {iterations} iteration{}",
+            if iterations == 1 { "" } else { "s" }
+        ),
+        // The bias is shown to 1e-4 m/s: a last step under half of that changes no digit shown.
+        BiasFit::GaussNewton {
+            iterations,
+            last_step_m_s,
+            converged: false,
+        } if last_step_m_s < 5e-5 => format!(
+            "Gauss–Newton on the simulation from the linear fit, stopped at its limit of {iterations} \
+             iterations; its last step, {last_step_m_s:.1e} m/s, is below the digits shown"
+        ),
+        BiasFit::GaussNewton {
+            iterations,
+            last_step_m_s,
+            converged: false,
+        } => format!(
+            "Gauss–Newton on the simulation from the linear fit, stopped at its limit of {iterations} \
+             iterations with a last step of {last_step_m_s:.1e} m/s: the estimate has not settled"
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fit_says_whether_gauss_newton_converged_and_where_it_stopped() {
+        let gn = |iterations, last_step_m_s, converged| {
+            bias_fit_text(BiasFit::GaussNewton {
+                iterations,
+                last_step_m_s,
+                converged,
+            })
+        };
+        assert!(gn(3, 1e-10, true).ends_with("converged in 3 iterations"));
+        assert!(gn(1, 1e-10, true).ends_with("converged in 1 iteration"));
+        let t = gn(20, 3.1e-7, false);
+        assert!(
+            t.ends_with("limit of 20 iterations; its last step, 3.1e-7 m/s, is below the digits shown"),
+            "{t}"
+        );
+        let t = gn(20, 2e-4, false);
+        assert!(
+            t.ends_with("with a last step of 2.0e-4 m/s: the estimate has not settled"),
+            "{t}"
+        );
     }
 }

@@ -152,11 +152,31 @@ fn scale_bar(bounds: &egui_plot::PlotBounds) -> Option<([[f64; 2]; 2], String)> 
     Some(([[x0, y0], [x0 + len, y0]], label))
 }
 
-/// The land mesh for the model's land and origin, built once per pair.
+/// The land the map draws, which is the land the run uses: the coastline
+/// (unless the scenario leaves it out for a model's mask alone) and a gridded
+/// model flow's mask.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DrawnLand {
+    /// The coastline's scale ("1:10m"), when the run counts it.
+    pub coastline: Option<String>,
+    /// Whether the model flow's land mask is drawn.
+    pub model_mask: bool,
+}
+
+/// What land the map draws for the model's current run.
+pub fn drawn_land(model: &Model) -> DrawnLand {
+    let coastline = model.prepared().land.as_ref().and(model.land()).map(|l| l.scale_name());
+    let model_mask = matches!(&model.prepared().flow, clpt_engine::ModelFlowField::Gridded(g) if g.land.is_some());
+    DrawnLand { coastline, model_mask }
+}
+
+/// The land mesh for the model's land and origin, built once per pair; none
+/// when the run leaves the coastline out ([`drawn_land`]).
 fn land_mesh(
     model: &Model,
     cache: &mut Option<std::sync::Arc<super::land::LandMesh>>,
 ) -> Option<std::sync::Arc<super::land::LandMesh>> {
+    drawn_land(model).coastline?;
     let (land, origin) = (model.land()?, model.scenario().origin?);
     if !cache.as_ref().is_some_and(|m| m.is_for(land, origin)) {
         *cache = Some(std::sync::Arc::new(super::land::LandMesh::new(land.clone(), origin)));
@@ -576,6 +596,16 @@ pub fn map_state_text(model: &Model) -> String {
     );
     if let Some(e) = run.err_lin_m[k] {
         text += &format!(" (linearized {:.0} m)", e.norm());
+    }
+    let drawn = drawn_land(model);
+    let land: Vec<String> = drawn
+        .coastline
+        .map(|scale| format!("Natural Earth {scale} land"))
+        .into_iter()
+        .chain(drawn.model_mask.then(|| "the model's land mask".to_string()))
+        .collect();
+    if !land.is_empty() {
+        text += &format!("; land drawn: {}", land.join(" and "));
     }
     text + "."
 }

@@ -59,6 +59,8 @@ pub struct View {
     pub landmarks: Landmarks,
     /// The model's load count the view last adjusted to.
     pub(crate) seen_loads: Option<u64>,
+    /// The model's count of typed places the map last refitted to.
+    pub(crate) seen_typed_places: Option<u64>,
     /// The keyboard focus ring.
     pub focus: focus::FocusView,
 }

@@ -218,17 +218,20 @@ export async function traceAppFrames(browser, page, fn) {
 
 /**
  * One line on `frames` (from `traceAppFrames`): the largest wall and thread
- * times and, for each frame above `limit_ms` of wall time, its wall / thread ms.
+ * times (with the largest thread time's frame number, from 1), and for each
+ * frame above `limit_ms` of wall or thread time its number and wall / thread ms.
  */
 export function frameTraceSummary(frames, limit_ms = 16) {
   const max = (key) => Math.max(...frames.map((f) => f[key])).toFixed(1);
-  const long = frames
-    .filter((f) => f.wall_ms > limit_ms)
-    .sort((a, b) => b.wall_ms - a.wall_ms)
-    .map((f) => `${f.wall_ms.toFixed(1)}/${f.thread_ms.toFixed(1)}`);
+  const numbered = frames.map((f, i) => ({ ...f, n: i + 1 }));
+  const largest = [...numbered].sort((a, b) => b.thread_ms - a.thread_ms)[0];
+  const long = numbered
+    .filter((f) => f.wall_ms > limit_ms || f.thread_ms > limit_ms)
+    .sort((a, b) => b.thread_ms - a.thread_ms)
+    .map((f) => `#${f.n}:${f.wall_ms.toFixed(1)}/${f.thread_ms.toFixed(1)}`);
   return (
     `frames=${frames.length} largest_wall_ms=${max('wall_ms')} largest_thread_ms=${max('thread_ms')} ` +
-    `above_${limit_ms}_ms_wall/thread=[${long.join(', ')}]`
+    `(frame #${largest?.n}) above_${limit_ms}_ms_wall_or_thread=[${long.join(', ')}]`
   );
 }
 

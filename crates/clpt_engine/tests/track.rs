@@ -176,6 +176,8 @@ fn a_tracks_bias_is_refined_by_gauss_newton_on_the_simulation() {
     assert!((linear - truth).norm() > 1e-3, "the linear fit {linear} vs {truth}");
     cmp.refine_bias(&s.prepare().unwrap(), &run, 0.0).unwrap();
     let refined = cmp.bias.unwrap().bias_m_s;
-    assert!(matches!(cmp.bias_fit, BiasFit::GaussNewton { iterations } if (2..=20).contains(&iterations)));
+    assert!(
+        matches!(cmp.bias_fit, BiasFit::GaussNewton { iterations, converged: true, last_step_m_s } if (2..20).contains(&iterations) && last_step_m_s < 1e-9)
+    );
     assert!((refined - truth).norm() < 1e-7, "Gauss–Newton {refined} vs {truth}");
 }

@@ -95,7 +95,7 @@ pub struct TrackComparison {
 }
 
 /// How a track's constant bias was fitted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum BiasFit {
     /// Least squares on the linearization `e = M f` along the run: Gauss–Newton's first step.
     #[default]
@@ -104,8 +104,18 @@ pub enum BiasFit {
     GaussNewton {
         /// The iterations it took.
         iterations: usize,
+        /// The size of its last step, m/s.
+        last_step_m_s: f64,
+        /// Whether the last step was below [`TRACK_STEP_TOLERANCE_M_S`]; if
+        /// not, it stopped at [`TRACK_MAX_ITERATIONS`].
+        converged: bool,
     },
 }
+
+/// The most Gauss–Newton iterations a track's bias is refined by.
+pub const TRACK_MAX_ITERATIONS: usize = 20;
+/// Gauss–Newton on a track stops when a step is smaller than this, m/s.
+pub const TRACK_STEP_TOLERANCE_M_S: f64 = 1e-9;
 
 /// How far the first fix of a track may be from the virtual glider at its
 /// time `t` for the track to be the run's: this many metres …
@@ -186,10 +196,21 @@ impl TrackComparison {
         let Some(linear) = self.bias else {
             return Ok(());
         };
-        let g = gauss_newton_to(prepared, run, &self.fixes, linear.bias_m_s, gps_noise_m, 20, 1e-9)?;
+        let g = gauss_newton_to(
+            prepared,
+            run,
+            &self.fixes,
+            linear.bias_m_s,
+            gps_noise_m,
+            TRACK_MAX_ITERATIONS,
+            TRACK_STEP_TOLERANCE_M_S,
+        )?;
+        let last_step_m_s = g.iterations.last().map_or(0.0, |i| i.step_m_s);
         self.bias = Some(g.estimate);
         self.bias_fit = BiasFit::GaussNewton {
             iterations: g.iterations.len(),
+            last_step_m_s,
+            converged: last_step_m_s < TRACK_STEP_TOLERANCE_M_S,
         };
         Ok(())
     }
