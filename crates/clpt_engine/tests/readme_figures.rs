@@ -3,6 +3,18 @@
 //! (docs/cli.md), vehicle 0's end in the ensemble workload (README), and the
 //! closed-form check values. If one of these fails, the docs (or the code)
 //! are no longer true.
+//!
+//! These are **regression pins**: the program's own output when the figures
+//! were printed, re-derived here with the same functions, so they hold the
+//! docs to the code, not the code to the truth. The 20-seed field-case
+//! quartiles (docs/cli.md's table) were pinned on 2026-12-24 from `clpt field`
+//! at 5398469 (the table was written earlier from the same output); the
+//! 40-seed quartiles, vehicle 0's end and the eq. 27 / simulated values at 4950 s and
+//! 11 h were first pinned in 31022e8 (2026-12-14), β and α in 58bd33f
+//! (2026-12-14). The truth is checked elsewhere: seed 1 of the field case
+//! against an independent numpy computation (`tests/field_reference.rs`),
+//! eq. 27 against the integrated linearized error (`tests/closed_form.rs`),
+//! vehicle 0 against the single-run simulator (`tests/ensemble.rs`).
 
 use clpt_engine::fleet::ensemble::{self, benchmark};
 use clpt_engine::presets::PresetId;
@@ -31,6 +43,29 @@ fn field_case_rms_over_40_seeds_is_the_readmes() {
     }
     // "The forecast beats the window mean in 1 of the 40 seeds."
     assert_eq!((st.forecast_beats_constant * 40.0).round(), 1.0);
+}
+
+#[test]
+fn field_case_rms_over_20_seeds_is_the_cli_docs_table() {
+    let st = clpt_engine::studies::field::field_statistics(1..=20).unwrap();
+    for (q, printed, what) in [
+        (st.constant_m, [639.0, 529.0, 839.0], "(a) window mean"),
+        (st.constant_norm_m, [379.0, 312.0, 488.0], "(a) window mean, norms"),
+        (st.forecast_m, [3467.0, 2018.0, 5027.0], "(b) harmonic forecast"),
+        (
+            st.forecast_norm_m,
+            [2032.0, 1036.0, 3025.0],
+            "(b) harmonic forecast, norms",
+        ),
+        (st.dive_m, [82.0, 75.0, 97.0], "(c) dive-by-dive"),
+        (st.truth_m, [32.0, 27.0, 58.0], "(d) true f(t)"),
+    ] {
+        prints_as(q.median, printed[0], 1.0, &format!("{what} median"));
+        prints_as(q.q1, printed[1], 1.0, &format!("{what} first quartile"));
+        prints_as(q.q3, printed[2], 1.0, &format!("{what} third quartile"));
+    }
+    // "The forecast beats the window mean in none of the 20 seeds."
+    assert_eq!(st.forecast_beats_constant, 0.0);
 }
 
 #[test]
