@@ -160,6 +160,9 @@ fn the_pilots_guide_step_by_step() {
     click_button(&mut h, "Fit harmonics");
     h.run_steps(4);
     assert!(h.state().model.imported_fit().is_some(), "the harmonic fit is made");
+    // Its constant term is not the samples' mean (the flow-error line's), and says so.
+    h.get_by_label_contains("harmonic fit, constant term (");
+    h.get_by_label_contains("(fitted with M2: not the samples' mean)");
     show(&mut h, "Fit harmonics");
     camera.picture(&mut h, PILOT_PICTURES[3]);
 

@@ -613,6 +613,54 @@ fn a_link_to_a_model_scenario_waits_for_its_file() {
 }
 
 #[test]
+fn a_deployments_description_stays_true_when_its_run_is_edited() {
+    let mut m = Model::new();
+    for (name, bytes) in ngdac_files() {
+        let _ = m.apply(Action::Import { name, bytes });
+    }
+    let described = m.scenario().description.clone().unwrap_or_default();
+    assert!(
+        described.starts_with("The run starts at the glider's fix 1 of 12"),
+        "{described}"
+    );
+    // The goal is the user's to give: the run is still the deployment's, and its description says so.
+    let _ = m.apply(Action::MoveMarker(Marker::Goal, [3_000.0, 4_000.0]));
+    assert_eq!(m.messages().error, None);
+    let given = m.scenario().description.clone().unwrap_or_default();
+    assert!(given.contains("the goal given by you"), "{given}");
+    // Moving the start makes it another run: the description says what it was made from.
+    let _ = m.apply(Action::MoveMarker(Marker::Start, [500.0, -300.0]));
+    assert_eq!(m.messages().error, None);
+    assert!(m.deployment_run().is_none());
+    let edited = m.scenario().description.clone().unwrap_or_default();
+    assert!(
+        edited.starts_with("Made from the glider's run from its fix 1 of 12 at ")
+            && edited
+                .ends_with("then edited, so it is no longer that run (the first edit: the start moved off the fix)."),
+        "{edited}"
+    );
+    // A later edit keeps that sentence, which stays true.
+    let mut s = m.scenario().clone();
+    s.speed = 0.3;
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    assert_eq!(m.scenario().description.as_deref(), Some(edited.as_str()));
+
+    // On a fresh deployment run, a new speed alone is named.
+    let mut m = Model::new();
+    for (name, bytes) in ngdac_files() {
+        let _ = m.apply(Action::Import { name, bytes });
+    }
+    let mut s = m.scenario().clone();
+    s.speed = 0.25;
+    let _ = m.apply(Action::SetScenario(Box::new(s)));
+    let edited = m.scenario().description.clone().unwrap_or_default();
+    assert!(
+        edited.ends_with("(the first edit: the speed is 0.250 m/s)."),
+        "{edited}"
+    );
+}
+
+#[test]
 fn glider_files_are_read_together_and_compared_with_the_run() {
     let mut m = Model::new();
     let files = ngdac_files();

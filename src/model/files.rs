@@ -32,6 +32,55 @@ fn deployment_description(d: &DeploymentRunInfo, speed_m_s: f64) -> String {
     )
 }
 
+/// What an edit changed of the run a deployment's description describes
+/// (`now` the scenario it was written for, `next` the edited one), one clause
+/// each; empty when the description still holds.
+fn deployment_edits(d: &DeploymentRunInfo, now: &Scenario, next: &Scenario) -> Vec<String> {
+    let mut edits = Vec::new();
+    if next.origin != Some(d.origin) || next.start_time.as_deref() != Some(d.start_time.as_str()) {
+        edits.push("its place and time moved".to_string());
+    } else if next.start != [0.0, 0.0] {
+        edits.push("the start moved off the fix".to_string());
+    }
+    if next.speed != now.speed {
+        edits.push(format!("the speed is {:.3} m/s", next.speed));
+    }
+    if next.duration_s != now.duration_s {
+        edits.push(format!("the run lasts {:.1} h", next.duration_s / 3600.0));
+    }
+    if next.surfacing_times_s != now.surfacing_times_s || next.surfacing_period_s != now.surfacing_period_s {
+        edits.push("it surfaces at other times".to_string());
+    }
+    edits
+}
+
+impl Model {
+    /// Keeps a deployment's description true: when an edit changes what it
+    /// says of the run (its start, speed, length or surfacings), the edited
+    /// scenario says it was made from that run and what was changed.
+    pub(crate) fn keep_deployment_description_true(&self, next: &mut Scenario) {
+        let (Some(d), now) = (self.deployment.deployment_run.as_ref(), self.scenario()) else {
+            return;
+        };
+        if next.description != now.description
+            || now.description.as_deref() != Some(&deployment_description(d, now.speed))
+        {
+            return;
+        }
+        let edits = deployment_edits(d, now, next);
+        if !edits.is_empty() {
+            next.description = Some(format!(
+                "Made from the glider's run from its fix {} of {} at {}, then edited, so it is no longer that run \
+                 (the first edit: {}).",
+                d.start_fix + 1,
+                d.fixes,
+                d.start_time,
+                edits.join(", ")
+            ));
+        }
+    }
+}
+
 /// A model file's layer at each point `(t_unix_s, lat_deg, lon_deg)` (`None`
 /// where it has no value), read over the points' box and times only.
 fn velocities_at(

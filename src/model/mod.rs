@@ -655,7 +655,8 @@ impl Model {
 
     /// Replaces the scenario if it is valid and simulates; otherwise keeps the
     /// last good one and records why. Returns whether it was accepted.
-    pub(crate) fn set_scenario(&mut self, candidate: Scenario) -> bool {
+    pub(crate) fn set_scenario(&mut self, mut candidate: Scenario) -> bool {
+        self.keep_deployment_description_true(&mut candidate);
         if let Err(e) = self.resolve_flows(&candidate) {
             self.messages.error = Some(e);
             return false;

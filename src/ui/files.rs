@@ -66,9 +66,14 @@ pub fn files_ui(
     });
     if let Some(imported) = model.imported_fit() {
         let fit = &imported.fit;
+        let names: Vec<&str> = fit.constituents.iter().map(|c| c.name.as_str()).collect();
         ui.label(format!(
-            "{}: mean ({:.4}, {:.4}) m/s, residual RMS {:.4} m/s",
-            imported.name, fit.mean[0], fit.mean[1], fit.residual_rms_m_s
+            "{}: harmonic fit, constant term ({:.4}, {:.4}) m/s (fitted with {}: not the samples' mean), residual RMS {:.4} m/s",
+            imported.name,
+            fit.mean[0],
+            fit.mean[1],
+            if names.is_empty() { "no constituent".to_string() } else { names.join(", ") },
+            fit.residual_rms_m_s
         ));
         for c in &fit.constituents {
             ui.label(format!(
