@@ -613,6 +613,41 @@ fn a_link_to_a_model_scenario_waits_for_its_file() {
 }
 
 #[test]
+fn each_glider_file_is_decoded_once_however_often_the_deployment_is_read() {
+    let mut m = Model::new();
+    let files = ngdac_files();
+    for (k, (name, bytes)) in files.iter().enumerate() {
+        let _ = m.apply(Action::Import {
+            name: name.clone(),
+            bytes: bytes.clone(),
+        });
+        assert_eq!(m.messages().error, None, "{name}");
+        // Each addition reads the whole deployment again (its run and its track), decoding only the new file.
+        assert_eq!(m.stage_runs().glider_decodes, k as u64 + 1, "after {name}");
+    }
+    // The same deployment as reading all the files at once.
+    let all = clpt_glider::read_files(files.iter().map(|(n, b)| (n.as_str(), b.as_slice()))).unwrap();
+    let once = m.glider().expect("a deployment");
+    let times: Vec<f64> = all.fixes.iter().map(|f| f.t_unix_s).collect();
+    assert_eq!(once.fix_times_unix_s, times);
+    assert_eq!(once.currents_read, all.currents);
+    // A new start fix reads the deployment again and decodes nothing.
+    let _ = m.apply(Action::StartAtGliderFix(2));
+    assert_eq!(m.messages().error, None);
+    assert_eq!(m.deployment_run().map(|d| d.start_fix), Some(2));
+    assert_eq!(m.stage_runs().glider_decodes, 6);
+    // A file opened again under its name with other bytes is decoded again.
+    let (name, bytes) = &files[0];
+    let mut changed = bytes.clone();
+    changed.extend_from_slice(&[0; 4]);
+    let _ = m.apply(Action::Import {
+        name: name.clone(),
+        bytes: changed,
+    });
+    assert!(m.stage_runs().glider_decodes >= 7);
+}
+
+#[test]
 fn a_deployments_description_stays_true_when_its_run_is_edited() {
     let mut m = Model::new();
     for (name, bytes) in ngdac_files() {

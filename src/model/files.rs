@@ -54,7 +54,55 @@ fn deployment_edits(d: &DeploymentRunInfo, now: &Scenario, next: &Scenario) -> V
     edits
 }
 
+/// A hash of a file's bytes (the decode cache's check that a name still holds the same file).
+fn content_hash(bytes: &[u8]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    bytes.hash(&mut h);
+    h.finish()
+}
+
 impl Model {
+    /// Decodes one glider file, or takes it from the files decoded before.
+    pub(crate) fn decode_glider_file(
+        &self,
+        name: &str,
+        bytes: &[u8],
+    ) -> Result<clpt_glider::DecodedFile, clpt_glider::GliderError> {
+        let hash = content_hash(bytes);
+        if let Some((_, d)) = self.deployment.decoded.borrow().get(name).filter(|(h, _)| *h == hash) {
+            return Ok(d.clone());
+        }
+        let d = clpt_glider::decode_file(name, bytes, &self.deployment.sensor_caches)?;
+        self.deployment.decodes.set(self.deployment.decodes.get() + 1);
+        self.deployment
+            .decoded
+            .borrow_mut()
+            .insert(name.to_string(), (hash, d.clone()));
+        Ok(d)
+    }
+
+    /// The open glider files read as one deployment (as
+    /// `clpt_glider::read_files_with` reads them), each file decoded once.
+    pub(crate) fn read_deployment(&self) -> Result<clpt_glider::Deployment, String> {
+        let files = &self.deployment.glider_files;
+        self.deployment
+            .decoded
+            .borrow_mut()
+            .retain(|name, _| files.iter().any(|(n, _)| n == name));
+        let (mut decoded, mut errors) = (Vec::new(), Vec::new());
+        for (name, bytes) in files {
+            match self.decode_glider_file(name, bytes) {
+                Ok(d) => decoded.push(d),
+                Err(e) => errors.push(e),
+            }
+        }
+        if decoded.is_empty() && errors.is_empty() {
+            return Err(clpt_glider::GliderError::NoFiles.to_string());
+        }
+        clpt_glider::merge_decoded(decoded, errors).map_err(|e| e.to_string())
+    }
+
     /// Keeps a deployment's description true: when an edit changes what it
     /// says of the run (its start, speed, length or surfacings), the edited
     /// scenario says it was made from that run and what was changed.
@@ -220,7 +268,6 @@ impl Model {
     /// the first where the model has a value); the deployment is compared again.
     pub(crate) fn run_on_deployment(&mut self, start_fix: Option<usize>) -> Result<(), String> {
         let (s, info) = self.deployment_scenario(start_fix)?;
-        let files = self.deployment.glider_files.clone();
         let before = self.deployment.deployment_run.replace(info);
         if !self.set_scenario(s) {
             self.deployment.deployment_run = before;
@@ -230,7 +277,7 @@ impl Model {
                 .take()
                 .unwrap_or_else(|| "the deployment's run was refused".into()));
         }
-        self.import_glider(&files)
+        self.import_glider()
     }
 
     /// The scenario of the open deployment's run from fix `start_fix` (see
@@ -240,14 +287,7 @@ impl Model {
     /// fix within the model file's times; the flows and the bias kept.
     fn deployment_scenario(&self, start_fix: Option<usize>) -> Result<(Scenario, DeploymentRunInfo), String> {
         use clpt_glider::times::iso8601_from_unix;
-        let d = clpt_glider::read_files_with(
-            self.deployment
-                .glider_files
-                .iter()
-                .map(|(n, b)| (n.as_str(), b.as_slice())),
-            &self.deployment.sensor_caches,
-        )
-        .map_err(|e| e.to_string())?;
+        let d = self.read_deployment()?;
         let n = d.fixes.len();
         let last = d.fixes.last().ok_or("the deployment has no surfacing fixes")?.t_unix_s;
         let mut s = self.scenario().clone();
@@ -611,16 +651,12 @@ impl Model {
     /// Imports glider files as a deployment: its fixes become the track
     /// compared with the run (times from the scenario's `start_time`, or the
     /// first fix), its currents are kept for the map.
-    pub(crate) fn import_glider(&mut self, files: &[(String, Vec<u8>)]) -> Result<(), String> {
+    pub(crate) fn import_glider(&mut self) -> Result<(), String> {
         let origin = self
             .scenario()
             .origin
             .ok_or("a glider deployment (latitude/longitude) needs a scenario with an origin")?;
-        let deployment = clpt_glider::read_files_with(
-            files.iter().map(|(n, b)| (n.as_str(), b.as_slice())),
-            &self.deployment.sensor_caches,
-        )
-        .map_err(|e| e.to_string())?;
+        let deployment = self.read_deployment()?;
         let first = deployment
             .fixes
             .first()
@@ -649,7 +685,7 @@ impl Model {
                 )
             })
             .collect();
-        let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+        let names: Vec<String> = self.deployment.glider_files.iter().map(|(n, _)| n.clone()).collect();
         let cmp = &self.set_track(fixes).comparison;
         self.messages.notice = Some(format!(
             "{}: {}; {} depth-averaged currents{}",

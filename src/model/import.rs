@@ -160,11 +160,10 @@ impl Model {
             .partition(|(_, b)| clpt_glider::slocum::missing_cache(b, &self.deployment.sensor_caches).is_none());
         self.deployment.waiting_for_cache = waiting;
         if ready.is_empty() {
-            if !self.deployment.glider_files.is_empty() {
-                let files = self.deployment.glider_files.clone();
-                if let Err(e) = self.import_glider(&files) {
-                    self.messages.error = Some(e);
-                }
+            if !self.deployment.glider_files.is_empty()
+                && let Err(e) = self.import_glider()
+            {
+                self.messages.error = Some(e);
             }
             return true;
         }
@@ -183,15 +182,15 @@ impl Model {
     /// deployment's, it stays, the deployment is compared with it, and the
     /// notice says why.
     fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
-        clpt_glider::read_files_with([(name, bytes)], &self.deployment.sensor_caches).map_err(|e| e.to_string())?;
+        let alone = self.decode_glider_file(name, bytes).map_err(|e| e.to_string())?;
+        clpt_glider::merge_decoded(vec![alone], Vec::new()).map_err(|e| e.to_string())?;
         self.deployment.glider_files.retain(|(n, _)| n != name);
         self.deployment.glider_files.push((name.to_string(), bytes.to_vec()));
         let why = match self.run_on_deployment(None) {
             Ok(()) => return Ok(()),
             Err(why) => why,
         };
-        let files = self.deployment.glider_files.clone();
-        self.import_glider(&files).inspect_err(|_| {
+        self.import_glider().inspect_err(|_| {
             self.deployment.glider_files.retain(|(n, _)| n != name);
         })?;
         let read = self.messages.notice.take().unwrap_or_default();

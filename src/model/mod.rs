@@ -175,6 +175,8 @@ pub struct StageRuns {
     /// Actions applied (`Model::apply`, the one writer): what the user, a
     /// file or the clock changed.
     pub updates: u64,
+    /// Glider files decoded: each once, however often the deployment is read again.
+    pub glider_decodes: u64,
 }
 
 /// Where the Gauss–Newton of the shown estimate is.
@@ -272,6 +274,11 @@ pub(crate) struct Deployment {
     pub(crate) deployment_goal: Option<(f64, f64)>,
     /// The flow error at the glider against a model file's layer, by what it was read for.
     pub(crate) glider_fe_from_file: Option<(String, crate::state::ocean::GliderFlowError)>,
+    /// Each glider file decoded, by name, with a hash of its bytes: reading the
+    /// deployment again (every file added, every new start fix) decodes only the new ones.
+    pub(crate) decoded: std::cell::RefCell<std::collections::BTreeMap<String, (u64, clpt_glider::DecodedFile)>>,
+    /// Glider files decoded so far (counted for [`StageRuns::glider_decodes`]).
+    pub(crate) decodes: std::cell::Cell<u64>,
 }
 
 /// The lessons, the one open and those solved, and the challenge.
@@ -373,7 +380,10 @@ impl Model {
 
     /// How many times each stage of the pipeline has run.
     pub fn stage_runs(&self) -> StageRuns {
-        self.stage_runs
+        StageRuns {
+            glider_decodes: self.deployment.decodes.get(),
+            ..self.stage_runs
+        }
     }
 
     /// The scenario being shown (always a valid one).

@@ -104,9 +104,35 @@ pub fn detect_format(name: &str, bytes: &[u8]) -> Result<Format, GliderError> {
 }
 
 /// One data file, decoded.
+#[derive(Debug, Clone)]
 enum Decoded {
     Record(record::FileRecord),
     Slocum(Box<slocum::BinaryFile>),
+}
+
+/// One glider data file decoded by [`decode_file`], which [`merge_decoded`]
+/// joins with the others of its deployment. Decoding is the costly part: a
+/// reader that keeps a deployment's files open (the app) decodes each once.
+#[derive(Debug, Clone)]
+pub struct DecodedFile {
+    name: String,
+    decoded: Decoded,
+}
+
+/// Decodes one glider data file of any known format (a Slocum binary file
+/// with its sensor list from `cache` or itself); `name` is used in messages.
+pub fn decode_file(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
+    let decoded = match detect_format(name, bytes)? {
+        Format::Ngdac => ngdac::read(name, bytes).map(Decoded::Record),
+        Format::ErddapCsv => erddap::read(name, bytes).map(Decoded::Record),
+        Format::SlocumAscii => dba::read(name, bytes).map(Decoded::Record),
+        Format::SlocumBinary => slocum::read_binary(name, bytes, cache).map(|b| Decoded::Slocum(Box::new(b))),
+        Format::SensorCache => Err(GliderError::file(name, "a sensor-list cache, not a data file")),
+    }?;
+    Ok(DecodedFile {
+        name: name.to_string(),
+        decoded,
+    })
 }
 
 /// Reads one glider file of any known format; `name` is used in messages.
@@ -157,30 +183,29 @@ pub fn read_files_with<'a>(
             )
         }));
     }
-    let mut decoded: Vec<(&str, Decoded)> = Vec::new();
+    let mut decoded = Vec::new();
     for (name, bytes) in data {
-        let one = match detect_format(name, bytes) {
-            Ok(Format::Ngdac) => ngdac::read(name, bytes).map(Decoded::Record),
-            Ok(Format::ErddapCsv) => erddap::read(name, bytes).map(Decoded::Record),
-            Ok(Format::SlocumAscii) => dba::read(name, bytes).map(Decoded::Record),
-            Ok(Format::SlocumBinary) => slocum::read_binary(name, bytes, &cache).map(|b| Decoded::Slocum(Box::new(b))),
-            Ok(Format::SensorCache) => Err(GliderError::file(name, "a sensor-list cache, not a data file")),
-            Err(e) => Err(e),
-        };
-        match one {
-            Ok(d) => decoded.push((name, d)),
+        match decode_file(name, bytes, &cache) {
+            Ok(d) => decoded.push(d),
             Err(e) => errors.push(e),
         }
     }
+    merge_decoded(decoded, errors)
+}
+
+/// Joins decoded files into one deployment as [`read_files_with`] does;
+/// `errors` are the files that could not be decoded: skipped with a warning
+/// naming each when others read, the first one returned when none does.
+pub fn merge_decoded(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
     let (mut names, mut records) = (Vec::new(), Vec::new());
     let mut binary = Vec::new();
-    for (name, d) in decoded {
-        match d {
+    for DecodedFile { name, decoded } in files {
+        match decoded {
             Decoded::Record(r) => {
-                names.push(name.to_string());
+                names.push(name);
                 records.push(r);
             }
-            Decoded::Slocum(b) => binary.push((name.to_string(), *b)),
+            Decoded::Slocum(b) => binary.push((name, *b)),
         }
     }
     for segment in slocum::segments(binary) {
