@@ -146,13 +146,25 @@ fn the_pilots_guide_step_by_step() {
         map_rect.contains(egui::pos2(goal[0], goal[1])),
         "the map refits to the typed goal: {goal:?} in {map_rect:?}"
     );
-    // The track's Gauss–Newton stops at its iteration limit on this deployment, and says so.
+    // The track's Gauss–Newton converges slowly on this deployment (residuals of ~700 m): it stops once a
+    // step is under 1 % of the linear fit's smaller standard deviation, and says so.
     let fit = h.state().model.track().map(|t| t.comparison.bias_fit);
+    let Some(BiasFit::GaussNewton {
+        iterations,
+        last_step_m_s,
+        tolerance_m_s,
+        converged: true,
+    }) = fit
+    else {
+        panic!("{fit:?}")
+    };
     assert!(
-        matches!(fit, Some(BiasFit::GaussNewton { iterations: 20, converged: false, last_step_m_s }) if last_step_m_s < 5e-5),
+        iterations < 20 && last_step_m_s < tolerance_m_s && tolerance_m_s > 1e-6,
         "{fit:?}"
     );
-    h.get_by_label_contains("stopped at its limit of 20 iterations; its last step");
+    h.get_by_label_contains(&format!(
+        "converged in {iterations} iterations: its last step, {last_step_m_s:.1e} m/s, is under 1 % of the fit's smaller standard deviation"
+    ));
     show(&mut h, "flow error at the glider (its current − F_M");
     camera.picture(&mut h, PILOT_PICTURES[2]);
 

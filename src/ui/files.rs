@@ -124,17 +124,27 @@ fn bias_fit_text(fit: BiasFit) -> String {
         }
         BiasFit::GaussNewton {
             iterations,
+            last_step_m_s,
+            tolerance_m_s,
             converged: true,
-            ..
         } => format!(
-            "Gauss–Newton on the simulation from the linear fit, converged in {iterations} iteration{}",
-            if iterations == 1 { "" } else { "s" }
+            "Gauss–Newton on the simulation from the linear fit, converged in {iterations} iteration{}{}",
+            if iterations == 1 { "" } else { "s" },
+            if tolerance_m_s > clpt_engine::estimation::track::TRACK_STEP_TOLERANCE_M_S {
+                format!(
+                    ": its last step, {last_step_m_s:.1e} m/s, is under {:.0} % of the fit's smaller standard deviation",
+                    100.0 * clpt_engine::estimation::track::TRACK_STEP_SHARE_OF_SD
+                )
+            } else {
+                " (its last step under 1e-9 m/s)".to_string()
+            }
         ),
         // The bias is shown to 1e-4 m/s: a last step under half of that changes no digit shown.
         BiasFit::GaussNewton {
             iterations,
             last_step_m_s,
             converged: false,
+            ..
         } if last_step_m_s < 5e-5 => format!(
             "Gauss–Newton on the simulation from the linear fit, stopped at its limit of {iterations} \
              iterations; its last step, {last_step_m_s:.1e} m/s, is below the digits shown"
@@ -143,6 +153,7 @@ fn bias_fit_text(fit: BiasFit) -> String {
             iterations,
             last_step_m_s,
             converged: false,
+            ..
         } => format!(
             "Gauss–Newton on the simulation from the linear fit, stopped at its limit of {iterations} \
              iterations with a last step of {last_step_m_s:.1e} m/s: the estimate has not settled"
@@ -156,21 +167,27 @@ mod tests {
 
     #[test]
     fn a_fit_says_whether_gauss_newton_converged_and_where_it_stopped() {
-        let gn = |iterations, last_step_m_s, converged| {
+        let gn = |iterations, last_step_m_s, tolerance_m_s, converged| {
             bias_fit_text(BiasFit::GaussNewton {
                 iterations,
                 last_step_m_s,
+                tolerance_m_s,
                 converged,
             })
         };
-        assert!(gn(3, 1e-10, true).ends_with("converged in 3 iterations"));
-        assert!(gn(1, 1e-10, true).ends_with("converged in 1 iteration"));
-        let t = gn(20, 3.1e-7, false);
+        assert!(gn(3, 1e-10, 1e-9, true).ends_with("converged in 3 iterations (its last step under 1e-9 m/s)"));
+        assert!(gn(1, 1e-10, 1e-9, true).ends_with("converged in 1 iteration (its last step under 1e-9 m/s)"));
+        let t = gn(12, 2.3e-5, 3e-5, true);
+        assert!(
+            t.ends_with("converged in 12 iterations: its last step, 2.3e-5 m/s, is under 1 % of the fit's smaller standard deviation"),
+            "{t}"
+        );
+        let t = gn(20, 3.1e-7, 1e-9, false);
         assert!(
             t.ends_with("limit of 20 iterations; its last step, 3.1e-7 m/s, is below the digits shown"),
             "{t}"
         );
-        let t = gn(20, 2e-4, false);
+        let t = gn(20, 2e-4, 1e-9, false);
         assert!(
             t.ends_with("with a last step of 2.0e-4 m/s: the estimate has not settled"),
             "{t}"

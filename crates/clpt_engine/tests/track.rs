@@ -177,7 +177,9 @@ fn a_tracks_bias_is_refined_by_gauss_newton_on_the_simulation() {
     cmp.refine_bias(&s.prepare().unwrap(), &run, 0.0).unwrap();
     let refined = cmp.bias.unwrap().bias_m_s;
     assert!(
-        matches!(cmp.bias_fit, BiasFit::GaussNewton { iterations, converged: true, last_step_m_s } if (2..20).contains(&iterations) && last_step_m_s < 1e-9)
+        matches!(cmp.bias_fit, BiasFit::GaussNewton { iterations, converged: true, last_step_m_s, tolerance_m_s } if (2..20).contains(&iterations) && last_step_m_s < tolerance_m_s && tolerance_m_s < 1e-4),
+        "{:?}",
+        cmp.bias_fit
     );
     assert!((refined - truth).norm() < 1e-7, "Gauss–Newton {refined} vs {truth}");
 }

@@ -106,16 +106,27 @@ pub enum BiasFit {
         iterations: usize,
         /// The size of its last step, m/s.
         last_step_m_s: f64,
-        /// Whether the last step was below [`TRACK_STEP_TOLERANCE_M_S`]; if
-        /// not, it stopped at [`TRACK_MAX_ITERATIONS`].
+        /// The step it stops at, m/s: [`TRACK_STEP_SHARE_OF_SD`] of the
+        /// linear fit's smaller standard deviation, or
+        /// [`TRACK_STEP_TOLERANCE_M_S`] when that is smaller.
+        tolerance_m_s: f64,
+        /// Whether the last step was below `tolerance_m_s`; if not, it
+        /// stopped at [`TRACK_MAX_ITERATIONS`].
         converged: bool,
     },
 }
 
 /// The most Gauss–Newton iterations a track's bias is refined by.
 pub const TRACK_MAX_ITERATIONS: usize = 20;
-/// Gauss–Newton on a track stops when a step is smaller than this, m/s.
+/// The smallest step Gauss–Newton on a track stops at, m/s.
 pub const TRACK_STEP_TOLERANCE_M_S: f64 = 1e-9;
+/// Gauss–Newton on a track stops once a step is below this share of the
+/// estimate's smaller standard deviation (the linear fit's): a real
+/// deployment's fixes leave residuals of hundreds of metres, where it
+/// converges linearly (each step ~0.6 of the one before on the NGDAC
+/// deployment) and steps far below the estimate's spread change nothing a
+/// user can read.
+pub const TRACK_STEP_SHARE_OF_SD: f64 = 0.01;
 
 /// How far the first fix of a track may be from the virtual glider at its
 /// time `t` for the track to be the run's: this many metres …
@@ -189,13 +200,16 @@ impl TrackComparison {
 
     /// Refines the linear fit of the bias by Gauss–Newton on `prepared`, the
     /// scenario `run` is of (its flow, model-file grids and land), stopping
-    /// when a step is below 1e-9 m/s (at most 20 iterations). Without a linear
+    /// when a step is below 1 % of the linear fit's smaller standard deviation
+    /// or 1e-9 m/s, whichever is larger (at most 20 iterations). Without a linear
     /// fit there is nothing to refine; on an error the linear fit stays, and
     /// [`Self::bias_fit`] says it is one.
     pub fn refine_bias(&mut self, prepared: &Prepared, run: &Run, gps_noise_m: f64) -> Result<(), EngineError> {
         let Some(linear) = self.bias else {
             return Ok(());
         };
+        let sd_m_s = linear.covariance[(0, 0)].min(linear.covariance[(1, 1)]).max(0.0).sqrt();
+        let tolerance_m_s = (TRACK_STEP_SHARE_OF_SD * sd_m_s).max(TRACK_STEP_TOLERANCE_M_S);
         let g = gauss_newton_to(
             prepared,
             run,
@@ -203,14 +217,15 @@ impl TrackComparison {
             linear.bias_m_s,
             gps_noise_m,
             TRACK_MAX_ITERATIONS,
-            TRACK_STEP_TOLERANCE_M_S,
+            tolerance_m_s,
         )?;
         let last_step_m_s = g.iterations.last().map_or(0.0, |i| i.step_m_s);
         self.bias = Some(g.estimate);
         self.bias_fit = BiasFit::GaussNewton {
             iterations: g.iterations.len(),
             last_step_m_s,
-            converged: last_step_m_s < TRACK_STEP_TOLERANCE_M_S,
+            tolerance_m_s,
+            converged: last_step_m_s < tolerance_m_s,
         };
         Ok(())
     }
