@@ -168,7 +168,13 @@ pub fn noise_gains(p: &Prepared, run: &Run, f: Vec2, indices: &[usize]) -> Vec<V
         let command: Vec<Mat2> = fix
             .iter()
             .enumerate()
-            .map(|(j, q)| linear.apply(q, fix_prev.get(j).unwrap_or(&zero), held_prev.get(j).unwrap_or(&zero)))
+            .map(|(j, q)| {
+                linear.apply(
+                    *q,
+                    fix_prev.get(j).copied().unwrap_or(zero),
+                    held_prev.get(j).copied().unwrap_or(zero),
+                )
+            })
             .collect();
         let dive = Dive {
             t0_s: t0,

@@ -365,16 +365,14 @@ impl HeldLinearization {
         }
     }
 
-    /// `δv` for the changes `q` of this fix, `q_prev` of the previous one and `c_prev` of the command before.
-    pub(crate) fn apply(&self, q: &Mat2, q_prev: &Mat2, c_prev: &Mat2) -> Mat2 {
-        match self.dive {
-            None => self.d_fix * q,
-            Some((d_c, dt)) => self.d_fix * q + d_c * ((q - q_prev) / dt - c_prev),
-        }
-    }
-
-    /// [`Self::apply`] for a vector.
-    fn apply_vec(&self, q: Vec2, q_prev: Vec2, c_prev: Vec2) -> Vec2 {
+    /// `δv` for the changes `q` of this fix, `q_prev` of the previous one and
+    /// `c_prev` of the command before: vectors (an error) or 2×2 matrices
+    /// (a sensitivity, a noise gain), column by column alike.
+    pub(crate) fn apply<T>(&self, q: T, q_prev: T, c_prev: T) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Div<f64, Output = T>,
+        Mat2: std::ops::Mul<T, Output = T>,
+    {
         match self.dive {
             None => self.d_fix * q,
             Some((d_c, dt)) => self.d_fix * q + d_c * ((q - q_prev) / dt - c_prev),
@@ -680,13 +678,13 @@ fn integrate(p: &Prepared, with_virtual: bool) -> Result<Run, EngineError> {
                 } else {
                     Mat2::zeros()
                 };
-                gain_forcing[j] = linear.apply(&q, &gain_fix[j], &gain_forcing[j]);
+                gain_forcing[j] = linear.apply(q, gain_fix[j], gain_forcing[j]);
                 gain_fix[j] = q;
             }
             let real_v = ctrl_r.command(fix, current_r).through_water;
             run.real_commands_m_s.push(real_v);
-            let forcing_e = linear.apply_vec(e, e_fix, held_e);
-            let forcing_m = linear.apply(&m, &m_fix, &held_m);
+            let forcing_e = linear.apply(e, e_fix, held_e);
+            let forcing_m = linear.apply(m, m_fix, held_m);
             (e_fix, m_fix) = (e, m);
             steer = Steering::Held {
                 virtual_v: ctrl_v.command(z, current_v).through_water,
