@@ -274,6 +274,7 @@ pub fn publish(ctx: &egui::Context, model: &Model, view: &View) {
             "prepares": stages.prepares,
             "simulations": stages.simulations,
             "derives": stages.derives,
+            "glider_decodes": stages.glider_decodes,
         });
         p.view["map_worker_error"] = serde_json::json!(model.map_worker_error());
         p.view["map_error"] = serde_json::json!(model.map_error());
@@ -315,7 +316,7 @@ pub fn state_json() -> String {
 /// sums of its members' east and north positions at the last snapshot
 /// `last_sum_m`; or null), and how often each stage of the model's pipeline
 /// has run (`stages`: `resolves` — model files read —, `prepares`,
-/// `simulations`, `derives`) as JSON.
+/// `simulations`, `derives`, `glider_decodes`) as JSON.
 pub fn view_json() -> String {
     PUBLISHED.with(|cell| cell.borrow().view.to_string())
 }

@@ -77,7 +77,9 @@ test('a pilot drops a model file and a deployment; the app shows what clpt field
       return dt;
     }, files);
     await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
-    await until(page, (v) => v.ocean_file === 'cmems-like-uovo.nc' && v.glider?.files === 6, 'the files to open');
+    const { v: opened } = await until(page, (v) => v.ocean_file === 'cmems-like-uovo.nc' && v.glider?.files === 6, 'the files to open');
+    // Each glider file is decoded once, though the deployment is read again as each one arrives.
+    assert.equal(opened.stages.glider_decodes, 6, JSON.stringify(opened.stages));
 
     // The model file becomes F_M and the run stays the deployment's.
     const button = await reach(page, 'use_model_flow');
