@@ -644,7 +644,7 @@ fn each_glider_file_is_decoded_once_however_often_the_deployment_is_read() {
         name: name.clone(),
         bytes: changed,
     });
-    assert!(m.stage_runs().glider_decodes >= 7);
+    assert_eq!(m.stage_runs().glider_decodes, 7);
 }
 
 #[test]

@@ -54,53 +54,11 @@ fn deployment_edits(d: &DeploymentRunInfo, now: &Scenario, next: &Scenario) -> V
     edits
 }
 
-/// A hash of a file's bytes (the decode cache's check that a name still holds the same file).
-fn content_hash(bytes: &[u8]) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    bytes.hash(&mut h);
-    h.finish()
-}
-
 impl Model {
-    /// Decodes one glider file, or takes it from the files decoded before.
-    pub(crate) fn decode_glider_file(
-        &self,
-        name: &str,
-        bytes: &[u8],
-    ) -> Result<clpt_glider::DecodedFile, clpt_glider::GliderError> {
-        let hash = content_hash(bytes);
-        if let Some((_, d)) = self.deployment.decoded.borrow().get(name).filter(|(h, _)| *h == hash) {
-            return Ok(d.clone());
-        }
-        let d = clpt_glider::decode_file(name, bytes, &self.deployment.sensor_caches)?;
-        self.deployment.decodes.set(self.deployment.decodes.get() + 1);
-        self.deployment
-            .decoded
-            .borrow_mut()
-            .insert(name.to_string(), (hash, d.clone()));
-        Ok(d)
-    }
-
     /// The open glider files read as one deployment (as
-    /// `clpt_glider::read_files_with` reads them), each file decoded once.
+    /// `clpt_glider::read_files_with` reads them), from their decoded forms.
     pub(crate) fn read_deployment(&self) -> Result<clpt_glider::Deployment, String> {
-        let files = &self.deployment.glider_files;
-        self.deployment
-            .decoded
-            .borrow_mut()
-            .retain(|name, _| files.iter().any(|(n, _)| n == name));
-        let (mut decoded, mut errors) = (Vec::new(), Vec::new());
-        for (name, bytes) in files {
-            match self.decode_glider_file(name, bytes) {
-                Ok(d) => decoded.push(d),
-                Err(e) => errors.push(e),
-            }
-        }
-        if decoded.is_empty() && errors.is_empty() {
-            return Err(clpt_glider::GliderError::NoFiles.to_string());
-        }
-        clpt_glider::merge_decoded(decoded, errors).map_err(|e| e.to_string())
+        clpt_glider::merge_decoded(self.deployment.glider_files.clone(), Vec::new()).map_err(|e| e.to_string())
     }
 
     /// Keeps a deployment's description true: when an edit changes what it
@@ -381,7 +339,7 @@ impl Model {
             .deployment
             .glider_files
             .first()
-            .map_or("the glider files", |(n, _)| n.as_str());
+            .map_or("the glider files", |d| d.name());
         s.name = Some(format!("Deployment from {name}"));
         s.transect_end = None;
         s.speed = speed;
@@ -685,7 +643,12 @@ impl Model {
                 )
             })
             .collect();
-        let names: Vec<String> = self.deployment.glider_files.iter().map(|(n, _)| n.clone()).collect();
+        let names: Vec<String> = self
+            .deployment
+            .glider_files
+            .iter()
+            .map(|d| d.name().to_string())
+            .collect();
         let cmp = &self.set_track(fixes).comparison;
         self.messages.notice = Some(format!(
             "{}: {}; {} depth-averaged currents{}",

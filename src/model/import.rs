@@ -182,16 +182,18 @@ impl Model {
     /// deployment's, it stays, the deployment is compared with it, and the
     /// notice says why.
     fn add_glider_file(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
-        let alone = self.decode_glider_file(name, bytes).map_err(|e| e.to_string())?;
-        clpt_glider::merge_decoded(vec![alone], Vec::new()).map_err(|e| e.to_string())?;
-        self.deployment.glider_files.retain(|(n, _)| n != name);
-        self.deployment.glider_files.push((name.to_string(), bytes.to_vec()));
+        let decoded =
+            clpt_glider::decode_file(name, bytes, &self.deployment.sensor_caches).map_err(|e| e.to_string())?;
+        self.stage_runs.glider_decodes += 1;
+        clpt_glider::merge_decoded(vec![decoded.clone()], Vec::new()).map_err(|e| e.to_string())?;
+        self.deployment.glider_files.retain(|d| d.name() != name);
+        self.deployment.glider_files.push(decoded);
         let why = match self.run_on_deployment(None) {
             Ok(()) => return Ok(()),
             Err(why) => why,
         };
         self.import_glider().inspect_err(|_| {
-            self.deployment.glider_files.retain(|(n, _)| n != name);
+            self.deployment.glider_files.retain(|d| d.name() != name);
         })?;
         let read = self.messages.notice.take().unwrap_or_default();
         self.messages.notice = Some(format!("{read}; the run stays where it was: {why}"));

@@ -260,8 +260,9 @@ struct Derived {
 /// A glider deployment: its files, what was read from them and the run made from it.
 #[derive(Default)]
 pub(crate) struct Deployment {
-    /// The glider files opened so far (read together as one deployment).
-    pub(crate) glider_files: Vec<(String, Vec<u8>)>,
+    /// The glider files opened so far, each decoded once when opened (read
+    /// together as one deployment: every file added, every new start fix).
+    pub(crate) glider_files: Vec<clpt_glider::DecodedFile>,
     /// The Slocum sensor-list caches opened this session, by crc (kept when the deployment is cleared).
     pub(crate) sensor_caches: clpt_glider::SensorCache,
     /// Slocum binary files waiting for the sensor-list cache they name (read when it is opened).
@@ -274,11 +275,6 @@ pub(crate) struct Deployment {
     pub(crate) deployment_goal: Option<(f64, f64)>,
     /// The flow error at the glider against a model file's layer, by what it was read for.
     pub(crate) glider_fe_from_file: Option<(String, crate::state::ocean::GliderFlowError)>,
-    /// Each glider file decoded, by name, with a hash of its bytes: reading the
-    /// deployment again (every file added, every new start fix) decodes only the new ones.
-    pub(crate) decoded: std::cell::RefCell<std::collections::BTreeMap<String, (u64, clpt_glider::DecodedFile)>>,
-    /// Glider files decoded so far (counted for [`StageRuns::glider_decodes`]).
-    pub(crate) decodes: std::cell::Cell<u64>,
 }
 
 /// The lessons, the one open and those solved, and the challenge.
@@ -380,10 +376,7 @@ impl Model {
 
     /// How many times each stage of the pipeline has run.
     pub fn stage_runs(&self) -> StageRuns {
-        StageRuns {
-            glider_decodes: self.deployment.decodes.get(),
-            ..self.stage_runs
-        }
+        self.stage_runs
     }
 
     /// The scenario being shown (always a valid one).

@@ -161,7 +161,6 @@ impl Model {
             }
             Action::ClearGlider => {
                 self.deployment.glider_files.clear();
-                self.deployment.decoded.borrow_mut().clear();
                 self.deployment.glider = None;
                 self.deployment.deployment_run = None;
                 self.deployment.deployment_goal = None;

@@ -119,6 +119,13 @@ pub struct DecodedFile {
     decoded: Decoded,
 }
 
+impl DecodedFile {
+    /// The file's name as it was decoded.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
 /// Decodes one glider data file of any known format (a Slocum binary file
 /// with its sensor list from `cache` or itself); `name` is used in messages.
 pub fn decode_file(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
