@@ -41,6 +41,8 @@ let ready = null;
 
 self.clptLoadReaders = () => import('./readers.js').then((m) => m.load());
 
+// clpt_ocean::netcdf4::is_hdf5's check, here in JavaScript: calling the wasm's would copy the whole
+// file into its memory once more just to look at a few bytes.
 const HDF5 = [0x89, 0x48, 0x44, 0x46, 0x0d, 0x0a, 0x1a, 0x0a];
 const isHdf5 = (b) => {
   for (let o = 0; b && o + 8 <= b.length; o += 512) {

@@ -317,3 +317,33 @@ test('a lesson that needs a model file fetches the sample beside the wasm and op
     { hash: '#lesson/model-file' },
   );
 });
+
+// A lesson on a NetCDF-4 model file with a predictability map open: the map
+// worker resolves its own copy of the file through the reader module it loads
+// itself, and computes every cell there.
+test('a map of a lesson on a NetCDF-4 model file computes in the map worker', { timeout: 180_000 }, async () => {
+  await withApp(
+    async ({ page, errors }) => {
+      const { state } = await waitFor(page, (v) => v.source === 'lesson/model-file', 'the lesson', 30_000);
+      const [x, y] = state.start;
+      const cells = 8;
+      const asked = await page.evaluate(
+        ([n, e]) => window.wasmBindings.clpt_start_map(n, n, e),
+        [cells, [x - 3000, x + 3000, y - 3000, y + 3000]],
+      );
+      assert.ok(asked, 'the map was asked for');
+      const { view } = await waitFor(
+        page,
+        (v) => (v.map && v.map.computed === cells * cells) || v.map_error || v.map_worker_error,
+        'the map',
+        120_000,
+      );
+      assert.equal(view.map_error, null);
+      assert.equal(view.map_worker_error, null);
+      assert.equal(view.map.in_worker, true, 'the worker computed the map');
+      assert.ok(view.map.with_value > 0, `cells with a value: ${JSON.stringify(view.map)}`);
+      assert.deepEqual(errors.list, [], errors.summary());
+    },
+    { hash: '#lesson/model-file' },
+  );
+});
