@@ -24,7 +24,7 @@ step "clippy (native, all targets)"
 cargo clippy --workspace --all-targets -- -D warnings
 
 step "clippy (wasm32)"
-# The app as the browser builds it (no NetCDF-4 reader: crates/clpt_readers is the second module), then the libraries.
+# The app as the browser builds it (no NetCDF reader: crates/clpt_readers is the second module), then the libraries.
 cargo clippy -p clpt_lab --target wasm32-unknown-unknown -- -D warnings
 cargo clippy -p clpt_engine -p clpt_ocean -p clpt_glider -p clpt_readers --target wasm32-unknown-unknown -- -D warnings
 

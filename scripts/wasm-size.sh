@@ -22,13 +22,13 @@ budget="${CLPT_WASM_BUDGET_GZIP_BYTES:-1600000}"
 awk -v r="$raw" -v g="$gz" -v b="$budget" 'BEGIN {
   printf "wasm_size raw_bytes=%d gzip_bytes=%d budget_gzip_bytes=%d (raw %.2f MB, gzip %.2f MB of %.2f MB)\n", r, g, b, r / 1e6, g / 1e6, b / 1e6
 }'
-# The NetCDF-4 reader, a second module fetched only when such a file is opened (docs/netcdf.md).
+# The NetCDF reader, a second module fetched only when such a file is opened (docs/netcdf.md).
 readers="$(dirname "$wasm")/clpt_readers_bg.wasm"
 if [[ -f "$readers" ]]; then
   rr=$(wc -c < "$readers" | tr -d ' ')
   rg=$(gzip -9 -c "$readers" | wc -c | tr -d ' ')
   awk -v r="$rr" -v g="$rg" 'BEGIN {
-    printf "readers_wasm_size raw_bytes=%d gzip_bytes=%d (raw %.2f MB, gzip %.2f MB; fetched when a NetCDF-4 file is first opened)\n", r, g, r / 1e6, g / 1e6
+    printf "readers_wasm_size raw_bytes=%d gzip_bytes=%d (raw %.2f MB, gzip %.2f MB; fetched when a NetCDF file is first opened)\n", r, g, r / 1e6, g / 1e6
   }'
 fi
 if (( gz > budget )); then

@@ -82,6 +82,15 @@ mod web {
                 return;
             };
             request_plain_webgl2(&canvas);
+            if let Err(e) = clpt_lab::shell::fonts::fetch_first_font().await {
+                if let Some(loading) = document.get_element_by_id("loading_text") {
+                    loading.set_text_content(Some(&format!(
+                        "CLPT Lab could not load its font ({e}): are you offline? Reload to try again."
+                    )));
+                }
+                log::error!("CLPT Lab could not load its font: {e}");
+                return;
+            }
             let result = eframe::WebRunner::new()
                 .start(
                     canvas,

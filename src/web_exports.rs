@@ -140,7 +140,7 @@ fn now_ms() -> f64 {
 /// request; returns the answer to post when it could not be read.
 #[wasm_bindgen]
 pub fn clpt_worker_receive(json: &str, bytes: Option<Vec<u8>>) -> Option<String> {
-    // This wasm instance's NetCDF-4 opener (map_worker.js loads the readers module before a NetCDF-4 file).
+    // This wasm instance's NetCDF opener (map_worker.js loads the readers module before a NetCDF file).
     clpt_lab::shell::readers::install();
     clpt_lab::map_worker::web::worker_receive(json, bytes)
 }

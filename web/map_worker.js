@@ -5,7 +5,7 @@
 // one per tick of about 25 ms of work, looking at new requests between ticks
 // (a newer map replaces the one being computed).
 //
-// A NetCDF-4 model file needs the readers module (web/readers.js, the HDF5
+// A NetCDF model file needs the readers module (web/readers.js, the NetCDF
 // reader the app's wasm leaves out): it is loaded here before such a file is
 // passed on, and messages are handled one after another in their order.
 //
@@ -41,11 +41,13 @@ let ready = null;
 
 self.clptLoadReaders = () => import('./readers.js').then((m) => m.load());
 
-// clpt_ocean::netcdf4::is_hdf5's check, here in JavaScript: calling the wasm's would copy the whole
+// clpt_ocean::outside::is_netcdf's check, here in JavaScript: calling the wasm's would copy the whole
 // file into its memory once more just to look at a few bytes.
 const HDF5 = [0x89, 0x48, 0x44, 0x46, 0x0d, 0x0a, 0x1a, 0x0a];
-const isHdf5 = (b) => {
-  for (let o = 0; b && o + 8 <= b.length; o += 512) {
+const isNetcdf = (b) => {
+  if (!b) return false;
+  if (b.length >= 4 && b[0] === 0x43 && b[1] === 0x44 && b[2] === 0x46 && [1, 2, 5].includes(b[3])) return true;
+  for (let o = 0; o + 8 <= b.length; o += 512) {
     if (HDF5.every((x, i) => b[o + i] === x)) return true;
   }
   return false;
@@ -68,7 +70,7 @@ async function handle(event) {
     );
   }
   if (!(await ready) || event.data.module !== undefined) return;
-  if (isHdf5(event.data.bytes)) {
+  if (isNetcdf(event.data.bytes)) {
     // A failure shows when the file is read (the map's error names it).
     await self.clptLoadReaders().catch(() => {});
   }

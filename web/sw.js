@@ -12,7 +12,7 @@
 //
 // File names assume Trunk.toml `filehash = false` and `data-bin="clpt_lab"`.
 
-const CACHE_VERSION = 'clpt-lab-v6';
+const CACHE_VERSION = 'clpt-lab-v7';
 const CACHE_PREFIX = 'clpt-lab-';
 
 const APP_SHELL = [
@@ -22,8 +22,8 @@ const APP_SHELL = [
   './clpt_lab_bg.wasm',
   // The predictability map's worker (it imports clpt_lab.js).
   './map_worker.js',
-  // The loader of the NetCDF-4 reader; the reader's own wasm (clpt_readers_bg.wasm,
-  // clpt_readers.js) is cached when a NetCDF-4 file first fetches it (below).
+  // The loader of the NetCDF reader; the reader's own wasm (clpt_readers_bg.wasm,
+  // clpt_readers.js) is cached when a NetCDF file first fetches it (below).
   './readers.js',
   './manifest.json',
   './favicon.ico',
@@ -32,7 +32,8 @@ const APP_SHELL = [
   './icons/icon-maskable-512.png',
   // The coastline the app fetches after it starts (docs/coast.md).
   './coast/land-10m.bin',
-  // The full fonts the app fetches after it starts (src/shell/fonts.rs).
+  // The first font the start awaits, and the full fonts the app fetches after it starts (src/shell/fonts.rs).
+  './first_font/Ubuntu-Light.ttf',
   './fonts/Ubuntu-Light.ttf',
   './fonts/Hack-Regular.ttf',
   // The sample model file a lesson fetches (assets/samples/README.md).

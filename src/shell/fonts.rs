@@ -3,15 +3,17 @@
 //! `default_fonts`). The browser starts with Ubuntu-Light cut down to the
 //! characters the app's text and egui's widgets use (`assets/first_font/`,
 //! made by `scripts/make_fonts.py`: 53 kB gzip instead of the full fonts'
-//! 320 kB inside the wasm), and fetches the full fonts beside the page when it
-//! starts; they replace the first ones when they arrive, so text typed or
-//! opened later that needs more glyphs has them.
+//! 320 kB), a file beside the page that the page preloads while the wasm
+//! downloads and the start awaits ([`fetch_first_font`]); never inside the
+//! wasm. It then fetches the full fonts; they replace the first one when they
+//! arrive, so text typed or opened later that needs more glyphs has them.
 
 use egui::{FontData, FontDefinitions, FontFamily, FontTweak};
 use std::sync::Arc;
 
-/// The first-frame Ubuntu-Light (a subset).
-pub const UBUNTU_SUBSET: &[u8] = include_bytes!("../../assets/first_font/Ubuntu-Light.ttf");
+/// Where the browser fetches its first font (the page's `first_font/`, from
+/// `assets/first_font/`; `web/index.html` preloads it).
+pub const FIRST_FONT: &str = "first_font/Ubuntu-Light.ttf";
 /// egui's special icons (the git, GitHub and OS logos), 3.5 kB.
 pub const EGUI_ICONS: &[u8] = include_bytes!("../../assets/fonts/egui-icons.ttf");
 /// Where the browser fetches the full fonts (the page's `fonts/`, from `assets/fonts/`).
@@ -44,9 +46,23 @@ pub fn definitions(ubuntu: FontData, hack: Option<FontData>) -> FontDefinitions 
     defs
 }
 
-/// The browser's first fonts: the Ubuntu-Light subset and egui-icons.
-pub fn first_frame() -> FontDefinitions {
-    definitions(FontData::from_static(UBUNTU_SUBSET), None)
+/// The browser's first fonts: the Ubuntu-Light subset (its bytes) and egui-icons.
+pub fn first_frame(ubuntu_subset: FontData) -> FontDefinitions {
+    definitions(ubuntu_subset, None)
+}
+
+#[cfg(target_arch = "wasm32")]
+thread_local! {
+    static FIRST: std::cell::RefCell<Option<Vec<u8>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Fetches the first font (web; the page preloaded it), for [`install`]: the
+/// start awaits it before the app starts. The error names the file.
+#[cfg(target_arch = "wasm32")]
+pub async fn fetch_first_font() -> Result<(), String> {
+    let bytes = crate::shell::platform::fetch_bytes(FIRST_FONT).await?;
+    FIRST.with(|f| *f.borrow_mut() = Some(bytes));
+    Ok(())
 }
 
 /// Installs the first fonts and starts fetching the full ones (web); on the
@@ -54,7 +70,10 @@ pub fn first_frame() -> FontDefinitions {
 pub fn install(ctx: &egui::Context) {
     #[cfg(target_arch = "wasm32")]
     {
-        ctx.set_fonts(first_frame());
+        match FIRST.with(|f| f.borrow_mut().take()) {
+            Some(first) => ctx.set_fonts(first_frame(FontData::from_owned(first))),
+            None => log::error!("CLPT Lab: {FIRST_FONT} was not fetched before the start"),
+        }
         let ctx = ctx.clone();
         wasm_bindgen_futures::spawn_local(async move {
             let ubuntu = crate::shell::platform::fetch_bytes(FULL_FONTS[0]).await;
@@ -79,6 +98,7 @@ mod tests {
     use skrifa::MetadataProvider as _;
 
     const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+    const UBUNTU_SUBSET: &[u8] = include_bytes!("../../assets/first_font/Ubuntu-Light.ttf");
 
     fn has(font: &[u8], c: char) -> bool {
         skrifa::FontRef::new(font).is_ok_and(|f| f.charmap().map(c).is_some())
@@ -163,7 +183,7 @@ mod tests {
             assert!(a == b, "{name}: the same bytes ({} and {})", a.len(), b.len());
             assert_eq!(mine.tweak, data.tweak, "{name}");
         }
-        let first = first_frame();
+        let first = first_frame(FontData::from_static(UBUNTU_SUBSET));
         assert_eq!(
             first.families[&FontFamily::Proportional],
             egui.families[&FontFamily::Proportional]

@@ -323,7 +323,7 @@ pub fn view_json() -> String {
 
 /// Screen position (CSS px) of a map marker (`"goal"`, `"start"`,
 /// `"transect_end"`) or of a named place (`"play"`, `"time_slider"`,
-/// `"copy_link"`, `"open_file"` — its centre —, `"plot_t0"`, `"plot_t_end"`:
+/// `"copy_link"`, `"open_file"`, `"save_png"` — its centre —, `"plot_t0"`, `"plot_t_end"`:
 /// the time axis's ends on the |e| plot), once drawn.
 pub fn screen_pos(name: &str) -> Option<[f32; 2]> {
     PUBLISHED.with(|cell| {

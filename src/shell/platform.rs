@@ -121,7 +121,7 @@ pub type PickedFile = (String, Result<Vec<u8>, String>);
 
 /// Reads a browser file (or why it could not be read) into the queue of
 /// [`take_picked_files`], then asks for a frame (nothing else would wake the app).
-/// A NetCDF-4 file waits for the NetCDF-4 reader, fetched the first time
+/// A NetCDF file waits for the NetCDF reader, fetched the first time
 /// ([`super::readers`]).
 #[cfg(target_arch = "wasm32")]
 pub fn queue_file(
@@ -131,7 +131,7 @@ pub fn queue_file(
 ) {
     wasm_bindgen_futures::spawn_local(async move {
         let bytes = match bytes.await {
-            Ok(b) if super::readers::is_hdf5(&b) => super::readers::ensure_loaded().await.map(|()| b),
+            Ok(b) if super::readers::is_netcdf(&b) => super::readers::ensure_loaded().await.map(|()| b),
             other => other,
         };
         picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));
@@ -248,10 +248,12 @@ pub fn read_file(path: &str) -> Result<Vec<u8>, String> {
 /// A screenshot delivered by the integration, waiting to be saved as PNG.
 type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 
-/// Encodes an RGBA image as PNG.
+/// Encodes an image as PNG, its pixels straight (not premultiplied) sRGBA
+/// as PNG stores them. The `image` crate is eframe's own (it encodes images
+/// copied to the clipboard), so the browser build carries no second encoder.
 pub fn encode_png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
     let [w, h] = image.size;
-    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_srgba_unmultiplied()).collect();
     let img =
         image::RgbaImage::from_raw(w as u32, h as u32, rgba).ok_or_else(|| "screenshot: bad image size".to_string())?;
     let mut png = Vec::new();
@@ -461,5 +463,33 @@ impl Platform {
         let image = self.screenshot.lock().ok().and_then(|mut slot| slot.take())?;
         let saved = encode_png(&image).and_then(|png| save_file(&self.save_dir, "clpt-lab.png", "image/png", &png));
         Some(report(saved))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The PNG holds straight sRGBA, as egui's premultiplied pixels mean them.
+    #[test]
+    fn a_png_holds_the_pixels_unmultiplied() {
+        let colors = [
+            egui::Color32::from_rgba_unmultiplied(200, 100, 50, 255),
+            egui::Color32::from_rgba_unmultiplied(200, 100, 50, 128),
+            egui::Color32::from_rgba_unmultiplied(0, 255, 0, 64),
+            egui::Color32::TRANSPARENT,
+            egui::Color32::WHITE,
+            egui::Color32::from_rgb(11, 26, 51),
+        ];
+        let image = egui::ColorImage::new([3, 2], colors.to_vec());
+        let png = encode_png(&image).unwrap();
+        let back = image::load_from_memory(&png).unwrap().to_rgba8();
+        assert_eq!(back.dimensions(), (3, 2));
+        for (i, c) in colors.iter().enumerate() {
+            let p = back.get_pixel((i % 3) as u32, (i / 3) as u32).0;
+            assert_eq!(p, c.to_srgba_unmultiplied(), "pixel {i}");
+        }
+        // A half-transparent pixel is not stored premultiplied.
+        assert!(back.get_pixel(1, 0).0[0] > 190);
     }
 }

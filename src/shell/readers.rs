@@ -1,14 +1,15 @@
-//! NetCDF-4 in the browser. The app's wasm leaves the HDF5 reader out of a
-//! first visit's download; the first time a NetCDF-4 file is opened,
-//! [`ensure_loaded`] fetches the second module (`crates/clpt_readers`, loaded
-//! by `web/readers.js` into `globalThis.clptReaders`), and [`install`] has
-//! given `clpt_ocean` an opener that hands such files to it. The file's bytes
-//! are copied into that module once per open; its stored values come back
-//! hyperslab by hyperslab, and `clpt_ocean` decodes them as it decodes a file
-//! it reads itself (docs/netcdf.md, "NetCDF-4 in the browser"). The same runs
-//! in the map worker, which loads its own copy of the module.
+//! NetCDF in the browser. The app's wasm leaves the NetCDF reader (NetCDF-3
+//! and NetCDF-4/HDF5) out of a first visit's download; the first time a
+//! NetCDF file is opened, [`ensure_loaded`] fetches the second module
+//! (`crates/clpt_readers`, loaded by `web/readers.js` into
+//! `globalThis.clptReaders`), and [`install`] has given `clpt_ocean` an
+//! opener that hands such files to it. The file's bytes are copied into that
+//! module once per open; its stored values come back hyperslab by hyperslab,
+//! and `clpt_ocean` decodes them as it decodes a file it reads itself
+//! (docs/netcdf.md, "NetCDF in the browser"). The same runs in the map
+//! worker, which loads its own copy of the module.
 
-use clpt_ocean::netcdf4::{Netcdf4Dataset, variables_from_wire};
+use clpt_ocean::outside::{OutsideDataset, variables_from_wire};
 use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen]
@@ -31,17 +32,17 @@ fn message(e: &JsValue) -> String {
         .unwrap_or_else(|| format!("{e:?}"))
 }
 
-pub use clpt_ocean::netcdf4::is_hdf5;
+pub use clpt_ocean::outside::is_netcdf;
 
 /// Fetches and starts the readers module (once; later calls return at once).
 pub async fn ensure_loaded() -> Result<(), String> {
-    let promise = load_readers().map_err(|e| format!("the NetCDF-4 reader is not available here: {}", message(&e)))?;
+    let promise = load_readers().map_err(|e| format!("the NetCDF reader is not available here: {}", message(&e)))?;
     wasm_bindgen_futures::JsFuture::from(promise)
         .await
         .map(|_| ())
         .map_err(|e| {
             format!(
-                "the NetCDF-4 reader could not be loaded ({}): are you offline?",
+                "the NetCDF reader could not be loaded ({}): are you offline?",
                 message(&e)
             )
         })
@@ -65,11 +66,11 @@ impl Drop for Stored {
     }
 }
 
-fn open(bytes: &[u8]) -> Result<Netcdf4Dataset, String> {
+fn open(bytes: &[u8]) -> Result<OutsideDataset, String> {
     let answer = readers_open(bytes).map_err(|e| {
         let m = message(&e);
         if m.contains("clptReaders") {
-            "the NetCDF-4 reader is not loaded".to_string()
+            "the NetCDF reader is not loaded".to_string()
         } else {
             m
         }
@@ -77,17 +78,17 @@ fn open(bytes: &[u8]) -> Result<Netcdf4Dataset, String> {
     let (handle, wire) = answer
         .split_once(' ')
         .and_then(|(h, w)| Some((h.parse().ok()?, w)))
-        .ok_or("the NetCDF-4 reader's answer has no handle")?;
+        .ok_or("the NetCDF reader's answer has no handle")?;
     let stored = Stored { handle };
     let (format, variables) = variables_from_wire(wire)?;
-    Ok(Netcdf4Dataset {
+    Ok(OutsideDataset {
         format,
         variables,
         reader: Box::new(stored),
     })
 }
 
-/// Gives `clpt_ocean` the opener of NetCDF-4 files (once per wasm instance).
+/// Gives `clpt_ocean` the opener of NetCDF files (once per wasm instance).
 pub fn install() {
-    clpt_ocean::netcdf4::set_opener(Box::new(open));
+    clpt_ocean::outside::set_opener(Box::new(open));
 }

@@ -56,11 +56,11 @@ pub fn files_ui(
         if model.ensemble().is_some() && ui.button("Save ensemble CSV").clicked() {
             actions.push(Action::SaveEnsembleCsv);
         }
-        if ui
-            .button("Save PNG")
-            .on_hover_text("The whole window as an image")
-            .clicked()
-        {
+        let png = ui.button("Save PNG").on_hover_text("The whole window as an image");
+        if ui.clip_rect().contains_rect(png.rect) {
+            landmarks.mark("save_png", png.rect);
+        }
+        if png.clicked() {
             actions.push(Action::SavePng);
         }
     });

@@ -67,16 +67,19 @@ test('web build boots, exposes the JS hook and draws', { timeout: 120_000 }, asy
     console.log(`first_frame_ms=${median} (median of ${shown.join(', ')} ms)`);
     console.log(`hook_ready_ms=${medianOf(ready)} (median of ${ready.join(', ')} ms)`);
     assert.ok(median <= FIRST_FRAME_BUDGET_MS, `first frame ${median} ms exceeds the budget of ${FIRST_FRAME_BUDGET_MS} ms`);
-    // The NetCDF-4 reader is a second module, fetched only when such a file is opened.
+    // The NetCDF reader (NetCDF-3 and NetCDF-4) is a second module, fetched only when such a file is opened.
     assert.ok(
       fs.existsSync(path.join(DIST_DIR, 'clpt_readers_bg.wasm')),
-      'the build has the NetCDF-4 reader module beside the app',
+      'the build has the NetCDF reader module beside the app',
     );
     assert.deepEqual(
       server.log.filter((e) => /clpt_readers|readers\.js/.test(e.url)).map((e) => e.url),
       [],
-      'a first visit does not fetch the NetCDF-4 reader',
+      'a first visit does not fetch the NetCDF reader',
     );
+    // The first font is a file beside the wasm (fetched once per load: the page's preload is what the start awaits).
+    const fontFetches = server.log.filter((e) => e.url.endsWith('/first_font/Ubuntu-Light.ttf') && e.status === 200);
+    assert.equal(fontFetches.length, loads.length, 'the first font is fetched once per load, as its own file');
 
     // The test hook's state.
     const state = await readState(page);

@@ -269,12 +269,12 @@ test('a sample file that cannot be fetched is named in an error, and the app kee
   );
 });
 
-test('a NetCDF-4 file whose reader module cannot be fetched is refused by name, and the app keeps its scenario', { timeout: 120_000 }, async () => {
+test('a NetCDF file whose reader module cannot be fetched is refused by name, and the app keeps its scenario', { timeout: 120_000 }, async () => {
   await withApp(
     async ({ page, errors }) => {
       const before = await readState(page);
       const { view } = await waitFor(page, (v) => v.last_error !== null, 'the refused sample', 30_000);
-      assert.match(view.last_error, /^cmems-like-uovo\.nc: the NetCDF-4 reader could not be loaded/);
+      assert.match(view.last_error, /^cmems-like-uovo\.nc: the NetCDF reader could not be loaded/);
       assert.match(view.last_error, /offline\?/);
       assert.notEqual(view.source, 'lesson/model-file', 'the lesson waits for its file');
       assert.deepEqual((await readState(page)).goal, before.goal);
@@ -289,6 +289,29 @@ test('a NetCDF-4 file whose reader module cannot be fetched is refused by name, 
       route: { url: '**/clpt_readers_bg.wasm', handler: (r) => r.fulfill({ status: 404, body: 'gone' }) },
     },
   );
+});
+
+test('a NetCDF-3 glider file dropped alone fetches the NetCDF reader module and opens', { timeout: 120_000 }, async () => {
+  await withApp(async ({ page, server, errors }) => {
+    const file = path.join(REPO_ROOT, 'crates', 'clpt_glider', 'tests', 'data', 'ngdac', 'synthglider-20261201T060000Z.nc');
+    const bytes = fs.readFileSync(file);
+    assert.equal(bytes.subarray(0, 4).toString('latin1'), 'CDF\x01', 'a NetCDF-3 classic file');
+    assert.ok(!server.log.some((e) => /clpt_readers/.test(e.url)), 'not fetched before a file is opened');
+    const transfer = await page.evaluateHandle((b64) => {
+      const dt = new DataTransfer();
+      const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      dt.items.add(new File([data], 'synthglider-20261201T060000Z.nc', { type: 'application/x-netcdf' }));
+      return dt;
+    }, bytes.toString('base64'));
+    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
+    const { view } = await waitFor(page, (v) => v.glider?.files === 1 || v.last_error, 'the glider file', 30_000);
+    assert.equal(view.last_error, null);
+    assert.ok(
+      server.log.some((e) => e.url.endsWith('/clpt_readers_bg.wasm') && e.status === 200),
+      'the NetCDF reader module was fetched for the NetCDF-3 file',
+    );
+    assert.deepEqual(errors.list, [], errors.summary());
+  });
 });
 
 test('a lesson that needs a model file fetches the sample beside the wasm and opens', { timeout: 120_000 }, async () => {

@@ -63,6 +63,8 @@ test('a pilot drops a model file and a deployment; the app shows what clpt field
   assert.ok(fs.existsSync(CLI), `${CLI} is built by cargo test --workspace`);
   await withApp(async (page) => {
     await until(page, (v) => v.land === '1:10m', 'the coastline');
+    const fetched = [];
+    page.on('response', (r) => fetched.push([new URL(r.url()).pathname, r.status()]));
     const names = fs.readdirSync(NGDAC).filter((n) => n.endsWith('.nc')).sort();
     const files = [MODEL, ...names.map((n) => path.join(NGDAC, n))].map((f) => ({
       name: path.basename(f),
@@ -80,6 +82,12 @@ test('a pilot drops a model file and a deployment; the app shows what clpt field
     const { v: opened } = await until(page, (v) => v.ocean_file === 'cmems-like-uovo.nc' && v.glider?.files === 6, 'the files to open');
     // Each glider file is decoded once, though the deployment is read again as each one arrives.
     assert.equal(opened.stages.glider_decodes, 6, JSON.stringify(opened.stages));
+    // The NetCDF reader module the first visit left out is fetched once for the seven files.
+    assert.deepEqual(
+      fetched.filter(([p]) => p.endsWith('/clpt_readers_bg.wasm')),
+      [['/clpt_readers_bg.wasm', 200]],
+      'the NetCDF reader module, fetched once',
+    );
 
     // The model file becomes F_M and the run stays the deployment's.
     const button = await reach(page, 'use_model_flow');

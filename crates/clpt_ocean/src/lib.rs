@@ -19,9 +19,9 @@ pub mod inspect;
 pub mod load;
 pub mod locate;
 pub mod nc;
-pub mod netcdf4;
+pub mod outside;
 pub mod project;
-#[cfg(feature = "netcdf4")]
+#[cfg(feature = "reader")]
 pub mod stored;
 
 pub use arrays::{ArrayDataset, ArrayReader, ArrayVariable, AttrValue, StoredType};

@@ -63,14 +63,14 @@ impl OceanFile {
         Ok(Self { nc, candidates })
     }
 
-    /// Opens a NetCDF-4 file through an outside reader ([`crate::netcdf4`]):
-    /// what a build without the `netcdf4` feature does with the reader it was
+    /// Opens a NetCDF file through an outside reader ([`crate::outside`]):
+    /// what a build without the `reader` feature does with the reader it was
     /// given, whatever reader is passed here.
-    pub fn from_netcdf4_with(
+    pub fn from_outside_with(
         bytes: &[u8],
-        opener: impl Fn(&[u8]) -> Result<crate::netcdf4::Netcdf4Dataset, String>,
+        opener: impl Fn(&[u8]) -> Result<crate::outside::OutsideDataset, String>,
     ) -> Result<Self, OceanError> {
-        let nc = Nc::from_netcdf4_with(bytes, opener)?;
+        let nc = Nc::from_outside_with(bytes, opener)?;
         let candidates = describe::candidate_pairs(&nc);
         Ok(Self { nc, candidates })
     }

@@ -2,10 +2,14 @@
 //! variables and hyperslabs only after checking their sizes against what the
 //! file can hold, so a hostile header cannot make it allocate without bound.
 //! Reader panics are caught where the platform unwinds (native); see
-//! docs/netcdf.md, "Hostile files".
+//! docs/netcdf.md, "Hostile files". Without the `reader` feature every file
+//! is read by the reader given to [`crate::outside::set_opener`].
 
 use crate::error::{OceanError, one_line};
-use netcdf_reader::{NcFile, NcFormat, NcOpenOptions, NcSliceInfo, NcSliceInfoElem, NcVariable};
+use netcdf_reader::NcVariable;
+#[cfg(feature = "reader")]
+use netcdf_reader::{NcFile, NcFormat, NcOpenOptions, NcSliceInfo, NcSliceInfoElem};
+#[cfg(feature = "reader")]
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// Largest decoded read of one call, bytes (values as f64), whatever the file.
@@ -28,6 +32,7 @@ pub struct Nc {
 /// Where the values come from.
 enum Backend {
     /// The bytes of a NetCDF file.
+    #[cfg(feature = "reader")]
     File(NcFile),
     /// Arrays read on demand ([`crate::arrays`]).
     Arrays {
@@ -39,6 +44,7 @@ enum Backend {
 }
 
 /// The reader's selection of `[start, start + count)` per dimension.
+#[cfg(feature = "reader")]
 pub(crate) fn selection(start: &[u64], count: &[u64]) -> NcSliceInfo {
     NcSliceInfo {
         selections: start
@@ -55,6 +61,7 @@ pub(crate) fn selection(start: &[u64], count: &[u64]) -> NcSliceInfo {
 
 /// Runs a reader call, turning a panic into an error (native only: the web
 /// build aborts on panic, so there the size checks are what protects).
+#[cfg(feature = "reader")]
 pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader::Error>) -> Result<T, String> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
@@ -65,35 +72,37 @@ pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, netcdf_reader
 
 impl Nc {
     /// Opens the bytes of a NetCDF-3 (CDF-1, CDF-2, CDF-5) or NetCDF-4/HDF5
-    /// file. Without the `netcdf4` feature a NetCDF-4 file goes to the reader
-    /// set by [`crate::netcdf4::set_opener`].
+    /// file, with the reader set by [`crate::outside::set_opener`] if one is
+    /// (a build without the `reader` feature has no other).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, OceanError> {
-        let (is_nc4, options) = check_signature(bytes)?;
-        #[cfg(not(feature = "netcdf4"))]
-        if is_nc4 {
-            let opener = crate::netcdf4::opener().ok_or_else(|| {
-                OceanError::Unreadable("this build has no NetCDF-4 (HDF5) reader: convert the file to NetCDF-3 (nccopy -k cdf5) or use the desktop app or the CLI".into())
-            })?;
-            return Self::from_netcdf4_with(bytes, opener);
+        if let Some(opener) = crate::outside::opener() {
+            return Self::from_outside_with(bytes, opener);
         }
-        let file = guarded("opening the file", || NcFile::from_bytes_with_options(bytes, options))
-            .map_err(OceanError::Unreadable)?;
-        let nc = Self {
-            backend: Backend::File(file),
-            byte_len: bytes.len() as u64,
-            read_budget_bytes: read_budget_bytes(bytes.len() as u64, is_nc4),
-        };
-        nc.check_classic_sizes()?;
-        Ok(nc)
+        #[cfg(not(feature = "reader"))]
+        {
+            Err(OceanError::Unreadable(
+                "this build has no NetCDF reader: open the file in the desktop app or the CLI".into(),
+            ))
+        }
+        #[cfg(feature = "reader")]
+        {
+            let (file, is_nc4) = open_file(bytes, |b, options| NcFile::from_bytes_with_options(b, options))?;
+            Ok(Self {
+                backend: Backend::File(file),
+                byte_len: bytes.len() as u64,
+                read_budget_bytes: read_budget_bytes(bytes.len() as u64, is_nc4),
+            })
+        }
     }
 
-    /// Opens a NetCDF-4 file through an outside reader ([`crate::netcdf4`]),
-    /// after the same signature and truncation checks, with the same read budget.
-    pub fn from_netcdf4_with(
+    /// Opens a NetCDF file through an outside reader ([`crate::outside`]),
+    /// after the same signature and truncation checks, with the same read
+    /// budget (the outside reader checks a classic file's sizes).
+    pub fn from_outside_with(
         bytes: &[u8],
-        opener: impl Fn(&[u8]) -> Result<crate::netcdf4::Netcdf4Dataset, String>,
+        opener: impl Fn(&[u8]) -> Result<crate::outside::OutsideDataset, String>,
     ) -> Result<Self, OceanError> {
-        check_netcdf4(bytes)?;
+        let is_nc4 = check_signature(bytes)?;
         let ds = opener(bytes).map_err(|e| OceanError::Unreadable(one_line(&e)))?;
         Ok(Self {
             backend: Backend::Arrays {
@@ -102,7 +111,7 @@ impl Nc {
                 format: ds.format.name(),
             },
             byte_len: bytes.len() as u64,
-            read_budget_bytes: read_budget_bytes(bytes.len() as u64, true),
+            read_budget_bytes: read_budget_bytes(bytes.len() as u64, is_nc4),
         })
     }
 
@@ -122,22 +131,17 @@ impl Nc {
 
     /// The file's format, in words.
     pub fn format_name(&self) -> &'static str {
-        let file = match &self.backend {
-            Backend::File(file) => file,
-            Backend::Arrays { format, .. } => return format,
-        };
-        match file.format() {
-            NcFormat::Classic => "NetCDF-3 classic (CDF-1)",
-            NcFormat::Offset64 => "NetCDF-3 64-bit offset (CDF-2)",
-            NcFormat::Cdf5 => "NetCDF-3 64-bit data (CDF-5)",
-            NcFormat::Nc4 => "NetCDF-4 (HDF5)",
-            NcFormat::Nc4Classic => "NetCDF-4 classic model (HDF5)",
+        match &self.backend {
+            #[cfg(feature = "reader")]
+            Backend::File(file) => format_of(file).name(),
+            Backend::Arrays { format, .. } => format,
         }
     }
 
     /// The variables of the root group (none for an unreadable group table).
     pub fn variables(&self) -> &[NcVariable] {
         match &self.backend {
+            #[cfg(feature = "reader")]
             Backend::File(file) => file.variables().unwrap_or(&[]),
             Backend::Arrays { variables, .. } => variables,
         }
@@ -146,43 +150,6 @@ impl Nc {
     /// A variable of the root group.
     pub fn variable(&self, name: &str) -> Option<&NcVariable> {
         self.variables().iter().find(|v| v.name == name)
-    }
-
-    /// In a classic file every variable's data lies uncompressed in the file:
-    /// refuse a header whose variables claim more bytes than there are.
-    fn check_classic_sizes(&self) -> Result<(), OceanError> {
-        let Backend::File(file) = &self.backend else {
-            return Ok(());
-        };
-        if matches!(file.format(), NcFormat::Nc4 | NcFormat::Nc4Classic) {
-            return Ok(());
-        }
-        // Records: the record dimension's length (the header's record count).
-        let numrecs = self
-            .variables()
-            .iter()
-            .find(|v| v.is_record_var)
-            .and_then(|v| v.dimensions.first())
-            .map_or(0, |d| d.size);
-        for v in self.variables() {
-            let elems = elements(v).ok_or_else(|| {
-                OceanError::Unreadable(format!("variable {}: its dimensions overflow a 64-bit count", v.name))
-            })?;
-            let size = v.dtype.size().unwrap_or(1) as u64;
-            let end = if v.is_record_var {
-                let last = numrecs.saturating_sub(1).saturating_mul(v.record_size);
-                v.data_offset.saturating_add(last).saturating_add(v.record_size)
-            } else {
-                v.data_offset.saturating_add(elems.saturating_mul(size))
-            };
-            if elems > 0 && end > self.byte_len {
-                return Err(OceanError::Unreadable(format!(
-                    "variable {} claims data up to byte {end} but the file has {} bytes (truncated or corrupt)",
-                    v.name, self.byte_len
-                )));
-            }
-        }
-        Ok(())
     }
 
     /// Reads a hyperslab `[start, start + count)` per dimension as f64, with
@@ -217,22 +184,11 @@ impl Nc {
         if n == 0 {
             return Ok(Vec::new());
         }
-        let file = match &self.backend {
-            Backend::File(file) => file,
-            Backend::Arrays { reader, .. } => return read_arrays(reader.as_ref(), var, start, count, n),
-        };
-        let sel = selection(start, count);
-        let arr = guarded("reading a variable", || {
-            file.read_variable_slice_unpacked_masked(name, &sel)
-        })
-        .map_err(|e| OceanError::variable(name, e))?;
-        if arr.len() as u64 != n {
-            return Err(OceanError::variable(
-                name,
-                format!("the reader returned {} values for a selection of {n}", arr.len()),
-            ));
+        match &self.backend {
+            #[cfg(feature = "reader")]
+            Backend::File(file) => read_file_slice(file, name, start, count, n),
+            Backend::Arrays { reader, .. } => read_arrays(reader.as_ref(), var, start, count, n),
         }
-        Ok(arr.iter().copied().collect())
     }
 
     /// Reads a whole variable (as [`Nc::read_slice`]).
@@ -243,15 +199,13 @@ impl Nc {
         let shape = var.shape();
         if shape.is_empty() {
             // A scalar: the reader takes no selection for it.
-            let file = match &self.backend {
-                Backend::File(file) => file,
-                Backend::Arrays { reader, .. } => {
-                    return read_arrays(reader.as_ref(), var, &[], &[], 1);
-                }
+            return match &self.backend {
+                #[cfg(feature = "reader")]
+                Backend::File(file) => guarded("reading a scalar", || file.read_variable_unpacked_masked(name))
+                    .map(|arr| arr.iter().copied().take(1).collect())
+                    .map_err(|e| OceanError::variable(name, e)),
+                Backend::Arrays { reader, .. } => read_arrays(reader.as_ref(), var, &[], &[], 1),
             };
-            let arr = guarded("reading a scalar", || file.read_variable_unpacked_masked(name))
-                .map_err(|e| OceanError::variable(name, e))?;
-            return Ok(arr.iter().copied().take(1).collect());
         }
         let start = vec![0; shape.len()];
         self.read_slice(name, &start, &shape)
@@ -269,6 +223,7 @@ impl Nc {
             .unwrap_or(u64::MAX);
         self.check_budget(name, n)?;
         let arr = match &self.backend {
+            #[cfg(feature = "reader")]
             Backend::File(file) => guarded("reading a variable", || file.read_variable_as_f64(name))
                 .map_err(|e| OceanError::variable(name, e))?
                 .iter()
@@ -306,6 +261,23 @@ impl Nc {
     }
 }
 
+/// A hyperslab of `n` values read by this crate's reader, CF-decoded by it.
+#[cfg(feature = "reader")]
+fn read_file_slice(file: &NcFile, name: &str, start: &[u64], count: &[u64], n: u64) -> Result<Vec<f64>, OceanError> {
+    let sel = selection(start, count);
+    let arr = guarded("reading a variable", || {
+        file.read_variable_slice_unpacked_masked(name, &sel)
+    })
+    .map_err(|e| OceanError::variable(name, e))?;
+    if arr.len() as u64 != n {
+        return Err(OceanError::variable(
+            name,
+            format!("the reader returned {} values for a selection of {n}", arr.len()),
+        ));
+    }
+    Ok(arr.iter().copied().collect())
+}
+
 /// A hyperslab of `n` values from a model's arrays, CF-decoded as a file's would be.
 fn read_arrays(
     reader: &dyn crate::arrays::ArrayReader,
@@ -327,55 +299,99 @@ fn read_arrays(
 }
 
 /// Checks a file's signature (and, for HDF5, its length); returns whether it
-/// is NetCDF-4 and the reader's options under the file's read budget.
-fn check_signature(bytes: &[u8]) -> Result<(bool, NcOpenOptions), OceanError> {
+/// is NetCDF-4.
+fn check_signature(bytes: &[u8]) -> Result<bool, OceanError> {
     let byte_len = bytes.len() as u64;
     if byte_len < 8 {
         return Err(OceanError::Unreadable(format!(
             "{byte_len} bytes is too short for a NetCDF header"
         )));
     }
-    let magic_ok = bytes.starts_with(b"CDF\x01")
-        || bytes.starts_with(b"CDF\x02")
-        || bytes.starts_with(b"CDF\x05")
-        || crate::netcdf4::is_hdf5(bytes);
-    if !magic_ok {
+    if !crate::outside::is_netcdf(bytes) {
         return Err(OceanError::Unreadable(
             "no NetCDF signature (CDF\\001, CDF\\002, CDF\\005 or the HDF5 signature)".into(),
         ));
     }
-    let is_nc4 = !bytes.starts_with(b"CDF");
+    let is_nc4 = !crate::outside::is_netcdf3(bytes);
     if is_nc4 {
         check_hdf5_eof(bytes)?;
     }
-    Ok((is_nc4, open_options(read_budget_bytes(byte_len, is_nc4))))
+    Ok(is_nc4)
+}
+
+/// Opens a file with this crate's reader (`open` gets the bytes and the
+/// options bounding its reads) after the checks of [`check_signature`], and
+/// checks a classic file's sizes; the file and whether it is NetCDF-4.
+#[cfg(feature = "reader")]
+pub(crate) fn open_file<B: AsRef<[u8]>>(
+    bytes: B,
+    open: impl FnOnce(B, NcOpenOptions) -> Result<NcFile, netcdf_reader::Error>,
+) -> Result<(NcFile, bool), OceanError> {
+    let byte_len = bytes.as_ref().len() as u64;
+    let is_nc4 = check_signature(bytes.as_ref())?;
+    let options = open_options(read_budget_bytes(byte_len, is_nc4));
+    let file = guarded("opening the file", || open(bytes, options)).map_err(OceanError::Unreadable)?;
+    if !is_nc4 {
+        check_classic_sizes(&file, byte_len)?;
+    }
+    Ok((file, is_nc4))
+}
+
+/// The format of a file this crate's reader opened.
+#[cfg(feature = "reader")]
+pub(crate) fn format_of(file: &NcFile) -> crate::outside::NetcdfFormat {
+    use crate::outside::NetcdfFormat as F;
+    match file.format() {
+        NcFormat::Classic => F::Classic,
+        NcFormat::Offset64 => F::Offset64,
+        NcFormat::Cdf5 => F::Cdf5,
+        NcFormat::Nc4 => F::Nc4,
+        NcFormat::Nc4Classic => F::Nc4Classic,
+    }
 }
 
 /// The reader's options: its NetCDF-4 reads bounded by the file's budget
 /// (a classic file is bounded by its own size, checked here).
+#[cfg(feature = "reader")]
 fn open_options(budget_bytes: u64) -> NcOpenOptions {
-    #[cfg(feature = "netcdf4")]
-    {
-        let budget = usize::try_from(budget_bytes).unwrap_or(usize::MAX);
-        NcOpenOptions {
-            max_read_bytes: budget,
-            max_chunk_bytes: budget.min(NcOpenOptions::default().max_chunk_bytes),
-            ..NcOpenOptions::default()
-        }
-    }
-    #[cfg(not(feature = "netcdf4"))]
-    {
-        let _ = budget_bytes;
-        NcOpenOptions::default()
+    let budget = usize::try_from(budget_bytes).unwrap_or(usize::MAX);
+    NcOpenOptions {
+        max_read_bytes: budget,
+        max_chunk_bytes: budget.min(NcOpenOptions::default().max_chunk_bytes),
+        ..NcOpenOptions::default()
     }
 }
 
-/// The checks of [`check_signature`] for a file that must be NetCDF-4.
-pub(crate) fn check_netcdf4(bytes: &[u8]) -> Result<NcOpenOptions, OceanError> {
-    match check_signature(bytes)? {
-        (true, options) => Ok(options),
-        (false, _) => Err(OceanError::Unreadable("a NetCDF-3 file, not NetCDF-4 (HDF5)".into())),
+/// In a classic file every variable's data lies uncompressed in the file:
+/// refuse a header whose variables claim more bytes than there are.
+#[cfg(feature = "reader")]
+fn check_classic_sizes(file: &NcFile, byte_len: u64) -> Result<(), OceanError> {
+    let variables = file.variables().unwrap_or(&[]);
+    // Records: the record dimension's length (the header's record count).
+    let numrecs = variables
+        .iter()
+        .find(|v| v.is_record_var)
+        .and_then(|v| v.dimensions.first())
+        .map_or(0, |d| d.size);
+    for v in variables {
+        let elems = elements(v).ok_or_else(|| {
+            OceanError::Unreadable(format!("variable {}: its dimensions overflow a 64-bit count", v.name))
+        })?;
+        let size = v.dtype.size().unwrap_or(1) as u64;
+        let end = if v.is_record_var {
+            let last = numrecs.saturating_sub(1).saturating_mul(v.record_size);
+            v.data_offset.saturating_add(last).saturating_add(v.record_size)
+        } else {
+            v.data_offset.saturating_add(elems.saturating_mul(size))
+        };
+        if elems > 0 && end > byte_len {
+            return Err(OceanError::Unreadable(format!(
+                "variable {} claims data up to byte {end} but the file has {} bytes (truncated or corrupt)",
+                v.name, byte_len
+            )));
+        }
     }
+    Ok(())
 }
 
 /// The most a file of `byte_len` bytes can decode to, bytes (as f64).

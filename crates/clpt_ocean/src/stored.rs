@@ -1,14 +1,14 @@
-//! The stored values of a NetCDF-4 file read with this crate's reader
-//! (the `netcdf4` feature): what the browser's second wasm module
-//! (`crates/clpt_readers`) runs for the app's wasm, which has no HDF5
-//! reader ([`crate::netcdf4`]).
+//! The stored values of a NetCDF file read with this crate's reader (the
+//! `reader` feature): what the browser's second wasm module
+//! (`crates/clpt_readers`) runs for the app's wasm, which has no NetCDF
+//! reader ([`crate::outside`]).
 
 use crate::arrays::{ArrayReader, ArrayVariable, AttrValue, StoredType};
 use crate::error::OceanError;
-use crate::netcdf4::Netcdf4Format;
-use netcdf_reader::{NcAttrValue, NcFile, NcFormat, NcType};
+use crate::outside::NetcdfFormat;
+use netcdf_reader::{NcAttrValue, NcFile, NcType};
 
-/// The stored values of an open NetCDF-4 file, read hyperslab by hyperslab.
+/// The stored values of an open NetCDF file, read hyperslab by hyperslab.
 pub struct StoredValues {
     file: NcFile,
 }
@@ -62,19 +62,13 @@ fn attr_value(v: &NcAttrValue) -> Option<AttrValue> {
     }
 }
 
-/// Opens a NetCDF-4 file with this crate's reader, under the same checks
-/// as `OceanFile::from_bytes` (signature, truncation, read budget):
-/// its format, its root group's numeric variables with their numeric and
-/// text attributes, and its stored values.
-pub fn open_stored(bytes: Vec<u8>) -> Result<(Netcdf4Format, Vec<ArrayVariable>, StoredValues), OceanError> {
-    let options = crate::nc::check_netcdf4(&bytes)?;
-    let file = crate::nc::guarded("opening the file", || NcFile::from_owner(bytes, options))
-        .map_err(OceanError::Unreadable)?;
-    let format = match file.format() {
-        NcFormat::Nc4 => Netcdf4Format::Nc4,
-        NcFormat::Nc4Classic => Netcdf4Format::Nc4Classic,
-        _ => return Err(OceanError::Unreadable("not a NetCDF-4 (HDF5) file".into())),
-    };
+/// Opens a NetCDF-3 or NetCDF-4 file with this crate's reader, under the
+/// same checks as `OceanFile::from_bytes` (signature, truncation, a classic
+/// file's sizes, read budget): its format, its root group's numeric
+/// variables with their numeric and text attributes, and its stored values.
+pub fn open_stored(bytes: Vec<u8>) -> Result<(NetcdfFormat, Vec<ArrayVariable>, StoredValues), OceanError> {
+    let (file, _) = crate::nc::open_file(bytes, NcFile::from_owner)?;
+    let format = crate::nc::format_of(&file);
     let variables = file
         .variables()
         .map_err(|e| OceanError::Unreadable(crate::error::one_line(&e.to_string())))?

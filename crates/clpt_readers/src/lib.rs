@@ -1,10 +1,10 @@
-//! The open NetCDF-4 files of the browser's second wasm module (the bin's
+//! The open NetCDF files of the browser's second wasm module (the bin's
 //! exports call these): opened from bytes under a handle, read hyperslab by
 //! hyperslab as stored values, closed when the app's file is dropped. The
-//! answers are what `clpt_ocean::netcdf4` takes on the other side.
+//! answers are what `clpt_ocean::outside` takes on the other side.
 
 use clpt_ocean::ArrayReader;
-use clpt_ocean::netcdf4::variables_to_wire;
+use clpt_ocean::outside::{refusal, variables_to_wire};
 use clpt_ocean::stored::{StoredValues, open_stored};
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -13,10 +13,10 @@ thread_local! {
     static OPEN: RefCell<(u32, HashMap<u32, StoredValues>)> = RefCell::new((0, HashMap::new()));
 }
 
-/// Opens a NetCDF-4 file: its handle, a space and its variables' wire form
-/// (`clpt_ocean::netcdf4::variables_to_wire`), or why not (one line).
+/// Opens a NetCDF-3 or NetCDF-4 file: its handle, a space and its variables'
+/// wire form (`clpt_ocean::outside::variables_to_wire`), or why not (one line).
 pub fn open(bytes: Vec<u8>) -> Result<String, String> {
-    let (format, variables, stored) = open_stored(bytes).map_err(|e| e.to_string())?;
+    let (format, variables, stored) = open_stored(bytes).map_err(|e| refusal(&e))?;
     let wire = variables_to_wire(format, &variables);
     let handle = OPEN.with(|o| {
         let mut o = o.borrow_mut();
@@ -60,7 +60,7 @@ mod tests {
         let answer = open(CMEMS.to_vec()).unwrap();
         let (handle, dataset) = answer.split_once(' ').unwrap();
         let handle: u32 = handle.parse().unwrap();
-        let (_, vars) = clpt_ocean::netcdf4::variables_from_wire(dataset).unwrap();
+        let (_, vars) = clpt_ocean::outside::variables_from_wire(dataset).unwrap();
         let uo = vars.iter().find(|v| v.name == "uo").unwrap();
         let count: Vec<u64> = uo.dims.iter().map(|d| d.1.min(2)).collect();
         let start = vec![0; count.len()];
@@ -78,10 +78,18 @@ mod tests {
     }
 
     #[test]
-    fn a_classic_file_or_garbage_is_refused_by_name() {
+    fn a_classic_file_opens_and_garbage_is_refused_by_name() {
         let classic = include_bytes!("../../clpt_ocean/tests/data/two_pairs.nc");
-        assert!(open(classic.to_vec()).unwrap_err().contains("NetCDF-3"));
+        let answer = open(classic.to_vec()).unwrap();
+        let (handle, dataset) = answer.split_once(' ').unwrap();
+        let (format, vars) = clpt_ocean::outside::variables_from_wire(dataset).unwrap();
+        assert_eq!(format, clpt_ocean::outside::NetcdfFormat::Classic);
+        assert!(!vars.is_empty());
+        close(handle.parse().unwrap());
+        // Refusals are the reason alone: the app's side says "not a readable NetCDF file" once.
+        let cut = open(classic[..classic.len() * 3 / 4].to_vec()).unwrap_err();
+        assert!(cut.starts_with("variable ") && cut.contains("truncated"), "{cut}");
         assert!(open(b"\x89HDF\r\n\x1a\nnot really".to_vec()).is_err());
-        assert!(open(Vec::new()).unwrap_err().contains("too short"));
+        assert!(open(Vec::new()).unwrap_err().starts_with("0 bytes is too short"));
     }
 }

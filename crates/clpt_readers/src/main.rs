@@ -1,14 +1,14 @@
 //! The browser's second wasm module (`web/readers.js` loads it when the first
-//! NetCDF-4 file is opened; docs/netcdf.md, "NetCDF-4 in the browser"). Its
+//! NetCDF file is opened; docs/netcdf.md, "NetCDF in the browser"). Its
 //! exports become `globalThis.clptReaders`, which the app's wasm calls
 //! (`src/shell/readers.rs`). On the desktop it does nothing: the app reads
-//! NetCDF-4 itself.
+//! NetCDF itself.
 
 #[cfg(target_arch = "wasm32")]
 mod exports {
     use wasm_bindgen::prelude::*;
 
-    /// Opens a NetCDF-4 file (its bytes are copied into this module).
+    /// Opens a NetCDF-3 or NetCDF-4 file (its bytes are copied into this module).
     #[wasm_bindgen]
     pub fn open(bytes: Vec<u8>) -> Result<String, JsError> {
         clpt_readers::open(bytes).map_err(|e| JsError::new(&e))

@@ -1,25 +1,28 @@
-//! A NetCDF-4 file opened through an outside reader (what the browser build
-//! does with its second wasm module, src/netcdf4.rs) reads exactly as the
+//! A NetCDF file opened through an outside reader (what the browser build
+//! does with its second wasm module, src/outside.rs) reads exactly as the
 //! same file opened here: format, inspection, every layer's field, a
-//! subset, and values at points — on every NetCDF-4 file of tests/data,
-//! with the metadata passed through its text wire form as between modules.
+//! subset, and values at points — on every NetCDF-3 and NetCDF-4 file of
+//! tests/data, with the metadata passed through its text wire form as
+//! between modules.
 
-use clpt_ocean::netcdf4::{Netcdf4Dataset, variables_from_wire, variables_to_wire};
+use clpt_ocean::outside::{OutsideDataset, refusal, variables_from_wire, variables_to_wire};
 use clpt_ocean::stored::open_stored;
 use clpt_ocean::{ArrayVariable, AttrValue, Layer, LoadOptions, LonLatBox, OceanFile, StoredType};
 
 /// The reader the browser's second module runs, with the wire in between.
-fn outside(bytes: &[u8]) -> Result<Netcdf4Dataset, String> {
-    let (format, variables, stored) = open_stored(bytes.to_vec()).map_err(|e| e.to_string())?;
+fn outside(bytes: &[u8]) -> Result<OutsideDataset, String> {
+    let (format, variables, stored) = open_stored(bytes.to_vec()).map_err(|e| refusal(&e))?;
     let (format, variables) = variables_from_wire(&variables_to_wire(format, &variables))?;
-    Ok(Netcdf4Dataset {
+    Ok(OutsideDataset {
         format,
         variables,
         reader: Box::new(stored),
     })
 }
 
-fn netcdf4_test_files() -> Vec<(String, Vec<u8>)> {
+const HDF5: &[u8] = b"\x89HDF\r\n\x1a\n";
+
+fn netcdf_test_files() -> Vec<(String, Vec<u8>)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
@@ -31,7 +34,7 @@ fn netcdf4_test_files() -> Vec<(String, Vec<u8>)> {
                 std::fs::read(&p).unwrap(),
             )
         })
-        .filter(|(_, b)| b.starts_with(b"\x89HDF\r\n\x1a\n"))
+        .filter(|(_, b)| clpt_ocean::outside::is_netcdf(b))
         .collect();
     files.sort();
     files
@@ -72,17 +75,18 @@ fn everything(file: &OceanFile) -> Vec<String> {
 }
 
 #[test]
-fn every_netcdf4_test_file_reads_the_same_through_the_outside_reader() {
-    let files = netcdf4_test_files();
+fn every_netcdf_test_file_reads_the_same_through_the_outside_reader() {
+    let files = netcdf_test_files();
+    let hdf5 = files.iter().filter(|f| f.1.starts_with(HDF5)).count();
     assert!(
-        files.len() >= 3,
-        "the NetCDF-4 files of tests/data: {:?}",
+        hdf5 >= 3 && files.len() - hdf5 >= 6,
+        "the NetCDF-4 and NetCDF-3 files of tests/data: {:?}",
         files.iter().map(|f| &f.0).collect::<Vec<_>>()
     );
     let mut fields = 0;
     for (name, bytes) in &files {
         let here = OceanFile::from_bytes(bytes).map(|f| everything(&f));
-        let there = OceanFile::from_netcdf4_with(bytes, outside).map(|f| everything(&f));
+        let there = OceanFile::from_outside_with(bytes, outside).map(|f| everything(&f));
         match (&here, &there) {
             (Ok(a), Ok(b)) => {
                 assert_eq!(a.len(), b.len(), "{name}");
@@ -95,12 +99,29 @@ fn every_netcdf4_test_file_reads_the_same_through_the_outside_reader() {
             _ => panic!("{name}: here {here:?}, through the outside reader {there:?}"),
         }
     }
-    assert!(fields >= 6, "some layers of the files load ({fields})");
+    assert!(fields >= 12, "some layers of the files load ({fields})");
+}
+
+/// A classic file's sizes are the outside reader's to check (its header is
+/// only read there): a cut file gets the same one-line refusal both ways.
+#[test]
+fn a_truncated_netcdf3_file_is_refused_the_same_through_the_outside_reader() {
+    let (name, bytes) = netcdf_test_files().into_iter().find(|f| f.0 == "two_pairs.nc").unwrap();
+    let cut = &bytes[..bytes.len() * 3 / 4];
+    let here = OceanFile::from_bytes(cut).err().map(|e| e.to_string());
+    let there = OceanFile::from_outside_with(cut, outside).err().map(|e| e.to_string());
+    assert!(
+        here.as_deref().is_some_and(
+            |e| e.starts_with("not a readable NetCDF file: variable ") && e.contains("truncated or corrupt")
+        ),
+        "{name}: {here:?}"
+    );
+    assert_eq!(here, there);
 }
 
 #[test]
 fn a_truncated_netcdf4_file_is_refused_before_the_outside_reader_sees_it() {
-    let (_, bytes) = netcdf4_test_files().into_iter().next().unwrap();
+    let (_, bytes) = netcdf_test_files().into_iter().find(|f| f.1.starts_with(HDF5)).unwrap();
     let cut = &bytes[..bytes.len() / 2];
     let called = std::sync::atomic::AtomicBool::new(false);
     let opener = |b: &[u8]| {
@@ -108,7 +129,7 @@ fn a_truncated_netcdf4_file_is_refused_before_the_outside_reader_sees_it() {
         outside(b)
     };
     let here = OceanFile::from_bytes(cut).err().map(|e| e.to_string());
-    let there = OceanFile::from_netcdf4_with(cut, opener).err().map(|e| e.to_string());
+    let there = OceanFile::from_outside_with(cut, opener).err().map(|e| e.to_string());
     assert!(here.as_deref().is_some_and(|e| e.contains("truncated")), "{here:?}");
     assert_eq!(here, there);
     assert!(!called.load(std::sync::atomic::Ordering::SeqCst));
@@ -116,8 +137,8 @@ fn a_truncated_netcdf4_file_is_refused_before_the_outside_reader_sees_it() {
 
 #[test]
 fn the_outside_readers_error_is_the_files_error() {
-    let (_, bytes) = netcdf4_test_files().into_iter().next().unwrap();
-    let e = OceanFile::from_netcdf4_with(&bytes, |_: &[u8]| {
+    let (_, bytes) = netcdf_test_files().into_iter().next().unwrap();
+    let e = OceanFile::from_outside_with(&bytes, |_: &[u8]| {
         Err("the readers module could not be fetched\n(offline)".to_string())
     })
     .err()
@@ -145,7 +166,7 @@ fn the_wire_keeps_every_number_bit_for_bit() {
             ("units".into(), AttrValue::Text("m s-1 \"quoted\" ü".into())),
         ],
     }];
-    let fmt = clpt_ocean::netcdf4::Netcdf4Format::Nc4Classic;
+    let fmt = clpt_ocean::outside::NetcdfFormat::Nc4Classic;
     let (f, back) = variables_from_wire(&variables_to_wire(fmt, &vars)).unwrap();
     assert_eq!(f, fmt);
     assert_eq!(back.len(), 1);
