@@ -23,6 +23,7 @@ pub mod state;
 pub mod ui;
 
 pub use model::action::{Action, Actions, Effect, GisFormat, LinkOutcome};
+pub use model::import::needs_file_readers;
 pub use model::persist::{Restore, STATE_VERSION, to_text as stored_state_text};
 pub use model::{
     Clock, EnsembleJob, FieldRms, ImportedFit, ImportedTrack, Marker, Messages, Model, Source, StageRuns, Uncertainty,

@@ -2407,3 +2407,59 @@ fn a_tracks_bias_is_gauss_newton_once_the_scenario_settles() {
     assert_eq!(settled.track_refinements - moved.track_refinements, 1);
     assert!(matches!(fit(&m).unwrap().0, BiasFit::GaussNewton { .. }));
 }
+
+/// The browser fetches the file readers for NetCDF and glider data files,
+/// and only for them (`clpt_lab::needs_file_readers`).
+#[test]
+fn only_netcdf_and_glider_files_wait_for_the_file_readers() {
+    let needs = [
+        ("cmems-like-uovo.nc", test_file(CMEMS)),
+        ("two_pairs.nc", test_file("crates/clpt_ocean/tests/data/two_pairs.nc")),
+        (
+            "synthglider-20261201T060000Z.nc",
+            test_file("crates/clpt_glider/tests/data/ngdac/synthglider-20261201T060000Z.nc"),
+        ),
+        (
+            "amadeus-2014-204-05-000.sbd",
+            test_file("crates/clpt_glider/tests/data/slocum/amadeus-2014-204-05-000.sbd"),
+        ),
+        (
+            "01600001.dcd",
+            test_file("crates/clpt_glider/tests/data/slocum/01600001.dcd"),
+        ),
+        (
+            "unit_541-2026-335-0-0.dba",
+            test_file("crates/clpt_glider/tests/data/text/unit_541-2026-335-0-0.dba"),
+        ),
+        (
+            "deployment.csv",
+            test_file("crates/clpt_glider/tests/data/text/deployment.csv"),
+        ),
+    ];
+    for (name, bytes) in &needs {
+        assert!(clpt_lab::needs_file_readers(name, bytes), "{name}");
+    }
+    let not = [
+        ("scenario.json", test_file("assets/scenario-simulation-1.json")),
+        ("glider-track.csv", test_file("assets/glider-track.csv")),
+        ("flow-error-7d.csv", test_file("assets/flow-error-7d.csv")),
+        ("lessons.json", test_file("assets/lessons.json")),
+        (
+            "093bd5ed.cac",
+            test_file("crates/clpt_glider/tests/data/slocum/cache/093bd5ed.cac"),
+        ),
+        // Refused by its first bytes before any reader is needed.
+        ("garbled.sbd", b"\x00\xffnot a Slocum file".to_vec()),
+    ];
+    for (name, bytes) in &not {
+        assert!(!clpt_lab::needs_file_readers(name, bytes), "{name}");
+    }
+    // The refusal names the file and what its bytes are not.
+    let mut m = Model::new();
+    let _ = m.apply(Action::Import {
+        name: "garbled.sbd".into(),
+        bytes: b"\x00\xffnot a Slocum file".to_vec(),
+    });
+    let e = m.messages().error.clone().unwrap_or_default();
+    assert!(e.starts_with("garbled.sbd: a Slocum binary file by its name"), "{e}");
+}

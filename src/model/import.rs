@@ -44,6 +44,20 @@ fn kind_of(name: &str, text: &str) -> Option<Kind> {
     }
 }
 
+/// Whether opening a file needs the file readers (in the browser, the second
+/// wasm module, fetched the first time): NetCDF and glider data files; not
+/// scenarios, lessons, tracks, flow-error series or sensor-list caches.
+pub fn needs_file_readers(name: &str, bytes: &[u8]) -> bool {
+    if crate::state::ocean::looks_like_netcdf(bytes) {
+        return true;
+    }
+    match clpt_glider::detect_format(name, bytes) {
+        Ok(clpt_glider::Format::SlocumBinary | clpt_glider::Format::SlocumAscii) => true,
+        Ok(clpt_glider::Format::SensorCache) => false,
+        _ => std::str::from_utf8(bytes).is_ok_and(|text| kind_of(name, text) == Some(Kind::GliderText)),
+    }
+}
+
 impl Model {
     /// Imports a file by its name and contents. Returns whether it was used.
     pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
@@ -70,6 +84,11 @@ impl Model {
                     },
                     |()| true,
                 );
+            }
+            // Not text either: what its first bytes are not (it names the file).
+            Err(e) if std::str::from_utf8(bytes).is_err() => {
+                self.messages.error = Some(e.to_string());
+                return false;
             }
             _ => {}
         }

@@ -13,7 +13,7 @@
 
 pub mod action;
 mod files;
-mod import;
+pub mod import;
 pub mod jobs;
 mod lessons;
 pub mod persist;

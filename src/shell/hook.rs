@@ -179,6 +179,9 @@ fn glider_digest(model: &Model) -> serde_json::Value {
     let track = model.track().map(|t| &t.comparison);
     serde_json::json!({
         "files": g.names.len(),
+        "fix_times_unix_s": g.fix_times_unix_s,
+        "currents": g.currents_read.iter().map(|c| [c.t_unix_s, c.lat_deg, c.lon_deg, c.u_m_s, c.v_m_s]).collect::<Vec<_>>(),
+        "warnings": g.warnings,
         "run": model.deployment_run().map(|d| serde_json::json!({
             "start_fix": d.start_fix,
             "start_time": d.start_time,

@@ -121,8 +121,8 @@ pub type PickedFile = (String, Result<Vec<u8>, String>);
 
 /// Reads a browser file (or why it could not be read) into the queue of
 /// [`take_picked_files`], then asks for a frame (nothing else would wake the app).
-/// A NetCDF file waits for the NetCDF reader, fetched the first time
-/// ([`super::readers`]).
+/// A NetCDF or glider file waits for the file readers, fetched the first
+/// time ([`super::readers`], [`crate::model::import::needs_file_readers`]).
 #[cfg(target_arch = "wasm32")]
 pub fn queue_file(
     name: String,
@@ -131,7 +131,9 @@ pub fn queue_file(
 ) {
     wasm_bindgen_futures::spawn_local(async move {
         let bytes = match bytes.await {
-            Ok(b) if super::readers::is_netcdf(&b) => super::readers::ensure_loaded().await.map(|()| b),
+            Ok(b) if crate::model::import::needs_file_readers(&name, &b) => {
+                super::readers::ensure_loaded().await.map(|()| b)
+            }
             other => other,
         };
         picked::FILES.with(|f| f.borrow_mut().push((name, bytes)));

@@ -1,13 +1,15 @@
-//! NetCDF in the browser. The app's wasm leaves the NetCDF reader (NetCDF-3
-//! and NetCDF-4/HDF5) out of a first visit's download; the first time a
-//! NetCDF file is opened, [`ensure_loaded`] fetches the second module
-//! (`crates/clpt_readers`, loaded by `web/readers.js` into
-//! `globalThis.clptReaders`), and [`install`] has given `clpt_ocean` an
-//! opener that hands such files to it. The file's bytes are copied into that
-//! module once per open; its stored values come back hyperslab by hyperslab,
-//! and `clpt_ocean` decodes them as it decodes a file it reads itself
-//! (docs/netcdf.md, "NetCDF in the browser"). The same runs in the map
-//! worker, which loads its own copy of the module.
+//! File readers in the browser. The app's wasm leaves the NetCDF reader
+//! (NetCDF-3 and NetCDF-4/HDF5) and the glider readers out of a first
+//! visit's download; the first time such a file is opened, [`ensure_loaded`]
+//! fetches the second module (`crates/clpt_readers`, loaded by
+//! `web/readers.js` into `globalThis.clptReaders`), and [`install`] has given
+//! `clpt_ocean` an opener and `clpt_glider` a decoder that hand files to it.
+//! A NetCDF file's bytes are copied into that module once per open; its
+//! stored values come back hyperslab by hyperslab, and `clpt_ocean` decodes
+//! them as it decodes a file it reads itself (docs/netcdf.md, "NetCDF in the
+//! browser"). A glider file is decoded and kept there; the deployment of the
+//! files kept comes back as JSON (docs/glider-files.md, "In the browser").
+//! The same runs in the map worker, which loads its own copy of the module.
 
 use clpt_ocean::outside::{OutsideDataset, variables_from_wire};
 use wasm_bindgen::prelude::*;
@@ -22,6 +24,12 @@ extern "C" {
     fn readers_close(handle: u32) -> Result<(), JsValue>;
     #[wasm_bindgen(js_name = clptLoadReaders, catch)]
     fn load_readers() -> Result<js_sys::Promise, JsValue>;
+    #[wasm_bindgen(js_namespace = clptReaders, js_name = gliderDecode, catch)]
+    fn readers_glider_decode(name: &str, bytes: &[u8], crcs: Vec<String>, lists: Vec<String>) -> Result<u32, JsValue>;
+    #[wasm_bindgen(js_namespace = clptReaders, js_name = gliderMerge, catch)]
+    fn readers_glider_merge(handles: Vec<u32>, skipped: Vec<String>) -> Result<String, JsValue>;
+    #[wasm_bindgen(js_namespace = clptReaders, js_name = gliderClose, catch)]
+    fn readers_glider_close(handle: u32) -> Result<(), JsValue>;
 }
 
 /// A thrown JS value as one line.
@@ -32,7 +40,15 @@ fn message(e: &JsValue) -> String {
         .unwrap_or_else(|| format!("{e:?}"))
 }
 
-pub use clpt_ocean::outside::is_netcdf;
+/// The module's error, or that it is not loaded.
+fn refusal(e: &JsValue, what: &str) -> String {
+    let m = message(e);
+    if m.contains("clptReaders") {
+        format!("the {what} reader is not loaded")
+    } else {
+        m
+    }
+}
 
 /// Fetches and starts the readers module (once; later calls return at once).
 pub async fn ensure_loaded() -> Result<(), String> {
@@ -67,14 +83,7 @@ impl Drop for Stored {
 }
 
 fn open(bytes: &[u8]) -> Result<OutsideDataset, String> {
-    let answer = readers_open(bytes).map_err(|e| {
-        let m = message(&e);
-        if m.contains("clptReaders") {
-            "the NetCDF reader is not loaded".to_string()
-        } else {
-            m
-        }
-    })?;
+    let answer = readers_open(bytes).map_err(|e| refusal(&e, "NetCDF"))?;
     let (handle, wire) = answer
         .split_once(' ')
         .and_then(|(h, w)| Some((h.parse().ok()?, w)))
@@ -88,7 +97,28 @@ fn open(bytes: &[u8]) -> Result<OutsideDataset, String> {
     })
 }
 
-/// Gives `clpt_ocean` the opener of NetCDF files (once per wasm instance).
+/// The glider decoder of the readers module.
+struct Gliders;
+
+impl clpt_glider::outside::Decoder for Gliders {
+    fn decode(&self, name: &str, bytes: &[u8], lists: &[(String, String)]) -> Result<u32, String> {
+        let (crcs, texts) = lists.iter().cloned().unzip();
+        readers_glider_decode(name, bytes, crcs, texts).map_err(|e| refusal(&e, "glider file"))
+    }
+
+    fn merge(&self, handles: &[u32], skipped: &[String]) -> Result<clpt_glider::Deployment, String> {
+        let json = readers_glider_merge(handles.to_vec(), skipped.to_vec()).map_err(|e| refusal(&e, "glider file"))?;
+        serde_json::from_str(&json).map_err(|e| format!("the glider reader's answer is not readable: {e}"))
+    }
+
+    fn close(&self, handle: u32) {
+        let _ = readers_glider_close(handle);
+    }
+}
+
+/// Gives `clpt_ocean` the opener of NetCDF files and `clpt_glider` the
+/// decoder of glider files (once per wasm instance).
 pub fn install() {
     clpt_ocean::outside::set_opener(Box::new(open));
+    clpt_glider::outside::set_decoder(Box::new(Gliders));
 }

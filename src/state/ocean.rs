@@ -118,12 +118,9 @@ pub fn netcdf_sources(s: &Scenario) -> Vec<NetcdfSource> {
 }
 
 /// True when the bytes begin like a NetCDF file (classic, 64-bit offset,
-/// CDF-5, or NetCDF-4/HDF5).
+/// CDF-5, or NetCDF-4/HDF5, also after a user block).
 pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
-    bytes.starts_with(b"CDF\x01")
-        || bytes.starts_with(b"CDF\x02")
-        || bytes.starts_with(b"CDF\x05")
-        || bytes.starts_with(b"\x89HDF\r\n\x1a\n")
+    clpt_ocean::outside::is_netcdf(bytes)
 }
 
 /// The key of the grids resolved for a scenario: what `clpt_ocean::resolve`

@@ -25,6 +25,9 @@ pub enum GliderError {
     /// Nothing was given to read.
     #[error("no glider files to read")]
     NoFiles,
+    /// Said by a reader outside this build (the browser's second module), one line naming the file.
+    #[error("{0}")]
+    Reported(String),
 }
 
 /// Replaces line breaks so that a message (e.g. from a library) stays one line.

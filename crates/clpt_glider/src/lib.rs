@@ -21,11 +21,17 @@
 //! makes the readers panic. How each format marks a surfacing fix is in the
 //! module docs and in the project's `docs/glider-files.md`.
 
+// Without the `reader` feature (the browser app's first download) the parsers
+// are unreachable: only format detection and the sensor caches are used, and
+// the outside decoder (the second module) has the rest.
+#![cfg_attr(not(feature = "reader"), allow(dead_code))]
+
 pub mod dba;
 pub mod erddap;
 pub mod error;
 pub mod flow_error;
 pub mod ngdac;
+pub mod outside;
 pub mod record;
 pub mod run;
 pub mod slocum;
@@ -108,6 +114,8 @@ pub fn detect_format(name: &str, bytes: &[u8]) -> Result<Format, GliderError> {
 enum Decoded {
     Record(record::FileRecord),
     Slocum(Box<slocum::BinaryFile>),
+    /// Decoded and kept by the outside decoder ([`outside`]).
+    Outside(std::sync::Arc<outside::Handle>),
 }
 
 /// One glider data file decoded by [`decode_file`], which [`merge_decoded`]
@@ -128,7 +136,22 @@ impl DecodedFile {
 
 /// Decodes one glider data file of any known format (a Slocum binary file
 /// with its sensor list from `cache` or itself); `name` is used in messages.
+/// With a decoder set ([`outside::set_decoder`]) the file is decoded there.
 pub fn decode_file(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
+    if let Some(d) = outside::decoder() {
+        let handle = d.decode(name, bytes, &cache.lists()).map_err(GliderError::Reported)?;
+        return Ok(DecodedFile {
+            name: name.to_string(),
+            decoded: Decoded::Outside(std::sync::Arc::new(outside::Handle(handle))),
+        });
+    }
+    decode_here(name, bytes, cache)
+}
+
+/// [`decode_file`] with this crate's readers, whatever decoder is set (what
+/// the outside decoder runs).
+#[cfg(feature = "reader")]
+pub fn decode_here(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
     let decoded = match detect_format(name, bytes)? {
         Format::Ngdac => ngdac::read(name, bytes).map(Decoded::Record),
         Format::ErddapCsv => erddap::read(name, bytes).map(Decoded::Record),
@@ -140,6 +163,21 @@ pub fn decode_file(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<Deco
         name: name.to_string(),
         decoded,
     })
+}
+
+/// Without the `reader` feature there is no decoder here.
+#[cfg(not(feature = "reader"))]
+fn decode_here(name: &str, _bytes: &[u8], _cache: &SensorCache) -> Result<DecodedFile, GliderError> {
+    Err(no_reader(name))
+}
+
+/// Why a build without readers cannot read a file.
+#[cfg(not(feature = "reader"))]
+fn no_reader(name: &str) -> GliderError {
+    GliderError::file(
+        name,
+        "this build has no glider reader: open the file in the desktop app or the CLI",
+    )
 }
 
 /// Reads one glider file of any known format; `name` is used in messages.
@@ -203,7 +241,28 @@ pub fn read_files_with<'a>(
 /// Joins decoded files into one deployment as [`read_files_with`] does;
 /// `errors` are the files that could not be decoded: skipped with a warning
 /// naming each when others read, the first one returned when none does.
-pub fn merge_decoded(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
+/// Files decoded outside ([`outside`]) are joined there.
+pub fn merge_decoded(files: Vec<DecodedFile>, errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
+    let outside: Vec<u32> = files
+        .iter()
+        .filter_map(|f| match &f.decoded {
+            Decoded::Outside(h) => Some(h.0),
+            _ => None,
+        })
+        .collect();
+    if outside.is_empty() {
+        return merge_here(files, errors);
+    }
+    let decoder = outside::decoder()
+        .filter(|_| outside.len() == files.len())
+        .ok_or_else(|| GliderError::Reported("files decoded by two different readers cannot be joined".to_string()))?;
+    let skipped: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    decoder.merge(&outside, &skipped).map_err(GliderError::Reported)
+}
+
+/// [`merge_decoded`] with this crate's readers (what the outside decoder runs).
+#[cfg(feature = "reader")]
+pub fn merge_here(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
     let (mut names, mut records) = (Vec::new(), Vec::new());
     let mut binary = Vec::new();
     for DecodedFile { name, decoded } in files {
@@ -213,6 +272,9 @@ pub fn merge_decoded(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> R
                 records.push(r);
             }
             Decoded::Slocum(b) => binary.push((name, *b)),
+            Decoded::Outside(_) => {
+                errors.push(GliderError::file(&name, "decoded by another reader"));
+            }
         }
     }
     for segment in slocum::segments(binary) {
@@ -243,4 +305,11 @@ pub fn merge_decoded(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> R
     let mut d = record::merge(&names, records);
     d.warnings.extend(errors.into_iter().map(|e| format!("skipped {e}")));
     Ok(d)
+}
+
+/// Without the `reader` feature there is no merging here (only of files decoded outside).
+#[cfg(not(feature = "reader"))]
+fn merge_here(files: Vec<DecodedFile>, errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
+    let first = files.first().map_or("(no files)", |f| f.name.as_str());
+    Err(errors.into_iter().next().unwrap_or_else(|| no_reader(first)))
 }

@@ -4,10 +4,10 @@
 //! time, duplicates removed, disagreements reported).
 
 use crate::times::iso8601_from_unix;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A position of the glider at a time.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Position {
     /// Seconds since 1970-01-01T00:00:00Z.
     pub t_unix_s: f64,
@@ -18,7 +18,7 @@ pub struct Position {
 }
 
 /// The depth-averaged current of one underwater segment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Current {
     /// Time the current is referred to (NGDAC `time_uv`: usually mid-segment), s since 1970-01-01T00:00:00Z.
     pub t_unix_s: f64,
@@ -33,7 +33,7 @@ pub struct Current {
 }
 
 /// A glider deployment as read from one or more files, sorted by time.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Deployment {
     /// Every valid position along the segments (fixes included), by time.
     pub positions: Vec<Position>,

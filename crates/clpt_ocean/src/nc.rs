@@ -86,7 +86,7 @@ impl Nc {
         }
         #[cfg(feature = "reader")]
         {
-            let (file, is_nc4) = open_file(bytes, |b, options| NcFile::from_bytes_with_options(b, options))?;
+            let (file, is_nc4) = open_file(bytes, NcFile::from_bytes_with_options)?;
             Ok(Self {
                 backend: Backend::File(file),
                 byte_len: bytes.len() as u64,

@@ -1,7 +1,10 @@
-//! The open NetCDF files of the browser's second wasm module (the bin's
-//! exports call these): opened from bytes under a handle, read hyperslab by
-//! hyperslab as stored values, closed when the app's file is dropped. The
-//! answers are what `clpt_ocean::outside` takes on the other side.
+//! The file readers of the browser's second wasm module (the bin's exports
+//! call these). NetCDF files: opened from bytes under a handle, read
+//! hyperslab by hyperslab as stored values, closed when the app's file is
+//! dropped; the answers are what `clpt_ocean::outside` takes on the other
+//! side. Glider files: decoded under a handle, joined by handle into a
+//! deployment (JSON), forgotten when the app drops them
+//! (`clpt_glider::outside`).
 
 use clpt_ocean::ArrayReader;
 use clpt_ocean::outside::{refusal, variables_to_wire};
@@ -11,6 +14,57 @@ use std::collections::HashMap;
 
 thread_local! {
     static OPEN: RefCell<(u32, HashMap<u32, StoredValues>)> = RefCell::new((0, HashMap::new()));
+    static GLIDER: RefCell<(u32, HashMap<u32, clpt_glider::DecodedFile>)> = RefCell::new((0, HashMap::new()));
+}
+
+/// Decodes a glider data file with the sensor lists given (`(crc, text)`):
+/// its handle, or why not (one line naming the file).
+pub fn glider_decode(name: &str, bytes: &[u8], lists: &[(String, String)]) -> Result<u32, String> {
+    let mut cache = clpt_glider::SensorCache::new();
+    for (crc, text) in lists {
+        cache.add_list(crc, text).map_err(|e| e.to_string())?;
+    }
+    let decoded = clpt_glider::decode_here(name, bytes, &cache).map_err(|e| e.to_string())?;
+    Ok(GLIDER.with(|g| {
+        let mut g = g.borrow_mut();
+        g.0 = g.0.wrapping_add(1);
+        let h = g.0;
+        g.1.insert(h, decoded);
+        h
+    }))
+}
+
+/// Joins decoded glider files (`skipped`: the files that could not be
+/// decoded, one line each) into a deployment, as JSON; or why not.
+pub fn glider_merge(handles: &[u32], skipped: &[String]) -> Result<String, String> {
+    let files = GLIDER.with(|g| {
+        let g = g.borrow();
+        handles
+            .iter()
+            .map(|h| {
+                g.1.get(h)
+                    .cloned()
+                    .ok_or_else(|| format!("glider file {h} is not open in the readers module"))
+            })
+            .collect::<Result<Vec<_>, String>>()
+    })?;
+    let errors = skipped
+        .iter()
+        .cloned()
+        .map(clpt_glider::GliderError::Reported)
+        .collect();
+    let deployment = clpt_glider::merge_here(files, errors).map_err(|e| e.to_string())?;
+    serde_json::to_string(&deployment).map_err(|e| format!("the deployment could not be written: {e}"))
+}
+
+/// Forgets a decoded glider file.
+pub fn glider_close(handle: u32) {
+    GLIDER.with(|g| g.borrow_mut().1.remove(&handle));
+}
+
+/// How many glider files are kept.
+pub fn glider_count() -> usize {
+    GLIDER.with(|g| g.borrow().1.len())
 }
 
 /// Opens a NetCDF-3 or NetCDF-4 file: its handle, a space and its variables'
@@ -75,6 +129,29 @@ mod tests {
         close(handle);
         assert_eq!(open_count(), before - 1);
         assert!(read(handle, "uo", &start, &count).unwrap_err().contains("is not open"));
+    }
+
+    #[test]
+    fn glider_files_decode_join_and_close_by_their_handles() {
+        let dba = include_bytes!("../../clpt_glider/tests/data/text/unit_541-2026-335-0-0.dba");
+        let h = glider_decode("unit_541-2026-335-0-0.dba", dba, &[]).unwrap();
+        let json = glider_merge(&[h], &["empty.sbd: the file is empty".to_string()]).unwrap();
+        let here = clpt_glider::read_file("unit_541-2026-335-0-0.dba", dba).unwrap();
+        let mut there: clpt_glider::Deployment = serde_json::from_str(&json).unwrap();
+        assert_eq!(
+            there.warnings.pop().as_deref(),
+            Some("skipped empty.sbd: the file is empty")
+        );
+        assert_eq!(there, here);
+        assert!(
+            glider_decode("empty.sbd", &[], &[])
+                .unwrap_err()
+                .starts_with("empty.sbd: ")
+        );
+        let before = glider_count();
+        glider_close(h);
+        assert_eq!(glider_count(), before - 1);
+        assert!(glider_merge(&[h], &[]).unwrap_err().contains("is not open"));
     }
 
     #[test]

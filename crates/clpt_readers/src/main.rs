@@ -1,8 +1,9 @@
-//! The browser's second wasm module (`web/readers.js` loads it when the first
-//! NetCDF file is opened; docs/netcdf.md, "NetCDF in the browser"). Its
-//! exports become `globalThis.clptReaders`, which the app's wasm calls
+//! The browser's second wasm module, the file readers (`web/readers.js` loads
+//! it when the first NetCDF or glider file is opened; docs/netcdf.md, "NetCDF
+//! in the browser"; docs/glider-files.md, "In the browser"). Its exports
+//! become `globalThis.clptReaders`, which the app's wasm calls
 //! (`src/shell/readers.rs`). On the desktop it does nothing: the app reads
-//! NetCDF itself.
+//! files itself.
 
 #[cfg(target_arch = "wasm32")]
 mod exports {
@@ -33,6 +34,25 @@ mod exports {
     #[wasm_bindgen]
     pub fn close(handle: u32) {
         clpt_readers::close(handle);
+    }
+
+    /// Decodes a glider data file with the sensor lists given (their crcs and texts, in the same order).
+    #[wasm_bindgen(js_name = gliderDecode)]
+    pub fn glider_decode(name: &str, bytes: &[u8], crcs: Vec<String>, lists: Vec<String>) -> Result<u32, JsError> {
+        let lists: Vec<(String, String)> = crcs.into_iter().zip(lists).collect();
+        clpt_readers::glider_decode(name, bytes, &lists).map_err(|e| JsError::new(&e))
+    }
+
+    /// Joins decoded glider files into a deployment (JSON).
+    #[wasm_bindgen(js_name = gliderMerge)]
+    pub fn glider_merge(handles: Vec<u32>, skipped: Vec<String>) -> Result<String, JsError> {
+        clpt_readers::glider_merge(&handles, &skipped).map_err(|e| JsError::new(&e))
+    }
+
+    /// Forgets a decoded glider file.
+    #[wasm_bindgen(js_name = gliderClose)]
+    pub fn glider_close(handle: u32) {
+        clpt_readers::glider_close(handle);
     }
 }
 

@@ -138,6 +138,21 @@ impl SensorCache {
         Ok(crc)
     }
 
+    /// Every list held, as `(crc, text)`: what an outside decoder is given.
+    pub fn lists(&self) -> Vec<(String, String)> {
+        self.lists.iter().map(|(c, t)| (c.clone(), t.to_string())).collect()
+    }
+
+    /// Adds a list by its crc and text (as [`SensorCache::lists`] gives them), checked as [`SensorCache::add`] checks a file.
+    pub fn add_list(&mut self, crc: &str, text: &str) -> Result<(), GliderError> {
+        let name = format!("{crc}.cac");
+        let crc = crc_of_name(&name)
+            .ok_or_else(|| GliderError::file(&name, "a sensor list's crc is 8 hex digits, e.g. 093bd5ed"))?;
+        parse_list(&name, text, None)?;
+        self.lists.insert(crc, Arc::from(text));
+        Ok(())
+    }
+
     /// The list of `crc` (any case), as text.
     pub(crate) fn get(&self, crc: &str) -> Option<&str> {
         self.lists.get(&crc.to_ascii_lowercase()).map(|s| &**s)
