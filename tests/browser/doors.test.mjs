@@ -14,8 +14,11 @@ import {
   DIST_DIR,
   REPO_ROOT,
   collectErrors,
+  decodePng,
+  imageStats,
   launchBrowser,
   newAppPage,
+  reach,
   readState,
   screenPos,
   startServer,
@@ -291,6 +294,30 @@ test('a NetCDF file whose reader module cannot be fetched is refused by name, an
   );
 });
 
+test('Save PNG downloads the window as a PNG of its size', { timeout: 120_000 }, async () => {
+  await withApp(async ({ page, errors }) => {
+    await waitFor(page, (v) => v.land === '1:10m', 'the 1:10m coastline');
+    let download = null;
+    for (let attempt = 0; attempt < 4 && !download; attempt++) {
+      const button = await reach(page, 'save_png');
+      [download] = await Promise.all([
+        page.waitForEvent('download', { timeout: 8000 }).catch(() => null),
+        page.mouse.click(button[0], button[1]),
+      ]);
+    }
+    assert.ok(download, 'a click on Save PNG downloads');
+    assert.equal(download.suggestedFilename(), 'clpt-lab.png');
+    const img = decodePng(fs.readFileSync(await download.path()));
+    const dpr = await page.evaluate(() => window.devicePixelRatio);
+    assert.deepEqual([img.width, img.height], [Math.round(1280 * dpr), Math.round(720 * dpr)]);
+    const stats = imageStats(img);
+    assert.ok(stats.distinctColours > 50 && stats.dominantShare < 0.95, JSON.stringify(stats));
+    const { view } = await waitFor(page, (v) => /downloaded clpt-lab\.png/.test(v.notice || ''), 'the report');
+    assert.equal(view.last_error, null);
+    assert.deepEqual(errors.list, [], errors.summary());
+  });
+});
+
 test('a NetCDF-3 glider file dropped alone fetches the NetCDF reader module and opens', { timeout: 120_000 }, async () => {
   await withApp(async ({ page, server, errors }) => {
     const file = path.join(REPO_ROOT, 'crates', 'clpt_glider', 'tests', 'data', 'ngdac', 'synthglider-20261201T060000Z.nc');
@@ -303,8 +330,10 @@ test('a NetCDF-3 glider file dropped alone fetches the NetCDF reader module and 
       dt.items.add(new File([data], 'synthglider-20261201T060000Z.nc', { type: 'application/x-netcdf' }));
       return dt;
     }, bytes.toString('base64'));
+    const t0 = Date.now();
     await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
     const { view } = await waitFor(page, (v) => v.glider?.files === 1 || v.last_error, 'the glider file', 30_000);
+    console.log(`netcdf3_glider_first_open_ms=${Date.now() - t0} (the drop until the deployment shows, the readers module fetched)`);
     assert.equal(view.last_error, null);
     assert.ok(
       server.log.some((e) => e.url.endsWith('/clpt_readers_bg.wasm') && e.status === 200),

@@ -14,7 +14,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 
-import { REPO_ROOT, readState, screenPos, withApp } from './util.mjs';
+import { REPO_ROOT, reach, readState, screenPos, withApp } from './util.mjs';
 
 const CLI = path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const NGDAC = path.join(REPO_ROOT, 'crates', 'clpt_glider', 'tests', 'data', 'ngdac');
@@ -32,25 +32,6 @@ async function until(page, pred, what, timeoutMs = 60_000) {
     await page.waitForTimeout(50);
   }
   throw new Error(`timed out waiting for ${what}: ${JSON.stringify(await view(page))}`);
-}
-
-/** Scrolls the controls until the landmark `name` is on screen and still; returns its position. */
-async function reach(page, name) {
-  const onScreen = (pos) => pos && pos[1] > 40 && pos[1] < 680;
-  for (let i = 0; i < 80 && !onScreen(await screenPos(page, name)); i++) {
-    await page.mouse.move(150, 400);
-    const pos = await screenPos(page, name);
-    await page.mouse.wheel(0, pos && pos[1] < 40 ? -300 : 300);
-    await page.waitForTimeout(60);
-  }
-  let pos = await screenPos(page, name);
-  for (let last = null; pos && JSON.stringify(pos) !== JSON.stringify(last); ) {
-    last = pos;
-    await page.waitForTimeout(300);
-    pos = await screenPos(page, name);
-  }
-  assert.ok(onScreen(pos), `${name} is reachable (at ${JSON.stringify(pos)})`);
-  return pos;
 }
 
 function cliJson(args) {

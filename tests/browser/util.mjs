@@ -6,6 +6,7 @@
 //   collectErrors(page)   records console errors, page errors, failed responses
 //   waitForApp(page)      waits for the first frame + the JS test hook
 //   dragMouse(page, p, d) press, move in steps, release, settle
+//   reach(page, name)     scrolls the controls until a landmark is on screen
 //   traceMainThread(b, page, categories, fn)  the page's main-thread trace events while fn runs
 //   traceAppFrames(b, page, fn)  the app's frames' wall and thread times while fn runs
 //   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
@@ -379,6 +380,25 @@ export async function screenPos(page, name) {
     },
     name,
   );
+  return pos;
+}
+
+/** Scrolls the controls until the landmark `name` is on screen and still; returns its position. */
+export async function reach(page, name) {
+  const onScreen = (pos) => pos && pos[1] > 40 && pos[1] < 680;
+  for (let i = 0; i < 80 && !onScreen(await screenPos(page, name)); i++) {
+    await page.mouse.move(150, 400);
+    const pos = await screenPos(page, name);
+    await page.mouse.wheel(0, pos && pos[1] < 40 ? -300 : 300);
+    await page.waitForTimeout(60);
+  }
+  let pos = await screenPos(page, name);
+  for (let last = null; pos && JSON.stringify(pos) !== JSON.stringify(last); ) {
+    last = pos;
+    await page.waitForTimeout(300);
+    pos = await screenPos(page, name);
+  }
+  if (!onScreen(pos)) throw new Error(`${name} is not reachable (at ${JSON.stringify(pos)})`);
   return pos;
 }
 
