@@ -373,6 +373,51 @@ test('a lesson that needs a model file fetches the sample beside the wasm and op
 // A lesson on a NetCDF-4 model file with a predictability map open: the map
 // worker resolves its own copy of the file through the reader module it loads
 // itself, and computes every cell there.
+// The lesson's run on its NetCDF-4 sample, then the same analytic field in
+// NetCDF-3 (HYCOM layout) dropped and used instead.
+test('a NetCDF-3 model file becomes the model flow and a map on it computes in the map worker', { timeout: 180_000 }, async () => {
+  await withApp(
+    async ({ page, errors }) => {
+      await waitFor(page, (v) => v.source === 'lesson/model-file', 'the lesson', 30_000);
+      const file = path.join(REPO_ROOT, 'crates', 'clpt_ocean', 'tests', 'data', 'hycom-like-water-uv.nc');
+      const bytes = fs.readFileSync(file);
+      assert.equal(bytes.subarray(0, 4).toString('latin1'), 'CDF\x01', 'a NetCDF-3 classic file');
+      const transfer = await page.evaluateHandle((b64) => {
+        const dt = new DataTransfer();
+        const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        dt.items.add(new File([data], 'hycom-like-water-uv.nc', { type: 'application/x-netcdf' }));
+        return dt;
+    }, bytes.toString('base64'));
+    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
+    const opened = await waitFor(page, (v) => v.ocean_file === 'hycom-like-water-uv.nc' || v.last_error, 'the file', 30_000);
+    assert.equal(opened.view.last_error, null);
+    const button = await reach(page, 'use_model_flow');
+    await page.mouse.click(button[0], button[1]);
+    const { state } = await waitFor(page, (v, s) => s.model_flow?.kind === 'netcdf' || v.last_error, 'the model flow', 30_000);
+    assert.equal(state.model_flow.path, 'hycom-like-water-uv.nc');
+    const [x, y] = state.start;
+    const cells = 8;
+    const asked = await page.evaluate(
+      ([n, e]) => window.wasmBindings.clpt_start_map(n, n, e),
+      [cells, [x - 3000, x + 3000, y - 3000, y + 3000]],
+    );
+    assert.ok(asked, 'the map was asked for');
+    const { view } = await waitFor(
+      page,
+      (v) => (v.map && v.map.computed === cells * cells) || v.map_error || v.map_worker_error,
+      'the map',
+      120_000,
+    );
+    assert.equal(view.map_error, null);
+    assert.equal(view.map_worker_error, null);
+    assert.equal(view.map.in_worker, true, 'the worker computed the map');
+    assert.ok(view.map.with_value > 0, `cells with a value: ${JSON.stringify(view.map)}`);
+    assert.deepEqual(errors.list, [], errors.summary());
+    },
+    { hash: '#lesson/model-file' },
+  );
+});
+
 test('a map of a lesson on a NetCDF-4 model file computes in the map worker', { timeout: 180_000 }, async () => {
   await withApp(
     async ({ page, errors }) => {
