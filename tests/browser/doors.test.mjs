@@ -15,6 +15,7 @@ import {
   REPO_ROOT,
   collectErrors,
   decodePng,
+  dropFiles,
   imageStats,
   launchBrowser,
   newAppPage,
@@ -62,6 +63,27 @@ async function withApp(fn, { hash = '#dev', contextOptions = {}, init, route } =
     if (browser) await browser.close();
     await server.close();
   }
+}
+
+/** Asks for an 8 x 8 map of starts 3 km about the start and waits until the map worker computed it with values. */
+async function assertMapInWorker(page, state) {
+  const [x, y] = state.start;
+  const cells = 8;
+  const asked = await page.evaluate(
+    ([n, e]) => window.wasmBindings.clpt_start_map(n, n, e),
+    [cells, [x - 3000, x + 3000, y - 3000, y + 3000]],
+  );
+  assert.ok(asked, 'the map was asked for');
+  const { view } = await waitFor(
+    page,
+    (v) => (v.map && v.map.computed === cells * cells) || v.map_error || v.map_worker_error,
+    'the map',
+    120_000,
+  );
+  assert.equal(view.map_error, null);
+  assert.equal(view.map_worker_error, null);
+  assert.equal(view.map.in_worker, true, 'the worker computed the map');
+  assert.ok(view.map.with_value > 0, `cells with a value: ${JSON.stringify(view.map)}`);
 }
 
 test('the coastline arrives as its own file and is used', { timeout: 120_000 }, async () => {
@@ -324,14 +346,8 @@ test('a NetCDF-3 glider file dropped alone fetches the NetCDF reader module and 
     const bytes = fs.readFileSync(file);
     assert.equal(bytes.subarray(0, 4).toString('latin1'), 'CDF\x01', 'a NetCDF-3 classic file');
     assert.ok(!server.log.some((e) => /clpt_readers/.test(e.url)), 'not fetched before a file is opened');
-    const transfer = await page.evaluateHandle((b64) => {
-      const dt = new DataTransfer();
-      const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-      dt.items.add(new File([data], 'synthglider-20261201T060000Z.nc', { type: 'application/x-netcdf' }));
-      return dt;
-    }, bytes.toString('base64'));
     const t0 = Date.now();
-    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
+    await dropFiles(page, [file], 'application/x-netcdf');
     const { view } = await waitFor(page, (v) => v.glider?.files === 1 || v.last_error, 'the glider file', 30_000);
     console.log(`netcdf3_glider_first_open_ms=${Date.now() - t0} (the drop until the deployment shows, the readers module fetched)`);
     assert.equal(view.last_error, null);
@@ -380,39 +396,16 @@ test('a NetCDF-3 model file becomes the model flow and a map on it computes in t
     async ({ page, errors }) => {
       await waitFor(page, (v) => v.source === 'lesson/model-file', 'the lesson', 30_000);
       const file = path.join(REPO_ROOT, 'crates', 'clpt_ocean', 'tests', 'data', 'hycom-like-water-uv.nc');
-      const bytes = fs.readFileSync(file);
-      assert.equal(bytes.subarray(0, 4).toString('latin1'), 'CDF\x01', 'a NetCDF-3 classic file');
-      const transfer = await page.evaluateHandle((b64) => {
-        const dt = new DataTransfer();
-        const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-        dt.items.add(new File([data], 'hycom-like-water-uv.nc', { type: 'application/x-netcdf' }));
-        return dt;
-    }, bytes.toString('base64'));
-    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
-    const opened = await waitFor(page, (v) => v.ocean_file === 'hycom-like-water-uv.nc' || v.last_error, 'the file', 30_000);
-    assert.equal(opened.view.last_error, null);
-    const button = await reach(page, 'use_model_flow');
-    await page.mouse.click(button[0], button[1]);
-    const { state } = await waitFor(page, (v, s) => s.model_flow?.kind === 'netcdf' || v.last_error, 'the model flow', 30_000);
-    assert.equal(state.model_flow.path, 'hycom-like-water-uv.nc');
-    const [x, y] = state.start;
-    const cells = 8;
-    const asked = await page.evaluate(
-      ([n, e]) => window.wasmBindings.clpt_start_map(n, n, e),
-      [cells, [x - 3000, x + 3000, y - 3000, y + 3000]],
-    );
-    assert.ok(asked, 'the map was asked for');
-    const { view } = await waitFor(
-      page,
-      (v) => (v.map && v.map.computed === cells * cells) || v.map_error || v.map_worker_error,
-      'the map',
-      120_000,
-    );
-    assert.equal(view.map_error, null);
-    assert.equal(view.map_worker_error, null);
-    assert.equal(view.map.in_worker, true, 'the worker computed the map');
-    assert.ok(view.map.with_value > 0, `cells with a value: ${JSON.stringify(view.map)}`);
-    assert.deepEqual(errors.list, [], errors.summary());
+      assert.equal(fs.readFileSync(file).subarray(0, 4).toString('latin1'), 'CDF\x01', 'a NetCDF-3 classic file');
+      await dropFiles(page, [file], 'application/x-netcdf');
+      const opened = await waitFor(page, (v) => v.ocean_file === 'hycom-like-water-uv.nc' || v.last_error, 'the file', 30_000);
+      assert.equal(opened.view.last_error, null);
+      const button = await reach(page, 'use_model_flow');
+      await page.mouse.click(button[0], button[1]);
+      const { state } = await waitFor(page, (v, s) => s.model_flow?.kind === 'netcdf' || v.last_error, 'the model flow', 30_000);
+      assert.equal(state.model_flow.path, 'hycom-like-water-uv.nc');
+      await assertMapInWorker(page, state);
+      assert.deepEqual(errors.list, [], errors.summary());
     },
     { hash: '#lesson/model-file' },
   );
@@ -422,23 +415,7 @@ test('a map of a lesson on a NetCDF-4 model file computes in the map worker', { 
   await withApp(
     async ({ page, errors }) => {
       const { state } = await waitFor(page, (v) => v.source === 'lesson/model-file', 'the lesson', 30_000);
-      const [x, y] = state.start;
-      const cells = 8;
-      const asked = await page.evaluate(
-        ([n, e]) => window.wasmBindings.clpt_start_map(n, n, e),
-        [cells, [x - 3000, x + 3000, y - 3000, y + 3000]],
-      );
-      assert.ok(asked, 'the map was asked for');
-      const { view } = await waitFor(
-        page,
-        (v) => (v.map && v.map.computed === cells * cells) || v.map_error || v.map_worker_error,
-        'the map',
-        120_000,
-      );
-      assert.equal(view.map_error, null);
-      assert.equal(view.map_worker_error, null);
-      assert.equal(view.map.in_worker, true, 'the worker computed the map');
-      assert.ok(view.map.with_value > 0, `cells with a value: ${JSON.stringify(view.map)}`);
+      await assertMapInWorker(page, state);
       assert.deepEqual(errors.list, [], errors.summary());
     },
     { hash: '#lesson/model-file' },

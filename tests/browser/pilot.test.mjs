@@ -14,7 +14,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 
-import { REPO_ROOT, reach, readState, screenPos, withApp } from './util.mjs';
+import { REPO_ROOT, dropFiles, reach, readState, screenPos, withApp } from './util.mjs';
 
 const CLI = path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const NGDAC = path.join(REPO_ROOT, 'crates', 'clpt_glider', 'tests', 'data', 'ngdac');
@@ -47,19 +47,7 @@ test('a pilot drops a model file and a deployment; the app shows what clpt field
     const fetched = [];
     page.on('response', (r) => fetched.push([new URL(r.url()).pathname, r.status()]));
     const names = fs.readdirSync(NGDAC).filter((n) => n.endsWith('.nc')).sort();
-    const files = [MODEL, ...names.map((n) => path.join(NGDAC, n))].map((f) => ({
-      name: path.basename(f),
-      b64: fs.readFileSync(f).toString('base64'),
-    }));
-    const transfer = await page.evaluateHandle((list) => {
-      const dt = new DataTransfer();
-      for (const { name, b64 } of list) {
-        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-        dt.items.add(new File([bytes], name, { type: 'application/x-netcdf' }));
-      }
-      return dt;
-    }, files);
-    await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
+    await dropFiles(page, [MODEL, ...names.map((n) => path.join(NGDAC, n))], 'application/x-netcdf');
     const { v: opened } = await until(page, (v) => v.ocean_file === 'cmems-like-uovo.nc' && v.glider?.files === 6, 'the files to open');
     // Each glider file is decoded once, though the deployment is read again as each one arrives.
     assert.equal(opened.stages.glider_decodes, 6, JSON.stringify(opened.stages));

@@ -12,7 +12,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 
-import { REPO_ROOT, withApp } from './util.mjs';
+import { REPO_ROOT, dropFiles, withApp } from './util.mjs';
 
 const CLI = path.join(REPO_ROOT, 'target', 'debug', 'clpt');
 const SLOCUM = path.join(REPO_ROOT, 'crates', 'clpt_glider', 'tests', 'data', 'slocum');
@@ -26,20 +26,6 @@ async function until(page, pred, what, timeout = 30_000) {
     if (Date.now() - t0 > timeout) throw new Error(`timed out waiting for ${what}: ${JSON.stringify(v).slice(0, 400)}`);
     await page.waitForTimeout(100);
   }
-}
-
-/** Drops files (paths) on the canvas together. */
-async function drop(page, paths) {
-  const files = paths.map((f) => ({ name: path.basename(f), b64: fs.readFileSync(f).toString('base64') }));
-  const transfer = await page.evaluateHandle((list) => {
-    const dt = new DataTransfer();
-    for (const { name, b64 } of list) {
-      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-      dt.items.add(new File([bytes], name, { type: 'application/octet-stream' }));
-    }
-    return dt;
-  }, files);
-  await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
 }
 
 /** What `clpt glider read` prints for the files, with the caches folder. */
@@ -72,7 +58,7 @@ test('a Slocum deployment and a compressed segment read in the browser as clpt g
   await withApp(async (page) => {
     const fetched = [];
     page.on('response', (r) => fetched.push(new URL(r.url()).pathname));
-    await drop(page, [...caches, ...deployment]);
+    await dropFiles(page, [...caches, ...deployment]);
     const v = await until(page, (v) => v.glider?.files === 7 || v.last_error, 'the deployment');
     assert.equal(v.last_error, null);
     const cli = cliRead(deployment);
@@ -83,7 +69,7 @@ test('a Slocum deployment and a compressed segment read in the browser as clpt g
   // A compressed segment (flight .dcd and science .ecd) in a fresh page.
   const compressed = ['01600001.dcd', '01600001.ecd'].map((n) => path.join(SLOCUM, n));
   await withApp(async (page) => {
-    await drop(page, [...caches, ...compressed]);
+    await dropFiles(page, [...caches, ...compressed]);
     const v = await until(page, (v) => v.glider?.files >= 1 || v.last_error, 'the compressed segment');
     assert.equal(v.last_error, null);
     assertSameDeployment(v, cliRead(compressed), '01600001');

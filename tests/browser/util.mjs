@@ -7,6 +7,7 @@
 //   waitForApp(page)      waits for the first frame + the JS test hook
 //   dragMouse(page, p, d) press, move in steps, release, settle
 //   reach(page, name)     scrolls the controls until a landmark is on screen
+//   dropFiles(page, files) drops files (paths or { name, bytes }) on the canvas
 //   traceMainThread(b, page, categories, fn)  the page's main-thread trace events while fn runs
 //   traceAppFrames(b, page, fn)  the app's frames' wall and thread times while fn runs
 //   decodePng(buf)        minimal PNG decoder (8-bit, non-interlaced)
@@ -381,6 +382,27 @@ export async function screenPos(page, name) {
     name,
   );
   return pos;
+}
+
+/** Drops files on the canvas together, as a person would: `files` are paths, or `{ name, bytes }`. */
+export async function dropFiles(page, files, type = 'application/octet-stream') {
+  const list = files.map((f) =>
+    typeof f === 'string'
+      ? { name: path.basename(f), b64: fs.readFileSync(f).toString('base64') }
+      : { name: f.name, b64: Buffer.from(f.bytes).toString('base64') },
+  );
+  const transfer = await page.evaluateHandle(
+    ([items, mime]) => {
+      const dt = new DataTransfer();
+      for (const { name, b64 } of items) {
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        dt.items.add(new File([bytes], name, { type: mime }));
+      }
+      return dt;
+    },
+    [list, type],
+  );
+  await page.dispatchEvent('#clpt_canvas', 'drop', { dataTransfer: transfer });
 }
 
 /** Scrolls the controls until the landmark `name` is on screen and still; returns its position. */

@@ -4,21 +4,14 @@
 //! refusals as read here — on every NetCDF file of tests/data (NGDAC
 //! NetCDF-3 and NetCDF-4, and the made edge cases).
 
-use clpt_ocean::outside::{OutsideDataset, refusal, set_opener, variables_from_wire, variables_to_wire};
-use clpt_ocean::stored::open_stored;
+use clpt_ocean::outside::{OutsideDataset, set_opener};
 
 static OPENED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
-/// The reader the browser's second module runs, with the wire in between.
+/// The reader the browser's second module runs, with the wire in between, counted.
 fn outside(bytes: &[u8]) -> Result<OutsideDataset, String> {
     OPENED.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-    let (format, variables, stored) = open_stored(bytes.to_vec()).map_err(|e| refusal(&e))?;
-    let (format, variables) = variables_from_wire(&variables_to_wire(format, &variables))?;
-    Ok(OutsideDataset {
-        format,
-        variables,
-        reader: Box::new(stored),
-    })
+    clpt_ocean::stored::through_wire(bytes)
 }
 
 fn netcdf_files() -> Vec<(String, Vec<u8>)> {

@@ -88,3 +88,18 @@ pub fn open_stored(bytes: Vec<u8>) -> Result<(NetcdfFormat, Vec<ArrayVariable>, 
         .collect();
     Ok((format, variables, StoredValues { file }))
 }
+
+/// The reader the browser's second module runs, with the text wire between
+/// the modules ([`crate::outside::variables_to_wire`] and back): an opener
+/// for [`crate::outside::set_opener`] or `OceanFile::from_outside_with` that
+/// reads natively what the browser reads (the tests compare the two).
+pub fn through_wire(bytes: &[u8]) -> Result<crate::outside::OutsideDataset, String> {
+    use crate::outside::{refusal, variables_from_wire, variables_to_wire};
+    let (format, variables, stored) = open_stored(bytes.to_vec()).map_err(|e| refusal(&e))?;
+    let (format, variables) = variables_from_wire(&variables_to_wire(format, &variables))?;
+    Ok(crate::outside::OutsideDataset {
+        format,
+        variables,
+        reader: Box::new(stored),
+    })
+}

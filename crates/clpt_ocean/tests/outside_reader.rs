@@ -5,20 +5,9 @@
 //! tests/data, with the metadata passed through its text wire form as
 //! between modules.
 
-use clpt_ocean::outside::{OutsideDataset, refusal, variables_from_wire, variables_to_wire};
-use clpt_ocean::stored::open_stored;
+use clpt_ocean::outside::{variables_from_wire, variables_to_wire};
+use clpt_ocean::stored::through_wire as outside;
 use clpt_ocean::{ArrayVariable, AttrValue, Layer, LoadOptions, LonLatBox, OceanFile, StoredType};
-
-/// The reader the browser's second module runs, with the wire in between.
-fn outside(bytes: &[u8]) -> Result<OutsideDataset, String> {
-    let (format, variables, stored) = open_stored(bytes.to_vec()).map_err(|e| refusal(&e))?;
-    let (format, variables) = variables_from_wire(&variables_to_wire(format, &variables))?;
-    Ok(OutsideDataset {
-        format,
-        variables,
-        reader: Box::new(stored),
-    })
-}
 
 const HDF5: &[u8] = b"\x89HDF\r\n\x1a\n";
 
