@@ -2463,3 +2463,60 @@ fn only_netcdf_and_glider_files_wait_for_the_file_readers() {
     let e = m.messages().error.clone().unwrap_or_default();
     assert!(e.starts_with("garbled.sbd: a Slocum binary file by its name"), "{e}");
 }
+
+/// The files of a Slocum deployment read the same whatever order they are
+/// opened (or, in the browser, arrive) in: a science file, or a segment
+/// without a GPS fix, opened before the flight files is kept for them.
+#[test]
+fn a_slocum_deployment_reads_the_same_in_any_order_its_files_arrive() {
+    let dir = format!("{}/crates/clpt_glider/tests/data/slocum", env!("CARGO_MANIFEST_DIR"));
+    let read = |n: &str| std::fs::read(format!("{dir}/{n}")).unwrap();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("amadeus-2014-204-05-00"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 7);
+    let open = |order: &[String]| {
+        let mut m = Model::new();
+        for e in std::fs::read_dir(format!("{dir}/cache")).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            let _ = m.apply(Action::Import {
+                bytes: read(&format!("cache/{name}")),
+                name,
+            });
+        }
+        let mut notices = Vec::new();
+        for name in order {
+            let _ = m.apply(Action::Import {
+                name: name.clone(),
+                bytes: read(name),
+            });
+            assert_eq!(m.messages().error, None, "{name} in {order:?}");
+            notices.push(m.messages().notice.clone().unwrap_or_default());
+        }
+        let g = m.glider().expect("the deployment").clone();
+        (g.names.len(), g.fix_times_unix_s, g.currents.len(), notices)
+    };
+    let (n, fixes, currents, _) = open(&files);
+    assert_eq!(n, 7);
+    assert!(fixes.len() >= 2 && currents >= 1);
+    let reversed: Vec<String> = files.iter().rev().cloned().collect();
+    assert!(reversed[0].ends_with(".tbd"), "a science file first: {reversed:?}");
+    let fixless_first: Vec<String> = files
+        .iter()
+        .filter(|f| f.contains("-001."))
+        .chain(files.iter().filter(|f| !f.contains("-001.")))
+        .cloned()
+        .collect();
+    for order in [reversed, fixless_first] {
+        let (n2, fixes2, currents2, notices) = open(&order);
+        assert_eq!((n2, &fixes2, currents2), (7, &fixes, currents), "{order:?}");
+        assert!(
+            notices[0].contains("kept; the glider files so far have no surfacing fix"),
+            "{}",
+            notices[0]
+        );
+    }
+}

@@ -211,9 +211,19 @@ impl Model {
             Ok(()) => return Ok(()),
             Err(why) => why,
         };
-        self.import_glider().inspect_err(|_| {
+        if let Err(e) = self.import_glider() {
+            // No fixes yet: science files or a segment without a GPS fix,
+            // opened (or arriving, in the browser) before the flight files
+            // that hold the fixes. Kept for them; any other refusal drops it.
+            if self.read_deployment().is_ok_and(|d| d.fixes.is_empty()) {
+                self.messages.notice = Some(format!(
+                    "{name}: kept; the glider files so far have no surfacing fix: open the flight files (.sbd, .dbd or the NetCDF profiles) with them"
+                ));
+                return Ok(());
+            }
             self.deployment.glider_files.retain(|d| d.name() != name);
-        })?;
+            return Err(e);
+        }
         let read = self.messages.notice.take().unwrap_or_default();
         self.messages.notice = Some(format!("{read}; the run stays where it was: {why}"));
         Ok(())

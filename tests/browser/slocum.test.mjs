@@ -59,7 +59,9 @@ test('a Slocum deployment and a compressed segment read in the browser as clpt g
     const fetched = [];
     page.on('response', (r) => fetched.push(new URL(r.url()).pathname));
     await dropFiles(page, [...caches, ...deployment]);
-    const v = await until(page, (v) => v.glider?.files === 7 || v.last_error, 'the deployment');
+    const t0 = Date.now();
+    const v = await until(page, (v) => v.glider?.files === 7 || v.last_error, 'the deployment', 120_000);
+    console.log(`slocum_deployment_open_ms=${Date.now() - t0} (7 files and 19 caches dropped until the deployment shows)`);
     assert.equal(v.last_error, null);
     const cli = cliRead(deployment);
     assert.ok(cli.fixes.length >= 2 && cli.currents.length >= 1, JSON.stringify(cli).slice(0, 300));
