@@ -402,8 +402,15 @@ test('a NetCDF-3 model file becomes the model flow and a map on it computes in t
       assert.equal(opened.view.last_error, null);
       const button = await reach(page, 'use_model_flow');
       await page.mouse.click(button[0], button[1]);
-      const { state } = await waitFor(page, (v, s) => s.model_flow?.kind === 'netcdf' || v.last_error, 'the model flow', 30_000);
-      assert.equal(state.model_flow.path, 'hycom-like-water-uv.nc');
+      // The lesson's flow is a model file already: wait for this one.
+      const { view: used, state } = await waitFor(
+        page,
+        (v, s) => s.model_flow?.path === 'hycom-like-water-uv.nc' || v.last_error,
+        'the model flow',
+        30_000,
+      );
+      assert.equal(used.last_error, null);
+      assert.equal(state.model_flow.kind, 'netcdf');
       await assertMapInWorker(page, state);
       assert.deepEqual(errors.list, [], errors.summary());
     },
