@@ -48,7 +48,7 @@ fn kind_of(name: &str, text: &str) -> Option<Kind> {
 /// wasm module, fetched the first time): NetCDF and glider data files; not
 /// scenarios, lessons, tracks, flow-error series or sensor-list caches.
 pub fn needs_file_readers(name: &str, bytes: &[u8]) -> bool {
-    if crate::state::ocean::looks_like_netcdf(bytes) {
+    if clpt_ocean::outside::is_netcdf(bytes) {
         return true;
     }
     match clpt_glider::detect_format(name, bytes) {
@@ -61,7 +61,7 @@ pub fn needs_file_readers(name: &str, bytes: &[u8]) -> bool {
 impl Model {
     /// Imports a file by its name and contents. Returns whether it was used.
     pub(crate) fn import(&mut self, name: &str, bytes: &[u8]) -> bool {
-        if crate::state::ocean::looks_like_netcdf(bytes) {
+        if clpt_ocean::outside::is_netcdf(bytes) {
             return self.import_netcdf(name, bytes);
         }
         match clpt_glider::detect_format(name, bytes) {

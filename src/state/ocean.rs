@@ -117,12 +117,6 @@ pub fn netcdf_sources(s: &Scenario) -> Vec<NetcdfSource> {
     out
 }
 
-/// True when the bytes begin like a NetCDF file (classic, 64-bit offset,
-/// CDF-5, or NetCDF-4/HDF5, also after a user block).
-pub fn looks_like_netcdf(bytes: &[u8]) -> bool {
-    clpt_ocean::outside::is_netcdf(bytes)
-}
-
 /// The key of the grids resolved for a scenario: what `clpt_ocean::resolve`
 /// depends on — the origin, the duration, the sources, and the window the
 /// grids are loaded over ([`clpt_ocean::load_window_m`], which stays the same

@@ -149,9 +149,9 @@ pub fn decode_file(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<Deco
 }
 
 /// [`decode_file`] with this crate's readers, whatever decoder is set (what
-/// the outside decoder runs).
+/// [`decode_for_outside`] runs).
 #[cfg(feature = "reader")]
-pub fn decode_here(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
+pub(crate) fn decode_here(name: &str, bytes: &[u8], cache: &SensorCache) -> Result<DecodedFile, GliderError> {
     let decoded = match detect_format(name, bytes)? {
         Format::Ngdac => ngdac::read(name, bytes).map(Decoded::Record),
         Format::ErddapCsv => erddap::read(name, bytes).map(Decoded::Record),
@@ -178,6 +178,25 @@ fn no_reader(name: &str) -> GliderError {
         name,
         "this build has no glider reader: open the file in the desktop app or the CLI",
     )
+}
+
+/// What an outside decoder runs for [`outside::Decoder::decode`]: the file
+/// decoded by this crate's readers with the sensor lists given (`(crc,
+/// text)`); the error is one line.
+#[cfg(feature = "reader")]
+pub fn decode_for_outside(name: &str, bytes: &[u8], lists: &[(String, String)]) -> Result<DecodedFile, String> {
+    let mut cache = SensorCache::new();
+    for (crc, text) in lists {
+        cache.add_list(crc, text).map_err(|e| e.to_string())?;
+    }
+    decode_here(name, bytes, &cache).map_err(|e| e.to_string())
+}
+
+/// What an outside decoder runs for [`outside::Decoder::merge`], on the files it kept.
+#[cfg(feature = "reader")]
+pub fn merge_for_outside(files: Vec<DecodedFile>, skipped: &[String]) -> Result<Deployment, String> {
+    let errors = skipped.iter().cloned().map(GliderError::Reported).collect();
+    merge_here(files, errors).map_err(|e| e.to_string())
 }
 
 /// Reads one glider file of any known format; `name` is used in messages.
@@ -260,9 +279,9 @@ pub fn merge_decoded(files: Vec<DecodedFile>, errors: Vec<GliderError>) -> Resul
     decoder.merge(&outside, &skipped).map_err(GliderError::Reported)
 }
 
-/// [`merge_decoded`] with this crate's readers (what the outside decoder runs).
+/// [`merge_decoded`] with this crate's readers (what [`merge_for_outside`] runs).
 #[cfg(feature = "reader")]
-pub fn merge_here(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
+pub(crate) fn merge_here(files: Vec<DecodedFile>, mut errors: Vec<GliderError>) -> Result<Deployment, GliderError> {
     let (mut names, mut records) = (Vec::new(), Vec::new());
     let mut binary = Vec::new();
     for DecodedFile { name, decoded } in files {

@@ -20,11 +20,7 @@ struct InProcess {
 
 impl Decoder for &'static InProcess {
     fn decode(&self, name: &str, bytes: &[u8], lists: &[(String, String)]) -> Result<u32, String> {
-        let mut cache = SensorCache::new();
-        for (crc, text) in lists {
-            cache.add_list(crc, text).map_err(|e| e.to_string())?;
-        }
-        let decoded = clpt_glider::decode_here(name, bytes, &cache).map_err(|e| e.to_string())?;
+        let decoded = clpt_glider::decode_for_outside(name, bytes, lists)?;
         let handle = self.next.fetch_add(1, SeqCst);
         self.files.lock().unwrap().insert(handle, decoded);
         Ok(handle)
@@ -34,8 +30,7 @@ impl Decoder for &'static InProcess {
         self.merges.fetch_add(1, SeqCst);
         let files = self.files.lock().unwrap();
         let decoded = handles.iter().map(|h| files[h].clone()).collect();
-        let errors = skipped.iter().cloned().map(GliderError::Reported).collect();
-        let d = clpt_glider::merge_here(decoded, errors).map_err(|e| e.to_string())?;
+        let d = clpt_glider::merge_for_outside(decoded, skipped)?;
         // Across the module boundary as JSON.
         serde_json::from_str(&serde_json::to_string(&d).map_err(|e| e.to_string())?).map_err(|e| e.to_string())
     }

@@ -20,11 +20,7 @@ thread_local! {
 /// Decodes a glider data file with the sensor lists given (`(crc, text)`):
 /// its handle, or why not (one line naming the file).
 pub fn glider_decode(name: &str, bytes: &[u8], lists: &[(String, String)]) -> Result<u32, String> {
-    let mut cache = clpt_glider::SensorCache::new();
-    for (crc, text) in lists {
-        cache.add_list(crc, text).map_err(|e| e.to_string())?;
-    }
-    let decoded = clpt_glider::decode_here(name, bytes, &cache).map_err(|e| e.to_string())?;
+    let decoded = clpt_glider::decode_for_outside(name, bytes, lists)?;
     Ok(GLIDER.with(|g| {
         let mut g = g.borrow_mut();
         g.0 = g.0.wrapping_add(1);
@@ -48,12 +44,7 @@ pub fn glider_merge(handles: &[u32], skipped: &[String]) -> Result<String, Strin
             })
             .collect::<Result<Vec<_>, String>>()
     })?;
-    let errors = skipped
-        .iter()
-        .cloned()
-        .map(clpt_glider::GliderError::Reported)
-        .collect();
-    let deployment = clpt_glider::merge_here(files, errors).map_err(|e| e.to_string())?;
+    let deployment = clpt_glider::merge_for_outside(files, skipped)?;
     serde_json::to_string(&deployment).map_err(|e| format!("the deployment could not be written: {e}"))
 }
 
